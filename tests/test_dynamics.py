@@ -1,0 +1,143 @@
+"""Composite dynamics, Eqs. (1)-(4), against MuJoCo and finite differences."""
+import mujoco
+import numpy as np
+import pytest
+
+from dexlib.dynamics import anchor_contacts, composite_dynamics, grasp_jacobians
+from dexlib.hand import Q_euler
+
+
+def _material_points(h, d, anchors):
+    """World positions of the anchored points on the tips and on the object."""
+    mujoco.mj_kinematics(h.model, d)
+    tips = [d.xpos[h.tip_bodies[k]] + d.xmat[h.tip_bodies[k]].reshape(3, 3) @ a[0]
+            for k, a in enumerate(anchors)]
+    R_o = d.xmat[h.object_body].reshape(3, 3)
+    objs = [d.xpos[h.object_body] + R_o @ a[1] for a in anchors]
+    return np.array(tips), np.array(objs)
+
+
+def _frames(h, d, anchors):
+    R_o = d.xmat[h.object_body].reshape(3, 3)
+    return [(R_o @ a[2])[: (2 if h.planar else 3), : h.d_c] for a in anchors]
+
+
+def test_J_h_and_G_against_finite_differences(any_hand):
+    """Columns of J_h (G^T) are contact-frame velocities of the fingertip (object) material
+    points per unit joint rate (pose rate): check them by moving q (x_o) and differencing."""
+    h = any_hand
+    d = h.reset()
+    comp = composite_dynamics(h, d)
+    anchors = anchor_contacts(h, d, h.contacts(d))
+    frames = _frames(h, d, anchors)
+    s = mujoco.MjData(h.model)
+    dim = 2 if h.planar else 3
+    eps = 1e-6
+
+    def stacked(points):
+        return np.concatenate([F.T @ p[:dim] for F, p in zip(frames, points)])
+
+    J_fd = np.zeros_like(comp.J_h)
+    for i, a in enumerate(h.hand_qpos):
+        cols = []
+        for sgn in (1, -1):
+            s.qpos[:] = d.qpos
+            s.qpos[a] += sgn * eps
+            cols.append(stacked(_material_points(h, s, anchors)[0]))
+        J_fd[:, i] = (cols[0] - cols[1]) / (2 * eps)
+    assert np.allclose(comp.J_h, J_fd, atol=1e-7)
+
+    x0 = h.object_pose(d)
+    GT_fd = np.zeros_like(comp.G.T)
+    for i in range(h.n_x):
+        cols = []
+        for sgn in (1, -1):
+            s.qpos[:] = d.qpos
+            h.set_object_pose(x0 + sgn * eps * np.eye(h.n_x)[i], s)
+            cols.append(stacked(_material_points(h, s, anchors)[1]))
+        GT_fd[:, i] = (cols[0] - cols[1]) / (2 * eps)
+    assert np.allclose(comp.G.T, GT_fd, atol=1e-7)
+
+
+def test_eq3_predicts_mujoco_acceleration(any_hand, rng):
+    """With contacts held, Eq. (3) gives the object acceleration MuJoCo produces (5%)."""
+    h = any_hand
+    for _ in range(5):
+        d = h.reset()
+        comp = composite_dynamics(h, d)
+        tau = d.ctrl + rng.uniform(-0.05, 0.05, h.n_q)
+        d.ctrl[:] = tau
+        mujoco.mj_forward(h.model, d)
+        a = d.qacc[h.object_dofs].copy()
+        if not h.planar:  # MuJoCo gives body angular acceleration; convert to Euler rates
+            a[3:] = np.linalg.solve(Q_euler(h.object_pose(d)[3:]), a[3:])
+        pred = comp.object_acceleration(tau)
+        # compare in the kinetic-energy norm, which weighs translation and rotation alike
+        err = np.sqrt((a - pred) @ comp.M_o @ (a - pred))
+        size = np.sqrt(pred @ comp.M_o @ pred)
+        assert err < 0.05 * size
+
+
+def test_at_rest_the_keyframe_torques_balance_gravity(any_hand):
+    h = any_hand
+    d = h.reset()
+    comp = composite_dynamics(h, d)
+    wrench = comp.GJinvT @ d.ctrl
+    assert np.allclose(wrench, comp.N, atol=2e-3 * np.linalg.norm(comp.N))
+
+
+def test_M_symmetric_positive_definite(any_hand, rng):
+    h = any_hand
+    d = h.reset()
+    d.qvel[:] = rng.normal(scale=0.05, size=h.model.nv)
+    mujoco.mj_forward(h.model, d)
+    comp = composite_dynamics(h, d)
+    assert np.allclose(comp.M, comp.M.T)
+    assert np.linalg.eigvalsh(comp.M).min() > 0
+    # the hand's reflected inertia adds to the object's: M - M_o is positive semidefinite
+    assert np.linalg.eigvalsh(comp.M - comp.M_o).min() > -1e-12
+
+
+def test_object_mass_shows_up_exactly_in_M_o_and_N_o(any_hand):
+    h = any_hand
+    d = h.reset()
+    a = composite_dynamics(h, d)
+    b = composite_dynamics(h, d, m_o=0.7)
+    dm = 0.2
+    g = np.linalg.norm(h.model.opt.gravity)
+    n_t = 2 if h.planar else 3
+    expected = np.zeros((h.n_x, h.n_x))
+    expected[:n_t, :n_t] = dm * np.eye(n_t)
+    assert np.allclose(b.M_o - a.M_o, expected, atol=1e-15)
+    assert np.allclose(b.M - a.M, expected, atol=1e-12)
+    dN = np.zeros(h.n_x)
+    dN[n_t - 1] = dm * g
+    assert np.allclose(b.N_o - a.N_o, dN, atol=1e-13)
+    assert np.allclose(b.N - a.N, dN, atol=1e-12)
+
+
+def test_coriolis_rate_term_matches_finite_difference(rng):
+    """Cxd uses d/dt(J_h^-1 G^T) along the velocity; planar object terms have no Coriolis."""
+    from dexlib import hand
+    h = hand.load(hand.HAND_3D)
+    d = h.reset()
+    d.qvel[h.object_dofs[3:]] = [0.3, -0.2, 0.5]
+    mujoco.mj_forward(h.model, d)
+    comp = composite_dynamics(h, d)
+    # 3D rigid body: E_dot^T C_o E_dot equals E_dot^T (dM_o/dt) E_dot / 2 (skew N - 2C).
+    Ed = comp.xd_o[3:]
+    from dexlib.dynamics import object_terms
+    eps = 1e-6
+    Mp = object_terms(h, comp.x_o + eps * comp.xd_o, comp.xd_o)[0]
+    Mm = object_terms(h, comp.x_o - eps * comp.xd_o, comp.xd_o)[0]
+    Mdot = (Mp - Mm) / (2 * eps)
+    xd = comp.xd_o
+    assert np.isclose(xd @ comp.C_o @ xd, 0.5 * xd @ Mdot @ xd, rtol=1e-6, atol=1e-12)
+    assert np.allclose(Ed, np.linalg.solve(Q_euler(comp.x_o[3:]), [0.3, -0.2, 0.5]))
+
+
+def test_negative_mass_is_rejected(any_hand):
+    h = any_hand
+    h.reset()
+    with pytest.raises(ValueError, match="mass must be positive"):
+        composite_dynamics(h, m_o=-0.5)

@@ -1,0 +1,91 @@
+"""The two hand models: structure, keyframes, and the 2 s hold test."""
+import mujoco
+import numpy as np
+import pytest
+
+from dexlib import hand
+from dexlib.hand import Q_euler, euler_zyx_to_R, euler_zyx_to_quat, quat_to_euler_zyx
+
+
+def test_model_structure(any_hand):
+    h = any_hand
+    m = h.model
+    assert m.opt.timestep == 0.002
+    assert m.nu == h.n_q == (4 if h.planar else 12)
+    assert np.allclose(m.actuator_ctrlrange, [-0.5, 0.5])
+    assert abs(m.body_mass[h.object_body] - 0.5) < 1e-12
+    assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+    # tip-object friction is 1 in the simulation (the controller assumes 0.5774)
+    for p in range(m.npair):
+        assert m.pair_friction[p][0] == 1.0
+
+
+def test_planar_keyframe_pose():
+    h = hand.load(hand.PLANAR_HAND)
+    h.reset()
+    assert np.allclose(h.object_pose(), [0.139, 0.0, 0.0], atol=1e-12)
+
+
+def test_static_torques_half_the_limit(any_hand):
+    """Sec. VI-C: 0.5 N m is twice the static joint torque (flexion joints ~0.25 N m)."""
+    h = any_hand
+    d = h.reset()
+    tau = np.abs(d.ctrl)
+    assert tau.max() < 0.5
+    assert 0.2 < tau.max() < 0.35
+
+
+def test_hold_two_seconds(any_hand):
+    res = hand.hold_test(any_hand, 2.0)
+    assert res["min_contacts"] == len(any_hand.fingers)
+    assert res["drift"] < 1e-3
+    assert res["rot_drift"] < np.deg2rad(0.5)
+
+
+def test_springs_rest_in_the_grasp(any_hand):
+    """The joint springs exert no torque in the grasp keyframe (springref == keyframe)."""
+    h = any_hand
+    d = h.reset()
+    assert np.allclose(h.model.qpos_spring[h.hand_qpos], d.qpos[h.hand_qpos], atol=1e-9)
+
+
+def test_euler_roundtrip_and_Q_E(rng):
+    for _ in range(20):
+        E = rng.uniform([-1, -1.2, -3], [1, 1.2, 3])
+        assert np.allclose(quat_to_euler_zyx(euler_zyx_to_quat(E)), E)
+        Ed = rng.normal(size=3)
+        eps = 1e-6
+        dR = (euler_zyx_to_R(E + eps * Ed) - euler_zyx_to_R(E - eps * Ed)) / (2 * eps)
+        W = euler_zyx_to_R(E).T @ dR                    # body-frame omega^
+        omega_b = np.array([W[2, 1], W[0, 2], W[1, 0]])
+        assert np.allclose(omega_b, Q_euler(E) @ Ed, atol=1e-7)
+
+
+def _xml(body_object=True, tips=True):
+    obj = ('<body name="object" pos="0 0 0.1"><freejoint/><geom type="box" size=".02 .02 .02" '
+           'mass="0.5"/></body>' if body_object else
+           '<body name="thing" pos="0 0 0.1"><freejoint/><geom type="box" size=".02 .02 .02"/></body>')
+    tipname = "tip_a" if tips else "fingertip"
+    return (f'<mujoco><worldbody><body name="f"><joint name="j" type="hinge"/>'
+            f'<geom name="{tipname}" type="sphere" size="0.01" pos="0.03 0 0.1"/></body>'
+            f'{obj}</worldbody></mujoco>')
+
+
+def test_bad_models_name_the_problem():
+    with pytest.raises(ValueError, match="no body named 'object'"):
+        hand.from_model(mujoco.MjModel.from_xml_string(_xml(body_object=False)))
+    with pytest.raises(ValueError, match="tip_"):
+        hand.from_model(mujoco.MjModel.from_xml_string(_xml(tips=False)))
+
+
+def test_missing_contact_is_named(any_hand):
+    h = any_hand
+    d = h.reset()
+    # Swing the first finger's proximal flexion joint away from the object.
+    if h.planar:
+        d.qpos[h.hand_qpos[0]] += 0.3
+    else:
+        d.qpos[h.hand_qpos[1]] -= 0.3
+    mujoco.mj_forward(h.model, d)
+    with pytest.raises(ValueError, match="no contact between the object and tip"):
+        h.contacts(d)
