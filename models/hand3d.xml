@@ -14,7 +14,8 @@ finger's radial-vertical plane.  Each finger, in its own frame (x radial outward
 the planar hand's finger: mounted 54 mm out from the object's axis and 65 mm under its centre,
 L1 = 95 mm, L2 = 85 mm, tip sphere 10 mm, elbow bent outwards, touching the face centre.  With a
 5 N squeeze per tip (friction ratio m g / 4 / 5 N = 0.25, well inside mu = 0.5774) the flexion
-joints hold the cube with about 0.25 N m each, half the 0.5 N m limit as in Sec. VI-C.  The
+joints hold the cube with 0.30 N m (J2) and 0.15 N m (J3), about half the 0.5 N m limit as in
+Sec. VI-C.  The
 abduction joints J1 carry no static torque (the contact force lies in the finger's plane);
 they exist so that each fingertip can push in all three directions (J_h is 12 x 12 and
 invertible).

@@ -1,0 +1,145 @@
+"""H-infinity synthesis that returns: the standard assumptions checked first, then SLICOT
+SB10AD from a finite gamma (python-control's ``hinfsyn`` starts it at gamma = 1e100 with a
+bisection-then-scan search that was seen to spin for minutes on this package's plants)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+import scipy.linalg as sla
+import slycot
+
+
+class AssumptionError(ValueError):
+    """A generalized plant violates a standard H-infinity assumption."""
+
+
+def _partition(P: ct.StateSpace, nmeas: int, ncon: int):
+    A, B, C, D = (np.asarray(M, float) for M in (P.A, P.B, P.C, P.D))
+    m1, p1 = B.shape[1] - ncon, C.shape[0] - nmeas
+    if m1 < 0 or p1 < 0:
+        raise ValueError(f"plant has {B.shape[1]} inputs, {C.shape[0]} outputs: cannot take "
+                         f"ncon = {ncon}, nmeas = {nmeas}")
+    return A, B[:, :m1], B[:, m1:], C[:p1], C[p1:], D[:p1, :m1], D[:p1, m1:], D[p1:, :m1], D[p1:, m1:]
+
+
+def _invariant_zeros(A, B, C, D) -> np.ndarray:
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    out = slycot.ab08nd(n, m, p, A, B, C, D, equil="S")
+    nu, Af, Bf = out[0], out[8], out[9]
+    if nu == 0:
+        return np.zeros(0, complex)
+    z = sla.eigvals(Af[:nu, :nu], Bf[:nu, :nu])
+    return z[np.isfinite(z)]
+
+
+def check_assumptions(P: ct.StateSpace, nmeas: int, ncon: int, tol: float = 1e-12) -> dict:
+    """Check the standard H-infinity assumptions (A1)-(A4) of a generalized plant.
+
+    (A1) (A, B2) stabilizable, (C2, A) detectable; (A2) D12 full column rank, D21 full row
+    rank; (A3)/(A4) no invariant zero of (A, B2, C1, D12) or (A, B1, C2, D21) on the
+    imaginary axis (the rank conditions "at every frequency", checked exactly through the
+    zeros rather than on a grid).
+
+    ``tol`` is relative to ||A||_1: the paper's weights put poles at 2.5e-3 rad/s beside
+    zeros at 6e3 rad/s, so rank decisions must look far below the usual sqrt(eps).
+
+    Returns
+    -------
+    dict
+        The margins found: smallest singular values of D12, D21, the distance of the nearest
+        invariant zero to the imaginary axis for (A3) and (A4).
+
+    Raises
+    ------
+    AssumptionError
+        Naming the first assumption that fails.
+    """
+    A, B1, B2, C1, C2, D11, D12, D21, D22 = _partition(P, nmeas, ncon)
+    n = A.shape[0]
+    scale = max(1.0, np.linalg.norm(A, 1))
+    for lam in np.linalg.eigvals(A):
+        if lam.real >= -tol * scale:
+            if np.linalg.matrix_rank(np.hstack([A - lam * np.eye(n), B2]), tol * scale) < n:
+                raise AssumptionError(f"(A1) (A, B2) is not stabilizable: mode {lam:.4g} is uncontrollable from u")
+            if np.linalg.matrix_rank(np.vstack([A - lam * np.eye(n), C2]), tol * scale) < n:
+                raise AssumptionError(f"(A1) (C2, A) is not detectable: mode {lam:.4g} is unobservable from y")
+    s12 = np.linalg.svd(D12, compute_uv=False)
+    s21 = np.linalg.svd(D21, compute_uv=False)
+    if D12.shape[0] < D12.shape[1] or s12.min() <= tol * max(1.0, s12.max()):
+        raise AssumptionError(f"(A2) D12 ({D12.shape[0]}x{D12.shape[1]}) does not have full column rank: "
+                              f"the control input must be weighted in the error output")
+    if D21.shape[1] < D21.shape[0] or s21.min() <= tol * max(1.0, s21.max()):
+        raise AssumptionError(f"(A2) D21 ({D21.shape[0]}x{D21.shape[1]}) does not have full row rank: "
+                              f"every measurement needs noise")
+    out = dict(sigma_min_D12=float(s12.min()), sigma_min_D21=float(s21.min()))
+    for name, sysm in (("A3", (A, B2, C1, D12)), ("A4", (A.T, C2.T, B1.T, D21.T))):
+        z = _invariant_zeros(*sysm)
+        dist = np.abs(z.real) / np.maximum(1.0, np.abs(z)) if z.size else np.array([np.inf])
+        if dist.min() <= 1e-8:
+            zz = z[np.argmin(dist)]
+            which = "[A - jwI, B2; C1, D12] loses column rank" if name == "A3" else \
+                    "[A - jwI, B1; C2, D21] loses row rank"
+            raise AssumptionError(f"({name}) {which} at w = {abs(zz.imag):.4g} rad/s "
+                                  f"(invariant zero {zz:.4g} on the imaginary axis)")
+        out[f"{name}_zero_distance"] = float(dist.min())
+    return out
+
+
+@dataclass
+class HinfResult:
+    K: ct.StateSpace        #: the controller, u = K e
+    CL: ct.StateSpace       #: the closed loop F_l(P, K)
+    gamma: float            #: achieved H-infinity norm bound
+    rcond: np.ndarray       #: SB10AD's condition estimates (small values: an ill-conditioned plant)
+
+
+def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None,
+            gtol: float = 1e-3, max_tries: int = 12, check: bool = True) -> HinfResult:
+    """gamma-optimal H-infinity controller of P (last ``nmeas`` outputs, ``ncon`` inputs).
+
+    Checks (A1)-(A4) first (:func:`check_assumptions`), then runs SB10AD's bisection (job 1)
+    from a finite ``gamma0``; when that gamma is not achievable the start is raised tenfold,
+    at most ``max_tries`` times, so no call runs unbounded.
+
+    Raises
+    ------
+    AssumptionError
+        When the plant violates an assumption.
+    RuntimeError
+        When no admissible controller was found.
+    """
+    if check:
+        check_assumptions(P, nmeas, ncon)
+    A, B, C, D = (np.asarray(M, float) for M in (P.A, P.B, P.C, P.D))
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    g = gamma0 if gamma0 is not None else 10.0 * max(1.0, np.abs(D).max())
+    last = None
+    for _ in range(max_tries):
+        try:
+            out = slycot.sb10ad(n, m, p, ncon, nmeas, g, A, B, C, D, job=1, gtol=gtol)
+        except Exception as e:  # SLICOT reports an inadmissible start gamma as an error
+            last = e
+            g *= 10.0
+            continue
+        gamma, Ak, Bk, Ck, Dk, Ac, Bc, Cc, Dc, rcond = out
+        K = ct.ss(Ak, Bk, Ck, Dk)
+        CL = ct.ss(Ac, Bc, Cc, Dc)
+        if np.linalg.eigvals(Ac).real.max() >= 0:
+            raise RuntimeError("SB10AD returned a controller that does not stabilize the plant")
+        return HinfResult(K=K, CL=CL, gamma=float(gamma), rcond=np.asarray(rcond))
+    raise RuntimeError(f"H-infinity synthesis found no admissible controller up to gamma = {g / 10:.3g} "
+                       f"({last})")
+
+
+def hinfnorm(sys: ct.StateSpace, tol: float = 1e-6) -> tuple[float, float]:
+    """H-infinity norm and peak frequency (rad/s) of a stable system (SLICOT AB13DD)."""
+    A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
+    if A.shape[0] and np.linalg.eigvals(A).real.max() >= 0:
+        return np.inf, np.nan
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    if n == 0:
+        return float(np.linalg.norm(D, 2)), 0.0
+    gpeak, fpeak = slycot.ab13dd("C", "I", "S", "D", n, m, p, A, np.eye(n), B, C, D, tol=tol)
+    return float(gpeak), float(fpeak)
