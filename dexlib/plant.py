@@ -117,3 +117,22 @@ def lft_lower(P: ct.StateSpace, K: ct.StateSpace, ny: int, nu: int) -> ct.StateS
     Ccl = np.hstack([C1 + D12 @ Dk @ Xi @ C2, D12 @ Yi @ Ck])
     Dcl = D11 + D12 @ Dk @ Xi @ D21
     return ct.ss(Acl, Bcl, Ccl, Dcl)
+
+
+def tracking_loop(plant: dict, K: ct.StateSpace) -> ct.StateSpace:
+    """The nominal loop of Fig. 1 (Delta = 0, no noise): x_ddot = u + d, e = r - y, u = K e.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs [r, d], outputs [y, u] (pose and control signal).
+    """
+    nx = plant["C2"].shape[0]
+    Gn = ct.ss(plant["A"], plant["B2"], plant["C2"], np.zeros((nx, nx)),
+               inputs=_names("ud", nx), outputs=_names("y", nx), name="G")
+    Kn = ct.ss(K, inputs=_names("e", nx), outputs=_names("u", nx), name="K")
+    sum_u = ct.summing_junction(inputs=["u", "d"], output="ud", dimension=nx, name="sum_u")
+    sum_e = ct.summing_junction(inputs=["r", "-y"], output="e", dimension=nx, name="sum_e")
+    ins, outs = _names("r", nx) + _names("d", nx), _names("y", nx) + _names("u", nx)
+    return ct.ss(ct.interconnect([Gn, Kn, sum_u, sum_e], inplist=ins, outlist=outs,
+                                 inputs=ins, outputs=outs, name="tracking"))

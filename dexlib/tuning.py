@@ -1,0 +1,112 @@
+"""Interactive tuning of the weighting functions (Sec. IV-B): a quick nominal H-infinity
+design for any set of weights, its step response, and the ipywidgets panel of notebook 02."""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import control as ct
+import numpy as np
+
+from . import plant as pl
+from .metrics import settling_time
+from .robust.hinf import hinfsyn
+from .weights import PAPER_WEIGHTS, WeightSpec, from_spec
+
+
+@dataclass
+class NominalDesign:
+    gamma: float                 #: achieved nominal H-infinity norm of F_l(P, K)
+    K: ct.StateSpace
+    t: np.ndarray
+    y: np.ndarray                #: pose response to the step, (len(t), n_x)
+    u: np.ndarray                #: control signal (acceleration command), (len(t), n_x)
+    settling: float              #: largest 5% settling time over the channels, s
+
+
+def nominal_design(G: dict, specs: dict | None = None, step=None, T: float = 3.0,
+                   dt: float = 0.002) -> NominalDesign:
+    """H-infinity design on P_general with Delta = 0 for the weights ``specs`` (paper's by
+    default) and the nominal loop's response to a reference step ``step`` (m, m, rad)."""
+    specs = {**PAPER_WEIGHTS, **(specs or {})}
+    P = pl.generalized_plant(G, specs)
+    res = hinfsyn(pl.nominal(P), pl.sizes(P)["ny"], pl.sizes(P)["nu"])
+    loop = pl.tracking_loop(G, res.K)
+    nx = G["C2"].shape[0]
+    step = np.ones(nx) if step is None else np.asarray(step, float)
+    t = np.arange(0.0, T, dt)
+    U = np.zeros((2 * nx, len(t)))
+    U[:nx] = step[:, None]
+    out = ct.forced_response(loop, t, U).outputs
+    y, u = out[:nx].T, out[nx:].T
+    return NominalDesign(res.gamma, res.K, t, y, u,
+                         settling_time(t, y, y_final=step, y_start=np.zeros(nx)))
+
+
+def sweep(G: dict, weight: str, field: str, values, step=None) -> list[NominalDesign]:
+    """Nominal designs with one parameter of one weight varied (the paper's tuning rules)."""
+    out = []
+    for v in values:
+        spec = replace(PAPER_WEIGHTS[weight], **{field: v})
+        out.append(nominal_design(G, {weight: spec}, step))
+    return out
+
+
+def weight_panel(G: dict, step=None):
+    """ipywidgets panel: sliders for every weight's omega_c, G_l, G_h, a_i, n; the magnitude
+    plots and the nominal closed loop redraw as they move.  Returns the widget."""
+    import ipywidgets as w
+    import matplotlib.pyplot as plt
+    from .figures import plot_pose_response, plot_weights
+
+    sliders = {}
+    for name, s in PAPER_WEIGHTS.items():
+        row = {}
+        if s.omega_c is not None:
+            row["omega_c"] = w.FloatLogSlider(value=s.omega_c, base=10, min=-1, max=4, step=0.05,
+                                              description=f"{name} omega_c")
+        row["G_l"] = w.FloatLogSlider(value=s.G_l, base=10, min=-5, max=4, step=0.05, description=f"{name} G_l")
+        if s.G_l != s.G_h:
+            row["G_h"] = w.FloatLogSlider(value=s.G_h, base=10, min=-5, max=4, step=0.05, description=f"{name} G_h")
+        for i, ai in enumerate(s.a):
+            row[f"a{i + 1}"] = w.FloatLogSlider(value=ai, base=10, min=-2, max=2, step=0.05,
+                                                description=f"{name} a{i + 1}")
+        row["n"] = w.IntSlider(value=s.n, min=1, max=3, description=f"{name} n")
+        sliders[name] = row
+    out = w.Output()
+
+    def specs_now():
+        sp = {}
+        for name, row in sliders.items():
+            s = PAPER_WEIGHTS[name]
+            G_l = row["G_l"].value
+            G_h = row["G_h"].value if "G_h" in row else G_l
+            sp[name] = WeightSpec(row["omega_c"].value if "omega_c" in row else None, G_l, G_h,
+                                  tuple(row[f"a{i + 1}"].value for i in range(len(s.a))), row["n"].value)
+        return sp
+
+    def redraw(_=None):
+        with out:
+            out.clear_output(wait=True)
+            sp = specs_now()
+            fig, ax = plt.subplots(2, 4, figsize=(15, 6))
+            try:
+                Ws = {k: from_spec(v) for k, v in sp.items()}
+                plot_weights(Ws, ax[0])
+                des = nominal_design(G, sp, step)
+                plot_pose_response(des.t, des.y, step, ax[1, :3],
+                                   title=f"nominal loop: gamma = {des.gamma:.3g}, "
+                                         f"settling {des.settling:.2f} s")
+                ax[1, 3].plot(des.t, des.u)
+                ax[1, 3].set_xlabel("time [s]")
+                ax[1, 3].set_ylabel("u [m/s^2, rad/s^2]")
+            except (ValueError, RuntimeError) as e:
+                ax[1, 0].text(0, 0.5, f"no design: {e}", wrap=True)
+            fig.tight_layout()
+            plt.show()
+
+    for row in sliders.values():
+        for s in row.values():
+            s.observe(redraw, names="value")
+    redraw()
+    boxes = [w.VBox(list(row.values())) for row in sliders.values()]
+    return w.VBox([w.HBox(boxes), out])
