@@ -1,0 +1,26 @@
+"""dexlib.robust: mu analysis and mu-synthesis for python-control StateSpace systems.
+
+Knows nothing of hands.  Names and meanings follow MATLAB's Robust Control Toolbox:
+
+- :func:`mussv`      bounds of the structured singular value (real, complex, mixed blocks)
+- :func:`robstab`    robust stability margin of an M-Delta loop
+- :func:`hinfsyn`    H-infinity synthesis with the standard assumptions checked first
+- :func:`dksyn`      D-K iteration (alias :func:`musyn`)
+- :func:`balred`     balanced truncation, unstable part kept whole
+- :func:`save_controller`, :func:`load_controller`  controller files (.npz / .mat)
+
+Block structures are MATLAB ``blk`` rows: ``[-k, 0]`` real repeated scalar, ``[k, 0]``
+complex repeated scalar, ``[p, q]`` full complex p x q block.
+"""
+from .blocks import Block, parse_blk
+from .dk import DKResult, dksyn, musyn
+from .hinf import AssumptionError, HinfResult, check_assumptions, hinfnorm, hinfsyn
+from .io import closed_loop, load_controller, save_controller, uncertain_closed_loop
+from .mu import MuResult, freqresp, mussv
+from .reduce import Reduction, balred
+from .robstab import RobstabResult, robstab, spectral_abscissa
+
+__all__ = ["Block", "parse_blk", "DKResult", "dksyn", "musyn", "AssumptionError", "HinfResult",
+           "check_assumptions", "hinfnorm", "hinfsyn", "closed_loop", "load_controller",
+           "save_controller", "uncertain_closed_loop", "MuResult", "freqresp", "mussv",
+           "Reduction", "balred", "RobstabResult", "robstab", "spectral_abscissa"]

@@ -34,6 +34,22 @@ def _invariant_zeros(A, B, C, D) -> np.ndarray:
     return z[np.isfinite(z)]
 
 
+def balance(P: ct.StateSpace) -> ct.StateSpace:
+    """A diagonal state-coordinate scaling of P that balances [A B; C 0] (LAPACK's gebal
+    without permutation): the same input-output system, far better conditioned when states
+    of very different magnitude meet (the paper's weights span eight decades)."""
+    A, B, C, D = (np.asarray(M, float) for M in (P.A, P.B, P.C, P.D))
+    n = A.shape[0]
+    if n == 0:
+        return P
+    m, p = B.shape[1], C.shape[0]
+    big = np.zeros((n + m + p, n + m + p))
+    big[:n, :n], big[:n, n:n + m], big[n + m:, :n] = A, B, C
+    _, (sc, _) = sla.matrix_balance(big, permute=False, separate=True)
+    T = sc[:n] / np.sqrt(sc[n:].prod() ** (1.0 / (m + p))) if m + p else sc[:n]
+    return ct.ss(A * (1 / T)[:, None] * T[None, :], B / T[:, None], C * T[None, :], D)
+
+
 def check_assumptions(P: ct.StateSpace, nmeas: int, ncon: int, tol: float = 1e-12) -> dict:
     """Check the standard H-infinity assumptions (A1)-(A4) of a generalized plant.
 
@@ -110,6 +126,7 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
     RuntimeError
         When no admissible controller was found.
     """
+    P = balance(P)
     if check:
         check_assumptions(P, nmeas, ncon)
     A, B, C, D = (np.asarray(M, float) for M in (P.A, P.B, P.C, P.D))

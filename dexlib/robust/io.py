@@ -1,0 +1,77 @@
+"""Saving and loading designed controllers with the generalized plant they were designed
+for, so that anyone can rebuild F_u(F_l(P, K), Delta) from the file alone (.npz, and a .mat
+twin for MATLAB users)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import control as ct
+import numpy as np
+import scipy.io
+
+
+def save_controller(path: str | Path, K: ct.StateSpace, P: ct.StateSpace, sizes: dict, blk,
+                    margin_lower: float, margin_upper: float, **extra) -> None:
+    """Write K (continuous time) and P (inputs [w, d, u], outputs [z, e, y]) to ``path``
+    (.npz) and its .mat twin, atomically (temporary files, then rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    data = dict(K_A=np.asarray(K.A, float), K_B=np.asarray(K.B, float), K_C=np.asarray(K.C, float),
+                K_D=np.asarray(K.D, float), P_A=np.asarray(P.A, float), P_B=np.asarray(P.B, float),
+                P_C=np.asarray(P.C, float), P_D=np.asarray(P.D, float), blk=np.asarray(blk),
+                margin_lower=float(margin_lower), margin_upper=float(margin_upper),
+                **{k: int(v) for k, v in sizes.items()}, **extra)
+    for k in ("nw", "nd", "nu", "nz", "ne", "ny"):
+        if k not in data:
+            raise ValueError(f"sizes must give {k}")
+    if data["P_B"].shape[1] != data["nw"] + data["nd"] + data["nu"] or \
+            data["P_C"].shape[0] != data["nz"] + data["ne"] + data["ny"]:
+        raise ValueError("P's input/output sizes do not add up to nw + nd + nu / nz + ne + ny")
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez(tmp, **data)
+    mat = path.with_suffix(".mat")
+    tmpm = path.with_suffix(".tmp.mat")
+    scipy.io.savemat(tmpm, data)
+    tmp.replace(path)
+    tmpm.replace(mat)
+
+
+def load_controller(path: str | Path) -> dict:
+    """Read a controller file: the arrays plus ``K`` and ``P`` as StateSpace systems."""
+    with np.load(path) as f:
+        d = {k: f[k] for k in f.files}
+    for k in ("nw", "nd", "nu", "nz", "ne", "ny"):
+        d[k] = int(d[k])
+    d["K"] = ct.ss(d["K_A"], d["K_B"], d["K_C"], d["K_D"])
+    d["P"] = ct.ss(d["P_A"], d["P_B"], d["P_C"], d["P_D"])
+    return d
+
+
+def closed_loop(d: dict) -> ct.StateSpace:
+    """F_l(P, K) from a loaded controller file: inputs [w, d], outputs [z, e]."""
+    from ..plant import lft_lower
+    return lft_lower(d["P"], d["K"], d["ny"], d["nu"])
+
+
+def uncertain_closed_loop(d: dict, Delta) -> ct.StateSpace:
+    """F_u(F_l(P, K), Delta): the loop with the uncertainty channels closed, inputs d,
+    outputs e.
+
+    Raises
+    ------
+    ValueError
+        When the loop is ill-posed for this Delta.
+    """
+    CL = closed_loop(d)
+    nw, nz = d["nw"], d["nz"]
+    A, B, C, D = (np.asarray(X, float) for X in (CL.A, CL.B, CL.C, CL.D))
+    B1, B2 = B[:, :nw], B[:, nw:]
+    C1, C2 = C[:nz], C[nz:]
+    D11, D12, D21, D22 = D[:nz, :nw], D[:nz, nw:], D[nz:, :nw], D[nz:, nw:]
+    Delta = np.asarray(Delta, float)
+    X = np.eye(nz) - D11 @ Delta
+    if np.linalg.cond(X) > 1e12:
+        raise ValueError("I - D11 Delta is singular: the loop is ill-posed for this Delta")
+    Xi = np.linalg.solve(X, np.eye(nz))
+    W = Delta @ Xi          # w = W (C1 x + D12 d)
+    return ct.ss(A + B1 @ W @ C1, B2 + B1 @ W @ D12, C2 + D21 @ W @ C1, D22 + D21 @ W @ D12)
