@@ -99,3 +99,40 @@ def plot_pose_response(t, y, ref, ax=None, title: str = "", channels=CHANNELS_2D
     if title:
         ax[0].set_title(title, loc="left")
     return ax
+
+
+def plot_mu(omega, upper, lower=None, ax=None, label: str = "mu", title: str = ""):
+    """Bounds of mu against frequency (omega = 0 drawn at the left edge)."""
+    omega = np.asarray(omega, float)
+    w = np.where(omega > 0, omega, np.nan)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 3.4))
+    ax.semilogx(w, upper, label=f"{label} upper bound")
+    if lower is not None:
+        ax.semilogx(w, lower, "--", label=f"{label} lower bound")
+    ax.set_xlabel("frequency [rad/s]")
+    ax.set_ylabel("mu [-]")
+    ax.grid(True, which="both", lw=0.3)
+    ax.legend()
+    if title:
+        ax.set_title(title)
+    return ax
+
+
+def plot_dscales(omega, dscales, fits, names, ax=None):
+    """D-scales found by the mu upper bound (sqrt of the z^H D z scalings) and their fits."""
+    from .robust import freqresp
+    omega = np.asarray(omega, float)
+    k = omega > 0
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 3.4))
+    for i, name in enumerate(names):
+        line, = ax.loglog(omega[k], np.sqrt(dscales[k, i]), ".", ms=3, label=f"D {name} (data)")
+        if fits:
+            H = np.abs(freqresp(fits[i], omega[k])[:, 0, 0])
+            ax.loglog(omega[k], H, "-", color=line.get_color(), label=f"D {name} (fit)")
+    ax.set_xlabel("frequency [rad/s]")
+    ax.set_ylabel("|D(j omega)| [-]")
+    ax.grid(True, which="both", lw=0.3)
+    ax.legend(fontsize=8)
+    return ax

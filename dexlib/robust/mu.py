@@ -43,8 +43,12 @@ def freqresp(sys: ct.StateSpace, omega) -> np.ndarray:
     H, Q = sla.hessenberg(A, calc_q=True)
     Bq, Cq = Q.T @ B, C @ Q
     I = np.eye(n)
-    for k, w in enumerate(omega):
-        out[k] = Cq @ sla.solve(1j * w * I - H, Bq) + D
+    with warnings.catch_warnings():
+        # slow weight poles beside fast ones make (j w I - A) ill-conditioned; the solve is
+        # still accurate to the system's own conditioning
+        warnings.simplefilter("ignore", sla.LinAlgWarning)
+        for k, w in enumerate(omega):
+            out[k] = Cq @ sla.solve(1j * w * I - H, Bq) + D
     return out
 
 

@@ -1,0 +1,110 @@
+"""The paper's robust controller (Sec. IV-A, VI-C): P_general for a hand's LFT model, D-K
+iteration, model reduction, the robust stability margin with real mu, and a brute-force check
+of robust stability over the uncertainty box.  Glue between :mod:`dexlib.plant` and
+:mod:`dexlib.robust` (which knows nothing of hands)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import product
+from pathlib import Path
+
+import control as ct
+import numpy as np
+
+from . import plant as pl
+from .robust import (DKResult, Reduction, RobstabResult, balred, dksyn, freqresp, robstab,
+                     save_controller, spectral_abscissa)
+from .robust.blocks import parse_blk
+
+#: Slow modes (the 2.5e-3 rad/s poles of W_perf) are kept whole in the reduction, with the
+#: unstable ones: balancing them beside 1e4 rad/s modes is numerically meaningless.
+SLOW = 1e-2
+
+
+@dataclass
+class RobustDesign:
+    P: ct.StateSpace
+    sizes: dict
+    blk: np.ndarray
+    dk: DKResult
+    K_full: ct.StateSpace
+    K: ct.StateSpace               #: the reduced controller
+    reduction: Reduction | None
+    margin_full: RobstabResult
+    margin: RobstabResult          #: of the reduced controller
+    reduction_error: float         #: max over frequency of ||K - K_r|| / ||K||
+
+
+def uncertainty_loop(P, K, sizes) -> ct.StateSpace:
+    """M = the closed loop seen by Delta (w -> z) of F_l(P, K)."""
+    CL = pl.lft_lower(P, K, sizes["ny"], sizes["nu"])
+    return CL[: sizes["nz"], : sizes["nw"]]
+
+
+def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: int = 4,
+           progress: bool = True, verbose: bool = True, weights: dict | None = None) -> RobustDesign:
+    """D-K iteration on P_general (Fig. 2) for the LFT model ``plant`` (Eq. 15), then
+    balanced truncation to ``order`` states (None: keep the full controller).
+
+    Raises
+    ------
+    RuntimeError
+        When the reduced controller no longer stabilizes the nominal loop (choose a larger
+        order).
+    """
+    P = pl.generalized_plant(plant, weights)
+    s = pl.sizes(P)
+    blk = np.asarray(plant["blk"])
+    res = dksyn(P, s["ny"], s["nu"], blk, max_iter=max_iter, fit_order=fit_order,
+                progress=progress, verbose=verbose)
+    m_full = robstab(uncertainty_loop(P, res.K, s), blk)
+    red, K = None, res.K
+    err = 0.0
+    if order is not None and order < res.K.nstates:
+        red = balred(res.K, order, stab_tol=SLOW)
+        K = red.K
+        om = np.logspace(-4, 6, 400)
+        Hf, Hr = freqresp(res.K, om), freqresp(K, om)
+        err = float((np.linalg.norm(Hf - Hr, axis=(1, 2)) / np.linalg.norm(Hf, axis=(1, 2))).max())
+        CL = pl.lft_lower(P, K, s["ny"], s["nu"])
+        if np.linalg.eigvals(CL.A).real.max() >= 0:
+            raise RuntimeError(f"the controller reduced to {order} states does not stabilize the "
+                               f"nominal loop: choose a larger order")
+    m_red = robstab(uncertainty_loop(P, K, s), blk) if red is not None else m_full
+    return RobustDesign(P, s, blk, res, res.K, K, red, m_full, m_red, err)
+
+
+def expand_delta(blk, deltas) -> np.ndarray:
+    """Delta = diag(delta_i I_{k_i}) for the real repeated-scalar structure ``blk``."""
+    blocks = parse_blk(blk)
+    if any(b.kind != "real" for b in blocks):
+        raise ValueError("expand_delta is for real repeated-scalar structures")
+    return np.diag(np.concatenate([np.full(b.rows, d) for b, d in zip(blocks, deltas)]))
+
+
+def brute_force(M: ct.StateSpace, blk, scale: float, n_random: int = 1000, seed: int = 0) -> dict:
+    """Closed-loop stability at every vertex of the box scale * [-1, 1]^n and at ``n_random``
+    uniform random points inside it (``seed`` for reproducibility).
+
+    Returns
+    -------
+    dict
+        ``vertices`` and ``random``: how many of each were stable, their totals, and
+        ``worst``: the largest closed-loop spectral abscissa met (1/s).
+    """
+    nb = len(parse_blk(blk))
+    rng = np.random.default_rng(seed)
+    verts = [np.array(v) for v in product((-1.0, 1.0), repeat=nb)]
+    pts = rng.uniform(-1.0, 1.0, size=(n_random, nb))
+    a_v = [spectral_abscissa(M, expand_delta(blk, scale * v)) for v in verts]
+    a_r = [spectral_abscissa(M, expand_delta(blk, scale * p)) for p in pts]
+    return dict(vertices=int(np.sum(np.array(a_v) < 0)), n_vertices=len(verts),
+                random=int(np.sum(np.array(a_r) < 0)), n_random=n_random,
+                worst=float(max(max(a_v), max(a_r))))
+
+
+def save(d: RobustDesign, path: str | Path) -> None:
+    """models/controllers/K_*.npz (+ .mat): the reduced K, P, sizes, blk, margins."""
+    save_controller(path, d.K, d.P, d.sizes, d.blk, d.margin.lower, d.margin.upper,
+                    margin_full_lower=d.margin_full.lower, margin_full_upper=d.margin_full.upper,
+                    K_full_order=d.K_full.nstates, mu_peak=d.dk.mu_peak)
