@@ -114,7 +114,10 @@ class _Scaling:
 
 
 def _upper_fast(M, sc: _Scaling, x0=None, maxiter: int = 200):
-    f = lambda x: sc.value_grad(x, M)  # noqa: E731
+    def f(x):
+        v, g = sc.value_grad(x, M)
+        # beta^2 <= 0 already proves mu = 0 (it is unbounded below where G can grow): stop there
+        return (0.0, np.zeros_like(g)) if v <= 0 else (v, g)
     zero = np.zeros(sc.nx)
     f0 = f(zero)[0]
     if x0 is not None:  # a warm start from the previous frequency, unless D = I, G = 0 is better
@@ -310,9 +313,10 @@ def _det_adj(A):
     """det(A) and adj(A) (the adjugate, well defined for singular A) through the SVD."""
     U, sv, Vh = np.linalg.svd(A)
     ph = np.linalg.det(U) * np.linalg.det(Vh)
-    n = len(sv)
-    prod_others = np.array([np.prod(np.delete(sv, i)) for i in range(n)])
-    return ph * np.prod(sv), ph * (Vh.conj().T * prod_others) @ U.conj().T
+    # product of all singular values but the i-th, without dividing by a zero one
+    left = np.concatenate([[1.0], np.cumprod(sv[:-1])])
+    right = np.concatenate([np.cumprod(sv[::-1][:-1])[::-1], [1.0]])
+    return ph * np.prod(sv), ph * (Vh.conj().T * (left * right)) @ U.conj().T
 
 
 def _lower_local(M, pert: _Perturbation, x0, maxiter: int = 100):
@@ -405,6 +409,13 @@ def _lower_local(M, pert: _Perturbation, x0, maxiter: int = 100):
 
 def _lower(M, pert, rng, x_warm=None, mu_up=None, starts: int = 2):
     best, xb = 0.0, None
+    # Along the frequency axis (starts <= 1) a short search suffices: where a real solution
+    # exists the neighbour's is close; where none exists, more iterations do not find one.
+    maxiter = 30 if starts <= 1 else 100
+    if x_warm is not None and starts <= 1:
+        mu, x = _lower_local(M, pert, x_warm, maxiter)
+        if mu > 0:
+            return mu, x
     cands = [] if x_warm is None else [x_warm]
     scale = 1.0 / mu_up if mu_up and mu_up > 0 else 1.0
     # The D-G bound can sit far above real mu, so start at norms from 1/3 to 30 times 1/mu_up.
@@ -416,7 +427,7 @@ def _lower(M, pert, rng, x_warm=None, mu_up=None, starts: int = 2):
                 x0[pert.sl[i]] = sgn * pert.random(rng, scale * 2.0)[pert.sl[i]]
                 cands.append(x0)
     for x0 in cands:
-        mu, x = _lower_local(M, pert, x0)
+        mu, x = _lower_local(M, pert, x0, maxiter)
         if mu > best:
             best, xb = mu, x
     return best, xb

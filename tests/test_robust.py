@@ -1,0 +1,212 @@
+"""dexlib.robust against answers known independently of this code."""
+import control as ct
+import numpy as np
+import pytest
+
+from dexlib.robust import (AssumptionError, balred, check_assumptions, dksyn, freqresp, hinfsyn,
+                           load_controller, mussv, parse_blk, robstab, save_controller,
+                           spectral_abscissa, uncertain_closed_loop, closed_loop)
+from dexlib.robust import blocks as bl
+from dexlib.robust.dscale import fit_magnitude
+
+
+def test_parse_blk_matlab_rows():
+    b = parse_blk([[-2, 0], [3, 0], [2, 4]])
+    assert [(x.kind, x.rows, x.cols) for x in b] == [("real", 2, 2), ("complex", 3, 3), ("full", 2, 4)]
+    for bad in ([[0, 0]], [[-1, 2]], [[1.5, 0]], np.zeros((0, 2))):
+        with pytest.raises(ValueError):
+            parse_blk(bad)
+
+
+def test_real_and_complex_mu_differ_rank_one():
+    """M = a b^H: det(I - M Delta) = 1 - sum_i conj(b_i) a_i delta_i.  With c = (1, j):
+    complex mu = |c_1| + |c_2| = 2; real delta must cancel Im, so delta = (1, 0): real mu = 1."""
+    M = np.outer([1, 1j], [1, 1]).astype(complex)
+    r = mussv(M, [[-1, 0], [-1, 0]])
+    c = mussv(M, [[1, 0], [1, 0]])
+    assert r.peak_upper == pytest.approx(1.0, rel=1e-3) and r.peak_lower == pytest.approx(1.0, rel=1e-6)
+    assert c.peak_upper == pytest.approx(2.0, rel=1e-3) and c.peak_lower == pytest.approx(2.0, rel=1e-6)
+
+
+def test_real_mu_of_a_complex_scalar_is_zero():
+    r = mussv(np.array([[2j]]), [[-1, 0]])
+    assert r.peak_upper < 1e-6 and r.peak_lower == 0.0
+
+
+def test_full_block_is_max_singular_value(rng):
+    A = rng.normal(size=(4, 3)) + 1j * rng.normal(size=(4, 3))
+    r = mussv(A, [[3, 4]])
+    s = np.linalg.svd(A, compute_uv=False)[0]
+    assert r.peak_upper == pytest.approx(s, rel=1e-9)
+    assert r.peak_lower == pytest.approx(s, rel=1e-6)
+
+
+def test_diagonal_D_gives_spectral_radius():
+    """D = diag(1, 10) makes D M D^-1 = [[1, 1], [1, 1]] normal: mu = rho(M) = 2."""
+    M = np.array([[1, 10], [0.1, 1]], complex)
+    r = mussv(M, [[1, 0], [1, 0]])
+    assert r.peak_upper == pytest.approx(2.0, rel=1e-6)
+    assert r.peak_lower == pytest.approx(2.0, rel=1e-6)
+
+
+def test_lower_never_above_upper_and_delta_is_singular(rng):
+    for blk in ([[-2, 0], [-1, 0]], [[-1, 0], [1, 0], [1, 1]], [[2, 0], [1, 2]]):
+        nr, nc = bl.dims(parse_blk(blk))
+        for _ in range(4):
+            M = rng.normal(size=(nc, nr)) + 1j * rng.normal(size=(nc, nr))
+            r = mussv(M, blk)
+            assert r.peak_lower <= r.peak_upper * (1 + 1e-9)
+            if r.peak_lower > 0:
+                D = r.delta
+                assert abs(np.linalg.det(np.eye(nc) - M @ D)) < 1e-7
+                assert bl.norm(parse_blk(blk), _block_values(D, blk)) == pytest.approx(1 / r.peak_lower, rel=1e-6)
+                # real blocks stay real
+                for b, (rr, cc) in zip(parse_blk(blk), bl.ranges(parse_blk(blk))):
+                    if b.kind == "real":
+                        assert np.allclose(D[rr, cc].imag, 0)
+
+
+def _block_values(D, blk):
+    out = []
+    for b, (r, c) in zip(parse_blk(blk), bl.ranges(parse_blk(blk))):
+        out.append(D[r, c][0, 0] if b.scalar else D[r, c])
+    return out
+
+
+def test_robstab_textbook_loop():
+    """M(s) = 3 / (s + 1)^3 with one real delta: 1 - delta M has a root on the axis at w = 0
+    for delta = 1/3 and at w = sqrt(3) for delta = -8/3: the margin is 1/3, at w = 0."""
+    M = ct.ss(ct.tf([3.0], np.polymul([1, 1], np.polymul([1, 1], [1, 1]))))
+    r = robstab(M, [[-1, 0]])
+    assert r.lower == pytest.approx(1 / 3, rel=2e-3)
+    assert r.upper == pytest.approx(1 / 3, rel=2e-3)
+    assert r.critical_frequency == pytest.approx(0.0, abs=1e-3)
+    # the destabilizing perturbation: marginal at the margin, unstable just beyond
+    assert spectral_abscissa(M, 1.01 * r.delta.real) > 0
+    assert spectral_abscissa(M, 0.99 * r.delta.real) < 0
+
+
+def test_robstab_finite_frequency_crossing():
+    """With delta restricted by sign... use -M: now delta M = -delta 3/(s+1)^3 crosses at
+    w = sqrt(3) for delta = -1/(-0.375 * -1) ... closed form: margin 8/3 at w = sqrt(3)."""
+    M = ct.ss(ct.tf([-3.0], np.polymul([1, 1], np.polymul([1, 1], [1, 1]))))
+    # 1 - delta M(s) = 0 at s = 0 needs delta = -1/3; the margin is still 1/3 at w = 0
+    r = robstab(M, [[-1, 0]])
+    assert r.upper == pytest.approx(1 / 3, rel=2e-3)
+    # a loop whose real crossing is only at w = sqrt(3): M(s) = 3 s^2 / (s + 1)^3 ... use
+    # M(s) = 3 / (s + 1)^3 - 3 / 1 shifted: G(s) = 3/(s+1)^3 - 3 has G(0) = 0, G(j sqrt3) = -3.375
+    G = ct.ss(ct.tf([3.0], np.polymul([1, 1], np.polymul([1, 1], [1, 1])))) + ct.ss([], [], [], [[-3.0]])
+    r = robstab(G, [[-1, 0]])
+    assert r.upper == pytest.approx(1 / 3.375, rel=2e-3)
+    assert r.critical_frequency == pytest.approx(np.sqrt(3), rel=2e-3)
+    assert r.lower <= r.upper * (1 + 1e-9)
+    H = freqresp(G, [r.critical_frequency])[0]
+    assert abs(np.linalg.det(np.eye(1) - H @ r.delta)) < 1e-3
+
+
+def test_hinfsyn_agrees_with_python_control_and_achieves_gamma():
+    """Mixed sensitivity for G = 1/(s+1): z = [r - G u; 0.1 u], y = r - G u.  Our bounded
+    synthesis (balanced plant, SB10AD bisection from a finite gamma) and python-control's
+    hinfsyn must agree on the optimal gamma, and the closed loop must achieve it."""
+    P = ct.ss([[-1.0]], [[0.0, 1.0]], [[-1.0], [0.0], [-1.0]], [[1.0, 0.0], [0.0, 0.1], [1.0, 0.0]])
+    r = hinfsyn(P, 1, 1, gtol=1e-6)
+    Kc, CLc, gam_c, _ = ct.hinfsyn(P, 1, 1)
+    from dexlib.robust import hinfnorm
+    assert r.gamma == pytest.approx(gam_c, rel=1e-3)
+    assert hinfnorm(r.CL)[0] <= r.gamma * (1 + 1e-3)
+    assert 0.5 < r.gamma < 2.0   # |S| <= 1 is not beatable at high frequency (z1 -> r)
+
+
+def test_assumption_checks_name_the_failure():
+    P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[0.0, 0.0], [1.0, 0.0]])
+    with pytest.raises(AssumptionError, match=r"\(A2\) D12"):
+        check_assumptions(P, 1, 1)
+    # a zero of (A, B2, C1, D12) on the imaginary axis: C1 sees nothing at w = 0
+    P = ct.ss([[0.0, 1.0], [-1.0, 0.0]], [[0.0, 0.0], [1.0, 1.0]], [[1.0, 0.0], [1.0, 0.0]],
+              [[0.0, 0.0], [1.0, 0.0]])
+    with pytest.raises(AssumptionError):
+        check_assumptions(P, 1, 1)
+
+
+def test_dk_iteration_skogestad_distillation():
+    """Skogestad & Postlethwaite (2005), Sec. 8.12.4, Table 8.2: the distillation column with
+    input uncertainty; three iterations with 4th-order D-scale fits.  Reference peak mu 1.0368
+    (the same problem as reproduced by dkpy's documented example of Table 8.2)."""
+    G0 = np.array([[87.8, -86.4], [108.2, -109.6]])
+    G = ct.ss(-np.eye(2) / 75, G0 / 75, np.eye(2), np.zeros((2, 2)),
+              inputs=["ug[0]", "ug[1]"], outputs=["yg[0]", "yg[1]"], name="G")
+    wp, wi = ct.ss(ct.tf([0.5, 0.05], [1, 1e-6])), ct.ss(ct.tf([1, 0.2], [0.5, 1]))
+    Wp = ct.ss(ct.append(wp, wp), inputs=["v[0]", "v[1]"], outputs=["zp[0]", "zp[1]"], name="Wp")
+    Wi = ct.ss(ct.append(wi, wi), inputs=["u[0]", "u[1]"], outputs=["zi[0]", "zi[1]"], name="Wi")
+    s1 = ct.summing_junction(inputs=["u", "udel"], output="ug", dimension=2, name="s1")
+    s2 = ct.summing_junction(inputs=["yg", "w"], output="v", dimension=2, name="s2")
+    neg = ct.ss([], [], [], -np.eye(2), inputs=["v[0]", "v[1]"], outputs=["y[0]", "y[1]"], name="neg")
+    ins = ["udel[0]", "udel[1]", "w[0]", "w[1]", "u[0]", "u[1]"]
+    outs = ["zi[0]", "zi[1]", "zp[0]", "zp[1]", "y[0]", "y[1]"]
+    P = ct.ss(ct.interconnect([G, Wp, Wi, s1, s2, neg], inplist=ins, outlist=outs,
+                              inputs=ins, outputs=outs))
+    r = dksyn(P, 2, 2, [[1, 0], [1, 0]], omega=np.logspace(-3, 3, 61), max_iter=2, fit_order=4,
+              tol=0.0, progress=False, verbose=False)
+    assert r.mu_peak == pytest.approx(1.0368, rel=0.03)
+    assert r.history["mu_upper"].iloc[0] == pytest.approx(1.18, rel=0.01)   # first H-inf design
+    assert len(r.history) == 3
+
+
+def test_dscale_fit_is_stable_minimum_phase():
+    om = np.logspace(-2, 2, 50)
+    target = np.abs((1j * om + 0.5) / (1j * om + 5.0)) * 3.0
+    D = fit_magnitude(om, target, 1)
+    assert np.linalg.eigvals(D.A).real.max() < 0
+    z = np.asarray(D.A - D.B @ np.linalg.inv(D.D) @ D.C)
+    assert np.linalg.eigvals(z).real.max() < 0
+    assert np.allclose(np.abs(freqresp(D, om)[:, 0, 0]), target, rtol=1e-4)
+
+
+def test_balred_matches_full_and_keeps_unstable_part(rng):
+    A = np.diag([-1.0, -2.0, -50.0, -80.0, 0.5])
+    B = rng.normal(size=(5, 2))
+    C = rng.normal(size=(2, 5))
+    C[:, 2:4] *= 1e-4   # two weak fast modes
+    K = ct.ss(A, B, C, np.zeros((2, 2)))
+    red = balred(K, 3)
+    assert red.n_unstable == 1
+    assert np.sum(np.linalg.eigvals(red.K.A).real > 0) == 1
+    om = np.logspace(-2, 3, 100)
+    Gs_err = np.abs(freqresp(K, om) - freqresp(red.K, om)).max()
+    assert Gs_err <= red.bound * 1.01 + 1e-12
+    with pytest.raises(ValueError, match="unstable"):
+        balred(K, 0)
+
+
+def test_controller_file_rebuilds_the_loop(tmp_path):
+    P = ct.ss([[-1.0]], [[1.0, 1.0, 1.0]], [[1.0], [1.0], [1.0]],
+              [[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
+    K = ct.ss([[-3.0]], [[1.0]], [[-2.0]], [[0.0]])
+    sizes = dict(nw=1, nd=1, nu=1, nz=1, ne=1, ny=1)
+    save_controller(tmp_path / "K.npz", K, P, sizes, [[-1, 0]], 1.5, 1.6)
+    assert (tmp_path / "K.mat").exists() and not list(tmp_path.glob("*.tmp*"))
+    f = load_controller(tmp_path / "K.npz")
+    CL = closed_loop(f)
+    from dexlib.plant import lft_lower
+    ref = lft_lower(P, K, 1, 1)
+    om = [0.0, 1.0, 10.0]
+    assert np.allclose(freqresp(CL, om), freqresp(ref, om))
+    # F_u with Delta = 0 is the performance part of the closed loop
+    assert np.allclose(freqresp(uncertain_closed_loop(f, np.zeros((1, 1))), om), freqresp(CL[1:, 1:], om))
+
+
+def test_paper_controller_file_is_robustly_stable():
+    """K_2d.npz (notebook 03) rebuilds the loop from the file alone and is robustly stable
+    for the full 40% / 50% box: margin >= 1, by a fresh analysis and at the box's vertices."""
+    from dexlib import MODELS
+    from dexlib.design import brute_force, uncertainty_loop
+    f = load_controller(MODELS / "controllers" / "K_2d.npz")
+    sizes = {k: f[k] for k in ("nw", "nd", "nu", "nz", "ne", "ny")}
+    M = uncertainty_loop(f["P"], f["K"], sizes)
+    r = robstab(M, f["blk"])
+    assert r.lower >= 1.0 and float(f["margin_lower"]) >= 1.0
+    assert r.lower == pytest.approx(float(f["margin_lower"]), rel=1e-3)
+    bf = brute_force(M, f["blk"], 1.0, n_random=50, seed=1)
+    assert bf["vertices"] == bf["n_vertices"] and bf["random"] == bf["n_random"]
+    # and the destabilizing perturbation found really destabilizes
+    assert spectral_abscissa(M, 1.01 * r.delta.real) > 0
