@@ -19,14 +19,29 @@ test: $(STAMP)
 	$(PY) -m pytest -q tests
 	$(PY) -m pytest -q --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
 
+SRC     := $(wildcard dexlib/*.py dexlib/robust/*.py)
+RUN_NB   = $(PY) -m jupyter nbconvert --to notebook --execute --inplace --ExecutePreprocessor.timeout=1200
+DONE     = figures/data/.done-
+
 # Execute every notebook in place (outputs stored, as committed), in order.
 notebooks: $(STAMP)
-	for nb in $(NB); do \
-	  $(PY) -m jupyter nbconvert --to notebook --execute --inplace \
-	    --ExecutePreprocessor.timeout=1200 $$nb || exit 1; done
+	for nb in $(NB); do $(RUN_NB) $$nb || exit 1; done
 
-# The main job: the whole pipeline, which writes models/controllers/ and figures/.
-figures: notebooks
+# The main job: the whole pipeline, which writes models/controllers/ and figures/.  Each
+# notebook reruns only when it, the library, or what it reads has changed.
+figures: $(DONE)01 $(DONE)02 $(DONE)03
+
+$(DONE)01: notebooks/01_lft_model.ipynb models/planar_hand.xml models/hand3d.xml $(SRC) | $(STAMP)
+	$(RUN_NB) $<
+	@mkdir -p figures/data && touch $@
+
+$(DONE)02: notebooks/02_weighting_functions.ipynb $(DONE)01 $(SRC) | $(STAMP)
+	$(RUN_NB) $<
+	@touch $@
+
+$(DONE)03: notebooks/03_dk_iteration.ipynb $(DONE)01 $(SRC) | $(STAMP)
+	$(RUN_NB) $<
+	@touch $@
 
 bench: $(STAMP)
 	$(PY) -m dexlib.bench

@@ -89,3 +89,13 @@ def test_missing_contact_is_named(any_hand):
     mujoco.mj_forward(h.model, d)
     with pytest.raises(ValueError, match="no contact between the object and tip"):
         h.contacts(d)
+
+
+def test_settling_time_metric():
+    from dexlib.metrics import settling_time
+    t = np.linspace(0, 10, 10001)
+    y = 1 - np.exp(-t)             # first order: enters the 5% band at t = ln 20
+    assert settling_time(t, y, y_final=1.0, y_start=0.0) == pytest.approx(np.log(20), abs=2e-3)
+    assert settling_time(t, np.column_stack([y, 1 - np.exp(-2 * t)]), y_final=[1, 1], y_start=[0, 0]) \
+        == pytest.approx(np.log(20), abs=2e-3)
+    assert settling_time(t, np.sin(t), y_final=0.0, y_start=1.0) == np.inf

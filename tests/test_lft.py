@@ -8,22 +8,22 @@ from dexlib.dynamics import composite_dynamics
 from dexlib.robust import hinf
 
 
-@pytest.fixture(scope="module")
-def model2d():
-    h = hand.load(hand.PLANAR_HAND)
+def _model(path):
+    h = hand.load(path)
     h.reset()
     unc = lft.uncertainty_of(h)
     M = composite_dynamics(h).M
     return h, unc, M, lft.uncertain_plant(M, unc)
+
+
+@pytest.fixture(scope="module")
+def model2d():
+    return _model(hand.PLANAR_HAND)
 
 
 @pytest.fixture(scope="module")
 def model3d():
-    h = hand.load(hand.HAND_3D)
-    h.reset()
-    unc = lft.uncertainty_of(h)
-    M = composite_dynamics(h).M
-    return h, unc, M, lft.uncertain_plant(M, unc)
+    return _model(hand.HAND_3D)
 
 
 @pytest.mark.parametrize("which", ["model2d", "model3d"])
@@ -156,3 +156,24 @@ def test_d_LTI_vanishes_for_a_known_object(model2d):
     xdd = np.array([0.3, -0.2, 1.0])
     assert np.allclose(lft.d_LTI(1.1 * M, M, xdd, np.zeros((3, 3)), np.zeros(3)), 0)
     assert np.allclose(lft.d_LTI(M, M, xdd, np.eye(3), np.ones(3)), 0)
+
+
+def test_tuning_panel_builds_and_redraws(model2d):
+    """The ipywidgets panel of notebook 02 renders and survives a slider move."""
+    import matplotlib
+    matplotlib.use("Agg")
+    from dexlib import tuning
+    _, _, _, G = model2d
+    panel = tuning.weight_panel(G, step=np.array([0.011, -0.01, 0.087]))
+    sliders = panel.children[0].children[0].children      # W_perf's column
+    sliders[0].value = sliders[0].value * 2               # move omega_c of W_perf
+    assert len(panel.children) == 2
+
+
+def test_nominal_design_step_settles(model2d):
+    from dexlib import tuning
+    _, _, _, G = model2d
+    des = tuning.nominal_design(G, step=np.array([0.011, -0.01, 0.087]))
+    assert des.gamma == pytest.approx(16.28, rel=1e-2)
+    assert np.allclose(des.y[-1], [0.011, -0.01, 0.087], rtol=1e-3, atol=1e-6)
+    assert 0 < des.settling < 3.0

@@ -187,7 +187,7 @@ def test_controller_file_rebuilds_the_loop(tmp_path):
     assert (tmp_path / "K.mat").exists() and not list(tmp_path.glob("*.tmp*"))
     f = load_controller(tmp_path / "K.npz")
     CL = closed_loop(f)
-    from dexlib.plant import lft_lower
+    from dexlib.robust.interconnect import lft_lower
     ref = lft_lower(P, K, 1, 1)
     om = [0.0, 1.0, 10.0]
     assert np.allclose(freqresp(CL, om), freqresp(ref, om))

@@ -17,6 +17,7 @@ import pandas as pd
 from . import blocks as bl
 from .dscale import fit_magnitude, scaling_system
 from .hinf import hinfsyn
+from .interconnect import lft_lower
 from .mu import default_omega, mussv
 
 
@@ -37,11 +38,6 @@ def _inv(D: ct.StateSpace) -> ct.StateSpace:
     if A.shape[0] == 0:
         return ct.ss([], [], [], Di)
     return ct.ss(A - B @ Di @ C, B @ Di, -Di @ C, Di)
-
-
-def lft_lower(P, K, nmeas, ncon):
-    from ..plant import lft_lower as _l
-    return _l(P, K, nmeas, ncon)
 
 
 def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: int = 6,
@@ -81,8 +77,7 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
     ne = P.noutputs - nc - nmeas
     if nd <= 0 or ne <= 0:
         raise ValueError(f"P has no performance channels left: nd = {nd}, ne = {ne}")
-    blk_an = np.array([[b.rows if b.kind != "full" else b.rows, 0 if b.scalar else b.cols]
-                       for b in bl.as_complex(unc)] + [[nd, ne]])
+    blk_an = np.array([[b.rows, 0 if b.scalar else b.cols] for b in bl.as_complex(unc)] + [[nd, ne]])
     omega = default_omega(P, 120) if omega is None else np.asarray(omega, float)
     om_fit = omega[omega > 0]
     try:

@@ -49,7 +49,7 @@ def load_controller(path: str | Path) -> dict:
 
 def closed_loop(d: dict) -> ct.StateSpace:
     """F_l(P, K) from a loaded controller file: inputs [w, d], outputs [z, e]."""
-    from ..plant import lft_lower
+    from .interconnect import lft_lower
     return lft_lower(d["P"], d["K"], d["ny"], d["nu"])
 
 
