@@ -31,6 +31,7 @@ SPECS = {
         f_n=5.0),
     "hand3d.xml": dict(
         x_o=[0.0, 0.0, 0.1, 0.0, 0.0, 0.0],
+        # face at 25 mm from the centre + 10 mm tip radius - 0.1 mm
         tips={f"f{i + 1}": [0.0349 * c, 0.0349 * s, 0.1]
               for i, (c, s) in enumerate([(1, 0), (0, 1), (-1, 0), (0, -1)])},
         q_init=[0.0, 0.804, 2.378] * 4,
@@ -68,7 +69,6 @@ def solve_ik(hand: hand_mod.Hand, targets: dict, q_init, iters: int = 200, tol: 
         dq = J.T @ np.linalg.solve(J @ J.T + 1e-8 * np.eye(len(e)), e)
         d.qpos[hand.hand_qpos] += dq
     raise RuntimeError(f"IK did not reach the fingertip targets (residual {np.linalg.norm(e):.2e} m)")
-
 
 
 def holding_forces(hand: hand_mod.Hand, comp, f_n: float) -> np.ndarray:

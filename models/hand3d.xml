@@ -155,7 +155,8 @@ The palm's top face lies 30 mm under the cube.
     <touch name="touch_f2" site="tip_f2"/>
     <touch name="touch_f3" site="tip_f3"/>
     <touch name="touch_f4" site="tip_f4"/>
-    <!-- Force/torque on the object from everything it touches, for analysis only. -->
+    <!-- Force/torque on the object from everything it touches, for analysis only: net force
+         (N) and torque (N m) on the object in the world frame. -->
     <contact name="object_wrench" body2="object" data="force torque" reduce="netforce"/>
   </sensor>
 

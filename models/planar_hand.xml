@@ -121,7 +121,8 @@ Mujoco simulation is set to be 1"; the controller assumes 0.5774).
     <touch name="touch_f1" site="tip_f1"/>
     <touch name="touch_f2" site="tip_f2"/>
     <!-- Force/torque on the object from everything it touches (fingertips, palm), for analysis
-         only (Fig. 6c): the controller never reads it. -->
+         only (Fig. 6c): the controller never reads it.  Net force (N) and torque (N m) on the
+         object, in the world frame (at rest in the grasp: the object's weight, upwards). -->
     <contact name="object_wrench" body2="object" data="force torque" reduce="netforce"/>
   </sensor>
 

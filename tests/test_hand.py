@@ -99,3 +99,16 @@ def test_settling_time_metric():
     assert settling_time(t, np.column_stack([y, 1 - np.exp(-2 * t)]), y_final=[1, 1], y_start=[0, 0]) \
         == pytest.approx(np.log(20), abs=2e-3)
     assert settling_time(t, np.sin(t), y_final=0.0, y_start=1.0) == np.inf
+
+
+def test_force_sensor_reads_the_weight_in_the_grasp(any_hand):
+    """At rest the contacts carry exactly the object's weight: the analysis sensor reads
+    m g upwards and no net torque."""
+    h = any_hand
+    d = h.reset()
+    sid = mujoco.mj_name2id(h.model, mujoco.mjtObj.mjOBJ_SENSOR, "object_wrench")
+    a = h.model.sensor_adr[sid]
+    F, T = d.sensordata[a:a + 3], d.sensordata[a + 3:a + 6]
+    weight = -h.model.body_mass[h.object_body] * h.model.opt.gravity
+    assert np.allclose(F, weight, atol=0.02 * np.linalg.norm(weight))
+    assert np.abs(T).max() < 1e-3
