@@ -20,7 +20,8 @@ test: $(STAMP)
 	$(PY) -m pytest -q --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
 
 SRC     := $(wildcard dexlib/*.py dexlib/robust/*.py)
-RUN_NB   = $(PY) -m jupyter nbconvert --to notebook --execute --inplace --ExecutePreprocessor.timeout=1200
+RUN_NB   = $(PY) -m jupyter nbconvert --to notebook --execute --inplace --ExecutePreprocessor.timeout=1200 \
+           --ExecutePreprocessor.record_timing=False
 DONE     = figures/data/.done-
 
 # Execute every notebook in place (outputs stored, as committed), in order.

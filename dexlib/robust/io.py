@@ -32,8 +32,18 @@ def save_controller(path: str | Path, K: ct.StateSpace, P: ct.StateSpace, sizes:
     mat = path.with_suffix(".mat")
     tmpm = path.with_suffix(".tmp.mat")
     scipy.io.savemat(tmpm, data)
+    _fixed_mat_header(tmpm)
     tmp.replace(path)
     tmpm.replace(mat)
+
+
+def _fixed_mat_header(path: Path) -> None:
+    """savemat stamps the creation time into the 116-byte text header of a MAT 5 file;
+    write a fixed one instead so that the same design gives the same file."""
+    text = b"MATLAB 5.0 MAT-file, written by dexlib.robust.save_controller"
+    with open(path, "r+b") as f:
+        f.seek(0)
+        f.write(text.ljust(116, b" "))
 
 
 def load_controller(path: str | Path) -> dict:
