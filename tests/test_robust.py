@@ -210,3 +210,9 @@ def test_paper_controller_file_is_robustly_stable():
     assert bf["vertices"] == bf["n_vertices"] and bf["random"] == bf["n_random"]
     # and the destabilizing perturbation found really destabilizes
     assert spectral_abscissa(M, 1.01 * r.delta.real) > 0
+
+
+def test_hinfsyn_is_time_bounded():
+    P = ct.ss([[-1.0]], [[0.0, 1.0]], [[-1.0], [0.0], [-1.0]], [[1.0, 0.0], [0.0, 0.1], [1.0, 0.0]])
+    with pytest.raises(TimeoutError, match="did not return within"):
+        hinfsyn(P, 1, 1, timeout=1e-6)

@@ -111,13 +111,50 @@ class HinfResult:
     rcond: np.ndarray       #: SB10AD's condition estimates (small values: an ill-conditioned plant)
 
 
+def _sb10ad_bounded(timeout, n, m, p, ncon, nmeas, g, A, B, C, D, gtol):
+    """SB10AD (job 1) in a forked child that is killed after ``timeout`` seconds: SLICOT
+    cannot be interrupted from Python, and a call must not hang."""
+    import multiprocessing as mp
+    try:
+        ctx = mp.get_context("fork")
+    except ValueError:  # pragma: no cover - no fork on this platform: call directly
+        return slycot.sb10ad(n, m, p, ncon, nmeas, g, A, B, C, D, job=1, gtol=gtol)
+    recv, send = ctx.Pipe(duplex=False)
+
+    def child():
+        try:
+            send.send(("ok", slycot.sb10ad(n, m, p, ncon, nmeas, g, A, B, C, D, job=1, gtol=gtol)))
+        except Exception as e:  # noqa: BLE001 - report SLICOT's own error to the parent
+            send.send(("err", str(e)))
+        finally:
+            send.close()
+
+    proc = ctx.Process(target=child, daemon=True)
+    proc.start()
+    send.close()
+    try:
+        if not recv.poll(timeout):
+            proc.kill()
+            raise TimeoutError(f"SLICOT SB10AD did not return within {timeout:g} s (gamma start {g:.3g}); "
+                               f"check the plant's scaling and assumptions")
+        status, val = recv.recv()
+    finally:
+        proc.join(1.0)
+        recv.close()
+    if status == "err":
+        raise RuntimeError(val)
+    return val
+
+
 def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None,
-            gtol: float = 1e-3, max_tries: int = 12, check: bool = True) -> HinfResult:
+            gtol: float = 1e-3, max_tries: int = 12, check: bool = True,
+            timeout: float = 120.0) -> HinfResult:
     """gamma-optimal H-infinity controller of P (last ``nmeas`` outputs, ``ncon`` inputs).
 
     Checks (A1)-(A4) first (:func:`check_assumptions`), then runs SB10AD's bisection (job 1)
     from a finite ``gamma0``; when that gamma is not achievable the start is raised tenfold,
-    at most ``max_tries`` times, so no call runs unbounded.
+    at most ``max_tries`` times, and each SLICOT call is killed after ``timeout`` seconds, so
+    no call runs unbounded.
 
     Raises
     ------
@@ -125,6 +162,8 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
         When the plant violates an assumption.
     RuntimeError
         When no admissible controller was found.
+    TimeoutError
+        When SLICOT did not return within ``timeout`` seconds.
     """
     P = balance(P)
     if check:
@@ -135,7 +174,9 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
     last = None
     for _ in range(max_tries):
         try:
-            out = slycot.sb10ad(n, m, p, ncon, nmeas, g, A, B, C, D, job=1, gtol=gtol)
+            out = _sb10ad_bounded(timeout, n, m, p, ncon, nmeas, g, A, B, C, D, gtol)
+        except TimeoutError:
+            raise
         except Exception as e:  # SLICOT reports an inadmissible start gamma as an error
             last = e
             g *= 10.0
