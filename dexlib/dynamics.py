@@ -136,7 +136,6 @@ def grasp_jacobians(hand: Hand, d: mujoco.MjData, anchors):
     m = hand.model
     dc, nx = hand.d_c, hand.n_x
     R_o = _object_rotation(hand, d)
-    p_o = d.xpos[hand.object_body]
     J = np.zeros((dc * len(anchors), hand.n_q))
     GT = np.zeros((dc * len(anchors), nx))
     jacp = np.zeros((3, m.nv))

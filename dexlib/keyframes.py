@@ -20,7 +20,7 @@ import mujoco
 import numpy as np
 
 from . import hand as hand_mod
-from .dynamics import anchor_contacts, composite_dynamics, grasp_jacobians
+from .dynamics import composite_dynamics
 
 #: Per model: object pose, tip-centre targets (m), IK starting angles, squeeze force f_n (N).
 SPECS = {

@@ -3,7 +3,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from dexlib.dynamics import anchor_contacts, composite_dynamics, grasp_jacobians
+from dexlib.dynamics import anchor_contacts, composite_dynamics
 from dexlib.hand import Q_euler
 
 

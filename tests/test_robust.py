@@ -212,7 +212,13 @@ def test_paper_controller_file_is_robustly_stable():
     assert spectral_abscissa(M, 1.01 * r.delta.real) > 0
 
 
-def test_hinfsyn_is_time_bounded():
+def test_hinfsyn_is_time_bounded(monkeypatch):
+    """A SLICOT call that spins (simulated: it sleeps) is killed and reported."""
+    import time
+    import slycot
+    monkeypatch.setattr(slycot, "sb10ad", lambda *a, **k: time.sleep(30))
     P = ct.ss([[-1.0]], [[0.0, 1.0]], [[-1.0], [0.0], [-1.0]], [[1.0, 0.0], [0.0, 0.1], [1.0, 0.0]])
+    t0 = time.perf_counter()
     with pytest.raises(TimeoutError, match="did not return within"):
-        hinfsyn(P, 1, 1, timeout=1e-6)
+        hinfsyn(P, 1, 1, timeout=0.5)
+    assert time.perf_counter() - t0 < 10

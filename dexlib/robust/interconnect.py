@@ -14,7 +14,7 @@ def lft_lower(P: ct.StateSpace, K: ct.StateSpace, ny: int, nu: int) -> ct.StateS
         When I - D22 D_K is singular.
     """
     A, B, C, D = (np.asarray(M, float) for M in (P.A, P.B, P.C, P.D))
-    n1, m1, p1 = A.shape[0], B.shape[1] - nu, C.shape[0] - ny
+    m1, p1 = B.shape[1] - nu, C.shape[0] - ny
     B1, B2, C1, C2 = B[:, :m1], B[:, m1:], C[:p1], C[p1:]
     D11, D12, D21, D22 = D[:p1, :m1], D[:p1, m1:], D[p1:, :m1], D[p1:, m1:]
     Ak, Bk, Ck, Dk = (np.asarray(M, float) for M in (K.A, K.B, K.C, K.D))
