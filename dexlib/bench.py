@@ -24,7 +24,7 @@ def _timed(f, repeat: int = 1):
 
 def main():
     from . import MODELS, lft, plant as pl
-    from .design import uncertainty_loop
+    from .design import nominal_floor, scale_performance, uncertainty_loop
     from .robust import dksyn, mussv, load_controller
     from .robust.mu import default_omega
 
@@ -32,6 +32,7 @@ def main():
           f"python {platform.python_version()}")
     G = lft.load_plant(MODELS / "controllers" / "plant_2d.npz")
     P = pl.generalized_plant(G)
+    P = scale_performance(P, 1.0 / nominal_floor(P))   # as dexlib.design.design does
     s = pl.sizes(P)
     t_dk, res = _timed(lambda: dksyn(P, s["ny"], s["nu"], G["blk"], max_iter=4, fit_order=2,
                                      progress=False, verbose=False))
@@ -43,7 +44,7 @@ def main():
     t_mu, r = _timed(lambda: mussv(M, f["blk"], om), repeat=2)
     gap = (r.peak_upper - r.peak_lower) / r.peak_upper
     print(f"mussv, planar closed loop, {len(om)} frequencies: {t_mu:.2f} s; peak upper {r.peak_upper:.4f}, "
-          f"lower {r.peak_lower:.4f} (gap {100 * gap:.2f}%)   targets < 5 s, gap < 5%")
+          f"lower {r.peak_lower:.4f} (gap {100 * gap:.2f}%) on the grid and at w = inf   targets < 5 s, gap < 5%")
 
 
 if __name__ == "__main__":

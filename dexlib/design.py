@@ -12,8 +12,8 @@ import control as ct
 import numpy as np
 
 from . import plant as pl
-from .robust import (DKResult, Reduction, RobstabResult, balred, dksyn, freqresp, robstab,
-                     save_controller, spectral_abscissa)
+from .robust import (DKResult, Reduction, RobstabResult, balred, dksyn, freqresp, hinfsyn,
+                     robstab, save_controller, spectral_abscissa)
 from .robust.blocks import parse_blk
 
 #: Slow modes (the 2.5e-3 rad/s poles of W_perf) are kept whole in the reduction, with the
@@ -33,6 +33,7 @@ class RobustDesign:
     margin_full: RobstabResult
     margin: RobstabResult          #: of the reduced controller
     reduction_error: float         #: max over frequency of ||K - K_r|| / ||K||
+    perf_scale: float = 1.0        #: factor on the performance outputs of P (1 / floor when normalized)
 
 
 def uncertainty_loop(P, K, sizes) -> ct.StateSpace:
@@ -41,10 +42,36 @@ def uncertainty_loop(P, K, sizes) -> ct.StateSpace:
     return CL[: sizes["nz"], : sizes["nw"]]
 
 
+def nominal_floor(P: ct.StateSpace) -> float:
+    """The optimal nominal H-infinity norm of P_general (Delta = 0): the best performance any
+    controller reaches.  With the paper's weights it is 16.28, set by the noise path at
+    infinite frequency."""
+    s = pl.sizes(P)
+    return hinfsyn(pl.nominal(P), s["ny"], s["nu"]).gamma
+
+
+def scale_performance(P: ct.StateSpace, alpha: float) -> ct.StateSpace:
+    """P_general with its performance outputs (w_perf, w_u) multiplied by ``alpha``."""
+    s = pl.sizes(P)
+    S = np.ones(P.noutputs)
+    S[s["nz"]: s["nz"] + s["ne"]] = alpha
+    return ct.ss(P.A, P.B, S[:, None] * np.asarray(P.C), S[:, None] * np.asarray(P.D),
+                 inputs=P.input_labels, outputs=P.output_labels)
+
+
 def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: int = 4,
-           progress: bool = True, verbose: bool = True, weights: dict | None = None) -> RobustDesign:
+           progress: bool = True, verbose: bool = True, weights: dict | None = None,
+           normalize: bool = True) -> RobustDesign:
     """D-K iteration on P_general (Fig. 2) for the LFT model ``plant`` (Eq. 15), then
     balanced truncation to ``order`` states (None: keep the full controller).
+
+    Eq. (17) asks for ||D F_l D^-1|| < 1, but with the paper's weights no controller gets the
+    nominal norm below :func:`nominal_floor` (16.28): the D-K objective is then flat in the
+    uncertainty channels and the iteration has no reason to make the loop robust.  With
+    ``normalize`` the performance outputs are divided by that floor first, so that robust
+    performance mu = 1 means "the best nominal performance, held for every Delta", and the
+    iteration trades performance for robustness.  ``normalize=False`` uses the weights as
+    printed.
 
     Raises
     ------
@@ -53,6 +80,8 @@ def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: in
         order).
     """
     P = pl.generalized_plant(plant, weights)
+    alpha = 1.0 / nominal_floor(P) if normalize else 1.0
+    P = scale_performance(P, alpha) if normalize else P
     s = pl.sizes(P)
     blk = np.asarray(plant["blk"])
     res = dksyn(P, s["ny"], s["nu"], blk, max_iter=max_iter, fit_order=fit_order,
@@ -71,7 +100,16 @@ def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: in
             raise RuntimeError(f"the controller reduced to {order} states does not stabilize the "
                                f"nominal loop: choose a larger order")
     m_red = robstab(uncertainty_loop(P, K, s), blk) if red is not None else m_full
-    return RobustDesign(P, s, blk, res, res.K, K, red, m_full, m_red, err)
+    return RobustDesign(P, s, blk, res, res.K, K, red, m_full, m_red, err, alpha)
+
+
+def nominal_performance(d: RobustDesign) -> float:
+    """H-infinity norm of the nominal closed loop d -> e with the paper's weights (undoing the
+    normalization), for the reduced controller."""
+    from .robust import hinfnorm
+    s = d.sizes
+    CL = pl.lft_lower(d.P, d.K, s["ny"], s["nu"])
+    return hinfnorm(CL[s["nz"]:, s["nw"]:])[0] / d.perf_scale
 
 
 def expand_delta(blk, deltas) -> np.ndarray:
@@ -104,7 +142,8 @@ def brute_force(M: ct.StateSpace, blk, scale: float, n_random: int = 1000, seed:
 
 
 def save(d: RobustDesign, path: str | Path) -> None:
-    """models/controllers/K_*.npz (+ .mat): the reduced K, P, sizes, blk, margins."""
+    """models/controllers/K_*.npz (+ .mat): the reduced K, the P it was designed on (its
+    performance outputs scaled by ``perf_scale``), sizes, blk, margins."""
     save_controller(path, d.K, d.P, d.sizes, d.blk, d.margin.lower, d.margin.upper,
                     margin_full_lower=d.margin_full.lower, margin_full_upper=d.margin_full.upper,
-                    K_full_order=d.K_full.nstates, mu_peak=d.dk.mu_peak)
+                    K_full_order=d.K_full.nstates, mu_peak=d.dk.mu_peak, perf_scale=d.perf_scale)

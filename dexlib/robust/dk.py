@@ -32,6 +32,11 @@ class DKResult:
     fits: list = field(default_factory=list)   #: the fitted D(s) used to design the best K
 
 
+def _fit_weight(r):
+    """Weight of each frequency in the D-fit, from mu there relative to its peak."""
+    return r ** 2 + 1e-3
+
+
 def _inv(D: ct.StateSpace) -> ct.StateSpace:
     A, B, C, Dd = (np.asarray(X, float) for X in (D.A, D.B, D.C, D.D))
     Di = np.linalg.inv(Dd)
@@ -117,7 +122,7 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
             break
         # D-step: fit sqrt(d_i) (d_i scales z^H D z) for each uncertainty block
         k = omega > 0
-        weight = (mu.upper[k] / mu.upper.max()) ** 2 + 1e-3
+        weight = _fit_weight(mu.upper[k] / mu.upper.max())
         fits = [fit_magnitude(om_fit, np.sqrt(mu.dscales[k, i]), fit_order, weight)
                 for i in range(len(unc))]
         Dz = scaling_system(fits + [ct.ss([], [], [], [[1.0]])], [b.cols for b in unc] + [ne])

@@ -32,7 +32,9 @@ def fit_magnitude(omega, mag, order: int, weight=None) -> ct.StateSpace:
         k = np.exp(np.sum(w * lm) / np.sum(w))
         return ct.ss([], [], [], [[k]])
     pos = omega[omega > 0]
-    lo, hi = np.log(pos.min()), np.log(pos.max())
+    # poles and zeros a decade inside the grid: a fitted pole at the grid's edge is a nearly
+    # marginal mode of the scaled plant that the data cannot pin down
+    lo, hi = np.log(pos.min() * 10), np.log(pos.max() / 10)
     init = np.linspace(lo, hi, order + 2)[1:-1]
     x0 = np.concatenate([[np.sum(w * lm) / np.sum(w)], init, init])
 
