@@ -42,6 +42,18 @@ def uncertainty_loop(P, K, sizes) -> ct.StateSpace:
     return CL[: sizes["nz"], : sizes["nw"]]
 
 
+def reduce_controller(P: ct.StateSpace, K: ct.StateSpace, order: int, sizes: dict):
+    """Balanced truncation of K to ``order`` states (slow and unstable modes kept whole),
+    checked against the full K: returns (Reduction, largest relative change of K(j w) over
+    1e-4..1e6 rad/s, whether the reduced K still stabilizes the nominal loop)."""
+    red = balred(K, order, stab_tol=SLOW)
+    om = np.logspace(-4, 6, 400)
+    Hf, Hr = freqresp(K, om), freqresp(red.K, om)
+    change = float((np.linalg.norm(Hf - Hr, axis=(1, 2)) / np.linalg.norm(Hf, axis=(1, 2))).max())
+    CL = pl.lft_lower(P, red.K, sizes["ny"], sizes["nu"])
+    return red, change, bool(np.linalg.eigvals(CL.A).real.max() < 0)
+
+
 def nominal_floor(P: ct.StateSpace) -> float:
     """The optimal nominal H-infinity norm of P_general (Delta = 0): the best performance any
     controller reaches.  With the paper's weights it is 16.28, set by the noise path at
@@ -81,7 +93,8 @@ def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: in
     """
     P = pl.generalized_plant(plant, weights)
     alpha = 1.0 / nominal_floor(P) if normalize else 1.0
-    P = scale_performance(P, alpha) if normalize else P
+    if normalize:
+        P = scale_performance(P, alpha)
     s = pl.sizes(P)
     blk = np.asarray(plant["blk"])
     res = dksyn(P, s["ny"], s["nu"], blk, max_iter=max_iter, fit_order=fit_order,
@@ -90,13 +103,9 @@ def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: in
     red, K = None, res.K
     err = 0.0
     if order is not None and order < res.K.nstates:
-        red = balred(res.K, order, stab_tol=SLOW)
+        red, err, stable = reduce_controller(P, res.K, order, s)
         K = red.K
-        om = np.logspace(-4, 6, 400)
-        Hf, Hr = freqresp(res.K, om), freqresp(K, om)
-        err = float((np.linalg.norm(Hf - Hr, axis=(1, 2)) / np.linalg.norm(Hf, axis=(1, 2))).max())
-        CL = pl.lft_lower(P, K, s["ny"], s["nu"])
-        if np.linalg.eigvals(CL.A).real.max() >= 0:
+        if not stable:
             raise RuntimeError(f"the controller reduced to {order} states does not stabilize the "
                                f"nominal loop: choose a larger order")
     m_red = robstab(uncertainty_loop(P, K, s), blk) if red is not None else m_full

@@ -85,10 +85,8 @@ def close_lower(P: ct.StateSpace, K: ct.StateSpace, nmeas: int | None = None,
                 ncon: int | None = None) -> ct.StateSpace:
     """F_l(P, K): close the last ``nmeas`` outputs (e) to the last ``ncon`` inputs (u) of P
     through K (Fig. 3)."""
-    s = sizes(P) if nmeas is None else None
-    ny = nmeas if nmeas is not None else s["ny"]
-    nu = ncon if ncon is not None else s["nu"]
-    return lft_lower(P, K, ny, nu)
+    s = sizes(P)
+    return lft_lower(P, K, s["ny"] if nmeas is None else nmeas, s["nu"] if ncon is None else ncon)
 
 
 def tracking_loop(plant: dict, K: ct.StateSpace) -> ct.StateSpace:

@@ -518,7 +518,7 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
             l2, x2 = _lower(H[k], pert, rng, xs[k], up[k], starts=12)
             if l2 > lo[k]:
                 lo[k], xs[k] = l2, x2
-        lo_extra, w_extra, x_extra = _refine_peak(M, omega, up, lo, xs, sc, pert, rng)
+        lo_extra, w_extra, x_extra = _refine_peak(M, omega, up, lo, xs, pert, rng)
     else:
         lo_extra, w_extra, x_extra = 0.0, None, None
     peak_up = float(up.max())
@@ -546,7 +546,7 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
                     None if delta is None else float(d_w), ds)
 
 
-def _refine_peak(M, omega, up, lo, xs, sc, pert, rng):
+def _refine_peak(M, omega, up, lo, xs, pert, rng):
     """Maximize the lower bound over frequency between the grid points around the peaks."""
     best = (0.0, None, None)
     cand = set(np.argsort(up)[::-1][:2]) | set(np.argsort(lo)[::-1][:2])

@@ -60,7 +60,8 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
             peak_lo = 1.0 / k
             if np.isfinite(w_c):
                 at = mussv(_freq1(M, w_c), blk, refine=kw.get("refine", True), lower=False)
-                peak_up = max(peak_up, at.peak_upper, peak_lo)
+                peak_up = max(peak_up, at.peak_upper)
+    peak_up = max(peak_up, peak_lo)   # an actual destabilizing Delta bounds mu from below
     lower = 1.0 / peak_up if peak_up > 0 else np.inf
     upper = 1.0 / peak_lo if peak_lo > 0 else np.inf
     return RobstabResult(lower, upper, w_crit if w_crit is not None else np.nan, delta, res)
