@@ -156,3 +156,33 @@ def save(d: RobustDesign, path: str | Path) -> None:
     save_controller(path, d.K, d.P, d.sizes, d.blk, d.margin.lower, d.margin.upper,
                     margin_full_lower=d.margin_full.lower, margin_full_upper=d.margin_full.upper,
                     K_full_order=d.K_full.nstates, mu_peak=d.dk.mu_peak, perf_scale=d.perf_scale)
+
+
+def plant_without_fl(plant: dict) -> dict:
+    """Eq. (12) at the equilibrium: the LFT model of :func:`dexlib.lft.uncertain_plant`
+    without feedback linearization.  The input is then the force F - u_0 (N, N m) instead of
+    the acceleration u: B_2 = M_aug^-1 B_F = [0; M_bar^-1] and D_12 = R_1 M_aug^-1 B_F.  At
+    rest C_bar = 0, so A and C_1 = R_1 A are those of Eq. (15)."""
+    out = dict(plant)
+    Minv = np.linalg.inv(np.asarray(plant["M_nom"], float))
+    out["B2"] = np.asarray(plant["B2"], float) @ Minv
+    out["D12"] = np.asarray(plant["D12"], float) @ Minv
+    return out
+
+
+def weights_without_fl(plant: dict, weights: dict | None = None) -> dict:
+    """The weights of Fig. 2 carried over to the plant without feedback linearization: the
+    disturbance and the control signal are forces there, so W_dis -> M_bar W_dis and
+    W_u -> W_u M_bar^-1 (W_perf and W_n act on poses and are unchanged).  With these, the
+    design problem is the FL one in force units (K_noFL = M_bar(x_eq) K is an equivalent
+    controller); what differs in closed loop is only that M_bar and N_bar stay those of the
+    equilibrium."""
+    from .weights import PAPER_WEIGHTS, from_spec
+    nx = np.asarray(plant["C2"]).shape[0]
+    W = {k: (v if isinstance(v, ct.StateSpace) else from_spec(v, nx))
+         for k, v in {**PAPER_WEIGHTS, **(weights or {})}.items()}
+    M = np.asarray(plant["M_nom"], float)
+    W["W_dis"] = ct.ss(W["W_dis"].A, W["W_dis"].B, M @ W["W_dis"].C, M @ W["W_dis"].D)
+    Minv = np.linalg.inv(M)
+    W["W_u"] = ct.ss(W["W_u"].A, W["W_u"].B @ Minv, W["W_u"].C, W["W_u"].D @ Minv)
+    return W

@@ -248,3 +248,72 @@ def _rate_of(hand: Hand, d: mujoco.MjData, anchors, X0, eps: float = 1e-6) -> np
         J, G = grasp_jacobians(hand, s, anchors)
         out.append(np.linalg.solve(J, G.T))
     return (out[0] - out[1]) / (2 * eps)
+
+
+@dataclass
+class GraspTerms:
+    """The nominal terms a controller needs at one configuration (no velocities): J_h, G and
+    the composite M and N of Eq. (4); what :class:`NominalModel` returns each control step."""
+
+    J_h: np.ndarray
+    G: np.ndarray
+    M: np.ndarray        #: M_bar (nominal object), Eq. (5)
+    N: np.ndarray        #: N_bar (nominal object), Eq. (5)
+    x_o: np.ndarray
+
+
+class NominalModel:
+    """The controller's own copy of the hand with the *nominal* object, evaluated at measured
+    configurations (joint encoders, object pose, fingertip contact points).
+
+    It never touches the simulation's state: it writes the measured configuration into its own
+    MjData.  :meth:`terms` is the lean path of the control loop (kinematics, one Jacobian per
+    contact, the mass matrix and gravity at zero velocity); it gives the same J_h, G, M and N
+    as :func:`composite_dynamics` at zero velocity (tested), about 4x faster.
+    """
+
+    def __init__(self, hand: Hand, m_o: float | None = None, I_o=None):
+        self.hand = hand
+        self.data = mujoco.MjData(hand.model)
+        self.m_o, self.I_b = object_inertia(hand, m_o, I_o)
+        self._M_o, _, self._N_o = object_terms(hand, np.zeros(hand.n_x), np.zeros(hand.n_x),
+                                               self.m_o, self.I_b)
+        self._Mfull = np.zeros((hand.model.nv, hand.model.nv))
+        self._grav = np.zeros(hand.model.nv)
+
+    def object_terms(self, x_o):
+        """M_o and N_o of the nominal object at pose x_o (constant in 2D)."""
+        if self.hand.planar:
+            return self._M_o, self._N_o
+        M_o, _, N_o = object_terms(self.hand, x_o, np.zeros(6), self.m_o, self.I_b)
+        return M_o, N_o
+
+    def terms(self, q, x_o, contacts) -> GraspTerms:
+        """J_h, G, M_bar, N_bar at joint angles ``q``, object pose ``x_o`` and the measured
+        ``contacts`` (world points and frames, as :meth:`Hand.contacts` gives them).
+
+        Raises
+        ------
+        ValueError
+            When J_h is singular (a finger at a kinematic singularity).
+        """
+        h, m, d = self.hand, self.hand.model, self.data
+        d.qpos[h.hand_qpos] = q
+        h.set_object_pose(x_o, d)
+        d.qvel[:] = 0.0
+        _kinematics(m, d)
+        mujoco.mj_crb(m, d)
+        J_h, G = grasp_jacobians(h, d, anchor_contacts(h, d, contacts))
+        try:
+            JinvGT = np.linalg.solve(J_h, G.T)
+        except np.linalg.LinAlgError:
+            raise ValueError("J_h is singular at this state (a finger at a kinematic singularity)")
+        mujoco.mj_fullM(m, d, self._Mfull)
+        mujoco.mj_rne(m, d, 0, self._grav)
+        hd = h.hand_dofs
+        M_h = self._Mfull[np.ix_(hd, hd)]
+        N_h = self._grav[hd] - hand_spring_torque(h, d)
+        M_o, N_o = self.object_terms(x_o)
+        M = M_o + JinvGT.T @ M_h @ JinvGT
+        return GraspTerms(J_h=J_h, G=G, M=0.5 * (M + M.T), N=N_o + JinvGT.T @ N_h,
+                          x_o=np.asarray(x_o, float))

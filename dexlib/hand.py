@@ -138,7 +138,7 @@ class Hand:
                         frame = np.column_stack([n2, [-n2[1], n2[0]]])
                     else:
                         t1 = sign * R[:, 1]
-                        frame = np.column_stack([n, t1, np.cross(n, t1)])
+                        frame = np.column_stack([n, t1, cross3(n, t1)])
                     if k not in found or c.dist < found[k].dist:
                         found[k] = Contact(self.fingers[k], c.pos.copy(), frame, float(c.dist))
         if require_all and len(found) < len(self.fingers):
@@ -209,6 +209,12 @@ def from_model(model: mujoco.MjModel, path: Path | None = None) -> Hand:
                 tip_bodies=[int(model.geom_bodyid[t[1]]) for t in tips],
                 object_dofs=obj_dofs, object_qpos=obj_qpos, hand_dofs=hand_dofs,
                 hand_qpos=hand_qpos, path=path)
+
+
+def cross3(a, b) -> np.ndarray:
+    """a x b for 3-vectors (np.cross costs ~30 us a call on this machine; this ~2)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
 
 
 # -- Z-Y-X Euler angles ---------------------------------------------------------------------

@@ -111,18 +111,9 @@ def grasp_equilibrium(hand: hand_mod.Hand, x_o, tips: dict, q_init, f_n: float,
     return d.qpos.copy(), d.ctrl.copy()
 
 
-def write_keyframe(path: Path, hand: hand_mod.Hand, qpos, ctrl, name: str = "grasp") -> None:
-    """Replace the body of the model file's ``<keyframe>`` element with one key, and set each
-    hand joint's ``springref`` to its angle in that key (the springs rest in the grasp)."""
+def write_keyframe(path: Path, qpos, ctrl, name: str = "grasp") -> None:
+    """Replace the body of the model file's ``<keyframe>`` element with one key."""
     text = Path(path).read_text()
-    for j in range(hand.model.njnt):
-        a = int(hand.model.jnt_qposadr[j])
-        if a not in hand.hand_qpos:
-            continue
-        jname = mujoco.mj_id2name(hand.model, mujoco.mjtObj.mjOBJ_JOINT, j)
-        text, n = re.subn(rf'<joint name="{jname}"( springref="[^"]*")?', f'<joint name="{jname}" springref="{qpos[a]:.10g}"', text)
-        if n != 1:
-            raise ValueError(f"{path}: joint {jname!r} is not written as <joint name=...")
     fmt = lambda v: " ".join(f"{x:.10g}" for x in v)  # noqa: E731
     key = f'  <keyframe>\n    <key name="{name}" qpos="{fmt(qpos)}"\n         ctrl="{fmt(ctrl)}"/>\n  </keyframe>'
     new, n = re.subn(r"  <keyframe>.*?</keyframe>", key, text, flags=re.S)
@@ -137,10 +128,8 @@ def main():
     for fname, spec in SPECS.items():
         path = hand_mod.MODELS / fname
         h = hand_mod.load(path)
-        # Solve with the springs off (their rest angles are what is being found).
-        h.model.jnt_stiffness[h.model.dof_jntid[h.hand_dofs]] = 0.0
         qpos, ctrl = grasp_equilibrium(h, spec["x_o"], spec["tips"], spec["q_init"], spec["f_n"])
-        write_keyframe(path, h, qpos, ctrl)
+        write_keyframe(path, qpos, ctrl)
         print(f"{fname}: qpos = {np.round(qpos, 6)}\n  holding torques (N m) = {np.round(ctrl, 4)}")
 
 

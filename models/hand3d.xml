@@ -20,9 +20,11 @@ abduction joints J1 carry no static torque (the contact force lies in the finger
 they exist so that each fingertip can push in all three directions (J_h is 12 x 12 and
 invertible).
 
-Joint springs (2 N m/rad, resting at the grasp), damping, armature, palm and contact settings:
-as in planar_hand.xml and for the same reasons (a squeezed constant-torque grasp buckles
-without the springs; elliptic cone, impratio 20, solref 0.004 1, solimp 0.99 0.999 0.001).
+Damping, armature, palm and contact settings as in planar_hand.xml and for the same reasons
+(elliptic cone, impratio 20, solref 0.004 1, solimp 0.99 0.999 0.001).  No joint springs, as in
+planar_hand.xml: with 2 N m/rad springs the 5 N squeeze at the paper's 3D goal needs 0.50 N m
+(the limit); without them a constant-torque grasp buckles open loop, and is held in closed
+loop instead.
 The palm's top face lies 30 mm under the cube.
 -->
 <mujoco model="hand3d">
@@ -30,7 +32,7 @@ The palm's top face lies 30 mm under the cube.
   <option timestep="0.002" gravity="0 0 -9.81" cone="elliptic" impratio="20" integrator="implicitfast"/>
 
   <default>
-    <joint type="hinge" damping="0.002" armature="1e-5" stiffness="2"/>
+    <joint type="hinge" damping="0.002" armature="1e-5"/>
     <geom contype="0" conaffinity="0" rgba="0.7 0.7 0.75 1"/>
     <motor ctrlrange="-0.5 0.5" ctrllimited="true" gear="1"/>
   </default>
@@ -43,11 +45,11 @@ The palm's top face lies 30 mm under the cube.
     </body>
 
     <body name="f1_link1" pos="0.054 0 0.035" xyaxes="1 0 0 0 0 1">
-      <joint name="f1_J1" springref="2.977855373e-16" axis="1 0 0"/>
-      <joint name="f1_J2" springref="0.8040666122" axis="0 0 1"/>
+      <joint name="f1_J1" axis="1 0 0"/>
+      <joint name="f1_J2" axis="0 0 1"/>
       <geom type="capsule" fromto="0 0 0 0.095 0 0" size="0.006" mass="0.02"/>
       <body name="f1_link2" pos="0.095 0 0">
-        <joint name="f1_J3" springref="2.377709207" axis="0 0 1"/>
+        <joint name="f1_J3" axis="0 0 1"/>
         <geom type="capsule" fromto="0 0 0 0.085 0 0" size="0.005" mass="0.02"/>
         <body name="f1_tip" pos="0.085 0 0">
           <geom name="tip_f1" type="sphere" size="0.01" mass="0.005" friction="1 0.005 0.0001" rgba="0.9 0.4 0.3 1"/>
@@ -56,11 +58,11 @@ The palm's top face lies 30 mm under the cube.
       </body>
     </body>
     <body name="f2_link1" pos="0 0.054 0.035" xyaxes="0 1 0 0 0 1">
-      <joint name="f2_J1" springref="1.463471188e-16" axis="1 0 0"/>
-      <joint name="f2_J2" springref="0.8040666122" axis="0 0 1"/>
+      <joint name="f2_J1" axis="1 0 0"/>
+      <joint name="f2_J2" axis="0 0 1"/>
       <geom type="capsule" fromto="0 0 0 0.095 0 0" size="0.006" mass="0.02"/>
       <body name="f2_link2" pos="0.095 0 0">
-        <joint name="f2_J3" springref="2.377709207" axis="0 0 1"/>
+        <joint name="f2_J3" axis="0 0 1"/>
         <geom type="capsule" fromto="0 0 0 0.085 0 0" size="0.005" mass="0.02"/>
         <body name="f2_tip" pos="0.085 0 0">
           <geom name="tip_f2" type="sphere" size="0.01" mass="0.005" friction="1 0.005 0.0001" rgba="0.9 0.4 0.3 1"/>
@@ -69,11 +71,11 @@ The palm's top face lies 30 mm under the cube.
       </body>
     </body>
     <body name="f3_link1" pos="-0.054 0 0.035" xyaxes="-1 0 0 0 0 1">
-      <joint name="f3_J1" springref="3.577247761e-16" axis="1 0 0"/>
-      <joint name="f3_J2" springref="0.8040666122" axis="0 0 1"/>
+      <joint name="f3_J1" axis="1 0 0"/>
+      <joint name="f3_J2" axis="0 0 1"/>
       <geom type="capsule" fromto="0 0 0 0.095 0 0" size="0.006" mass="0.02"/>
       <body name="f3_link2" pos="0.095 0 0">
-        <joint name="f3_J3" springref="2.377709207" axis="0 0 1"/>
+        <joint name="f3_J3" axis="0 0 1"/>
         <geom type="capsule" fromto="0 0 0 0.085 0 0" size="0.005" mass="0.02"/>
         <body name="f3_tip" pos="0.085 0 0">
           <geom name="tip_f3" type="sphere" size="0.01" mass="0.005" friction="1 0.005 0.0001" rgba="0.9 0.4 0.3 1"/>
@@ -82,11 +84,11 @@ The palm's top face lies 30 mm under the cube.
       </body>
     </body>
     <body name="f4_link1" pos="0 -0.054 0.035" xyaxes="0 -1 0 0 0 1">
-      <joint name="f4_J1" springref="1.403765205e-16" axis="1 0 0"/>
-      <joint name="f4_J2" springref="0.8040666122" axis="0 0 1"/>
+      <joint name="f4_J1" axis="1 0 0"/>
+      <joint name="f4_J2" axis="0 0 1"/>
       <geom type="capsule" fromto="0 0 0 0.095 0 0" size="0.006" mass="0.02"/>
       <body name="f4_link2" pos="0.095 0 0">
-        <joint name="f4_J3" springref="2.377709207" axis="0 0 1"/>
+        <joint name="f4_J3" axis="0 0 1"/>
         <geom type="capsule" fromto="0 0 0 0.085 0 0" size="0.005" mass="0.02"/>
         <body name="f4_tip" pos="0.085 0 0">
           <geom name="tip_f4" type="sphere" size="0.01" mass="0.005" friction="1 0.005 0.0001" rgba="0.9 0.4 0.3 1"/>

@@ -21,11 +21,14 @@ controller's conservative cone mu = 0.5774) takes |tau| ~ 0.25 N m at every join
 Joint damping 0.002 N m s/rad and armature 1e-5 kg m^2 stand for a small geared motor; they
 keep the 2 ms integration of these light links well-conditioned without changing the
 dynamics at the frequencies the controller works at (<= 100 Hz).
-Joint springs, 2 N m/rad, resting at the grasp (springref = the grasp keyframe's angles).  Why:
-two fingers squeezing an object under constant torques form a chain of hinged links in
-compression, which buckles (measured: without springs the object leaves the grasp within
-0.7 s; with 1 N m/rad it still does; with 2 N m/rad it stays within 0.13 mm for 2 s).  The
-springs are a known hand term: dexlib puts their torque in N_h, beside gravity.
+No joint springs.  The paper's hand has none, and with springs (an earlier version used
+2 N m/rad resting at the grasp) holding the object at the paper's goal (150 mm, -10 mm, 5 deg)
+needs at least 0.76 N m on one joint, above the 0.5 N m limit: the task becomes impossible.
+Without them 0.32 N m suffices.  The price: two fingers squeezing an object under *constant*
+torques form a chain of hinged links in compression, which buckles (the object leaves an
+open-loop grasp after about 0.3-0.7 s).  That is physics, not a defect of the model; the grasp
+is held in closed loop (dexlib.sim), where a 10 s hold drifts well under 0.5 mm.  The `grasp`
+keyframe is a static equilibrium (its torques hold the object exactly at rest).
 
 Palm.  A box whose top face lies at y = -55 mm, 30 mm under the object's bottom face, between
 the two finger mounts.  It only collides with the object: a controller that lets the object
@@ -48,7 +51,7 @@ Mujoco simulation is set to be 1"; the controller assumes 0.5774).
   <option timestep="0.002" gravity="0 -9.81 0" cone="elliptic" impratio="20" integrator="implicitfast"/>
 
   <default>
-    <joint type="hinge" axis="0 0 1" damping="0.002" armature="1e-5" stiffness="2"/>
+    <joint type="hinge" axis="0 0 1" damping="0.002" armature="1e-5"/>
     <geom contype="0" conaffinity="0" rgba="0.7 0.7 0.75 1"/>
     <motor ctrlrange="-0.5 0.5" ctrllimited="true" gear="1"/>
   </default>
@@ -61,10 +64,10 @@ Mujoco simulation is set to be 1"; the controller assumes 0.5774).
     </body>
 
     <body name="f1_link1" pos="0.085 -0.065 0">
-      <joint name="f1_J1" springref="2.337538712"/>
+      <joint name="f1_J1"/>
       <geom type="capsule" fromto="0 0 0 0.095 0 0" size="0.006" mass="0.02"/>
       <body name="f1_link2" pos="0.095 0 0">
-        <joint name="f1_J2" springref="-2.377626598"/>
+        <joint name="f1_J2"/>
         <geom type="capsule" fromto="0 0 0 0.085 0 0" size="0.005" mass="0.02"/>
         <body name="f1_tip" pos="0.085 0 0">
           <geom name="tip_f1" type="sphere" size="0.01" mass="0.005" friction="1 0.005 0.0001" rgba="0.9 0.4 0.3 1"/>
@@ -74,10 +77,10 @@ Mujoco simulation is set to be 1"; the controller assumes 0.5774).
     </body>
 
     <body name="f2_link1" pos="0.193 -0.065 0">
-      <joint name="f2_J1" springref="0.8040539414"/>
+      <joint name="f2_J1"/>
       <geom type="capsule" fromto="0 0 0 0.095 0 0" size="0.006" mass="0.02"/>
       <body name="f2_link2" pos="0.095 0 0">
-        <joint name="f2_J2" springref="2.377626598"/>
+        <joint name="f2_J2"/>
         <geom type="capsule" fromto="0 0 0 0.085 0 0" size="0.005" mass="0.02"/>
         <body name="f2_tip" pos="0.085 0 0">
           <geom name="tip_f2" type="sphere" size="0.01" mass="0.005" friction="1 0.005 0.0001" rgba="0.9 0.4 0.3 1"/>
@@ -87,9 +90,9 @@ Mujoco simulation is set to be 1"; the controller assumes 0.5774).
     </body>
 
     <body name="object" pos="0 0 0">
-      <joint name="obj_x" type="slide" axis="1 0 0" damping="0" armature="0" stiffness="0"/>
-      <joint name="obj_y" type="slide" axis="0 1 0" damping="0" armature="0" stiffness="0"/>
-      <joint name="obj_rz" type="hinge" axis="0 0 1" damping="0" armature="0" stiffness="0"/>
+      <joint name="obj_x" type="slide" axis="1 0 0" damping="0" armature="0"/>
+      <joint name="obj_y" type="slide" axis="0 1 0" damping="0" armature="0"/>
+      <joint name="obj_rz" type="hinge" axis="0 0 1" damping="0" armature="0"/>
       <inertial pos="0 0 0" mass="0.5" diaginertia="1.2083e-4 1.2083e-4 2.0833e-4"/>
       <geom name="object" type="box" size="0.025 0.025 0.01" mass="0" rgba="0.3 0.6 0.9 1"/>
       <site name="object" size="0.003"/>

@@ -1,4 +1,4 @@
-"""The two hand models: structure, keyframes, and the 2 s hold test."""
+"""The two hand models: structure, keyframes as static equilibria, contacts."""
 import mujoco
 import numpy as np
 import pytest
@@ -35,18 +35,21 @@ def test_static_torques_half_the_limit(any_hand):
     assert 0.2 < tau.max() < 0.35
 
 
-def test_hold_two_seconds(any_hand):
-    res = hand.hold_test(any_hand, 2.0)
+def test_keyframe_is_a_static_equilibrium(any_hand):
+    """The keyframe's torques hold the object at rest: open loop it moves by microns over
+    0.1 s (without joint springs a constant-torque squeeze buckles later; the long hold is the
+    closed loop's, tests/test_sim.py)."""
+    res = hand.hold_test(any_hand, 0.1)
     assert res["min_contacts"] == len(any_hand.fingers)
-    assert res["drift"] < 1e-3
-    assert res["rot_drift"] < np.deg2rad(0.5)
+    assert res["drift"] < 2e-5
+    assert res["slip"] < 2e-5
 
 
-def test_springs_rest_in_the_grasp(any_hand):
-    """The joint springs exert no torque in the grasp keyframe (springref == keyframe)."""
-    h = any_hand
-    d = h.reset()
-    assert np.allclose(h.model.qpos_spring[h.hand_qpos], d.qpos[h.hand_qpos], atol=1e-9)
+def test_no_joint_springs(any_hand):
+    """The paper's hands have no joint springs (with 2 N m/rad the planar goal needs 0.76 N m,
+    above the 0.5 N m limit)."""
+    m = any_hand.model
+    assert np.all(m.jnt_stiffness == 0.0)
 
 
 def test_euler_roundtrip_and_Q_E(rng):

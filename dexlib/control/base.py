@@ -1,0 +1,50 @@
+"""What every controller sees: the measurement and the reference."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class Measurement:
+    """One sample of the sensors, at time ``t`` (s).
+
+    ``x_o``: object pose from the vision system (noise added by the simulation when asked);
+    ``q``: joint encoders; ``contacts``: fingertip contact points and frames (the tactile
+    sensors); ``xd_o``: object velocity, which only the full-state baselines (DOB, MIC) read,
+    taken from the simulator (the paper's hands measure no velocity).
+    """
+
+    t: float
+    x_o: np.ndarray
+    q: np.ndarray
+    contacts: list
+    xd_o: np.ndarray | None = None
+
+
+class Reference:
+    """Desired object pose r(t), with its first two derivatives."""
+
+    def __call__(self, t: float):
+        """(r, r_dot, r_ddot) at time t."""
+        raise NotImplementedError
+
+
+@dataclass
+class StepReference(Reference):
+    """A step from ``start`` to ``goal`` at t = 0 (Sec. VI-D), or, with ``T`` > 0, a
+    minimum-jerk move over T seconds (the smoothed step)."""
+
+    start: np.ndarray
+    goal: np.ndarray
+    T: float = 0.0
+
+    def __call__(self, t: float):
+        goal = np.asarray(self.goal, float)
+        if self.T <= 0 or t >= self.T:
+            z = np.zeros_like(goal)
+            return goal, z, z
+        from ..reference import min_jerk
+        p, v, a = min_jerk(self.start, goal, self.T, np.array([t]))
+        return p[0], v[0], a[0]

@@ -1,0 +1,81 @@
+"""The dual-stage grasp controller's first stage (Secs. III-B, IV): the robust controller K
+and feedback linearization (13)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import control as ct
+import numpy as np
+
+from ..robust import load_controller
+from .base import Measurement, Reference
+
+
+def discretize(K: ct.StateSpace, dt: float, method: str = "tustin") -> ct.StateSpace:
+    """K sampled at ``dt`` (Tustin by default: K's poles reach 6.3e3 rad/s, above the 1.6e3
+    rad/s Nyquist rate of a 2 ms loop; Tustin maps them inside the unit circle, ZOH too).
+
+    Raises
+    ------
+    ValueError
+        When the sampled K has a pole outside the unit circle that K does not have in the
+        right half plane.
+    """
+    Kd = ct.sample_system(K, dt, method)
+    n_unst_c = int(np.sum(np.linalg.eigvals(K.A).real > 0)) if K.nstates else 0
+    n_unst_d = int(np.sum(np.abs(np.linalg.eigvals(Kd.A)) > 1)) if K.nstates else 0
+    if n_unst_d > n_unst_c:
+        raise ValueError(f"sampling K at {dt} s with {method!r} creates unstable poles")
+    return Kd
+
+
+class LinearController:
+    """u = K e, K discrete-time, state kept between calls."""
+
+    def __init__(self, Kd: ct.StateSpace):
+        self.A, self.B = np.asarray(Kd.A, float), np.asarray(Kd.B, float)
+        self.C, self.D = np.asarray(Kd.C, float), np.asarray(Kd.D, float)
+        self.x = np.zeros(self.A.shape[0])
+
+    def reset(self):
+        self.x[:] = 0.0
+
+    def __call__(self, e):
+        u = self.C @ self.x + self.D @ e
+        self.x = self.A @ self.x + self.B @ e
+        return u
+
+
+class DualStage:
+    """u = K e with e = r - y (pose error only), then feedback linearization (13) with the
+    nominal model: F = M_bar u + N_bar (u_0 = N_bar is the gravity compensation).
+
+    Measures: the object pose (vision) and, through the nominal grasp terms, the joint
+    encoders and fingertip contact points; no object or joint velocity.  The Coriolis term
+    C_bar x_dot of (13) needs the velocity the controller does not have: it is dropped (as the
+    paper does in 3D; at the speeds of these tasks it is below 1e-3 of N_bar).
+
+    Parameters
+    ----------
+    K : control.StateSpace or path of a controller file (``models/controllers/K_2d.npz``)
+    reference : Reference
+    dt : control period, s;  method : discretization of K ("tustin" or "zoh")
+    """
+
+    name = "dual_stage"
+
+    def __init__(self, K, reference: Reference, dt: float = 0.002, method: str = "tustin"):
+        if isinstance(K, (str, Path)):
+            K = load_controller(K)["K"]
+        self.K_c = K
+        self.K = LinearController(discretize(K, dt, method))
+        self.reference = reference
+        self.u = np.zeros(K.noutputs)
+
+    def reset(self, x_o0=None):
+        self.K.reset()
+
+    def step(self, t: float, meas: Measurement, terms) -> np.ndarray:
+        r, _, _ = self.reference(t)
+        self.u = self.K(r - meas.x_o)
+        return terms.M @ self.u + terms.N

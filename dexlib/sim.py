@@ -1,0 +1,309 @@
+"""Closed-loop simulation in MuJoCo at 2 ms (Sec. VI): scenario -> run -> DataFrame.
+
+The only module that touches MuJoCo's state during a run.  It owns the true object (its mass
+and moment of inertia changed in the MuJoCo model, never in the controller, which keeps the
+nominal 0.5 kg object), the sensors, the logging and the failure statuses.  Every 2 ms::
+
+    meas  = Measurement(t, pose (+ noise), q, contacts[, velocity for the baselines])
+    terms = nominal.terms(q, pose, contacts)            # J_h, G, M_bar, N_bar (nominal object)
+    F     = controller.step(t, meas, terms)             # dexlib.control.*
+    f     = ForceOptimizer.solve(F, G, J_h, f_prev)     # QP (19)
+    tau   = J_h^T f  -> MuJoCo ctrl -> mj_step
+
+A run never raises: it ends early with a ``status`` that says why (``dropped``, ``hit_palm``,
+``saturated``, ``nan``, ``qp_failed``, ``singular``) and keeps its data up to that point.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pandas as pd
+
+from . import MODELS, hand as hand_mod
+from .hand import cross3
+from .control import DOB, MIC, DualStage, Measurement, RobustNoFL, StepReference
+from .dynamics import NominalModel
+from .forceopt import ForceOptimizer, per_channel_weight
+from .reference import PLANAR_GOAL, PLANAR_START
+
+CONTROLLERS_DIR = MODELS / "controllers"
+RUNS_DIR = MODELS.parent / "figures" / "data" / "runs"
+
+POSE_2D = ("x", "y", "theta")
+WRENCH_2D = ("F_x", "F_y", "M_z")
+POSE_3D = ("x", "y", "z", "rx", "ry", "rz")
+WRENCH_3D = ("F_x", "F_y", "F_z", "M_x", "M_y", "M_z")
+
+#: A run ends as ``dropped`` when a fingertip has been off the object this long (s) ...
+LOST_CONTACT_S = 0.02
+#: ... or the object is this far (m) from the reference.
+DROP_DISTANCE = 0.03
+#: A run ends as ``saturated`` when a torque has been at its limit at every step this long (s).
+SATURATED_S = 1.0
+#: A run ends as ``qp_failed`` after this many consecutive non-optimal QP solves.
+QP_FAILURES = 10
+
+
+@dataclass
+class Scenario:
+    """One closed-loop run, as plain data.
+
+    controller : "dual_stage", "robust_no_fl", "dob", "dob_stable" or "mic"
+    mass_scale, moi_scale : true object mass and MoI as multiples of the nominal ones
+        (0.8 and 1.5: the paper's -20% mass, +50% MoI)
+    noise : standard deviations of the pose noise, (m, rad)
+    seed : seed of the noise
+    duration : s
+    ramp : 0 for the paper's step; T > 0 for a minimum-jerk move over T seconds
+    qp_weight : "per_channel" (moment residual priced at a 25 mm lever) or "paper" (uniform)
+    start, goal : object poses (m, rad); Sec. VI-D by default
+    """
+
+    controller: str = "dual_stage"
+    mass_scale: float = 0.8
+    moi_scale: float = 1.5
+    noise: tuple = (0.0, 0.0)
+    seed: int = 0
+    duration: float = 5.0
+    ramp: float = 0.0
+    qp_weight: str = "per_channel"
+    start: tuple = tuple(PLANAR_START)
+    goal: tuple = tuple(PLANAR_GOAL)
+    model: str = "planar_hand.xml"
+    tag: str = ""
+
+    @property
+    def run_id(self) -> str:
+        """File name of the run: controller, mass and MoI change in %, and what else differs
+        from the paper's case."""
+        s = f"{self.controller}_m{round(100 * (self.mass_scale - 1)):+d}_I{round(100 * (self.moi_scale - 1)):+d}"
+        if any(self.noise):
+            s += f"_noise{self.seed}"
+        if self.ramp > 0:
+            s += f"_ramp{self.ramp:g}"
+        if self.qp_weight != "per_channel":
+            s += f"_qp-{self.qp_weight}"
+        if self.duration != 5.0:
+            s += f"_{self.duration:g}s"
+        return s + (f"_{self.tag}" if self.tag else "")
+
+
+@dataclass
+class Run:
+    """A finished run: its data, how it ended, and the scenario."""
+
+    scenario: Scenario
+    df: pd.DataFrame
+    status: str
+    info: dict = field(default_factory=dict)
+
+
+def set_true_object(h: hand_mod.Hand, mass_scale: float, moi_scale: float) -> None:
+    """Change the object's mass and inertia in the MuJoCo model (the simulated truth)."""
+    if not (mass_scale > 0 and moi_scale > 0):
+        raise ValueError(f"mass and MoI scales must be positive, got {mass_scale}, {moi_scale}")
+    m, b = h.model, h.object_body
+    m.body_mass[b] *= mass_scale
+    m.body_inertia[b] *= moi_scale
+    mujoco.mj_setConst(m, h.data)
+
+
+def make_controller(sc: Scenario, nominal: NominalModel, terms0, dt: float):
+    """The controller a scenario names, built from the nominal model and the saved designs."""
+    ref = StepReference(np.asarray(sc.start, float), np.asarray(sc.goal, float), sc.ramp)
+    planar = nominal.hand.planar
+    suffix = "2d" if planar else "3d"
+    if sc.controller == "dual_stage":
+        return DualStage(CONTROLLERS_DIR / f"K_{suffix}.npz", ref, dt)
+    if sc.controller == "robust_no_fl":
+        return RobustNoFL(CONTROLLERS_DIR / f"K_{suffix}_nofl.npz", ref, terms0.N, dt)
+    if sc.controller in ("dob", "dob_stable"):
+        return DOB(ref, law="printed" if sc.controller == "dob" else "stable", dt=dt)
+    if sc.controller == "mic":
+        return MIC(ref, dt=dt)
+    raise ValueError(f"unknown controller {sc.controller!r}")
+
+
+def _body_velocity(m, d, body, p) -> np.ndarray:
+    """World velocity of the material point of ``body`` at world point ``p``."""
+    v = np.zeros(6)
+    mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, body, v, 0)
+    return v[3:] + cross3(v[:3], p - d.xpos[body])
+
+
+def object_wrench(h: hand_mod.Hand, d: mujoco.MjData):
+    """Net contact force (N) and moment about the object's centre of mass (N m) on the object,
+    world frame, from MuJoCo's contact forces (for analysis only, like Fig. 6c's sensor)."""
+    m = h.model
+    F, T = np.zeros(3), np.zeros(3)
+    c6 = np.zeros(6)
+    com = d.xipos[h.object_body]
+    obj = h.object_geoms
+    for i in range(d.ncon):
+        c = d.contact[i]
+        s = 1.0 if c.geom2 in obj else (-1.0 if c.geom1 in obj else 0.0)
+        if s == 0.0:
+            continue
+        mujoco.mj_contactForce(m, d, i, c6)
+        f = s * (c.frame.reshape(3, 3).T @ c6[:3])     # the force that acts on geom2
+        F += f
+        T += cross3(c.pos - com, f)
+    return F, T
+
+
+def _palm_contact(h, d, palm_geom) -> bool:
+    obj = h.object_geoms
+    for i in range(d.ncon):
+        c = d.contact[i]
+        if (c.geom1 == palm_geom and c.geom2 in obj) or (c.geom2 == palm_geom and c.geom1 in obj):
+            if c.dist < 0:
+                return True
+    return False
+
+
+def run(sc: Scenario, progress=None) -> Run:
+    """Simulate one scenario; never raises on a failing run (see the module docstring).
+
+    Returns
+    -------
+    Run
+        ``df`` columns: t, the pose and reference (``x, y, theta``, ``x_ref``, ...; m, rad),
+        the desired wrench (``F_x, F_y, M_z``), the measured wrench on the object (``Fm_x,
+        Fm_y, Mm_z``), the true composite gravity (``N_true_*``), joint torques
+        (``tau_1..``), per fingertip the normal force (``fn_k``, N), friction use |f_t| / f_n
+        (``cone_k``, against the true mu = 1) and the accumulated slip (``slip_k``, m: the
+        integral of the tangential velocity of the tip's material point relative to the
+        object's at the contact, so rolling is not slip), whether a torque is at its limit
+        (``saturated``) and the QP's ``qp_status``.
+    """
+    h = hand_mod.load(MODELS / sc.model)
+    nom = NominalModel(hand_mod.load(MODELS / sc.model))
+    set_true_object(h, sc.mass_scale, sc.moi_scale)
+    m, d = h.model, h.reset()
+    dt = m.opt.timestep
+    n_x, n_c, n_q = h.n_x, len(h.fingers), h.n_q
+    pose_names, wrench_names = (POSE_2D, WRENCH_2D) if h.planar else (POSE_3D, WRENCH_3D)
+    W = per_channel_weight(n_x) if sc.qp_weight == "per_channel" else None
+    if sc.qp_weight not in ("per_channel", "paper"):
+        raise ValueError(f"qp_weight must be 'per_channel' or 'paper', got {sc.qp_weight!r}")
+    tau_lim = m.actuator_ctrlrange[:, 1].copy()
+    opt = ForceOptimizer(n_x, n_c, n_q, tau_min=-tau_lim, tau_max=tau_lim, W=W)
+    contacts = h.contacts(d)
+    terms = nom.terms(d.qpos[h.hand_qpos], h.object_pose(d), contacts)
+    ctrl = make_controller(sc, nom, terms, dt)
+    ctrl.reset(h.object_pose(d))
+    f_prev = np.linalg.solve(terms.J_h.T, d.ctrl)
+    g = m.opt.gravity
+    dm = m.body_mass[h.object_body] - nom.m_o
+    dN = np.zeros(n_x)
+    dN[:3 if not h.planar else 2] = (-dm * g)[:3 if not h.planar else 2]
+    rng = np.random.default_rng(sc.seed)
+    nt = 2 if h.planar else 3
+    noise_std = np.concatenate([np.full(nt, sc.noise[0]), np.full(n_x - nt, sc.noise[1])])
+    palm = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "palm")
+
+    n_steps = int(round(sc.duration / dt)) + 1
+    cols = (["t"] + list(pose_names) + [f"{p}_ref" for p in pose_names] + list(wrench_names)
+            + [w.replace("_", "m_", 1) for w in wrench_names]
+            + [f"N_true_{p}" for p in pose_names] + [f"tau_{k + 1}" for k in range(n_q)]
+            + [f"fn_{k + 1}" for k in range(n_c)] + [f"cone_{k + 1}" for k in range(n_c)]
+            + [f"slip_{k + 1}" for k in range(n_c)] + ["saturated"])
+    log = np.full((n_steps, len(cols)), np.nan)
+    qp_status = []
+    slip = np.zeros(n_c)
+    lost = sat = qp_bad = 0
+    status = "ok"
+    c6 = np.zeros(6)
+    n_done = 0
+    for k in range(n_steps):
+        t = k * dt
+        x_true = h.object_pose(d)
+        contacts = h.contacts(d, require_all=False)
+        if len(contacts) < n_c:
+            lost += 1
+            if lost * dt >= LOST_CONTACT_S:
+                status = "dropped"
+                break
+        else:
+            lost = 0
+        r, _, _ = ctrl.reference(t)
+        if np.linalg.norm((x_true - r)[:nt]) > DROP_DISTANCE:
+            status = "dropped"
+            break
+        if _palm_contact(h, d, palm):
+            status = "hit_palm"
+            break
+        x_meas = x_true + rng.normal(size=n_x) * noise_std if any(sc.noise) else x_true
+        if len(contacts) == n_c:
+            try:
+                terms = nom.terms(d.qpos[h.hand_qpos], x_meas, contacts)
+            except ValueError:
+                status = "singular"
+                break
+        meas = Measurement(t, x_meas, d.qpos[h.hand_qpos].copy(), contacts,
+                           h.object_velocity(d))
+        F = ctrl.step(t, meas, terms)
+        if not np.all(np.isfinite(F)):
+            status = "nan"
+            break
+        res = opt.solve(F, terms.G, terms.J_h, f_prev)
+        qp_status.append(res.status)
+        qp_bad = qp_bad + 1 if res.status != "optimal" else 0
+        if np.all(np.isfinite(res.f)):
+            f_prev = res.f
+            d.ctrl[:] = res.tau
+        is_sat = bool(np.any(np.abs(d.ctrl) >= tau_lim - 1e-9))
+        sat = sat + 1 if is_sat else 0
+
+        # -- log (the measured quantities are the simulator's, for analysis only) --------
+        Fw, Tw = object_wrench(h, d)
+        Fm = np.concatenate([Fw[:2], Tw[2:]]) if h.planar else np.concatenate([Fw, Tw])
+        fn, cone = np.zeros(n_c), np.zeros(n_c)
+        for c in contacts:
+            kk = h.fingers.index(c.finger)
+            for i in range(d.ncon):
+                ci = d.contact[i]
+                if h.tip_geoms[kk] in (ci.geom1, ci.geom2) and \
+                        (ci.geom1 in h.object_geoms or ci.geom2 in h.object_geoms):
+                    mujoco.mj_contactForce(m, d, i, c6)
+                    fn[kk] = c6[0]
+                    cone[kk] = np.hypot(c6[1], c6[2]) / c6[0] if c6[0] > 0 else 0.0
+                    break
+            v_rel = _body_velocity(m, d, h.tip_bodies[kk], c.pos) - \
+                _body_velocity(m, d, h.object_body, c.pos)
+            n = c.frame[:, 0]
+            n3 = np.array([n[0], n[1], 0.0]) if h.planar else n
+            slip[kk] += np.linalg.norm(v_rel - (v_rel @ n3) * n3) * dt
+        log[k] = np.concatenate([[t], x_true, r, F, Fm, terms.N + dN, d.ctrl, fn, cone, slip,
+                                 [is_sat]])
+        n_done = k + 1
+        if qp_bad >= QP_FAILURES:
+            status = "qp_failed"
+            break
+        if sat * dt >= SATURATED_S:
+            status = "saturated"
+            break
+        mujoco.mj_step(m, d)
+        if not np.all(np.isfinite(d.qpos)):
+            status = "nan"
+            break
+        if progress is not None:
+            progress.update(1)
+    df = pd.DataFrame(log[:n_done], columns=cols)
+    df["saturated"] = df["saturated"].astype(bool)
+    df["qp_status"] = qp_status[:n_done]
+    return Run(sc, df, status, dict(scenario=asdict(sc)))
+
+
+def save_run(r: Run, directory: str | Path = RUNS_DIR) -> Path:
+    """``figures/data/runs/<run_id>.csv`` (atomically)."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / f"{r.scenario.run_id}.csv"
+    tmp = path.with_suffix(".csv.tmp")
+    r.df.to_csv(tmp, index=False, float_format="%.7g")
+    tmp.replace(path)
+    return path
