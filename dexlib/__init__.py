@@ -10,7 +10,11 @@ Modules, in the order data flows through them:
 - :mod:`dexlib.plant`     the generalized plant P_general of Fig. 2.
 - :mod:`dexlib.robust`    mu analysis, H-infinity synthesis, D-K iteration (17); knows no hand.
 """
+import os
 from pathlib import Path
+
+# Headless by default (offscreen rendering for Figs. 4, 5): set before mujoco is imported.
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 __version__ = "0.1.0"
 

@@ -186,3 +186,68 @@ def weights_without_fl(plant: dict, weights: dict | None = None) -> dict:
     Minv = np.linalg.inv(M)
     W["W_u"] = ct.ss(W["W_u"].A, W["W_u"].B @ Minv, W["W_u"].C, W["W_u"].D @ Minv)
     return W
+
+
+def sampled_loop_radius(plant: dict, K: ct.StateSpace, dt: float, Delta=None,
+                        method: str = "tustin", delay: int = 0) -> float:
+    """Spectral radius of the sampled loop of Fig. 1: the plant of Eq. (15) with w = Delta z
+    closed (Delta = 0: nominal), held by a zero-order hold and sampled at ``dt``, under K
+    discretized by ``method``, with ``delay`` steps of computational delay; < 1 is stable."""
+    from .control.dual_stage import discretize
+    from .lft import close_upper
+    nx = np.asarray(plant["C2"]).shape[0]
+    nd = np.asarray(plant["B1"]).shape[1]
+    A, B = close_upper(plant, np.zeros((nd, nd)) if Delta is None else np.asarray(Delta, float))
+    C = np.asarray(plant["C2"], float)
+    Gd = ct.sample_system(ct.ss(A, B, C, np.zeros((nx, nx))), dt, "zoh")
+    Kd = discretize(K, dt, method)
+    L = ct.series(Kd, Gd)
+    for _ in range(delay):
+        L = ct.series(ct.ss(np.zeros((nx, nx)), np.eye(nx), np.eye(nx), np.zeros((nx, nx)), dt), L)
+    CL = ct.feedback(L, np.eye(nx))
+    return float(np.abs(np.linalg.eigvals(CL.A)).max())
+
+
+def sampled_brute_force(plant: dict, K: ct.StateSpace, dt: float, scale: float,
+                        n_random: int = 200, seed: int = 0, method: str = "tustin",
+                        delay: int = 0) -> dict:
+    """:func:`brute_force` for the sampled loop: how many vertices and random points of the
+    box ``scale`` * [-1, 1]^n leave :func:`sampled_loop_radius` below 1."""
+    blk = np.asarray(plant["blk"])
+    nb = len(parse_blk(blk))
+    rng = np.random.default_rng(seed)
+    verts = [np.array(v) for v in product((-1.0, 1.0), repeat=nb)]
+    pts = rng.uniform(-1.0, 1.0, size=(n_random, nb))
+    rad = lambda p: sampled_loop_radius(plant, K, dt, expand_delta(blk, scale * p), method, delay)  # noqa: E731
+    r_v = [rad(v) for v in verts]
+    r_r = [rad(p) for p in pts]
+    return dict(vertices=int(np.sum(np.array(r_v) < 1)), n_vertices=len(verts),
+                random=int(np.sum(np.array(r_r) < 1)), n_random=n_random,
+                worst=float(max(max(r_v), max(r_r))))
+
+
+def sampled_margin(plant: dict, K: ct.StateSpace, dt: float, method: str = "tustin",
+                   delay: int = 0, n_random: int = 50, seed: int = 0, hi: float = 2.125,
+                   tol: float = 1e-3) -> float:
+    """The largest box scale (bisection to ``tol``, at most ``hi``) at which the sampled loop
+    is stable at every vertex and at ``n_random`` random points: a brute-force estimate of the
+    robust stability margin of the 2 ms loop (an upper estimate: points between the samples
+    are not checked), beside the continuous-time real-mu margin."""
+    def stable(s):
+        b = sampled_brute_force(plant, K, dt, s, n_random, seed, method, delay)
+        return b["vertices"] == b["n_vertices"] and b["random"] == b["n_random"]
+    lo = 0.0
+    if stable(hi):
+        return hi
+    for _ in range(60):
+        if hi - lo < tol:
+            break
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+    return lo
+
+
+def design_without_fl(plant: dict, **kw) -> RobustDesign:
+    """The robust controller of Fig. 7: :func:`design` on :func:`plant_without_fl` with
+    :func:`weights_without_fl` (keyword arguments as :func:`design`)."""
+    return design(plant_without_fl(plant), weights=weights_without_fl(plant, kw.pop("weights", None)), **kw)

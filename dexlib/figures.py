@@ -136,3 +136,92 @@ def plot_dscales(omega, dscales, fits, names, ax=None):
     ax.grid(True, which="both", lw=0.3)
     ax.legend(fontsize=8)
     return ax
+
+
+def load_run(run_id: str) -> pd.DataFrame:
+    """A run's CSV from ``figures/data/runs``."""
+    return pd.read_csv(DATA / "runs" / f"{run_id}.csv")
+
+
+def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
+    """The paper's panel layout for one planar run (Figs. 6, 7, 9, 10, 11): (a) pose errors,
+    (b) desired wrench on the object, with the true composite gravity dashed, (c) the measured
+    wrench on the object (analysis sensor).  Forces in N on the left axis, the moment in
+    N mm on the right."""
+    t = df["t"].to_numpy()
+    fig, ax = plt.subplots(1, 3, figsize=(15, 3.8))
+    for p, lab in (("x", "X [mm]"), ("y", "Y [mm]")):
+        ax[0].plot(t, 1e3 * (df[p] - df[f"{p}_ref"]), label=lab)
+    ax0r = ax[0].twinx()
+    ax0r.plot(t, np.rad2deg(df["theta"] - df["theta_ref"]), color="C2", label="RZ [deg]")
+    ax[0].set_ylabel("position error [mm]")
+    ax0r.set_ylabel("orientation error [deg]", color="C2")
+    ax[0].set_title("(a) pose error")
+    h1, l1 = ax[0].get_legend_handles_labels()
+    h2, l2 = ax0r.get_legend_handles_labels()
+    ax[0].legend(h1 + h2, l1 + l2, fontsize=8)
+    for a, pre, name in ((ax[1], "F", "(b) desired wrench"), (ax[2], "Fm", "(c) measured wrench")):
+        a.plot(t, df[f"{pre}_x"], label="F_x")
+        a.plot(t, df[f"{pre}_y"], color="C3", label="F_y")
+        if pre == "F":
+            a.plot(t, df["N_true_y"], "--", color="C4", label="true composite gravity (y)")
+        ar = a.twinx()
+        mz = "M_z" if pre == "F" else "Mm_z"
+        ar.plot(t, 1e3 * df[mz], color="C2", lw=0.8, label="M_z")
+        ar.set_ylabel("moment [N mm]", color="C2")
+        a.set_ylabel("force [N]")
+        a.set_title(name)
+        h1, l1 = a.get_legend_handles_labels()
+        h2, l2 = ar.get_legend_handles_labels()
+        a.legend(h1 + h2, l1 + l2, fontsize=8)
+    for a in ax:
+        a.set_xlabel("time [s]")
+        a.grid(True, lw=0.3)
+        if t_max is not None:
+            a.set_xlim(0, t_max)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def render_frames(df: pd.DataFrame, times, model: str = "planar_hand.xml", camera: str = "front",
+                  size=(480, 640), crop=(0.28, 0.78, 0.22, 0.78)):
+    """Offscreen MuJoCo renders of a run's configurations at ``times`` (s), from the joint
+    angles and object pose logged in its CSV (kinematics only, no simulation).  Needs
+    ``MUJOCO_GL=egl`` (or osmesa) without a screen.  ``crop``: (top, bottom, left, right)
+    fractions of the image kept."""
+    import mujoco
+    from . import MODELS, hand as hand_mod
+    from .sim import POSE_2D, POSE_3D
+    h = hand_mod.load(MODELS / model)
+    d = h.reset()
+    q_cols = [c for c in df.columns if c.startswith("q_")]
+    pose = list(POSE_2D if h.planar else POSE_3D)
+    r = mujoco.Renderer(h.model, *size)
+    frames = []
+    tt = df["t"].to_numpy()
+    for t in times:
+        k = int(np.argmin(np.abs(tt - t)))
+        d.qpos[h.hand_qpos] = df[q_cols].iloc[k].to_numpy()
+        h.set_object_pose(df[pose].iloc[k].to_numpy(), d)
+        mujoco.mj_forward(h.model, d)
+        r.update_scene(d, camera=camera)
+        img = r.render()
+        H, W_ = img.shape[:2]
+        frames.append(img[int(crop[0] * H):int(crop[1] * H), int(crop[2] * W_):int(crop[3] * W_)].copy())
+    r.close()
+    return frames
+
+
+def fig_strip(frames, times, title: str = ""):
+    """A strip of rendered frames, each labelled with its time (Fig. 5)."""
+    fig, ax = plt.subplots(1, len(frames), figsize=(2.6 * len(frames), 2.4))
+    for a, img, t in zip(np.atleast_1d(ax), frames, times):
+        a.imshow(img)
+        a.set_title(f"t = {t:g} s", fontsize=9)
+        a.axis("off")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig

@@ -41,3 +41,63 @@ def settling_time(t, y, y_final=None, y_start=None, threshold: float = SETTLING_
         return float(t[0])
     k = outside[-1]
     return float(t[k + 1]) if k + 1 < len(t) else np.inf
+
+
+def overshoot(y, y_final: float, y_start: float) -> float:
+    """Largest excursion beyond ``y_final`` in the direction of the step, as a fraction of the
+    step size (0 when the response never passes the final value or the step is zero)."""
+    step = y_final - y_start
+    if step == 0:
+        return 0.0
+    return float(max(0.0, np.max((np.asarray(y, float) - y_final) * np.sign(step)) / abs(step)))
+
+
+def steady_state_error(t, y, y_final: float, window: float = 0.2) -> float:
+    """Mean of y - y_final over the last ``window`` seconds of the record."""
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    return float(np.mean(y[t >= t[-1] - window] - y_final))
+
+
+def run_metrics(df, pose_names, start, goal, ok: bool = True) -> dict:
+    """Metrics of one closed-loop run (a DataFrame as :func:`dexlib.sim.run` gives it).
+
+    Settling times (5% band of each channel's step, around the goal: a steady-state error
+    above 5% never settles), per channel and their maximum over the channels that move
+    (``settling_time_s``: the paper's "maximum settling time of all channels"); overshoot and
+    steady-state error per channel; the peak joint torque; slip; the friction used and the
+    smallest normal force; how many steps had a torque at its limit; and the final gap between
+    the desired force and the true composite gravity along gravity (Fig. 6b), in %.  A run
+    that did not finish (``ok`` False) has infinite settling times.
+    """
+    t = df["t"].to_numpy()
+    out = {}
+    moving = []
+    for i, p in enumerate(pose_names):
+        y = df[p].to_numpy()
+        ts = settling_time(t, y, goal[i], start[i]) if ok and len(t) else np.inf
+        out[f"settling_{p}_s"] = ts
+        out[f"overshoot_{p}"] = overshoot(y, goal[i], start[i]) if len(t) else np.nan
+        out[f"sse_{p}"] = steady_state_error(t, y, goal[i]) if len(t) else np.nan
+        if goal[i] != start[i]:
+            moving.append(ts)
+    out["settling_time_s"] = max(moving) if moving else 0.0
+    taus = df[[c for c in df.columns if c.startswith("tau_")]].to_numpy()
+    out["peak_tau_Nm"] = float(np.abs(taus).max()) if taus.size else np.nan
+    slips = df[[c for c in df.columns if c.startswith("slip_")]]
+    out["slip_max_m"] = float(slips.iloc[-1].max()) if len(df) else np.nan
+    out["cone_max"] = float(df[[c for c in df.columns if c.startswith("cone_")]].max().max())
+    out["fn_min_N"] = float(df[[c for c in df.columns if c.startswith("fn_")]].min().min())
+    out["saturated_steps"] = int(df["saturated"].sum())
+    out["qp_not_optimal"] = int((df["qp_status"] != "optimal").sum())
+    g = "y" if "theta" in pose_names else "z"
+    if len(df):
+        Fg, Ng = df[f"F_{g}"].iloc[-1], df[f"N_true_{g}"].iloc[-1]
+        out["gravity_gap_pct"] = float(100 * abs(Fg - Ng) / abs(Ng))
+    return out
+
+
+def max_drift(df, names, ref) -> float:
+    """Largest distance (m) of the object's position from ``ref`` over a run (``names``: its
+    translation columns)."""
+    X = df[list(names)].to_numpy() - np.asarray(ref, float)[: len(names)]
+    return float(np.linalg.norm(X, axis=1).max())

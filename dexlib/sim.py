@@ -67,7 +67,7 @@ class Scenario:
     moi_scale: float = 1.5
     noise: tuple = (0.0, 0.0)
     seed: int = 0
-    duration: float = 5.0
+    duration: float = 6.0
     ramp: float = 0.0
     qp_weight: str = "per_channel"
     start: tuple = tuple(PLANAR_START)
@@ -86,7 +86,7 @@ class Scenario:
             s += f"_ramp{self.ramp:g}"
         if self.qp_weight != "per_channel":
             s += f"_qp-{self.qp_weight}"
-        if self.duration != 5.0:
+        if self.duration != 6.0:
             s += f"_{self.duration:g}s"
         return s + (f"_{self.tag}" if self.tag else "")
 
@@ -173,7 +173,7 @@ def run(sc: Scenario, progress=None) -> Run:
         ``df`` columns: t, the pose and reference (``x, y, theta``, ``x_ref``, ...; m, rad),
         the desired wrench (``F_x, F_y, M_z``), the measured wrench on the object (``Fm_x,
         Fm_y, Mm_z``), the true composite gravity (``N_true_*``), joint torques
-        (``tau_1..``), per fingertip the normal force (``fn_k``, N), friction use |f_t| / f_n
+        (``tau_1..``) and angles (``q_1..``), per fingertip the normal force (``fn_k``, N), friction use |f_t| / f_n
         (``cone_k``, against the true mu = 1) and the accumulated slip (``slip_k``, m: the
         integral of the tangential velocity of the tip's material point relative to the
         object's at the contact, so rolling is not slip), whether a torque is at its limit
@@ -209,6 +209,7 @@ def run(sc: Scenario, progress=None) -> Run:
     cols = (["t"] + list(pose_names) + [f"{p}_ref" for p in pose_names] + list(wrench_names)
             + [w.replace("_", "m_", 1) for w in wrench_names]
             + [f"N_true_{p}" for p in pose_names] + [f"tau_{k + 1}" for k in range(n_q)]
+            + [f"q_{k + 1}" for k in range(n_q)]
             + [f"fn_{k + 1}" for k in range(n_c)] + [f"cone_{k + 1}" for k in range(n_c)]
             + [f"slip_{k + 1}" for k in range(n_c)] + ["saturated"])
     log = np.full((n_steps, len(cols)), np.nan)
@@ -277,8 +278,8 @@ def run(sc: Scenario, progress=None) -> Run:
             n = c.frame[:, 0]
             n3 = np.array([n[0], n[1], 0.0]) if h.planar else n
             slip[kk] += np.linalg.norm(v_rel - (v_rel @ n3) * n3) * dt
-        log[k] = np.concatenate([[t], x_true, r, F, Fm, terms.N + dN, d.ctrl, fn, cone, slip,
-                                 [is_sat]])
+        log[k] = np.concatenate([[t], x_true, r, F, Fm, terms.N + dN, d.ctrl,
+                                 d.qpos[h.hand_qpos], fn, cone, slip, [is_sat]])
         n_done = k + 1
         if qp_bad >= QP_FAILURES:
             status = "qp_failed"

@@ -1,0 +1,67 @@
+"""Closed loop in MuJoCo: a run that must settle, a long hold, and runs that must fail cleanly."""
+import numpy as np
+import pytest
+
+from dexlib import comparison, metrics, sim
+
+
+@pytest.fixture(scope="module")
+def paper_run():
+    return sim.run(sim.Scenario("dual_stage", 0.8, 1.5, duration=2.5))
+
+
+def test_dual_stage_settles_without_slip(paper_run):
+    r = paper_run
+    assert r.status == "ok"
+    m = metrics.run_metrics(r.df, sim.POSE_2D, r.scenario.start, r.scenario.goal)
+    assert m["settling_time_s"] < 1.2
+    assert all(abs(m[f"sse_{p}"]) < 1e-4 for p in ("x", "y")) and abs(m["sse_theta"]) < 1e-3
+    assert m["slip_max_m"] < 2e-3
+    assert m["cone_max"] < 1.0            # inside the true friction cone (mu = 1)
+    assert m["qp_not_optimal"] == 0
+
+
+def test_desired_force_converges_to_true_gravity(paper_run):
+    """Fig. 6b: F_y -> the true composite gravity, although the controller's object is 25%
+    heavier than the true one (nominal 0.5 kg, true 0.4 kg)."""
+    df = paper_run.df
+    gap = abs(df["F_y"].iloc[-1] - df["N_true_y"].iloc[-1])
+    nominal_gap = 0.1 * 9.81
+    assert gap < 0.01 * nominal_gap
+
+
+def test_ten_second_hold():
+    """The nominal object held for 10 s in closed loop (no joint springs): drift < 0.5 mm."""
+    start = sim.Scenario().start
+    r = sim.run(sim.Scenario("dual_stage", 1.0, 1.0, goal=start, duration=10.0))
+    assert r.status == "ok"
+    assert metrics.max_drift(r.df, ("x", "y"), start) < 5e-4
+
+
+def test_heavy_object_fails_cleanly():
+    """An object 3x heavier than nominal is lost; the run ends with a status and keeps its
+    data up to that point."""
+    r = sim.run(sim.Scenario("dual_stage", 3.0, 1.0, duration=2.0))
+    assert r.status in ("dropped", "hit_palm", "saturated")
+    assert 0 < len(r.df) < 1000
+    assert np.all(np.isfinite(r.df[["x", "y", "theta"]].to_numpy()))
+    row = comparison.summarize(r)
+    assert row["status"] == r.status and row["settling_time_s"] == np.inf
+
+
+def test_true_object_lives_only_in_the_simulation():
+    """The controller's N_bar is the nominal one (the keyframe's composite gravity, 0.5 kg);
+    the simulated object is 40% lighter, which the logged true gravity shows."""
+    from dexlib import hand
+    from dexlib.dynamics import composite_dynamics
+    h = hand.load(hand.PLANAR_HAND)
+    N_nom = composite_dynamics(h, h.reset()).N
+    r = sim.run(sim.Scenario("mic", 0.6, 1.5, duration=0.01))
+    assert r.df["N_true_y"].iloc[0] == pytest.approx(N_nom[1] - 0.2 * 9.81, rel=1e-6)
+    assert h.model.body_mass[h.object_body] == 0.5
+
+
+def test_same_scenario_same_numbers():
+    a = sim.run(sim.Scenario("dual_stage", 0.8, 1.5, noise=(1e-4, 1e-3), seed=3, duration=0.3))
+    b = sim.run(sim.Scenario("dual_stage", 0.8, 1.5, noise=(1e-4, 1e-3), seed=3, duration=0.3))
+    assert a.df.drop(columns="qp_status").equals(b.df.drop(columns="qp_status"))
