@@ -19,18 +19,18 @@ test: $(STAMP)
 	$(PY) -m pytest -q tests
 	$(PY) -m pytest -q --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
 
-SRC     := $(wildcard dexlib/*.py dexlib/robust/*.py)
+SRC     := $(wildcard dexlib/*.py dexlib/robust/*.py dexlib/control/*.py)
 RUN_NB   = $(PY) -m jupyter nbconvert --to notebook --execute --inplace --ExecutePreprocessor.timeout=1200 \
            --ExecutePreprocessor.record_timing=False
 DONE     = figures/data/.done-
 
 # Execute every notebook in place (outputs stored, as committed), in order.
 notebooks: $(STAMP)
-	for nb in $(NB); do $(RUN_NB) $$nb || exit 1; done
+	for nb in $(NB); do DEXROBUST_FULL=1 $(RUN_NB) $$nb || exit 1; done
 
 # The main job: the whole pipeline, which writes models/controllers/ and figures/.  Each
 # notebook reruns only when it, the library, or what it reads has changed.
-figures: $(DONE)01 $(DONE)02 $(DONE)03
+figures: $(DONE)01 $(DONE)02 $(DONE)03 $(DONE)04
 
 $(DONE)01: notebooks/01_lft_model.ipynb models/planar_hand.xml models/hand3d.xml $(SRC) | $(STAMP)
 	$(RUN_NB) $<
@@ -42,6 +42,12 @@ $(DONE)02: notebooks/02_weighting_functions.ipynb $(DONE)01 $(SRC) | $(STAMP)
 
 $(DONE)03: notebooks/03_dk_iteration.ipynb $(DONE)01 $(SRC) | $(STAMP)
 	$(RUN_NB) $<
+	@touch $@
+
+# Notebook 04 simulates its robustness grids in full here (DEXROBUST_FULL=1); under nbval
+# (make test) it reads them from figures/data/robustness*.csv and re-runs one cell of them.
+$(DONE)04: notebooks/04_planar_manipulation.ipynb $(DONE)03 $(SRC) | $(STAMP)
+	DEXROBUST_FULL=1 $(RUN_NB) $<
 	@touch $@
 
 bench: $(STAMP)

@@ -1,8 +1,11 @@
 """Benchmarks (``make bench``): wall-clock times of the expensive steps, on this machine.
 
-Run ``python -m dexlib.bench``.  Targets (issue: mu-synthesis): the planar D-K iteration
-under 60 s; mussv of the planar closed loop over 200 frequencies under 5 s with the bounds
-within 5% at the peak.
+Run ``python -m dexlib.bench``; it prints each line and writes ``figures/data/bench.csv``
+(``name, median_s, n``).  Targets: the planar D-K iteration under 60 s; mussv of the planar
+closed loop over 200 frequencies under 5 s with the bounds within 5% at the peak; the fast QP
+(19) under 0.1 ms per planar solve; one full control step (nominal terms, K, feedback
+linearization, QP, torque) under 0.2 ms; a 5 s planar closed-loop run, simulation and logging
+included, under 2 s.
 """
 from __future__ import annotations
 
@@ -20,6 +23,46 @@ def _timed(f, repeat: int = 1):
         out = f()
         best = min(best, time.perf_counter() - t)
     return best, out
+
+
+def _median(f, n: int):
+    """Median wall time (s) of ``n`` calls of ``f``."""
+    ts = []
+    for _ in range(n):
+        t = time.perf_counter()
+        f()
+        ts.append(time.perf_counter() - t)
+    return float(np.median(ts))
+
+
+def closed_loop_benchmarks() -> list[tuple[str, float, int]]:
+    """QP (19) (fast and reference), one control step, and a 5 s run, on the planar hand."""
+    from . import MODELS, hand, sim
+    from .control import Measurement
+    from .dynamics import NominalModel
+    from .forceopt import ForceOptimizer, per_channel_weight
+    h = hand.load(hand.PLANAR_HAND)
+    d = h.reset()
+    nom = NominalModel(h)
+    contacts = h.contacts(d)
+    q, x = d.qpos[h.hand_qpos].copy(), h.object_pose(d)
+    terms = nom.terms(q, x, contacts)
+    opt = ForceOptimizer(3, 2, 4, W=per_channel_weight(3))
+    F = terms.N * 1.3 + np.array([2.0, -1.0, 0.02])
+    out = [("qp_fast_planar", _median(lambda: opt.solve(F, terms.G, terms.J_h), 2000), 2000),
+           ("qp_cvxpy_reference_planar", _median(lambda: opt.solve_reference(F, terms.G, terms.J_h), 30), 30)]
+    sc = sim.Scenario()
+    ctrl = sim.make_controller(sc, nom, terms, 0.002)
+    f_prev = np.zeros(4)
+
+    def step():
+        tr = nom.terms(q, x, contacts)
+        Fd = ctrl.step(0.1, Measurement(0.1, x, q, contacts), tr)
+        res = opt.solve(Fd, tr.G, tr.J_h, f_prev)
+        d.ctrl[:] = res.tau
+    out.append(("control_step_planar", _median(step, 2000), 2000))
+    out.append(("closed_loop_run_5s_planar", _median(lambda: sim.run(sim.Scenario(duration=5.0)), 3), 3))
+    return out
 
 
 def main():
@@ -45,6 +88,16 @@ def main():
     gap = (r.peak_upper - r.peak_lower) / r.peak_upper
     print(f"mussv, planar closed loop, {len(om)} frequencies: {t_mu:.2f} s; peak upper {r.peak_upper:.4f}, "
           f"lower {r.peak_lower:.4f} (gap {100 * gap:.2f}%) on the grid and at w = inf   targets < 5 s, gap < 5%")
+    rows = [("dk_iteration_planar", t_dk, 1), ("mussv_planar_200_freq", t_mu, 2)]
+    targets = dict(qp_fast_planar=1e-4, control_step_planar=2e-4, closed_loop_run_5s_planar=2.0)
+    for name, med, n in closed_loop_benchmarks():
+        tgt = f"   target < {targets[name] * 1e3:g} ms" if name in targets else ""
+        print(f"{name}: median {med * 1e3:.3f} ms over {n}{tgt}")
+        rows.append((name, med, n))
+    import pandas as pd
+    from .figures import save_data
+    path = save_data(pd.DataFrame(rows, columns=["name", "median_s", "n"]), "bench")
+    print(f"written {path.relative_to(MODELS.parent)}")
 
 
 if __name__ == "__main__":

@@ -133,28 +133,48 @@ def grasp_jacobians(hand: Hand, d: mujoco.MjData, anchors):
     unit joint rate; G^T the same for the object's material point per unit x_o_dot, so that
     Eq. (2) reads J_h q_dot = G^T x_o_dot.  Needs ``d`` after kinematics.
     """
+    R_o = _object_rotation(hand, d)
+    geometry = []
+    for k, (p_tip, p_obj, F_obj) in enumerate(anchors):
+        b = hand.tip_bodies[k]
+        geometry.append((d.xpos[b] + d.xmat[b].reshape(3, 3) @ p_tip, R_o @ F_obj, R_o @ p_obj))
+    return _jacobians(hand, d, geometry)
+
+
+def grasp_jacobians_at(hand: Hand, d: mujoco.MjData, contacts):
+    """:func:`grasp_jacobians` for the contacts as they are in ``d`` (no anchoring: the
+    contact points and frames are used where they are; the lean path of the control loop)."""
+    p_o = d.xpos[hand.object_body]
+    geometry = []
+    for c in contacts:
+        F = c.frame
+        if hand.planar:
+            F = np.array([[F[0, 0], F[0, 1], 0.0], [F[1, 0], F[1, 1], 0.0], [0.0, 0.0, 1.0]])
+        geometry.append((c.pos, F, c.pos - p_o))
+    return _jacobians(hand, d, geometry)
+
+
+def _jacobians(hand: Hand, d: mujoco.MjData, geometry):
+    """J_h, G from (contact point, contact frame, lever from the object's centre) per
+    contact, all in world coordinates."""
     m = hand.model
     dc, nx = hand.d_c, hand.n_x
-    R_o = _object_rotation(hand, d)
-    J = np.zeros((dc * len(anchors), hand.n_q))
-    GT = np.zeros((dc * len(anchors), nx))
+    J = np.zeros((dc * len(geometry), hand.n_q))
+    GT = np.zeros((dc * len(geometry), nx))
     jacp = np.zeros((3, m.nv))
     if not hand.planar:
         E = hand.object_pose(d)[3:]
         RQ = euler_zyx_to_R(E) @ Q_euler(E)
-    for k, (p_tip, p_obj, F_obj) in enumerate(anchors):
-        b = hand.tip_bodies[k]
-        p_c = d.xpos[b] + d.xmat[b].reshape(3, 3) @ p_tip
-        mujoco.mj_jac(m, d, jacp, None, p_c, b)
-        F = R_o @ F_obj
-        r = R_o @ p_obj
+    for k, (p_c, F, r) in enumerate(geometry):
+        mujoco.mj_jac(m, d, jacp, None, p_c, hand.tip_bodies[k])
+        Jk = jacp[:, hand.hand_dofs]
         rows = slice(dc * k, dc * (k + 1))
         if hand.planar:
             Fp = F[:2, :2]
-            J[rows] = Fp.T @ jacp[:2, hand.hand_dofs]
+            J[rows] = Fp.T @ Jk[:2]
             GT[rows] = Fp.T @ np.array([[1.0, 0.0, -r[1]], [0.0, 1.0, r[0]]])
         else:
-            J[rows] = F.T @ jacp[:, hand.hand_dofs]
+            J[rows] = F.T @ Jk
             GT[rows] = F.T @ np.hstack([np.eye(3), -skew(r) @ RQ])
     return J, GT.T
 
@@ -269,7 +289,7 @@ class NominalModel:
     It never touches the simulation's state: it writes the measured configuration into its own
     MjData.  :meth:`terms` is the lean path of the control loop (kinematics, one Jacobian per
     contact, the mass matrix and gravity at zero velocity); it gives the same J_h, G, M and N
-    as :func:`composite_dynamics` at zero velocity (tested), about 4x faster.
+    as :func:`composite_dynamics` at zero velocity (tested), several times faster.
     """
 
     def __init__(self, hand: Hand, m_o: float | None = None, I_o=None):
@@ -303,7 +323,7 @@ class NominalModel:
         d.qvel[:] = 0.0
         _kinematics(m, d)
         mujoco.mj_crb(m, d)
-        J_h, G = grasp_jacobians(h, d, anchor_contacts(h, d, contacts))
+        J_h, G = grasp_jacobians_at(h, d, contacts)
         try:
             JinvGT = np.linalg.solve(J_h, G.T)
         except np.linalg.LinAlgError:

@@ -141,3 +141,22 @@ def test_negative_mass_is_rejected(any_hand):
     h.reset()
     with pytest.raises(ValueError, match="mass must be positive"):
         composite_dynamics(h, m_o=-0.5)
+
+
+def test_nominal_model_agrees_with_composite_dynamics(any_hand):
+    """The lean path of the control loop (contacts used where they are) and the anchored
+    composite dynamics give the same J_h, G, M_bar, N_bar at a state away from the keyframe."""
+    import mujoco
+    from dexlib.dynamics import NominalModel
+    h = any_hand
+    d = mujoco.MjData(h.model)
+    h.reset(data=d)
+    d.ctrl[:] *= 1.05
+    for _ in range(40):
+        mujoco.mj_step(h.model, d)
+    d.qvel[:] = 0.0
+    mujoco.mj_forward(h.model, d)
+    c = composite_dynamics(h, d)
+    g = NominalModel(h).terms(d.qpos[h.hand_qpos], h.object_pose(d), h.contacts(d))
+    for a, b in ((g.J_h, c.J_h), (g.G, c.G), (g.M, c.M), (g.N, c.N)):
+        assert np.allclose(a, b, rtol=1e-10, atol=1e-12)
