@@ -37,7 +37,7 @@ def _median(f, n: int):
 
 def closed_loop_benchmarks() -> list[tuple[str, float, int]]:
     """QP (19) (fast and reference), one control step, and a 5 s run, on the planar hand."""
-    from . import MODELS, hand, sim
+    from . import hand, sim
     from .control import Measurement
     from .dynamics import NominalModel
     from .forceopt import ForceOptimizer, per_channel_weight

@@ -300,6 +300,8 @@ class NominalModel:
                                                self.m_o, self.I_b)
         self._Mfull = np.zeros((hand.model.nv, hand.model.nv))
         self._grav = np.zeros(hand.model.nv)
+        self._ix = np.ix_(hand.hand_dofs, hand.hand_dofs)
+        self._springs = bool(np.any(hand.model.jnt_stiffness[hand.model.dof_jntid[hand.hand_dofs]]))
 
     def object_terms(self, x_o):
         """M_o and N_o of the nominal object at pose x_o (constant in 2D)."""
@@ -330,9 +332,10 @@ class NominalModel:
             raise ValueError("J_h is singular at this state (a finger at a kinematic singularity)")
         mujoco.mj_fullM(m, d, self._Mfull)
         mujoco.mj_rne(m, d, 0, self._grav)
-        hd = h.hand_dofs
-        M_h = self._Mfull[np.ix_(hd, hd)]
-        N_h = self._grav[hd] - hand_spring_torque(h, d)
+        M_h = self._Mfull[self._ix]
+        N_h = self._grav[h.hand_dofs]
+        if self._springs:
+            N_h = N_h - hand_spring_torque(h, d)
         M_o, N_o = self.object_terms(x_o)
         M = M_o + JinvGT.T @ M_h @ JinvGT
         return GraspTerms(J_h=J_h, G=G, M=0.5 * (M + M.T), N=N_o + JinvGT.T @ N_h,

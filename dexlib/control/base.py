@@ -40,11 +40,28 @@ class StepReference(Reference):
     goal: np.ndarray
     T: float = 0.0
 
+    def __post_init__(self):
+        self._goal = np.asarray(self.goal, float)
+        self._zero = np.zeros_like(self._goal)
+
     def __call__(self, t: float):
-        goal = np.asarray(self.goal, float)
         if self.T <= 0 or t >= self.T:
-            z = np.zeros_like(goal)
-            return goal, z, z
+            return self._goal, self._zero, self._zero
         from ..reference import min_jerk
-        p, v, a = min_jerk(self.start, goal, self.T, np.array([t]))
+        p, v, a = min_jerk(self.start, self._goal, self.T, np.array([t]))
         return p[0], v[0], a[0]
+
+
+def state_errors(meas: Measurement, reference: Reference, t: float, who: str):
+    """(e, e_dot, r_ddot) with e = x - r, for the full-state baselines (DOB, MIC), which read
+    the object velocity that the paper's hands do not measure (taken from the simulator).
+
+    Raises
+    ------
+    ValueError
+        When the measurement carries no velocity.
+    """
+    if meas.xd_o is None:
+        raise ValueError(f"{who} needs the object velocity (Measurement.xd_o)")
+    r, rd, rdd = reference(t)
+    return meas.x_o - r, meas.xd_o - rd, rdd

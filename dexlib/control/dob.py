@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .base import Measurement, Reference
+from .base import Measurement, Reference, state_errors
 
 #: Sec. VI-C.
 K1 = 95 * np.array([1.0, 1.0, 0.008])
@@ -127,10 +127,7 @@ class DOB:
         self.w0[:] = 0.0
 
     def step(self, t: float, meas: Measurement, terms) -> np.ndarray:
-        if meas.xd_o is None:
-            raise ValueError("DOB needs the object velocity (Measurement.xd_o)")
-        r, rd, rdd = self.reference(t)
-        e, ed = meas.x_o - r, meas.xd_o - rd
+        e, ed, rdd = state_errors(meas, self.reference, t, "DOB")
         w_hat = self.w0 + self.K_o[:, 0] * e + self.K_o[:, 1] * ed
         u = rdd - self.k1 * ed - self.k2 * e - w_hat
         G = self.BtP if self.law == "printed" else -self.K_oA

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Measurement, Reference
+from .base import Measurement, Reference, state_errors
 
 #: Sec. VI-C.
 K_D = 50 * np.array([1.0, 1.0, 0.2])
@@ -35,10 +35,7 @@ class MIC:
         self.int_e[:] = 0.0
 
     def step(self, t: float, meas: Measurement, terms) -> np.ndarray:
-        if meas.xd_o is None:
-            raise ValueError("MIC needs the object velocity (Measurement.xd_o)")
-        r, rd, _ = self.reference(t)
-        e, ed = meas.x_o - r, meas.xd_o - rd
+        e, ed, _ = state_errors(meas, self.reference, t, "MIC")
         F = terms.N - self.B_d * ed - self.K_d * e - self.I_d * self.int_e
         self.int_e += e * self.dt
         return F
