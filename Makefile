@@ -20,34 +20,51 @@ test: $(STAMP)
 	$(PY) -m pytest -q --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
 
 SRC     := $(wildcard dexlib/*.py dexlib/robust/*.py dexlib/control/*.py)
-RUN_NB   = $(PY) -m jupyter nbconvert --to notebook --execute --inplace --ExecutePreprocessor.timeout=1200 \
+NBCONV   = $(PY) -m jupyter nbconvert --to notebook --execute --inplace --ExecutePreprocessor.timeout=1200 \
            --ExecutePreprocessor.record_timing=False
+# Execute a notebook in place, then drop its progress-bar widgets (random ids, wall times), so
+# that a rerun without a change in its inputs leaves it byte-identical.
+run_nb   = $(NBCONV) $(1) && $(PY) -m dexlib.nbclean $(1)
 DONE     = figures/data/.done-
+CODE_FIGS := figures/fig01_framework.png figures/fig02_generalized_plant.png \
+             figures/fig03_closed_loop_lft.png figures/fig04_hands.png
 
 # Execute every notebook in place (outputs stored, as committed), in order.
 notebooks: $(STAMP)
-	for nb in $(NB); do DEXROBUST_FULL=1 $(RUN_NB) $$nb || exit 1; done
+	for nb in $(NB); do DEXROBUST_FULL=1 $(NBCONV) $$nb && $(PY) -m dexlib.nbclean $$nb || exit 1; done
 
-# The main job: the whole pipeline, which writes models/controllers/ and figures/.  Each
-# notebook reruns only when it, the library, or what it reads has changed.
-figures: $(DONE)01 $(DONE)02 $(DONE)03 $(DONE)04
+# The main job: the whole pipeline, which writes models/controllers/ and figures/ and then
+# REPRODUCTION.md.  Each step reruns only when it, the library, or what it reads has changed;
+# a second `make figures` runs nothing.
+figures: $(DONE)01 $(DONE)02 $(DONE)03 $(DONE)04 $(DONE)05 $(CODE_FIGS) REPRODUCTION.md
+
+# Figs. 1-3 (block diagrams) and 4 (renders of the hands): drawn from code and models alone.
+$(CODE_FIGS) &: dexlib/diagrams.py dexlib/figures.py models/planar_hand.xml models/hand3d.xml | $(STAMP)
+	$(PY) -m dexlib.figures
+
+REPRODUCTION.md: dexlib/reproduction.py $(DONE)01 $(DONE)03 $(DONE)04 $(DONE)05 $(CODE_FIGS)
+	$(PY) -m dexlib.reproduction
 
 $(DONE)01: notebooks/01_lft_model.ipynb models/planar_hand.xml models/hand3d.xml $(SRC) | $(STAMP)
-	$(RUN_NB) $<
+	$(call run_nb,$<)
 	@mkdir -p figures/data && touch $@
 
 $(DONE)02: notebooks/02_weighting_functions.ipynb $(DONE)01 $(SRC) | $(STAMP)
-	$(RUN_NB) $<
+	$(call run_nb,$<)
 	@touch $@
 
 $(DONE)03: notebooks/03_dk_iteration.ipynb $(DONE)01 $(SRC) | $(STAMP)
-	$(RUN_NB) $<
+	$(call run_nb,$<)
 	@touch $@
 
 # Notebook 04 simulates its robustness grids in full here (DEXROBUST_FULL=1); under nbval
 # (make test) it reads them from figures/data/robustness*.csv and re-runs one cell of them.
 $(DONE)04: notebooks/04_planar_manipulation.ipynb $(DONE)03 $(SRC) | $(STAMP)
-	DEXROBUST_FULL=1 $(RUN_NB) $<
+	DEXROBUST_FULL=1 $(call run_nb,$<)
+	@touch $@
+
+$(DONE)05: notebooks/05_3d_manipulation.ipynb $(DONE)03 $(SRC) | $(STAMP)
+	$(call run_nb,$<)
 	@touch $@
 
 bench: $(STAMP)

@@ -21,6 +21,10 @@ PAPER_CASES = [
     ("dual-stage, -40% mass, +50% MoI", sim.Scenario("dual_stage", 0.6, 1.5), 1.6804, "Fig. 11"),
 ]
 
+#: Fig. 12: the 3D task, -20% mass, +50% MoI (the paper: max settling 1.1064 s).
+SCENARIO_3D = sim.Scenario("dual_stage", 0.8, 1.5, model="hand3d.xml",
+                           start=tuple(sim.HAND3D_START), goal=tuple(sim.HAND3D_GOAL), duration=3.0)
+
 GRID_CONTROLLERS = ("dual_stage", "robust_no_fl", "dob", "dob_stable", "mic")
 GRID_MASS = (0.6, 0.8, 1.0, 1.2, 1.4)
 GRID_MOI = (0.5, 1.0, 1.5)

@@ -144,31 +144,41 @@ def load_run(run_id: str) -> pd.DataFrame:
 
 
 def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
-    """The paper's panel layout for one planar run (Figs. 6, 7, 9, 10, 11): (a) pose errors,
-    (b) desired wrench on the object, with the true composite gravity dashed, (c) the measured
-    wrench on the object (analysis sensor).  Forces in N on the left axis, the moment in
-    N mm on the right."""
+    """The paper's panel layout for one run (Figs. 6, 7, 9-12): (a) pose errors, (b) desired
+    wrench on the object, with the true composite gravity dashed, (c) the measured wrench on
+    the object (analysis sensor).  Positions in mm and forces in N on the left axes,
+    orientations in degrees and moments in N mm on the right.  Planar or 3D, from the
+    columns present."""
+    planar = "theta" in df.columns
+    trans = ["x", "y"] if planar else ["x", "y", "z"]
+    rots = ["theta"] if planar else ["rx", "ry", "rz"]
+    forces = ["F_x", "F_y"] if planar else ["F_x", "F_y", "F_z"]
+    moments = ["M_z"] if planar else ["M_x", "M_y", "M_z"]
+    g = "y" if planar else "z"
     t = df["t"].to_numpy()
     fig, ax = plt.subplots(1, 3, figsize=(15, 3.8))
-    for p, lab in (("x", "X [mm]"), ("y", "Y [mm]")):
-        ax[0].plot(t, 1e3 * (df[p] - df[f"{p}_ref"]), label=lab)
     ax0r = ax[0].twinx()
-    ax0r.plot(t, np.rad2deg(df["theta"] - df["theta_ref"]), color="C2", label="RZ [deg]")
+    for i, p in enumerate(trans):
+        ax[0].plot(t, 1e3 * (df[p] - df[f"{p}_ref"]), color=f"C{i}", label=f"{p.upper()} [mm]")
+    for i, p in enumerate(rots):
+        name = "RZ" if p == "theta" else p.upper()
+        ax0r.plot(t, np.rad2deg(df[p] - df[f"{p}_ref"]), ls="--", color=f"C{i + 3}", label=f"{name} [deg]")
     ax[0].set_ylabel("position error [mm]")
-    ax0r.set_ylabel("orientation error [deg]", color="C2")
+    ax0r.set_ylabel("orientation error [deg] (dashed)")
     ax[0].set_title("(a) pose error")
     h1, l1 = ax[0].get_legend_handles_labels()
     h2, l2 = ax0r.get_legend_handles_labels()
     ax[0].legend(h1 + h2, l1 + l2, fontsize=8)
-    for a, pre, name in ((ax[1], "F", "(b) desired wrench"), (ax[2], "Fm", "(c) measured wrench")):
-        a.plot(t, df[f"{pre}_x"], label="F_x")
-        a.plot(t, df[f"{pre}_y"], color="C3", label="F_y")
-        if pre == "F":
-            a.plot(t, df["N_true_y"], "--", color="C4", label="true composite gravity (y)")
+    for a, measured, name in ((ax[1], False, "(b) desired wrench"), (ax[2], True, "(c) measured wrench")):
         ar = a.twinx()
-        mz = "M_z" if pre == "F" else "Mm_z"
-        ar.plot(t, 1e3 * df[mz], color="C2", lw=0.8, label="M_z")
-        ar.set_ylabel("moment [N mm]", color="C2")
+        for i, c in enumerate(forces):
+            a.plot(t, df[c.replace("_", "m_", 1) if measured else c], color=f"C{i}", label=c)
+        if not measured:
+            a.plot(t, df[f"N_true_{g}"], ":", color="k", lw=1.5, label=f"true composite gravity ({g})")
+        for i, c in enumerate(moments):
+            ar.plot(t, 1e3 * df[c.replace("_", "m_", 1) if measured else c], ls="--", lw=0.8,
+                    color=f"C{i + 3}", label=c)
+        ar.set_ylabel("moment [N mm] (dashed)")
         a.set_ylabel("force [N]")
         a.set_title(name)
         h1, l1 = a.get_legend_handles_labels()
@@ -225,3 +235,61 @@ def fig_strip(frames, times, title: str = ""):
         fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+def fig04_hands():
+    """Fig. 4: offscreen renders of the 3D hand (left) and the planar hand (right) holding the
+    object in their ``grasp`` keyframes."""
+    import mujoco
+    from . import hand as hand_mod
+    imgs = []
+    for path, cam, crop in ((hand_mod.HAND_3D, "oblique", (0.05, 0.95, 0.1, 0.9)),
+                            (hand_mod.PLANAR_HAND, "front", (0.2, 0.8, 0.12, 0.88))):
+        h = hand_mod.load(path)
+        d = h.reset()
+        r = mujoco.Renderer(h.model, 480, 640)
+        r.update_scene(d, camera=cam)
+        img = r.render()
+        r.close()
+        H, W_ = img.shape[:2]
+        imgs.append(img[int(crop[0] * H):int(crop[1] * H), int(crop[2] * W_):int(crop[3] * W_)])
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    for a, img, title in zip(ax, imgs, ("(a) 3D hand: 4 fingers, 12 DOF (J1, J2, J3 each)",
+                                        "(b) planar hand: 2 fingers, 4 DOF (J1, J2 each)")):
+        a.imshow(img)
+        a.set_title(title, fontsize=10)
+        a.axis("off")
+    fig.suptitle("Fig. 4: the two hand models (MuJoCo), holding the 0.5 kg object")
+    fig.tight_layout()
+    return fig
+
+
+def save_animation(df: pd.DataFrame, stem: str, model: str = "planar_hand.xml",
+                   camera: str = "front", t_end: float = 2.0, fps: int = 20,
+                   size=(240, 320), crop=(0.28, 0.78, 0.22, 0.78)) -> Path:
+    """A GIF of a run (``figures/<stem>.gif``) from its logged configurations, rendered
+    offscreen at ``fps`` frames per second of simulated time up to ``t_end``, looping."""
+    import imageio.v3 as iio
+    times = np.arange(0.0, t_end + 1e-9, 1.0 / fps)
+    frames = render_frames(df, times, model=model, camera=camera, size=size, crop=crop)
+    FIGURES.mkdir(parents=True, exist_ok=True)
+    path = FIGURES / f"{stem}.gif"
+    tmp = FIGURES / f"{stem}.tmp.gif"
+    iio.imwrite(tmp, np.stack(frames), duration=1000.0 / fps, loop=0)
+    tmp.replace(path)
+    return path
+
+
+def main():
+    """``python -m dexlib.figures``: the figures drawn from code and models alone (Figs. 1-4)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    from . import diagrams
+    for spec, stem in ((diagrams.FIG1, "fig01_framework"), (diagrams.FIG2, "fig02_generalized_plant"),
+                       (diagrams.FIG3, "fig03_closed_loop_lft")):
+        print(save(diagrams.draw(spec), stem).relative_to(ROOT))
+    print(save(fig04_hands(), "fig04_hands").relative_to(ROOT))
+
+
+if __name__ == "__main__":
+    main()

@@ -88,6 +88,8 @@ def run_metrics(df, pose_names, start, goal, ok: bool = True) -> dict:
     out["cone_max"] = float(df[[c for c in df.columns if c.startswith("cone_")]].max().max())
     out["fn_min_N"] = float(df[[c for c in df.columns if c.startswith("fn_")]].min().min())
     out["saturated_steps"] = int(df["saturated"].sum())
+    if "palm_gap" in df:
+        out["palm_gap_min_m"] = float(df["palm_gap"].min()) if len(df) else np.nan
     out["qp_not_optimal"] = int((df["qp_status"] != "optimal").sum())
     g = "y" if "theta" in pose_names else "z"
     if len(df):

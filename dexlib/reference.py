@@ -21,3 +21,8 @@ def min_jerk(x0, x1, T: float, t):
     vel = dx * (30 * s**2 - 60 * s**3 + 30 * s**4) / T * inside
     acc = dx * (60 * s - 180 * s**2 + 120 * s**3) / T**2 * inside
     return pos, vel, acc
+
+#: Sec. VI-D, Fig. 12: the 3D hand displaces the object by 4 mm in X, 10 mm in Z and 0.5 rad
+#: about Z from the grasp (object centre 100 mm above the hand's base, E = 0).
+HAND3D_START = np.array([0.0, 0.0, 0.1, 0.0, 0.0, 0.0])
+HAND3D_GOAL = HAND3D_START + np.array([0.004, 0.0, 0.010, 0.0, 0.0, 0.5])

@@ -4,7 +4,8 @@ The only module that touches MuJoCo's state during a run.  It owns the true obje
 and moment of inertia changed in the MuJoCo model, never in the controller, which keeps the
 nominal 0.5 kg object), the sensors, the logging and the failure statuses.  Every 2 ms::
 
-    meas  = Measurement(t, pose (+ noise), q, contacts[, velocity for the baselines])
+    meas  = Measurement(t, pose (+ noise), q, contacts[, velocity: only to the controllers
+                        that declare needs_velocity, the full-state baselines])
     terms = nominal.terms(q, pose, contacts)            # J_h, G, M_bar, N_bar (nominal object)
     F     = controller.step(t, meas, terms)             # dexlib.control.*
     f     = ForceOptimizer.solve(F, G, J_h, f_prev)     # QP (19)
@@ -27,7 +28,7 @@ from .hand import cross3
 from .control import DOB, MIC, DualStage, Measurement, RobustNoFL, StepReference
 from .dynamics import NominalModel
 from .forceopt import ForceOptimizer, per_channel_weight
-from .reference import PLANAR_GOAL, PLANAR_START
+from .reference import HAND3D_GOAL, HAND3D_START, PLANAR_GOAL, PLANAR_START
 
 CONTROLLERS_DIR = MODELS / "controllers"
 RUNS_DIR = MODELS.parent / "figures" / "data" / "runs"
@@ -80,6 +81,8 @@ class Scenario:
         """File name of the run: controller, mass and MoI change in %, and what else differs
         from the paper's case."""
         s = f"{self.controller}_m{round(100 * (self.mass_scale - 1)):+d}_I{round(100 * (self.moi_scale - 1)):+d}"
+        if self.model != "planar_hand.xml":
+            s = f"{Path(self.model).stem}_{s}"
         if any(self.noise):
             s += f"_noise{self.seed}"
         if self.ramp > 0:
@@ -176,7 +179,8 @@ def run(sc: Scenario, progress=None) -> Run:
         (``tau_1..``) and angles (``q_1..``), per fingertip the normal force (``fn_k``, N), friction use |f_t| / f_n
         (``cone_k``, against the true mu = 1) and the accumulated slip (``slip_k``, m: the
         integral of the tangential velocity of the tip's material point relative to the
-        object's at the contact, so rolling is not slip), whether a torque is at its limit
+        object's at the contact, so rolling is not slip), the gap between the object and the
+        palm (``palm_gap``, m, capped at 0.1), whether a torque is at its limit
         (``saturated``) and the QP's ``qp_status``.
     """
     h = hand_mod.load(MODELS / sc.model)
@@ -204,6 +208,7 @@ def run(sc: Scenario, progress=None) -> Run:
     nt = 2 if h.planar else 3
     noise_std = np.concatenate([np.full(nt, sc.noise[0]), np.full(n_x - nt, sc.noise[1])])
     palm = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "palm")
+    fromto = np.zeros(6)
 
     n_steps = int(round(sc.duration / dt)) + 1
     cols = (["t"] + list(pose_names) + [f"{p}_ref" for p in pose_names] + list(wrench_names)
@@ -211,7 +216,7 @@ def run(sc: Scenario, progress=None) -> Run:
             + [f"N_true_{p}" for p in pose_names] + [f"tau_{k + 1}" for k in range(n_q)]
             + [f"q_{k + 1}" for k in range(n_q)]
             + [f"fn_{k + 1}" for k in range(n_c)] + [f"cone_{k + 1}" for k in range(n_c)]
-            + [f"slip_{k + 1}" for k in range(n_c)] + ["saturated"])
+            + [f"slip_{k + 1}" for k in range(n_c)] + ["palm_gap", "saturated"])
     log = np.full((n_steps, len(cols)), np.nan)
     qp_status = []
     slip = np.zeros(n_c)
@@ -245,7 +250,7 @@ def run(sc: Scenario, progress=None) -> Run:
                 status = "singular"
                 break
         meas = Measurement(t, x_meas, d.qpos[h.hand_qpos].copy(), contacts,
-                           h.object_velocity(d))
+                           h.object_velocity(d) if ctrl.needs_velocity else None)
         F = ctrl.step(t, meas, terms)
         if not np.all(np.isfinite(F)):
             status = "nan"
@@ -279,7 +284,8 @@ def run(sc: Scenario, progress=None) -> Run:
             n3 = np.array([n[0], n[1], 0.0]) if h.planar else n
             slip[kk] += np.linalg.norm(v_rel - (v_rel @ n3) * n3) * dt
         log[k] = np.concatenate([[t], x_true, r, F, Fm, terms.N + dN, d.ctrl,
-                                 d.qpos[h.hand_qpos], fn, cone, slip, [is_sat]])
+                                 d.qpos[h.hand_qpos], fn, cone, slip,
+                                 [mujoco.mj_geomDistance(m, d, palm, h.object_geoms[0], 0.1, fromto), is_sat]])
         n_done = k + 1
         if qp_bad >= QP_FAILURES:
             status = "qp_failed"

@@ -117,3 +117,9 @@ def spectrum(t, x):
     A = np.abs(X)
     A[1:] *= 2
     return np.fft.rfftfreq(len(t), dt), A
+
+
+def spectrum_share_below(t, x, f_max: float) -> np.ndarray:
+    """Share of each signal's spectral energy (:func:`spectrum`) below ``f_max`` Hz."""
+    f, A = spectrum(t, x)
+    return (A[f < f_max] ** 2).sum(axis=0) / (A ** 2).sum(axis=0)

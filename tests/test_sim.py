@@ -65,3 +65,20 @@ def test_same_scenario_same_numbers():
     a = sim.run(sim.Scenario("dual_stage", 0.8, 1.5, noise=(1e-4, 1e-3), seed=3, duration=0.3))
     b = sim.run(sim.Scenario("dual_stage", 0.8, 1.5, noise=(1e-4, 1e-3), seed=3, duration=0.3))
     assert a.df.drop(columns="qp_status").equals(b.df.drop(columns="qp_status"))
+
+
+def test_dual_stage_gets_no_velocity(monkeypatch):
+    """The paper's claim, enforced: the simulation hands the dual-stage controller no object
+    velocity (Measurement.xd_o is None), and the baselines get it."""
+    from dexlib.control import DualStage, MIC
+    seen = {}
+    for cls in (DualStage, MIC):
+        orig = cls.step
+
+        def spy(self, t, meas, terms, orig=orig, cls=cls):
+            seen.setdefault(cls.__name__, set()).add(meas.xd_o is None)
+            return orig(self, t, meas, terms)
+        monkeypatch.setattr(cls, "step", spy)
+    sim.run(sim.Scenario("dual_stage", duration=0.02))
+    sim.run(sim.Scenario("mic", duration=0.02))
+    assert seen == {"DualStage": {True}, "MIC": {False}}

@@ -109,6 +109,9 @@ class DOB:
     taken from the simulator).
     """
 
+    #: whether the simulation hands it the object velocity (Measurement.xd_o)
+    needs_velocity = True
+
     def __init__(self, reference: Reference, k1=K1, k2=K2, Q=Q_DOB, law: str = "printed",
                  dt: float = 0.002):
         if law not in ("printed", "stable"):

@@ -62,6 +62,8 @@ class DualStage:
     dt : control period, s;  method : discretization of K ("tustin" or "zoh")
     """
 
+    #: whether the simulation hands it the object velocity (Measurement.xd_o)
+    needs_velocity = False
     name = "dual_stage"
 
     def __init__(self, K, reference: Reference, dt: float = 0.002, method: str = "tustin"):

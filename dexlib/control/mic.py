@@ -23,6 +23,8 @@ class MIC:
     and its velocity (taken from the simulator: the impedance needs e_dot).
     """
 
+    #: whether the simulation hands it the object velocity (Measurement.xd_o)
+    needs_velocity = True
     name = "mic"
 
     def __init__(self, reference: Reference, K_d=K_D, B_d=B_D, I_d=I_D, dt: float = 0.002):

@@ -19,6 +19,8 @@ class RobustNoFL:
     Measures what :class:`DualStage` measures (pose only, no velocity).
     """
 
+    #: whether the simulation hands it the object velocity (Measurement.xd_o)
+    needs_velocity = False
     name = "robust_no_fl"
 
     def __init__(self, K, reference: Reference, u_0, dt: float = 0.002, method: str = "tustin"):
