@@ -9,6 +9,13 @@ Modules, in the order data flows through them:
 - :mod:`dexlib.weights`   weighting functions, Eq. (18).
 - :mod:`dexlib.plant`     the generalized plant P_general of Fig. 2.
 - :mod:`dexlib.robust`    mu analysis, H-infinity synthesis, D-K iteration (17); knows no hand.
+- :mod:`dexlib.design`    the paper's robust controllers (with and without FL) and their checks.
+- :mod:`dexlib.control`   the four controllers of the comparison, one interface.
+- :mod:`dexlib.forceopt`  the force optimizer, QP (19).
+- :mod:`dexlib.sim`       closed-loop runs in MuJoCo at 2 ms.
+- :mod:`dexlib.metrics`, :mod:`dexlib.comparison`  settling times and the paper's tables.
+- :mod:`dexlib.figures`, :mod:`dexlib.diagrams`, :mod:`dexlib.reproduction`  figures, Figs. 1-3,
+  and REPRODUCTION.md, drawn from the saved data.
 """
 import os
 from pathlib import Path

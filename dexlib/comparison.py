@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from . import metrics, sim
+from .reference import HAND3D_GOAL, HAND3D_START
 
 #: (case, scenario, the paper's settling time in s, figure)
 PAPER_CASES = [
@@ -23,7 +24,7 @@ PAPER_CASES = [
 
 #: Fig. 12: the 3D task, -20% mass, +50% MoI (the paper: max settling 1.1064 s).
 SCENARIO_3D = sim.Scenario("dual_stage", 0.8, 1.5, model="hand3d.xml",
-                           start=tuple(sim.HAND3D_START), goal=tuple(sim.HAND3D_GOAL), duration=3.0)
+                           start=tuple(HAND3D_START), goal=tuple(HAND3D_GOAL), duration=3.0)
 
 GRID_CONTROLLERS = ("dual_stage", "robust_no_fl", "dob", "dob_stable", "mic")
 GRID_MASS = (0.6, 0.8, 1.0, 1.2, 1.4)

@@ -293,3 +293,36 @@ def main():
 
 if __name__ == "__main__":
     main()
+
+
+def fig_robustness(grids: dict):
+    """Settling time per controller and mass / MoI change, one heat map per grid (``grids``:
+    title -> summary DataFrame of :func:`dexlib.comparison.run_many`); failed runs hatched
+    and labelled with their status, runs that never settle marked '>'."""
+    from .comparison import GRID_CONTROLLERS, GRID_MASS, GRID_MOI
+    fig, axes = plt.subplots(1, len(grids), figsize=(7.5 * len(grids), 3.6), squeeze=False)
+    cases = [(m, i) for m in GRID_MASS for i in GRID_MOI]
+    for ax, (title, g) in zip(axes[0], grids.items()):
+        ctrls = [c for c in GRID_CONTROLLERS if c in set(g.controller)]
+        Z = np.full((len(ctrls), len(cases)), np.nan)
+        by = g.set_index(["controller", "mass_scale", "moi_scale"])
+        for r, c in enumerate(ctrls):
+            for k, (m, i) in enumerate(cases):
+                row = by.loc[(c, m, i)]
+                ts = row["settling_time_s"]
+                if row["status"] != "ok":
+                    ax.text(k, r, row["status"].replace("_", "\n"), ha="center", va="center", fontsize=5, color="0.3")
+                elif not np.isfinite(ts):
+                    ax.text(k, r, ">", ha="center", va="center", fontsize=8)
+                else:
+                    Z[r, k] = ts
+                    ax.text(k, r, f"{ts:.2f}", ha="center", va="center", fontsize=6)
+        im = ax.imshow(Z, cmap="viridis_r", vmin=0, vmax=4, aspect="auto")
+        ax.set_yticks(range(len(ctrls)), ctrls)
+        ax.set_xticks(range(len(cases)), [f"m{100 * (m - 1):+.0f}%\nI{100 * (i - 1):+.0f}%" for m, i in cases],
+                      fontsize=6)
+        ax.set_xlabel("true mass and MoI change from nominal [%]")
+        ax.set_title(title)
+        fig.colorbar(im, ax=ax, label="settling time [s]")
+    fig.tight_layout()
+    return fig

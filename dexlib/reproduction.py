@@ -5,13 +5,11 @@ hand.  ``python -m dexlib.reproduction`` writes it; ``make figures`` runs that l
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 
 from . import MODELS, ROOT
-from .figures import DATA, FIGURES
+from .figures import DATA
 
 REPORT = ROOT / "REPRODUCTION.md"
 
@@ -96,7 +94,7 @@ def claims() -> list[Claim]:
     out.append(Claim("withstands at least 40% mass and 50% MoI uncertainty, more than DOB and MIC", "yes",
                      f"cases of mass -40..+40% x MoI -50..+50% settled within 5 s: dual-stage {ds_step}/{n} with the "
                      f"paper's step, {ds_ramp}/{n} with a 0.5 s smoothed step (same grid: {others} of {n})",
-                     "partly" if ds_step < n else "yes", ["fig06_dual_stage"],
+                     "partly" if ds_step < n else "yes", ["robustness_grid"],
                      "With the paper's step a heavier object is lost: the step saturates the torques (holding takes half "
                      "the 0.5 N m limit) and the object sinks into the palm; smoothed over 0.5 s, every case holds.",
                      ("figures/data/robustness.csv", "figures/data/robustness_ramp.csv")))

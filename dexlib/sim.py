@@ -16,7 +16,7 @@ A run never raises: it ends early with a ``status`` that says why (``dropped``, 
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
@@ -28,7 +28,7 @@ from .hand import cross3
 from .control import DOB, MIC, DualStage, Measurement, RobustNoFL, StepReference
 from .dynamics import NominalModel
 from .forceopt import ForceOptimizer, per_channel_weight
-from .reference import HAND3D_GOAL, HAND3D_START, PLANAR_GOAL, PLANAR_START
+from .reference import PLANAR_GOAL, PLANAR_START
 
 CONTROLLERS_DIR = MODELS / "controllers"
 RUNS_DIR = MODELS.parent / "figures" / "data" / "runs"
@@ -101,7 +101,6 @@ class Run:
     scenario: Scenario
     df: pd.DataFrame
     status: str
-    info: dict = field(default_factory=dict)
 
 
 def set_true_object(h: hand_mod.Hand, mass_scale: float, moi_scale: float) -> None:
@@ -117,8 +116,7 @@ def set_true_object(h: hand_mod.Hand, mass_scale: float, moi_scale: float) -> No
 def make_controller(sc: Scenario, nominal: NominalModel, terms0, dt: float):
     """The controller a scenario names, built from the nominal model and the saved designs."""
     ref = StepReference(np.asarray(sc.start, float), np.asarray(sc.goal, float), sc.ramp)
-    planar = nominal.hand.planar
-    suffix = "2d" if planar else "3d"
+    suffix = "2d" if nominal.hand.planar else "3d"
     if sc.controller == "dual_stage":
         return DualStage(CONTROLLERS_DIR / f"K_{suffix}.npz", ref, dt)
     if sc.controller == "robust_no_fl":
@@ -302,7 +300,7 @@ def run(sc: Scenario, progress=None) -> Run:
     df = pd.DataFrame(log[:n_done], columns=cols)
     df["saturated"] = df["saturated"].astype(bool)
     df["qp_status"] = qp_status[:n_done]
-    return Run(sc, df, status, dict(scenario=asdict(sc)))
+    return Run(sc, df, status)
 
 
 def save_run(r: Run, directory: str | Path = RUNS_DIR) -> Path:

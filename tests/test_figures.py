@@ -45,3 +45,17 @@ def test_diagram_draws_every_block():
     texts = {t.get_text() for t in fig.axes[0].texts}
     assert {"Δ", "P_general", "K"} <= texts
     assert np.isfinite(fig.axes[0].get_xlim()).all()
+
+
+def test_nbclean_strips_widgets_only():
+    import nbformat
+    from dexlib.nbclean import WIDGET, clean
+    nb = nbformat.v4.new_notebook()
+    c = nbformat.v4.new_code_cell("x")
+    c.outputs = [nbformat.v4.new_output("display_data", data={WIDGET: {"model_id": "abc"}, "text/plain": "bar"}),
+                 nbformat.v4.new_output("stream", name="stdout", text="42\n")]
+    nb.cells = [c]
+    nb.metadata["widgets"] = {"state": {}}
+    assert clean(nb)
+    assert [o.output_type for o in nb.cells[0].outputs] == ["stream"] and "widgets" not in nb.metadata
+    assert not clean(nb)
