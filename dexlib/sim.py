@@ -241,6 +241,8 @@ def run(sc: Scenario, progress=None) -> Run:
             status = "hit_palm"
             break
         x_meas = x_true + rng.normal(size=n_x) * noise_std if any(sc.noise) else x_true
+        # A fingertip briefly off the object (for less than LOST_CONTACT_S) reads nothing on its
+        # tactile sensor: the controller keeps the last grasp terms until it touches again.
         if len(contacts) == n_c:
             try:
                 terms = nom.terms(d.qpos[h.hand_qpos], x_meas, contacts)
@@ -256,7 +258,7 @@ def run(sc: Scenario, progress=None) -> Run:
         res = opt.solve(F, terms.G, terms.J_h, f_prev)
         qp_status.append(res.status)
         qp_bad = qp_bad + 1 if res.status != "optimal" else 0
-        if np.all(np.isfinite(res.f)):
+        if np.all(np.isfinite(res.f)):     # else the last torques stay; qp_status says why
             f_prev = res.f
             d.ctrl[:] = res.tau
         is_sat = bool(np.any(np.abs(d.ctrl) >= tau_lim - 1e-9))
