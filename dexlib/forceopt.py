@@ -22,10 +22,11 @@ which measures the moment residual as the force at lever l that it stands for.
 Two paths, one answer:
 
 - :func:`solve_reference`: the paper's form in beta, written with cvxpy and solved by Clarabel
-  (readable; about 1-2 ms a solve, the whole control period).
+  (readable; about 17 ms a solve here, far more than the 2 ms control period).
 - :func:`solve`: the same QP written in f with the pyramid's faces (its H-representation)
   instead of its edges, and solved by DAQP (a dual active-set solver for small dense QPs),
-  about 20 us.  beta is recovered from f afterwards.
+  about 0.05 ms (``make bench``).
+  beta is recovered from f afterwards.
 The tests check that both give the same f.
 """
 from __future__ import annotations
