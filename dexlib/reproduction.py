@@ -22,7 +22,25 @@ class Claim:
     held: str          #: "yes", "partly" or "no"
     figures: list      #: figure stems (files under figures/), the evidence
     why: str = ""      #: where ours differs, why, in a sentence
-    data: tuple = ()   #: the data files (under the repository) the row is computed from
+
+
+#: What each figure of the report is drawn from (files under the repository); figures drawn
+#: from a design in memory (notebook 03) have none.
+FIGURE_DATA = {
+    "fig05_dual_stage_frames": ("figures/data/runs/dual_stage_m-20_I+50.csv",),
+    "fig06_dual_stage": ("figures/data/runs/dual_stage_m-20_I+50.csv",),
+    "fig07_robust_no_fl": ("figures/data/runs/robust_no_fl_m-20_I+50.csv",),
+    "fig08_d_lti": ("figures/data/fig08_d_lti.csv",),
+    "fig09_dob": ("figures/data/runs/dob_m-20_I+50.csv",),
+    "fig09_dob_stable": ("figures/data/runs/dob_stable_m-20_I+50.csv",),
+    "fig10_mic": ("figures/data/runs/mic_m-20_I+50.csv",),
+    "fig11_dual_stage_m40": ("figures/data/runs/dual_stage_m-40_I+50.csv",),
+    "fig12_3d_dual_stage": ("figures/data/runs/hand3d_dual_stage_m-20_I+50_3s.csv",),
+    "fig12_3d_frames": ("figures/data/runs/hand3d_dual_stage_m-20_I+50_3s.csv",),
+    "robustness_grid": ("figures/data/robustness.csv", "figures/data/robustness_ramp.csv"),
+    "robstab_mu_2d": (),
+    "dk_mu_dscales_2d": (),
+}
 
 
 def _s(v) -> str:
@@ -49,41 +67,38 @@ def claims() -> list[Claim]:
         "dual_stage_m-20_I+50", "robust_no_fl_m-20_I+50", "dob_m-20_I+50", "dob_stable_m-20_I+50",
         "mic_m-20_I+50", "dual_stage_m-40_I+50"))
     r3 = st3.iloc[0]
-    runs = ("figures/data/settling_times.csv",)
     out = []
     out.append(Claim("dual-stage controller, -20% mass, +50% MoI: maximum settling time", "0.91 s",
                      _s(ds.settling_time_s), "yes" if ds.settling_time_s <= 0.91 * 1.05 else "no",
-                     ["fig05_dual_stage_frames", "fig06_dual_stage"], data=runs))
+                     ["fig05_dual_stage_frames", "fig06_dual_stage"]))
     held = "yes" if nofl.settling_time_s > ds.settling_time_s else "no"
     out.append(Claim("the robust controller without feedback linearization is slower (Fig. 7)", "1.68 s",
                      f"{_s(nofl.settling_time_s)} (dual-stage {_s(ds.settling_time_s)})", held, ["fig07_robust_no_fl"],
                      "Slower as claimed, but by less: along our 11 mm / 5 deg motion M_bar and N_bar change little, "
-                     "so feedback linearization has little nonlinearity to remove.", runs))
+                     "so feedback linearization has little nonlinearity to remove."))
     out.append(Claim("DOB [8], same case: settling time (Fig. 9)", "3.33 s",
                      f"as printed: x {_s(dob.settling_x_s)}, y {_s(dob.settling_y_s)}, theta {_s(dob.settling_theta_s)}; "
                      f"standard observer: x {_s(dobs.settling_x_s)}, y {_s(dobs.settling_y_s)}, theta {_s(dobs.settling_theta_s)}",
                      "partly", ["fig09_dob", "fig09_dob_stable"],
                      "x and y settle near the paper's time; with the printed observer law and the paper's theta gains "
                      "(k_2 = 0.95, k_1 = 0.76, Q = diag(6, 1)) the observer's error dynamics are unstable "
-                     "(eigenvalues +0.21 +- 1.33j), and the standard law is stable but too slow in theta.", runs))
+                     "(eigenvalues +0.21 +- 1.33j), and the standard law is stable but too slow in theta."))
     out.append(Claim("MIC, same case: settling time (Fig. 10)", "3.61 s", _s(mic.settling_time_s),
                      "yes" if abs(mic.settling_time_s - 3.61) < 0.5 else "no", ["fig10_mic"],
-                     "Ours is slightly faster than the printed DOB in x and y, where the paper has DOB slightly faster.", runs))
+                     "Ours is slightly faster than the printed DOB in x and y, where the paper has DOB slightly faster."))
     out.append(Claim("dual-stage controller, -40% mass, +50% MoI: maximum settling time (Fig. 11)", "1.68 s",
                      _s(ds40.settling_time_s), "yes" if ds40.settling_time_s <= 1.68 * 1.05 else "no",
-                     ["fig11_dual_stage_m40"], data=runs))
+                     ["fig11_dual_stage_m40"]))
     out.append(Claim("3D manipulation (4 mm X, 10 mm Z, 0.5 rad RZ), -20% mass, +50% MoI: maximum settling time "
                      "(Fig. 12)", "1.1064 s", _s(r3.settling_time_s),
-                     "yes" if r3.settling_time_s <= 1.1064 * 1.05 else "no", ["fig12_3d_dual_stage", "fig12_3d_frames"],
-                     data=("figures/data/settling_times_3d.csv",)))
+                     "yes" if r3.settling_time_s <= 1.1064 * 1.05 else "no", ["fig12_3d_dual_stage", "fig12_3d_frames"]))
     out.append(Claim("robust stability margin of the planar design (real mu)", "1.62",
                      f"{float(K2['margin_lower']):.3f} .. {float(K2['margin_upper']):.3f}",
                      "yes" if abs(float(K2["margin_lower"]) - 1.62) < 0.05 else "no", ["robstab_mu_2d"],
                      "Our D-K divides the performance outputs by the nominal floor first (notebook 03); on the weights "
-                     "as printed it stops at a margin of 1.17.", ("models/controllers/K_2d.npz",)))
+                     "as printed it stops at a margin of 1.17."))
     out.append(Claim("controller order after model reduction", "29", str(int(np.shape(K2["K_A"])[0])),
-                     "yes" if np.shape(K2["K_A"])[0] == 29 else "no", ["dk_mu_dscales_2d"],
-                     data=("models/controllers/K_2d.npz",)))
+                     "yes" if np.shape(K2["K_A"])[0] == 29 else "no", ["dk_mu_dscales_2d"]))
 
     def count(g, c):
         gc = g[g.controller == c]
@@ -96,25 +111,23 @@ def claims() -> list[Claim]:
                      f"paper's step, {ds_ramp}/{n} with a 0.5 s smoothed step (same grid: {others} of {n})",
                      "partly" if ds_step < n else "yes", ["robustness_grid"],
                      "With the paper's step a heavier object is lost: the step saturates the torques (holding takes half "
-                     "the 0.5 N m limit) and the object sinks into the palm; smoothed over 0.5 s, every case holds.",
-                     ("figures/data/robustness.csv", "figures/data/robustness_ramp.csv")))
+                     "the 0.5 N m limit) and the object sinks into the palm; smoothed over 0.5 s, every case holds."))
     out.append(Claim("the desired force in y converges to the true composite gravity (Fig. 6b)", "yes",
                      f"final gap {ds.gravity_gap_pct:.2f}% (-20% mass), {ds40.gravity_gap_pct:.2f}% (-40%)",
-                     "yes" if max(ds.gravity_gap_pct, ds40.gravity_gap_pct) < 1 else "no", ["fig06_dual_stage"], data=runs))
+                     "yes" if max(ds.gravity_gap_pct, ds40.gravity_gap_pct) < 1 else "no", ["fig06_dual_stage"]))
     out.append(Claim("no slip: contact forces inside the friction cone", "yes",
                      f"friction use at most {ds.cone_max:.2f} of the true cone (mu = 1); accumulated slip "
                      f"{1e3 * ds.slip_max_m:.2f} mm per fingertip over 6 s (3D: {1e3 * r3.slip_max_m:.2f} mm)",
                      "yes" if ds.cone_max < 1 else "no", ["fig06_dual_stage", "fig12_3d_dual_stage"],
                      "The forces never leave the cone; what slip there is comes from the creep of MuJoCo's soft "
-                     "contacts under tangential load (largest in the 3D turn).",
-                     runs))
+                     "contacts under tangential load (largest in the 3D turn)."))
     out.append(Claim("no velocity measurement needed", "yes",
                      "the dual-stage runs get no velocity (their Measurement.xd_o is None); DOB and MIC read it from the "
-                     "simulator", "yes", ["fig06_dual_stage"], data=runs))
+                     "simulator", "yes", ["fig06_dual_stage"]))
     share = spectrum_share_below(d8["t"].to_numpy(), d8[[c for c in d8.columns if c.startswith("d_LTI[")]].to_numpy(), 12.0)
     out.append(Claim("d_LTI lies mainly below 12 Hz (Fig. 8)", "< 12 Hz",
                      f"share of its spectral energy below 12 Hz per channel: {', '.join(f'{s:.3f}' for s in share)}",
-                     "yes" if share.min() > 0.9 else "no", ["fig08_d_lti"], data=("figures/data/fig08_d_lti.csv",)))
+                     "yes" if share.min() > 0.9 else "no", ["fig08_d_lti"]))
     return out
 
 

@@ -26,14 +26,17 @@ def test_report_is_generated_from_the_data():
 
 def test_every_figure_in_the_report_exists_and_is_not_older_than_its_data():
     """Each figure a claim names exists as PNG and PDF, and was written after the data it is
-    drawn from (2 s of slack: a fresh clone gives every file its checkout time)."""
+    drawn from (reproduction.FIGURE_DATA; 2 s of slack: a fresh clone gives every file its
+    checkout time)."""
     for c in reproduction.claims():
-        data_mtime = max((ROOT / d).stat().st_mtime for d in c.data) if c.data else 0.0
         for stem in c.figures:
+            assert stem in reproduction.FIGURE_DATA, f"{stem}: say what it is drawn from"
+            data = reproduction.FIGURE_DATA[stem]
+            data_mtime = max((ROOT / d).stat().st_mtime for d in data) if data else 0.0
             for ext in ("png", "pdf"):
                 f = ROOT / "figures" / f"{stem}.{ext}"
                 assert f.exists(), f"{f.name} is named in the report but missing"
-                assert f.stat().st_mtime >= data_mtime - 2.0, f"{f.name} is older than {c.data}"
+                assert f.stat().st_mtime >= data_mtime - 2.0, f"{f.name} is older than {data}"
     for stem in ("fig01_framework", "fig02_generalized_plant", "fig03_closed_loop_lft", "fig04_hands"):
         assert (ROOT / "figures" / f"{stem}.png").exists()
 
