@@ -195,6 +195,12 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
     return fig
 
 
+def _crop(img, crop):
+    """The (top, bottom, left, right) fractions ``crop`` of an image, as a copy."""
+    H, W = img.shape[:2]
+    return img[int(crop[0] * H):int(crop[1] * H), int(crop[2] * W):int(crop[3] * W)].copy()
+
+
 def render_frames(df: pd.DataFrame, times, model: str = "planar_hand.xml", camera: str = "front",
                   size=(480, 640), crop=(0.28, 0.78, 0.22, 0.78)):
     """Offscreen MuJoCo renders of a run's configurations at ``times`` (s), from the joint
@@ -217,9 +223,7 @@ def render_frames(df: pd.DataFrame, times, model: str = "planar_hand.xml", camer
         h.set_object_pose(df[pose].iloc[k].to_numpy(), d)
         mujoco.mj_forward(h.model, d)
         r.update_scene(d, camera=camera)
-        img = r.render()
-        H, W_ = img.shape[:2]
-        frames.append(img[int(crop[0] * H):int(crop[1] * H), int(crop[2] * W_):int(crop[3] * W_)].copy())
+        frames.append(_crop(r.render(), crop))
     r.close()
     return frames
 
@@ -249,10 +253,8 @@ def fig04_hands():
         d = h.reset()
         r = mujoco.Renderer(h.model, 480, 640)
         r.update_scene(d, camera=cam)
-        img = r.render()
+        imgs.append(_crop(r.render(), crop))
         r.close()
-        H, W_ = img.shape[:2]
-        imgs.append(img[int(crop[0] * H):int(crop[1] * H), int(crop[2] * W_):int(crop[3] * W_)])
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     for a, img, title in zip(ax, imgs, ("(a) 3D hand: 4 fingers, 12 DOF (J1, J2, J3 each)",
                                         "(b) planar hand: 2 fingers, 4 DOF (J1, J2 each)")):

@@ -32,6 +32,7 @@ class Contact:
     pos: np.ndarray
     frame: np.ndarray
     dist: float
+    index: int = -1      #: its row in ``data.contact`` when it was read (-1: not from MuJoCo)
 
 
 @dataclass
@@ -140,7 +141,7 @@ class Hand:
                         t1 = sign * R[:, 1]
                         frame = np.column_stack([n, t1, cross3(n, t1)])
                     if k not in found or c.dist < found[k].dist:
-                        found[k] = Contact(self.fingers[k], c.pos.copy(), frame, float(c.dist))
+                        found[k] = Contact(self.fingers[k], c.pos.copy(), frame, float(c.dist), i)
         if require_all and len(found) < len(self.fingers):
             missing = [self.fingers[k] for k in range(len(self.fingers)) if k not in found]
             raise ValueError(

@@ -188,9 +188,9 @@ def run(sc: Scenario, progress=None) -> Run:
     dt = m.opt.timestep
     n_x, n_c, n_q = h.n_x, len(h.fingers), h.n_q
     pose_names, wrench_names = (POSE_2D, WRENCH_2D) if h.planar else (POSE_3D, WRENCH_3D)
-    W = per_channel_weight(n_x) if sc.qp_weight == "per_channel" else None
     if sc.qp_weight not in ("per_channel", "paper"):
         raise ValueError(f"qp_weight must be 'per_channel' or 'paper', got {sc.qp_weight!r}")
+    W = per_channel_weight(n_x) if sc.qp_weight == "per_channel" else None
     tau_lim = m.actuator_ctrlrange[:, 1].copy()
     opt = ForceOptimizer(n_x, n_c, n_q, tau_min=-tau_lim, tau_max=tau_lim, W=W)
     contacts = h.contacts(d)
@@ -198,12 +198,10 @@ def run(sc: Scenario, progress=None) -> Run:
     ctrl = make_controller(sc, nom, terms, dt)
     ctrl.reset(h.object_pose(d))
     f_prev = np.linalg.solve(terms.J_h.T, d.ctrl)
-    g = m.opt.gravity
-    dm = m.body_mass[h.object_body] - nom.m_o
-    dN = np.zeros(n_x)
-    dN[:3 if not h.planar else 2] = (-dm * g)[:3 if not h.planar else 2]
+    nt = 2 if h.planar else 3          # translation channels
+    dN = np.zeros(n_x)                  # true minus nominal composite gravity
+    dN[:nt] = -(m.body_mass[h.object_body] - nom.m_o) * m.opt.gravity[:nt]
     rng = np.random.default_rng(sc.seed)
-    nt = 2 if h.planar else 3
     noise_std = np.concatenate([np.full(nt, sc.noise[0]), np.full(n_x - nt, sc.noise[1])])
     palm = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "palm")
     fromto = np.zeros(6)
@@ -270,14 +268,9 @@ def run(sc: Scenario, progress=None) -> Run:
         fn, cone = np.zeros(n_c), np.zeros(n_c)
         for c in contacts:
             kk = h.fingers.index(c.finger)
-            for i in range(d.ncon):
-                ci = d.contact[i]
-                if h.tip_geoms[kk] in (ci.geom1, ci.geom2) and \
-                        (ci.geom1 in h.object_geoms or ci.geom2 in h.object_geoms):
-                    mujoco.mj_contactForce(m, d, i, c6)
-                    fn[kk] = c6[0]
-                    cone[kk] = np.hypot(c6[1], c6[2]) / c6[0] if c6[0] > 0 else 0.0
-                    break
+            mujoco.mj_contactForce(m, d, c.index, c6)      # contacts were read this step
+            fn[kk] = c6[0]
+            cone[kk] = np.hypot(c6[1], c6[2]) / c6[0] if c6[0] > 0 else 0.0
             v_rel = _body_velocity(m, d, h.tip_bodies[kk], c.pos) - \
                 _body_velocity(m, d, h.object_body, c.pos)
             n = c.frame[:, 0]
