@@ -2,7 +2,8 @@
 
 Run ``python -m dexlib.bench``; it prints each line and writes ``figures/data/bench.csv``
 (``name, median_s, n``).  Targets: the planar D-K iteration under 60 s; mussv of the planar
-closed loop over 200 frequencies under 5 s with the bounds within 5% at the peak; the fast QP
+closed loop over 200 frequencies under 5 s with the bounds within 5% at the peak; the
+certified robstab of K_2d.npz and K_3d.npz under 30 s each; the fast QP
 (19) under 0.1 ms per planar solve; one full control step (nominal terms, K, feedback
 linearization, QP, torque) under 0.2 ms; a 5 s planar closed-loop run, simulation and logging
 included, under 2 s.
@@ -89,6 +90,14 @@ def main():
     print(f"mussv, planar closed loop, {len(om)} frequencies: {t_mu:.2f} s; peak upper {r.peak_upper:.4f}, "
           f"lower {r.peak_lower:.4f} (gap {100 * gap:.2f}%) on the grid and at w = inf   targets < 5 s, gap < 5%")
     rows = [("dk_iteration_planar", t_dk, 1), ("mussv_planar_200_freq", t_mu, 2)]
+    from .robust import robstab
+    for name in ("K_2d", "K_3d"):
+        f = load_controller(MODELS / "controllers" / f"{name}.npz")
+        M = uncertainty_loop(f["P"], f["K"], {k: f[k] for k in ("nw", "nd", "nu", "nz", "ne", "ny")})
+        t_rs, r = _timed(lambda: robstab(M, f["blk"]))
+        print(f"certified robstab, {name}: {t_rs:.1f} s; {r.lower:.4f} <= k <= {r.upper:.4f} "
+              f"(gap {r.gap:.4f}, {r.intervals} intervals, {r.boxes} boxes)   target < 30 s")
+        rows.append((f"robstab_certified_{name}", t_rs, 1))
     targets = dict(qp_fast_planar=1e-4, control_step_planar=2e-4, closed_loop_run_5s_planar=2.0)
     for name, med, n in closed_loop_benchmarks():
         tgt = f"   target < {targets[name] * 1e3:g} ms" if name in targets else ""

@@ -78,7 +78,8 @@ def test_robstab_textbook_loop():
     for delta = 1/3 and at w = sqrt(3) for delta = -8/3: the margin is 1/3, at w = 0."""
     M = ct.ss(ct.tf([3.0], np.polymul([1, 1], np.polymul([1, 1], [1, 1]))))
     r = robstab(M, [[-1, 0]])
-    assert r.lower == pytest.approx(1 / 3, rel=2e-3)
+    assert r.certified and r.lower <= 1 / 3 <= r.upper * (1 + 1e-9)
+    assert r.gap <= 1.01
     assert r.upper == pytest.approx(1 / 3, rel=2e-3)
     assert r.critical_frequency == pytest.approx(0.0, abs=1e-3)
     # the destabilizing perturbation: marginal at the margin, unstable just beyond

@@ -30,25 +30,37 @@ from . import blocks as bl
 
 # --------------------------------------------------------------------------------------
 # frequency responses
+class FrequencyResponse:
+    """M(j w) of a state-space system, one frequency at a time (w = inf gives D), from a
+    Hessenberg form computed once, so that each evaluation costs O(n^2)."""
+
+    def __init__(self, sys: ct.StateSpace):
+        import scipy.linalg as sla
+        A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
+        self.D = D.astype(complex)
+        self.n = A.shape[0]
+        if self.n:
+            self.H, Q = sla.hessenberg(A, calc_q=True)
+            self.B, self.C = Q.T @ B, C @ Q
+            self.I = np.eye(self.n)
+
+    def __call__(self, w: float) -> np.ndarray:
+        import scipy.linalg as sla
+        if self.n == 0 or np.isinf(w):
+            return self.D.copy()
+        with warnings.catch_warnings():
+            # slow weight poles beside fast ones make (j w I - A) ill-conditioned; the solve is
+            # still accurate to the system's own conditioning
+            warnings.simplefilter("ignore", sla.LinAlgWarning)
+            return self.C @ sla.solve(1j * w * self.I - self.H, self.B) + self.D
+
+
 def freqresp(sys: ct.StateSpace, omega) -> np.ndarray:
     """Frequency response (len(omega), p, m) of a state-space system at s = j omega."""
-    A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
-    n = A.shape[0]
-    out = np.empty((len(omega), C.shape[0], B.shape[1]), complex)
-    if n == 0:
-        out[:] = D
-        return out
-    # Hessenberg form makes each solve O(n^2)
-    import scipy.linalg as sla
-    H, Q = sla.hessenberg(A, calc_q=True)
-    Bq, Cq = Q.T @ B, C @ Q
-    I = np.eye(n)
-    with warnings.catch_warnings():
-        # slow weight poles beside fast ones make (j w I - A) ill-conditioned; the solve is
-        # still accurate to the system's own conditioning
-        warnings.simplefilter("ignore", sla.LinAlgWarning)
-        for k, w in enumerate(omega):
-            out[k] = Cq @ sla.solve(1j * w * I - H, Bq) + D
+    fr = FrequencyResponse(sys)
+    out = np.empty((len(omega), sys.noutputs, sys.ninputs), complex)
+    for k, w in enumerate(omega):
+        out[k] = fr(w)
     return out
 
 

@@ -1,43 +1,86 @@
 """Robust stability margin of an M-Delta loop, with MATLAB's robstab meaning:
 the largest factor k such that the loop is stable for every Delta in the structure with
-||Delta|| < k (the uncertainty box scaled by k), given as bounds lower <= k <= upper."""
+||Delta|| < k (the uncertainty box scaled by k), given as bounds lower <= k <= upper.
+
+The lower bound is a certificate (:mod:`dexlib.robust.certify`: D-G scalings proven on
+intervals that cover the whole frequency axis), the upper bound an actual destabilizing
+perturbation; for real structures a branch and bound on the parameter box closes the gap.
+"""
 from __future__ import annotations
 
+import heapq
+import time
 from dataclasses import dataclass
 
 import control as ct
 import numpy as np
 
 from . import blocks as bl
-from .mu import MuResult, mussv
+from .certify import Coverage, certified_upper
+from .mu import FrequencyResponse, MuResult, _lower, _Perturbation, mussv
 
 
 @dataclass
 class RobstabResult:
-    lower: float                  #: margin lower bound, 1 / peak mu upper bound
-    upper: float                  #: margin upper bound, 1 / peak mu lower bound (a Delta of that size destabilizes)
+    lower: float                  #: certified margin lower bound (0 when no certificate was reached)
+    upper: float                  #: margin upper bound: a Delta of that size destabilizes
     critical_frequency: float     #: rad/s where ``delta`` destabilizes (inf: loss of well-posedness)
     delta: np.ndarray | None      #: the destabilizing perturbation (||delta|| = upper)
-    mu: MuResult                  #: the mu bounds this came from
+    mu: MuResult                  #: the grid mu bounds the search started from
+    certified: bool = False       #: ``lower`` is proven over all frequencies (and every sub-box)
+    boxes: int = 1                #: parameter boxes the branch and bound certified or split
+    intervals: int = 0            #: frequency intervals of the whole-box certificate
+    seconds: float = 0.0          #: wall time
+
+    @property
+    def gap(self) -> float:
+        """upper / lower (1 only when both bounds meet; inf without a certificate)."""
+        return self.upper / self.lower if self.lower > 0 else np.inf
 
     def __str__(self):
-        return (f"robust stability margin: {self.lower:.4g} <= k <= {self.upper:.4g}, "
-                f"destabilizing at {self.critical_frequency:.4g} rad/s")
+        how = "certified" if self.certified else "NOT certified"
+        return (f"robust stability margin: {self.lower:.4g} <= k <= {self.upper:.4g} "
+                f"(gap {self.gap:.4g}, lower bound {how}), destabilizing at "
+                f"{self.critical_frequency:.4g} rad/s")
 
 
 def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int = 0,
+            tol: float = 0.01, time_limit: float = 60.0, slack: float = 0.008,
             **kw) -> RobstabResult:
     """Robust stability margin of the loop w = Delta z around the stable system M (z = M w).
 
-    Real mu is discontinuous in frequency: its peak sits where M(j w) turns real, a point a
-    grid misses (here the D-G bound between grid points can be ~0 while the true value is
-    large).  So, like robstab's frequency search, the margin is also searched directly for
-    real structures: along directions theta of the box boundary (every vertex, ``directions``
-    random ones and a local refinement from the best) the smallest k at which the closed loop
-    A(k theta) loses stability; the crossing eigenvalue gives the critical frequency, where mu
-    is then bounded.  The upper bound of the margin is what an actual destabilizing Delta
-    attains; the lower bound is 1 / (largest mu upper bound on the grid and at the critical
-    frequencies), valid at those frequencies (no interval bound between them).
+    What is proven, and what is found:
+
+    - ``lower`` is proven: mu(M(jw)) < 1 / lower at every frequency in [0, inf], by D-G
+      scalings each shown valid on a frequency interval by a Hamiltonian eigenvalue test
+      (:func:`dexlib.robust.certify.certified_upper`; floating point, no interval
+      arithmetic), so the loop is stable for every Delta of the structure with ||Delta|| <
+      lower.  For real structures a branch and bound raises it: the box lower * [-1, 1]^n is
+      split until each sub-box, recentred, is proven stable the same way.  Without a
+      certificate within ``time_limit``, ``lower`` is 0 and ``certified`` False.
+    - ``upper`` is found: an actual Delta (``delta``) with ||Delta|| = upper that puts a
+      closed-loop pole on the imaginary axis (or makes the loop ill-posed), from the mu lower
+      bound on the grid and, for real structures, a search along directions of the box (every
+      vertex, ``directions`` random ones, a local refinement) and at the centres of the
+      branch and bound's boxes.  A search can miss a window of instability; that only leaves
+      ``upper`` too large, and the gap then shows it.
+
+    Parameters
+    ----------
+    M : control.StateSpace
+        Stable; Delta closes its outputs to its inputs.
+    blk : array-like
+        MATLAB-style block rows.
+    omega : array, optional
+        Frequency grid of the first mu analysis (it only seeds the search).
+    directions, seed : int
+        Random search directions for real structures, and their seed.
+    tol : float
+        Branch and bound stops when upper / lower <= 1 + tol.
+    time_limit : float
+        Seconds for the certificate and the branch and bound together.
+    slack : float
+        Relative room the frequency cover leaves between its level and the bounds it meets.
 
     Raises
     ------
@@ -45,31 +88,138 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
         When M itself is unstable (the margin is then zero by definition and not what
         one wants to compute).
     """
+    t0 = time.perf_counter()
     if M.nstates and np.linalg.eigvals(np.asarray(M.A, float)).real.max() >= 0:
         raise ValueError("M is unstable: the nominal loop must be stable before its margin means anything")
+    blocks = bl.parse_blk(blk)
+    real = all(b.kind == "real" for b in blocks)
+    # for real structures the direct search below finds the destabilizing Delta; the grid's
+    # lower bounds are then needed only near its peaks
+    kw.setdefault("lower", "peak" if real else True)
     res = mussv(M, blk, omega, **kw)
     peak_up, peak_lo = res.peak_upper, res.peak_lower
     delta, w_crit = res.delta, res.delta_omega
-    blocks = bl.parse_blk(blk)
-    if all(b.kind == "real" for b in blocks):
+    if real:
         k_max = 1.0 / peak_lo if peak_lo > 0 else 100.0
         k, theta, w_c = _parametric_margin(M, blocks, k_max, directions, seed)
         if k < (1.0 / peak_lo if peak_lo > 0 else np.inf):
             delta = bl.assemble(blocks, k * theta).real
             w_crit = w_c
             peak_lo = 1.0 / k
-            if np.isfinite(w_c):
-                at = mussv(_freq1(M, w_c), blk, refine=kw.get("refine", True), lower=False)
-                peak_up = max(peak_up, at.peak_upper)
-    peak_up = max(peak_up, peak_lo)   # an actual destabilizing Delta bounds mu from below
-    lower = 1.0 / peak_up if peak_up > 0 else np.inf
     upper = 1.0 / peak_lo if peak_lo > 0 else np.inf
-    return RobstabResult(lower, upper, w_crit if w_crit is not None else np.nan, delta, res)
+    # start the cover at the level the destabilizing Delta proves: mu's peak is at least that
+    cov = certified_upper(M, blk, beta0=max(peak_lo, 1e-12), slack=slack,
+                          time_limit=max(time_limit - (time.perf_counter() - t0), 1.0))
+    lower = 1.0 / cov.beta if cov.certified else 0.0
+    boxes = 1
+    if real and cov.certified and upper / lower > 1 + tol:
+        bb = _branch_and_bound(M, blocks, lower, upper, tol, t0 + time_limit, slack, seed)
+        lower, boxes = bb["lower"], bb["boxes"]
+        if bb["upper"] < upper:
+            upper, delta, w_crit = bb["upper"], bb["delta"], bb["omega"]
+    lower = min(lower, upper)
+    return RobstabResult(lower, upper, w_crit if w_crit is not None else np.nan, delta, res,
+                         certified=cov.certified, boxes=boxes, intervals=len(cov.intervals),
+                         seconds=time.perf_counter() - t0)
 
 
-def _freq1(M, w):
-    from .mu import freqresp
-    return freqresp(M, [w])[0]
+def recentre(M: ct.StateSpace, c, r) -> ct.StateSpace:
+    """The system that delta sees when Delta = diag(c) + diag(r) delta (c, r per row of
+    Delta, real): M_c = (I - M C)^-1 M R, so that ||delta|| <= 1 is the box c +- r.
+
+    Raises
+    ------
+    ValueError
+        When the loop is ill-posed at Delta = diag(c).
+    """
+    A, B, C, D = (np.asarray(X, float) for X in (M.A, M.B, M.C, M.D))
+    Cc, R = np.diag(c), np.diag(r)
+    X = np.eye(D.shape[0]) - D @ Cc
+    if np.linalg.cond(X) > 1e12:
+        raise ValueError("I - D Delta is singular at the box centre: the loop is ill-posed there")
+    XiC, XiD = np.linalg.solve(X, C), np.linalg.solve(X, D)
+    return ct.ss(A + B @ Cc @ XiC, B @ (Cc @ XiD + np.eye(B.shape[1])) @ R, XiC, XiD @ R)
+
+
+def _rows(blocks, p):
+    """Per-row values of Delta from one value per block."""
+    return np.concatenate([np.full(b.rows, v) for b, v in zip(blocks, p)])
+
+
+def _branch_and_bound(M, blocks, lower, upper, tol, deadline, slack, seed):
+    """Raise ``lower`` towards ``upper`` by proving boxes k [-1, 1]^n stable piece by piece.
+
+    A target k is tried (first upper / sqrt(1 + tol)); its box is split (widest side first,
+    the boxes whose bound failed worst first) until every piece is proven, a piece's centre
+    or its mu lower bound turns out to destabilize (then ``upper`` drops), or the pieces get
+    too small or time runs out (then a smaller target is tried)."""
+    nb = len(blocks)
+    blk = [[-b.rows, 0] for b in blocks]
+    pert = _Perturbation(blocks)
+    rng = np.random.default_rng(seed)
+    out = dict(lower=lower, upper=upper, delta=None, omega=None, boxes=1)
+    hi = upper
+    while out["upper"] / out["lower"] > 1 + tol and time.perf_counter() < deadline:
+        k_t = hi / np.sqrt(1 + tol) if hi >= out["upper"] else np.sqrt(out["lower"] * hi)
+        if k_t <= out["lower"] * (1 + 1e-4):
+            break
+        verdict, info, n = _certify_box(M, blocks, blk, pert, rng, k_t, deadline, slack)
+        out["boxes"] += n
+        if verdict == "stable":
+            out["lower"] = k_t
+        elif verdict == "unstable":
+            if info["norm"] < out["upper"]:
+                out.update(upper=info["norm"], delta=info["delta"], omega=info["omega"])
+            hi = min(hi, out["upper"])
+        else:
+            hi = k_t
+    return out
+
+
+def _certify_box(M, blocks, blk, pert, rng, k, deadline, slack, max_boxes: int = 400,
+                 min_width: float = 1e-3):
+    """Prove the box k [-1, 1]^n stable piece by piece: ("stable" | "unstable" | "undecided",
+    info, boxes used)."""
+    nb = len(blocks)
+    heap = [(0.0, 0, np.zeros(nb), np.full(nb, k))]
+    count = 0
+    while heap:
+        if time.perf_counter() > deadline or count >= max_boxes:
+            return "undecided", None, count
+        _, _, c, r = heapq.heappop(heap)
+        count += 1
+        Delta_c = np.diag(_rows(blocks, c))
+        if spectral_abscissa(M, Delta_c) >= 0:
+            # the centre is unstable: the first crossing on the way there is a smaller one
+            kc = np.abs(c).max()
+            kk, w = _first_crossing(M, blocks, c / kc, kc)
+            kk = min(kk, kc)
+            return "unstable", dict(norm=kk, delta=bl.assemble(blocks, kk * c / kc).real,
+                                    omega=w), count
+        Mc = recentre(M, _rows(blocks, c), _rows(blocks, r))
+        cov = certified_upper(Mc, blk, beta=1.0, slack=slack,
+                              time_limit=max(deadline - time.perf_counter(), 0.1))
+        if cov.certified:
+            continue
+        if cov.fail_omega is not None and cov.fail_bound >= 1.0:
+            # is there a destabilizing Delta in this piece where its bound failed?
+            H = FrequencyResponse(Mc)(cov.fail_omega)
+            mu_lo, x = _lower(H, pert, rng, None, cov.fail_bound, starts=4)
+            if mu_lo >= 1.0:
+                d = np.array([np.real(v) for v in pert.values(x)])
+                p = c + r * d
+                return "unstable", dict(norm=float(np.abs(p).max()),
+                                        delta=bl.assemble(blocks, p).real,
+                                        omega=float(cov.fail_omega)), count
+        if r.max() < min_width * k:
+            return "undecided", None, count
+        i = int(np.argmax(r))
+        for sgn in (-1.0, 1.0):
+            c2, r2 = c.copy(), r.copy()
+            r2[i] *= 0.5
+            c2[i] += sgn * r2[i]
+            heapq.heappush(heap, (-cov.fail_bound, count * 2 + (sgn > 0), c2, r2))
+    return "stable", None, count
 
 
 def _first_crossing(M, blocks, theta, k_max, n_scan: int = 24, iters: int = 40):

@@ -1,0 +1,335 @@
+"""A mu upper bound that holds over the whole frequency axis, 0 and infinity included.
+
+A grid bounds mu only at its points, and real mu is discontinuous in frequency: between two
+grid points it can be anything.  Here every D-G scaling found at one frequency w0 is proven
+valid on a whole interval around w0 (the idea of ONERA's SMAC toolbox): for fixed scalings
+D, G and level beta, the frequency-dependent matrix
+
+    Phi(w) = M(jw)^H D_z M(jw) + j (G M(jw) - M(jw)^H G^H) - beta^2 D_w
+
+is negative definite at w0 and stays so until det Phi(w) = 0, and the frequencies where that
+happens are the imaginary-axis eigenvalues of a Hamiltonian matrix built from (A, B, C, D),
+D, G and beta (a KYP / Popov-function argument).  The axis is covered left to right by such
+intervals, starting with the scaling proven at w = infinity (M(j inf) = D, where the loop can
+lose well-posedness).  If all of [0, inf] is covered at level beta, then mu(M(jw)) < beta for
+every w, so the loop w = Delta z is stable for every Delta in the structure with
+||Delta|| <= 1 / beta (M stable, small-mu theorem).
+
+What is certified, and what is not: the bound is proven in floating point, not in interval
+arithmetic.  Eigenvalues of the Hamiltonian within a tolerance of the imaginary axis are all
+treated as crossings (a false one only shortens an interval), a candidate crossing is
+discarded only where Phi is evaluated and found clearly negative definite, and each interval
+is also sampled at interior points.  A crossing whose computed eigenvalue lies farther from the
+axis than the tolerance would be missed; we know of no case, but it is not excluded by proof.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import control as ct
+import numpy as np
+import scipy.linalg as sla
+
+from . import blocks as bl
+from .mu import FrequencyResponse, _Scaling, _upper_fast
+
+
+@dataclass
+class Coverage:
+    """Result of :func:`certified_upper`."""
+
+    beta: float                 #: the level proven: mu(M(jw)) < beta for all w in [0, inf]
+    certified: bool             #: False when the time or interval budget ran out first
+    intervals: list = field(default_factory=list)   #: (w_from, w_to, bound at w_from) proven
+    fail_omega: float | None = None   #: with ``certified`` False: where a scaling reached beta
+    fail_bound: float = 0.0            #: the scaled bound there
+    samples_violated: int = 0          #: interior samples that shortened an interval (0 expected)
+
+
+def scaling_matrices(sc: _Scaling, x):
+    """D_z (nc x nc), D_w (nr x nr) and G (nr x nc) of the scalar scalings x."""
+    d, g = sc.unpack(x)
+    Dz, Dw = np.diag(d @ sc.Pz), np.diag(d @ sc.Pw)
+    G = np.zeros(Dw.shape[:1] + Dz.shape[1:], complex)
+    for gi, E in zip(g, sc.E):
+        G = G + gi * E
+    return Dz, Dw, G
+
+
+def popov_matrix(Mw, Dz, Dw, G, beta) -> np.ndarray:
+    """Phi(w) = M^H D_z M + j (G M - M^H G^H) - beta^2 D_w at one frequency (Hermitian)."""
+    X = Mw.conj().T @ Dz @ Mw + 1j * (G @ Mw - Mw.conj().T @ G.conj().T) - beta ** 2 * Dw
+    return 0.5 * (X + X.conj().T)
+
+
+def _lmax(Phi, Dw) -> float:
+    """Largest eigenvalue of D_w^-1/2 Phi D_w^-1/2 (its sign is the sign of Phi's largest)."""
+    return float(sla.eigh(Phi, Dw, eigvals_only=True)[-1])
+
+
+def crossings(sys: ct.StateSpace, Dz, Dw, G, beta, rtol: float = 1e-5, sure: bool = True):
+    """Frequencies w (any sign) where det Phi(w) may vanish, from the Hamiltonian of the Popov
+    function Psi(s) = [M(s); I]^~ Pi [M(s); I], Pi = [[D_z, -j G^H], [j G, -beta^2 D_w]].
+
+    With Psi's realization (A, B; Q, S, R), its zeros are the eigenvalues of
+    H = [[A - B R^-1 S^H, -B R^-1 B^H], [-Q + S R^-1 S^H, -(A - B R^-1 S^H)^H]].
+    Eigenvalues within ``rtol`` (relative) of the imaginary axis are all returned; with
+    ``sure`` False, also (second array) those of them farther than 1e-8 from it, which a
+    caller may check by evaluating Phi around them.
+
+    Raises
+    ------
+    ValueError
+        When R = Phi(inf) is singular (then no Hamiltonian exists).
+    """
+    A, B, C, D = (np.asarray(X, float) for X in (sys.A, sys.B, sys.C, sys.D))
+    Gh = G.conj().T
+    R = D.T @ Dz @ D + 1j * (G @ D - D.T @ Gh) - beta ** 2 * Dw
+    R = 0.5 * (R + R.conj().T)
+    if A.shape[0] == 0:
+        return np.zeros(0) if sure else (np.zeros(0), np.zeros(0))
+    S = C.T @ (Dz @ D - 1j * Gh)
+    Q = C.T @ Dz @ C
+    try:
+        RiSh = np.linalg.solve(R, S.conj().T)
+        RiBh = np.linalg.solve(R, B.T)
+    except np.linalg.LinAlgError as e:
+        raise ValueError("Phi(inf) is singular for this scaling") from e
+    Ah = A - B @ RiSh
+    H = np.block([[Ah, -B @ RiBh], [-Q + S @ RiSh, -Ah.conj().T]])
+    Hb = sla.matrix_balance(H, permute=False, separate=False)[0]
+    ev = sla.eigvals(Hb)
+    # eigenvalue errors are about eps ||H_balanced||: the floor keeps crossings at low
+    # frequency, the relative part those where H is large
+    floor = 1e-12 * np.linalg.norm(Hb, 1)
+    dist = np.abs(ev.real) - floor
+    on_axis = dist <= rtol * np.abs(ev)
+    if not sure:
+        return np.sort(ev.imag[on_axis]), np.sort(ev.imag[on_axis & (dist > 1e-8 * np.abs(ev))])
+    return np.sort(ev.imag[on_axis])
+
+
+def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: float | None = None,
+                    slack: float = 0.01, time_limit: float = 60.0, max_intervals: int = 20000,
+                    n_samples: int = 4, min_step: float = 1e-4, max_cuts: int = 6) -> Coverage:
+    """Prove mu(M(jw)) < beta for every w in [0, inf] by covering the axis with D-G scalings,
+    each proven on an interval by :func:`crossings`.
+
+    Real mu jumps where M(jw) turns real, and there the best pointwise scaling is valid only on
+    a vanishing interval (its G grows without bound): a cover by pointwise scalings would creep
+    towards such a point forever.  So each step asks for one scaling valid on at least
+    ``[w, w (1 + min_step)]``: it is optimized jointly at w and at the crossings that the
+    Hamiltonian reports inside that range (cutting planes), and if no scaling below the level
+    exists, the level is what has to give.
+
+    Parameters
+    ----------
+    M : control.StateSpace
+        A stable system (z = M w).
+    blk : array-like
+        MATLAB-style block rows.
+    beta : float, optional
+        The level to prove.  The cover stops at the first frequency where no scaling reaches
+        it (``certified`` False, ``fail_omega`` and ``fail_bound`` say where and how far).
+    beta0 : float, optional
+        Without ``beta``: a first guess (for example a grid's peak upper bound).  The level is
+        raised to ``(1 + slack)`` times any bound met above it, and the intervals already
+        proven stay valid (a larger beta only makes Phi more negative).
+    slack : float
+        Relative room between the level and the bounds met: larger gives wider intervals and a
+        quicker, looser certificate.
+    time_limit : float
+        Seconds; then ``certified`` is False.
+    max_intervals : int
+        Bound on the intervals of one cover.
+    n_samples : int
+        Interior points of each interval where Phi is also evaluated.
+    min_step : float
+        Shortest interval accepted, relative to max(w, the slowest pole of M).
+    max_cuts : int
+        Joint re-optimizations per step.
+    """
+    blocks = bl.parse_blk(blk)
+    sc = _Scaling(blocks)
+    bl.check_shape(np.zeros((M.noutputs, M.ninputs)), blocks)
+    fr = FrequencyResponse(M)
+    adaptive = beta is None
+    if adaptive:
+        beta = max(beta0 or 0.0, 1e-12) * (1 + slack)
+    poles = np.abs(np.linalg.eigvals(np.asarray(M.A, float))) if M.nstates else np.ones(1)
+    w_floor = max(float(poles[poles > 0].min()) if np.any(poles > 0) else 1.0, 1e-12)
+    t_end = time.perf_counter() + time_limit
+    cov = Coverage(beta=beta, certified=False)
+
+    def step(w, x):
+        """One proven interval from w: (right end, x, bound), or None when the level fails."""
+        nonlocal beta
+        h = min_step * max(w, w_floor) if np.isfinite(w) else 0.0
+        pts, cuts = [w], 0
+        while time.perf_counter() < t_end:
+            b, x = _common_upper(sc, [fr(p) for p in pts], x, beta / (1 + slack))
+            if b >= beta:
+                if not adaptive:
+                    cov.fail_omega, cov.fail_bound = w, b
+                    return None
+                beta = max(b * (1 + slack), beta * (1 + 1e-3))
+                cuts = 0        # the cut points stay: they are where this level failed
+                continue
+            Dz, Dw, G = scaling_matrices(sc, x)
+            if not np.isfinite(w):
+                return _left_end(M, Dz, Dw, G, beta, w), x, b
+            right = _right_end(M, Dz, Dw, G, beta, w)
+            hi = right if np.isfinite(right) else max(10 * w, w + 10.0)
+            for ws in np.linspace(w, hi, n_samples + 2)[1:-1]:
+                if _lmax(popov_matrix(fr(ws), Dz, Dw, G, beta), Dw) >= 0:
+                    cov.samples_violated += 1
+                    right = ws
+                    break
+            if right >= w + h and right > w:
+                return right, x, b
+            if cuts >= max_cuts:
+                # no scaling found for [w, w + h] at this level: raise the level to what the
+                # present scaling gives over that range (a level where a step is possible)
+                if not adaptive:
+                    cov.fail_omega, cov.fail_bound = w, max(b, beta)
+                    return None
+                wsmp = np.union1d(np.linspace(w, w + h, 41), pts)
+                worst = max(np.sqrt(max(_lmax(popov_matrix(fr(v), Dz, Dw, G, 0.0), Dw), 0.0))
+                            for v in wsmp)
+                beta = max(worst * (1 + slack), beta * (1 + slack))
+                cuts = 0
+                continue
+            cuts += 1
+            pts = sorted(set(pts) | {right, 0.5 * (right + w + h), w + h})
+        cov.fail_omega = w
+        return None
+
+    # w = infinity first: its interval (a_inf, inf] ends the cover
+    out = step(np.inf, None)
+    if out is None:
+        cov.beta = beta
+        return cov
+    a_inf, x, b = out
+    cov.intervals.append((a_inf, np.inf, b))
+    w, x = 0.0, None
+    while w <= a_inf:
+        if time.perf_counter() > t_end or len(cov.intervals) >= max_intervals:
+            cov.fail_omega = w
+            cov.beta = beta
+            return cov
+        out = step(w, x)
+        if out is None:
+            cov.beta = beta
+            return cov
+        right, x, b = out
+        cov.intervals.append((w, right, b))
+        w = right
+    cov.beta = beta
+    cov.certified = True
+    return cov
+
+
+def _common_upper(sc: _Scaling, Ms, x0, target: float):
+    """One scalar D-G scaling for all the matrices Ms: minimizes the largest of their bounds,
+    but not below ``target`` (no reason to drive G to extremes once that is reached)."""
+    if x0 is None:
+        x0 = np.zeros(sc.nx)
+    t2 = target ** 2
+    if len(Ms) == 1:
+        b, x = _satisfice(Ms[0], sc, x0, t2)
+        if b >= target:
+            b, x = _upper_fast(Ms[0], sc, x)
+        if b >= target:
+            return b, x
+    if sc.nx == 0:
+        return float(np.sqrt(max(max(sc.value_grad(x0, Mi)[0] for Mi in Ms), 0.0))), x0
+    import scipy.optimize as so
+
+    def cons(z):
+        return np.array([z[-1] - sc.value_grad(z[:-1], Mi)[0] for Mi in Ms])
+
+    def cons_jac(z):
+        rows = []
+        for Mi in Ms:
+            g = sc.value_grad(z[:-1], Mi)[1]
+            rows.append(np.r_[-g, 1.0])
+        return np.array(rows)
+    v0 = max(sc.value_grad(x0, Mi)[0] for Mi in Ms)
+    z0 = np.r_[x0, max(v0, t2)]
+    bounds = [(-30, 30)] * (sc.nb - 1) + [(-1e6, 1e6)] * len(sc.real) + [(t2, None)]
+    r = so.minimize(lambda z: z[-1], z0, jac=lambda z: np.r_[np.zeros(len(z) - 1), 1.0],
+                    constraints=[dict(type="ineq", fun=cons, jac=cons_jac)], bounds=bounds,
+                    method="SLSQP", options=dict(maxiter=100, ftol=1e-10))
+    x = r.x[:-1]
+    v = max(sc.value_grad(x, Mi)[0] for Mi in Ms)    # what the scaling really gives
+    if v > v0:
+        x, v = x0, v0
+    return float(np.sqrt(max(v, 0.0))), x
+
+
+def _satisfice(M, sc: _Scaling, x0, t2: float):
+    """Scalar D-G scalings with bound below sqrt(t2), stopping as soon as there (L-BFGS on
+    max(beta^2, t2)): fewer iterations, and no G driven to extremes."""
+    import scipy.optimize as so
+    if sc.nx == 0:
+        return float(np.sqrt(max(sc.value_grad(x0, M)[0], 0.0))), x0
+
+    def f(x):
+        v, g = sc.value_grad(x, M)
+        return (t2, np.zeros_like(g)) if v <= t2 else (v, g)
+    v0 = sc.value_grad(x0, M)[0]
+    if v0 <= t2:
+        return float(np.sqrt(max(v0, 0.0))), x0
+    r = so.minimize(f, x0, jac=True, method="L-BFGS-B",
+                    bounds=[(-30, 30)] * (sc.nb - 1) + [(None, None)] * len(sc.real),
+                    options=dict(maxiter=200, gtol=1e-10, ftol=1e-12))
+    v = sc.value_grad(r.x, M)[0]
+    return (float(np.sqrt(max(v, 0.0))), r.x) if v < v0 else (float(np.sqrt(max(v0, 0.0))), x0)
+
+
+#: Relative error allowed in the frequency of a computed crossing (the Hamiltonian can be
+#: ill-conditioned where G is large): an interval ends this much before its crossing, and a
+#: crossing within it of w0 leaves no interval at all.
+POSITION_RTOL = 1e-5
+
+
+def _candidates(M, Dz, Dw, G, beta):
+    """Crossings of Phi(w) = 0, with the doubtful ones (eigenvalues between 1e-8 and 1e-5 of
+    the axis, relative) dropped where Phi is negative definite all around them (21 points
+    over +-1e-4 relative): a lightly damped mode of M puts such eigenvalues near the axis,
+    and taken at face value they would stop the cover there for good."""
+    fr = FrequencyResponse(M)
+    cand, doubt = crossings(M, Dz, Dw, G, beta, sure=False)
+    keep = []
+    for c in cand:
+        if c in doubt and c > 0:
+            ws = c * (1 + np.linspace(-1e-4, 1e-4, 21))
+            if all(_lmax(popov_matrix(fr(v), Dz, Dw, G, beta), Dw) < 0 for v in ws):
+                continue
+        keep.append(c)
+    return np.array(keep)
+
+
+def _right_end(M, Dz, Dw, G, beta, w0) -> float:
+    """Up to which frequency above w0 the scaling keeps Phi < 0 (inf: all the way)."""
+    try:
+        cand = _candidates(M, Dz, Dw, G, beta)
+    except ValueError:
+        return w0       # no Hamiltonian: prove nothing beyond w0
+    cand = cand[cand * (1 + POSITION_RTOL) + 1e-12 > w0]
+    if not cand.size:
+        return np.inf
+    return max(float(cand.min()) * (1 - POSITION_RTOL) - 1e-12, w0)
+
+
+def _left_end(M, Dz, Dw, G, beta, w0) -> float:
+    """Down to which frequency below w0 (w0 = inf allowed) Phi < 0 holds (-1: down to 0)."""
+    try:
+        cand = _candidates(M, Dz, Dw, G, beta)
+    except ValueError:
+        return w0
+    cand = cand[(cand * (1 - POSITION_RTOL) - 1e-12 < w0) & (cand * (1 + POSITION_RTOL) + 1e-12 >= 0)]
+    if not cand.size:
+        return -1.0
+    return min(float(cand.max()) * (1 + POSITION_RTOL) + 1e-12, w0)
