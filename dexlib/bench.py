@@ -78,9 +78,10 @@ def main():
     P = pl.generalized_plant(G)
     P = scale_performance(P, 1.0 / nominal_floor(P))   # as dexlib.design.design does
     s = pl.sizes(P)
-    t_dk, res = _timed(lambda: dksyn(P, s["ny"], s["nu"], G["blk"], max_iter=4, fit_order=2,
+    t_dk, res = _timed(lambda: dksyn(P, s["ny"], s["nu"], G["blk"], omega=default_omega(P, 120),
+                                     max_iter=4, fit_order=2, auto_order=False, tol=0.005,
                                      progress=False, verbose=False))
-    print(f"D-K iteration, planar hand: {t_dk:.1f} s ({len(res.history)} K-steps, peak mu "
+    print(f"D-K iteration, planar hand, the paper's settings (as dexlib.design): {t_dk:.1f} s ({len(res.history)} K-steps, peak mu "
           f"{res.mu_peak:.4g}, K order {res.K.nstates})   target < 60 s")
     f = load_controller(MODELS / "controllers" / "K_2d.npz")
     M = uncertainty_loop(f["P"], f["K"], {k: f[k] for k in ("nw", "nd", "nu", "nz", "ne", "ny")})
@@ -90,6 +91,17 @@ def main():
     print(f"mussv, planar closed loop, {len(om)} frequencies: {t_mu:.2f} s; peak upper {r.peak_upper:.4f}, "
           f"lower {r.peak_lower:.4f} (gap {100 * gap:.2f}%) on the grid and at w = inf   targets < 5 s, gap < 5%")
     rows = [("dk_iteration_planar", t_dk, 1), ("mussv_planar_200_freq", t_mu, 2)]
+    from .robust.examples import distillation_column
+    Pd = distillation_column()
+    t_dd, rd = _timed(lambda: dksyn(Pd, 2, 2, [[1, 0], [1, 0]], progress=False, verbose=False))
+    print(f"D-K at its defaults, distillation column: {t_dd:.1f} s; peak mu {rd.mu_peak:.4f} "
+          f"(iteration {rd.best_iteration} of {len(rd.history)}), K order {rd.K.nstates}   "
+          f"target <= 1.02 in < 10 s")
+    rows.append(("dk_defaults_distillation", t_dd, 1))
+    t_dp, rp = _timed(lambda: dksyn(P, s["ny"], s["nu"], G["blk"], progress=False, verbose=False))
+    print(f"D-K at its defaults, planar hand: {t_dp:.1f} s; peak mu {rp.mu_peak:.4g}, "
+          f"K order {rp.K.nstates}")
+    rows.append(("dk_defaults_planar", t_dp, 1))
     from .robust import robstab
     for name in ("K_2d", "K_3d"):
         f = load_controller(MODELS / "controllers" / f"{name}.npz")

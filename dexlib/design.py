@@ -15,6 +15,7 @@ from . import plant as pl
 from .robust import (DKResult, Reduction, RobstabResult, balred, dksyn, freqresp, hinfsyn,
                      robstab, save_controller, spectral_abscissa)
 from .robust.blocks import parse_blk
+from .robust.mu import default_omega
 
 #: Slow modes (the 2.5e-3 rad/s poles of W_perf) are kept whole in the reduction, with the
 #: unstable ones: balancing them beside 1e4 rad/s modes is numerically meaningless.
@@ -97,8 +98,12 @@ def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: in
         P = scale_performance(P, alpha)
     s = pl.sizes(P)
     blk = np.asarray(plant["blk"])
-    res = dksyn(P, s["ny"], s["nu"], blk, max_iter=max_iter, fit_order=fit_order,
-                progress=progress, verbose=verbose)
+    # The paper's design as it was tuned: a fixed fit order on the grid from P's poles (K_2d.npz,
+    # and every closed-loop number downstream, come from it); dksyn's own defaults choose the
+    # grid and the fit orders themselves (compared in notebook 03).
+    res = dksyn(P, s["ny"], s["nu"], blk, omega=default_omega(P, 120), max_iter=max_iter,
+                fit_order=fit_order, auto_order=False, tol=0.005, progress=progress,
+                verbose=verbose)
     m_full = robstab(uncertainty_loop(P, res.K, s), blk)
     red, K = None, res.K
     err = 0.0

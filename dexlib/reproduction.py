@@ -96,7 +96,7 @@ def claims() -> list[Claim]:
                      f"{float(K2['margin_lower']):.3f} .. {float(K2['margin_upper']):.3f}",
                      "yes" if abs(float(K2["margin_lower"]) - 1.62) < 0.05 else "no", ["robstab_mu_2d"],
                      "Our D-K divides the performance outputs by the nominal floor first (notebook 03); on the weights "
-                     "as printed it stops at a margin of 1.17."))
+                     "as printed it stops at a margin of 1.16."))
     out.append(Claim("controller order after model reduction", "29", str(int(np.shape(K2["K_A"])[0])),
                      "yes" if np.shape(K2["K_A"])[0] == 29 else "no", ["dk_mu_dscales_2d"]))
 

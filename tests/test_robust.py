@@ -3,6 +3,7 @@ import control as ct
 import numpy as np
 import pytest
 
+from dexlib.robust.examples import distillation_column
 from dexlib.robust import (AssumptionError, balred, check_assumptions, dksyn, freqresp, hinfsyn,
                            load_controller, mussv, parse_blk, robstab, save_controller,
                            spectral_abscissa, uncertain_closed_loop, closed_loop)
@@ -129,28 +130,42 @@ def test_assumption_checks_name_the_failure():
         check_assumptions(P, 1, 1)
 
 
-def test_dk_iteration_skogestad_distillation():
-    """Skogestad & Postlethwaite (2005), Sec. 8.12.4, Table 8.2: the distillation column with
-    input uncertainty; three iterations with 4th-order D-scale fits.  Reference peak mu 1.0368
+def test_dk_iteration_skogestaddistillation_column():
+    """Table 8.2: three iterations with 4th-order D-scale fits.  Reference peak mu 1.0368
     (the same problem as reproduced by dkpy's documented example of Table 8.2)."""
-    G0 = np.array([[87.8, -86.4], [108.2, -109.6]])
-    G = ct.ss(-np.eye(2) / 75, G0 / 75, np.eye(2), np.zeros((2, 2)),
-              inputs=["ug[0]", "ug[1]"], outputs=["yg[0]", "yg[1]"], name="G")
-    wp, wi = ct.ss(ct.tf([0.5, 0.05], [1, 1e-6])), ct.ss(ct.tf([1, 0.2], [0.5, 1]))
-    Wp = ct.ss(ct.append(wp, wp), inputs=["v[0]", "v[1]"], outputs=["zp[0]", "zp[1]"], name="Wp")
-    Wi = ct.ss(ct.append(wi, wi), inputs=["u[0]", "u[1]"], outputs=["zi[0]", "zi[1]"], name="Wi")
-    s1 = ct.summing_junction(inputs=["u", "udel"], output="ug", dimension=2, name="s1")
-    s2 = ct.summing_junction(inputs=["yg", "w"], output="v", dimension=2, name="s2")
-    neg = ct.ss([], [], [], -np.eye(2), inputs=["v[0]", "v[1]"], outputs=["y[0]", "y[1]"], name="neg")
-    ins = ["udel[0]", "udel[1]", "w[0]", "w[1]", "u[0]", "u[1]"]
-    outs = ["zi[0]", "zi[1]", "zp[0]", "zp[1]", "y[0]", "y[1]"]
-    P = ct.ss(ct.interconnect([G, Wp, Wi, s1, s2, neg], inplist=ins, outlist=outs,
-                              inputs=ins, outputs=outs))
+    P = distillation_column()
     r = dksyn(P, 2, 2, [[1, 0], [1, 0]], omega=np.logspace(-3, 3, 61), max_iter=2, fit_order=4,
-              tol=0.0, progress=False, verbose=False)
+              auto_order=False, tol=0.0, progress=False, verbose=False)
     assert r.mu_peak == pytest.approx(1.0368, rel=0.03)
     assert r.history["mu_upper"].iloc[0] == pytest.approx(1.18, rel=0.01)   # first H-inf design
     assert len(r.history) == 3
+
+
+def test_dk_defaultsdistillation_column():
+    """At its defaults (grid from the closed loop, fit orders chosen per block, relative
+    stopping tolerance) dksyn does better on the column than its old defaults (1.0675) and
+    as well as dkpy at its documented settings (1.036); the controller returned is the best
+    iterate, and the table says which."""
+    P = distillation_column()
+    r = dksyn(P, 2, 2, [[1, 0], [1, 0]], progress=False, verbose=False)
+    assert r.mu_peak <= 1.04
+    h = r.history
+    assert r.mu_peak == pytest.approx(h["mu_upper"].min())
+    assert int(h.loc[h["best"], "iteration"].iloc[0]) == r.best_iteration
+    assert np.all(r.omega[1:] >= 1e-4)   # not pulled decades down by W_p's pole at 1e-6 rad/s
+
+
+def test_dk_accepts_the_performance_block_last():
+    """dkpy / mu-toolbox users write blk with the performance block last; the sizes tell, and
+    the result is the same as with the uncertainty blocks alone.  A blk that fits neither
+    convention names the fix."""
+    P = distillation_column()
+    kw = dict(max_iter=1, progress=False, verbose=False, omega=np.logspace(-3, 3, 41))
+    a = dksyn(P, 2, 2, [[1, 0], [1, 0]], **kw)
+    b = dksyn(P, 2, 2, [[1, 1], [1, 1], [2, 2]], **kw)
+    assert a.mu_peak == pytest.approx(b.mu_peak, rel=1e-9)
+    with pytest.raises(ValueError, match="performance block"):
+        dksyn(P, 2, 2, [[2, 2], [2, 2], [2, 2]], **kw)
 
 
 def test_dscale_fit_is_stable_minimum_phase():
