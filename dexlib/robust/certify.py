@@ -16,11 +16,14 @@ every w, so the loop w = Delta z is stable for every Delta in the structure with
 ||Delta|| <= 1 / beta (M stable, small-mu theorem).
 
 What is certified, and what is not: the bound is proven in floating point, not in interval
-arithmetic.  Eigenvalues of the Hamiltonian within a tolerance of the imaginary axis are all
-treated as crossings (a false one only shortens an interval), a candidate crossing is
-discarded only where Phi is evaluated and found clearly negative definite, and each interval
-is also sampled at interior points.  A crossing whose computed eigenvalue lies farther from the
-axis than the tolerance would be missed; we know of no case, but it is not excluded by proof.
+arithmetic.  Eigenvalues of the Hamiltonian within 1e-5 (relative) of the imaginary axis are
+treated as crossings (a false one only shortens an interval), except that those farther than
+1e-8 from it are dropped where Phi is found negative definite at 21 points around them (a
+lightly damped mode of M would otherwise stop the cover for good); each interval ends
+``POSITION_RTOL`` before its crossing (a crossing's computed frequency can be that far off
+where G is large) and is also sampled at interior points.  A crossing whose computed
+eigenvalue lies farther from the axis than that would be missed; we know of no case, but it is
+not excluded by proof.
 """
 from __future__ import annotations
 
