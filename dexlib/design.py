@@ -74,7 +74,8 @@ def scale_performance(P: ct.StateSpace, alpha: float) -> ct.StateSpace:
 
 def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: int = 4,
            progress: bool = True, verbose: bool = True, weights: dict | None = None,
-           normalize: bool = True) -> RobustDesign:
+           normalize: bool = True, certify_full: bool = True,
+           time_limit: float = 300.0) -> RobustDesign:
     """D-K iteration on P_general (Fig. 2) for the LFT model ``plant`` (Eq. 15), then
     balanced truncation to ``order`` states (None: keep the full controller).
 
@@ -85,6 +86,11 @@ def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: in
     performance mu = 1 means "the best nominal performance, held for every Delta", and the
     iteration trades performance for robustness.  ``normalize=False`` uses the weights as
     printed.
+
+    The margins are certified (:func:`dexlib.robust.robstab`, within ``time_limit`` seconds
+    each); with ``certify_full`` False the full-order controller's margin, when it is reduced
+    after, gets only its upper bound (lower 0, ``certified`` False): the 3D full-order loop
+    takes minutes to certify, and the reduced controller is the one used.
 
     Raises
     ------
@@ -104,7 +110,8 @@ def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: in
     res = dksyn(P, s["ny"], s["nu"], blk, omega=default_omega(P, 120), max_iter=max_iter,
                 fit_order=fit_order, auto_order=False, tol=0.005, progress=progress,
                 verbose=verbose)
-    m_full = robstab(uncertainty_loop(P, res.K, s), blk)
+    m_full = robstab(uncertainty_loop(P, res.K, s), blk, time_limit=time_limit,
+                     certify=certify_full or order is None or order >= res.K.nstates)
     red, K = None, res.K
     err = 0.0
     if order is not None and order < res.K.nstates:
@@ -113,7 +120,7 @@ def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: in
         if not stable:
             raise RuntimeError(f"the controller reduced to {order} states does not stabilize the "
                                f"nominal loop: choose a larger order")
-    m_red = robstab(uncertainty_loop(P, K, s), blk) if red is not None else m_full
+    m_red = robstab(uncertainty_loop(P, K, s), blk, time_limit=time_limit) if red is not None else m_full
     return RobustDesign(P, s, blk, res, res.K, K, red, m_full, m_red, err, alpha)
 
 

@@ -46,7 +46,7 @@ class RobstabResult:
 
 def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int = 0,
             tol: float = 0.01, time_limit: float = 60.0, slack: float = 0.008,
-            **kw) -> RobstabResult:
+            certify: bool = True, **kw) -> RobstabResult:
     """Robust stability margin of the loop w = Delta z around the stable system M (z = M w).
 
     What is proven, and what is found:
@@ -81,6 +81,8 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
         Seconds for the certificate and the branch and bound together.
     slack : float
         Relative room the frequency cover leaves between its level and the bounds it meets.
+    certify : bool
+        False: only the upper bound (``lower`` 0, ``certified`` False), for a quick look.
 
     Raises
     ------
@@ -108,6 +110,9 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
             peak_lo = 1.0 / k
     upper = 1.0 / peak_lo if peak_lo > 0 else np.inf
     # start the cover at the level the destabilizing Delta proves: mu's peak is at least that
+    if not certify:
+        return RobstabResult(0.0, upper, w_crit if w_crit is not None else np.nan, delta, res,
+                             seconds=time.perf_counter() - t0)
     cov = certified_upper(M, blk, beta0=max(peak_lo, 1e-12), slack=slack,
                           time_limit=max(time_limit - (time.perf_counter() - t0), 1.0))
     lower = 1.0 / cov.beta if cov.certified else 0.0
