@@ -151,14 +151,21 @@ def brute_force(M: ct.StateSpace, blk, scale: float, n_random: int = 1000, seed:
         ``vertices`` and ``random``: how many of each were stable, their totals, and
         ``worst``: the largest closed-loop spectral abscissa met (1/s).
     """
+    return _box_check(blk, scale, n_random, seed,
+                      lambda Delta: spectral_abscissa(M, Delta), stable_below=0.0)
+
+
+def _box_check(blk, scale: float, n_random: int, seed: int, measure, stable_below: float) -> dict:
+    """``measure(Delta)`` at every vertex of the box scale * [-1, 1]^n and at ``n_random``
+    uniform random points inside it; stable where it is below ``stable_below``."""
     nb = len(parse_blk(blk))
     rng = np.random.default_rng(seed)
     verts = [np.array(v) for v in product((-1.0, 1.0), repeat=nb)]
     pts = rng.uniform(-1.0, 1.0, size=(n_random, nb))
-    a_v = [spectral_abscissa(M, expand_delta(blk, scale * v)) for v in verts]
-    a_r = [spectral_abscissa(M, expand_delta(blk, scale * p)) for p in pts]
-    return dict(vertices=int(np.sum(np.array(a_v) < 0)), n_vertices=len(verts),
-                random=int(np.sum(np.array(a_r) < 0)), n_random=n_random,
+    a_v = [measure(expand_delta(blk, scale * v)) for v in verts]
+    a_r = [measure(expand_delta(blk, scale * p)) for p in pts]
+    return dict(vertices=int(np.sum(np.array(a_v) < stable_below)), n_vertices=len(verts),
+                random=int(np.sum(np.array(a_r) < stable_below)), n_random=n_random,
                 worst=float(max(max(a_v), max(a_r))))
 
 
@@ -225,17 +232,9 @@ def sampled_brute_force(plant: dict, K: ct.StateSpace, dt: float, scale: float,
                         delay: int = 0) -> dict:
     """:func:`brute_force` for the sampled loop: how many vertices and random points of the
     box ``scale`` * [-1, 1]^n leave :func:`sampled_loop_radius` below 1."""
-    blk = np.asarray(plant["blk"])
-    nb = len(parse_blk(blk))
-    rng = np.random.default_rng(seed)
-    verts = [np.array(v) for v in product((-1.0, 1.0), repeat=nb)]
-    pts = rng.uniform(-1.0, 1.0, size=(n_random, nb))
-    rad = lambda p: sampled_loop_radius(plant, K, dt, expand_delta(blk, scale * p), method, delay)  # noqa: E731
-    r_v = [rad(v) for v in verts]
-    r_r = [rad(p) for p in pts]
-    return dict(vertices=int(np.sum(np.array(r_v) < 1)), n_vertices=len(verts),
-                random=int(np.sum(np.array(r_r) < 1)), n_random=n_random,
-                worst=float(max(max(r_v), max(r_r))))
+    return _box_check(np.asarray(plant["blk"]), scale, n_random, seed,
+                      lambda Delta: sampled_loop_radius(plant, K, dt, Delta, method, delay),
+                      stable_below=1.0)
 
 
 def sampled_margin(plant: dict, K: ct.StateSpace, dt: float, method: str = "tustin",

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from dexlib.robust import robstab, spectral_abscissa
-from dexlib.robust.certify import certified_upper, crossings, popov_matrix, scaling_matrices
-from dexlib.robust.mu import FrequencyResponse, _Scaling, _upper_fast
+from dexlib.robust.certify import certified_upper, crossings
+from dexlib.robust.mu import FrequencyResponse, _Scaling, _upper_fast, popov_matrix
 from dexlib.robust import blocks as bl
 
 
@@ -110,7 +110,7 @@ def test_crossings_are_where_phi_turns_singular():
     sc = _Scaling(bl.parse_blk(blk))
     fr = FrequencyResponse(M)
     b, x = _upper_fast(fr(1.0), sc)
-    Dz, Dw, G = scaling_matrices(sc, x)
+    Dz, Dw, G = sc.matrices(x)
     beta = 1.3 * b
     ws = np.linspace(0, 5, 20001)
     import scipy.linalg as sla

@@ -35,7 +35,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from . import blocks as bl
-from .mu import FrequencyResponse, _Scaling, _upper_fast
+from .mu import FrequencyResponse, _Scaling, _upper_fast, popov_matrix, scaled_lmax
 
 
 @dataclass
@@ -48,27 +48,6 @@ class Coverage:
     fail_omega: float | None = None   #: with ``certified`` False: where a scaling reached beta
     fail_bound: float = 0.0            #: the scaled bound there
     samples_violated: int = 0          #: interior samples that shortened an interval (0 expected)
-
-
-def scaling_matrices(sc: _Scaling, x):
-    """D_z (nc x nc), D_w (nr x nr) and G (nr x nc) of the scalar scalings x."""
-    d, g = sc.unpack(x)
-    Dz, Dw = np.diag(d @ sc.Pz), np.diag(d @ sc.Pw)
-    G = np.zeros(Dw.shape[:1] + Dz.shape[1:], complex)
-    for gi, E in zip(g, sc.E):
-        G = G + gi * E
-    return Dz, Dw, G
-
-
-def popov_matrix(Mw, Dz, Dw, G, beta) -> np.ndarray:
-    """Phi(w) = M^H D_z M + j (G M - M^H G^H) - beta^2 D_w at one frequency (Hermitian)."""
-    X = Mw.conj().T @ Dz @ Mw + 1j * (G @ Mw - Mw.conj().T @ G.conj().T) - beta ** 2 * Dw
-    return 0.5 * (X + X.conj().T)
-
-
-def _lmax(Phi, Dw) -> float:
-    """Largest eigenvalue of D_w^-1/2 Phi D_w^-1/2 (its sign is the sign of Phi's largest)."""
-    return float(sla.eigh(Phi, Dw, eigvals_only=True)[-1])
 
 
 def crossings(sys: ct.StateSpace, Dz, Dw, G, beta, rtol: float = 1e-5, sure: bool = True):
@@ -170,8 +149,12 @@ def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: flo
         nonlocal beta
         h = min_step * max(w, w_floor) if np.isfinite(w) else 0.0
         pts, cuts = [w], 0
+        Mw = {}                 # M(j p) of the step's points, each computed once
         while time.perf_counter() < t_end:
-            b, x = _common_upper(sc, [fr(p) for p in pts], x, beta / (1 + slack))
+            for p in pts:
+                if p not in Mw:
+                    Mw[p] = fr(p)
+            b, x = _common_upper(sc, [Mw[p] for p in pts], x, beta / (1 + slack))
             if b >= beta:
                 if not adaptive:
                     cov.fail_omega, cov.fail_bound = w, b
@@ -179,13 +162,13 @@ def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: flo
                 beta = max(b * (1 + slack), beta * (1 + 1e-3))
                 cuts = 0        # the cut points stay: they are where this level failed
                 continue
-            Dz, Dw, G = scaling_matrices(sc, x)
+            Dz, Dw, G = sc.matrices(x)
             if not np.isfinite(w):
-                return _left_end(M, Dz, Dw, G, beta, w), x, b
-            right = _right_end(M, Dz, Dw, G, beta, w)
+                return _left_end(M, fr, Dz, Dw, G, beta, w), x, b
+            right = _right_end(M, fr, Dz, Dw, G, beta, w)
             hi = right if np.isfinite(right) else max(10 * w, w + 10.0)
             for ws in np.linspace(w, hi, n_samples + 2)[1:-1]:
-                if _lmax(popov_matrix(fr(ws), Dz, Dw, G, beta), Dw) >= 0:
+                if scaled_lmax(popov_matrix(fr(ws), Dz, Dw, G, beta), Dw) >= 0:
                     cov.samples_violated += 1
                     right = ws
                     break
@@ -198,7 +181,7 @@ def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: flo
                     cov.fail_omega, cov.fail_bound = w, max(b, beta)
                     return None
                 wsmp = np.union1d(np.linspace(w, w + h, 41), pts)
-                worst = max(np.sqrt(max(_lmax(popov_matrix(fr(v), Dz, Dw, G, 0.0), Dw), 0.0))
+                worst = max(np.sqrt(max(scaled_lmax(popov_matrix(fr(v), Dz, Dw, G, 0.0), Dw), 0.0))
                             for v in wsmp)
                 beta = max(worst * (1 + slack), beta * (1 + slack))
                 cuts = 0
@@ -249,15 +232,21 @@ def _common_upper(sc: _Scaling, Ms, x0, target: float):
         return float(np.sqrt(max(max(sc.value_grad(x0, Mi)[0] for Mi in Ms), 0.0))), x0
     import scipy.optimize as so
 
+    last = {}
+
+    def vg(z):
+        """(values, gradients) of every point's bound at z, computed once per iterate."""
+        key = z.tobytes()
+        if key not in last:
+            last.clear()
+            last[key] = [sc.value_grad(z[:-1], Mi) for Mi in Ms]
+        return last[key]
+
     def cons(z):
-        return np.array([z[-1] - sc.value_grad(z[:-1], Mi)[0] for Mi in Ms])
+        return np.array([z[-1] - v for v, _ in vg(z)])
 
     def cons_jac(z):
-        rows = []
-        for Mi in Ms:
-            g = sc.value_grad(z[:-1], Mi)[1]
-            rows.append(np.r_[-g, 1.0])
-        return np.array(rows)
+        return np.array([np.r_[-g, 1.0] for _, g in vg(z)])
     v0 = max(sc.value_grad(x0, Mi)[0] for Mi in Ms)
     z0 = np.r_[x0, max(v0, t2)]
     bounds = [(-30, 30)] * (sc.nb - 1) + [(-1e6, 1e6)] * len(sc.real) + [(t2, None)]
@@ -297,27 +286,26 @@ def _satisfice(M, sc: _Scaling, x0, t2: float):
 POSITION_RTOL = 1e-5
 
 
-def _candidates(M, Dz, Dw, G, beta):
+def _candidates(M, fr, Dz, Dw, G, beta):
     """Crossings of Phi(w) = 0, with the doubtful ones (eigenvalues between 1e-8 and 1e-5 of
     the axis, relative) dropped where Phi is negative definite all around them (21 points
     over +-1e-4 relative): a lightly damped mode of M puts such eigenvalues near the axis,
     and taken at face value they would stop the cover there for good."""
-    fr = FrequencyResponse(M)
     cand, doubt = crossings(M, Dz, Dw, G, beta, sure=False)
     keep = []
     for c in cand:
         if c in doubt and c > 0:
             ws = c * (1 + np.linspace(-1e-4, 1e-4, 21))
-            if all(_lmax(popov_matrix(fr(v), Dz, Dw, G, beta), Dw) < 0 for v in ws):
+            if all(scaled_lmax(popov_matrix(fr(v), Dz, Dw, G, beta), Dw) < 0 for v in ws):
                 continue
         keep.append(c)
     return np.array(keep)
 
 
-def _right_end(M, Dz, Dw, G, beta, w0) -> float:
+def _right_end(M, fr, Dz, Dw, G, beta, w0) -> float:
     """Up to which frequency above w0 the scaling keeps Phi < 0 (inf: all the way)."""
     try:
-        cand = _candidates(M, Dz, Dw, G, beta)
+        cand = _candidates(M, fr, Dz, Dw, G, beta)
     except ValueError:
         return w0       # no Hamiltonian: prove nothing beyond w0
     cand = cand[cand * (1 + POSITION_RTOL) + 1e-12 > w0]
@@ -326,10 +314,10 @@ def _right_end(M, Dz, Dw, G, beta, w0) -> float:
     return max(float(cand.min()) * (1 - POSITION_RTOL) - 1e-12, w0)
 
 
-def _left_end(M, Dz, Dw, G, beta, w0) -> float:
+def _left_end(M, fr, Dz, Dw, G, beta, w0) -> float:
     """Down to which frequency below w0 (w0 = inf allowed) Phi < 0 holds (-1: down to 0)."""
     try:
-        cand = _candidates(M, Dz, Dw, G, beta)
+        cand = _candidates(M, fr, Dz, Dw, G, beta)
     except ValueError:
         return w0
     cand = cand[(cand * (1 - POSITION_RTOL) - 1e-12 < w0) & (cand * (1 + POSITION_RTOL) + 1e-12 >= 0)]

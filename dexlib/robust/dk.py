@@ -8,7 +8,7 @@ real mu (:func:`dexlib.robust.robstab`).
 
 At the defaults nothing needs tuning (as musyn): the mu grid is chosen from the first closed
 loop, dense where its mu peaks; each D-scale's fit order is the lowest (0 up to ``fit_order``)
-whose fitted scaling keeps the scaled peak within ``fit_tol`` of the unfitted mu bound; the
+whose fitted scaling keeps the scaled bound within ``fit_tol`` of the unfitted mu bound; the
 iteration keeps the best controller and stops when the peak improves by less than ``tol``.
 """
 from __future__ import annotations
@@ -88,7 +88,7 @@ def loop_omega(CL: ct.StateSpace, blk_an, n: int = 60, n_peak: int = 30) -> np.n
     flat_hi = np.abs(up / up[-1] - 1) < 0.01
     i0 = int(np.argmin(flat_lo)) if not flat_lo.all() else 0
     i1 = len(up) - 1 - int(np.argmin(flat_hi[::-1])) if not flat_hi.all() else len(up) - 1
-    lo, hi = lw[max(i0, 0)] - 1.0, lw[min(i1, len(up) - 1)] + 1.0
+    lo, hi = lw[i0] - 1.0, lw[i1] + 1.0
     lo, hi = max(lo, lw[0]), min(hi, lw[-1])
     if hi - lo < 2:
         c = 0.5 * (lo + hi)
@@ -100,20 +100,19 @@ def loop_omega(CL: ct.StateSpace, blk_an, n: int = 60, n_peak: int = 30) -> np.n
 
 def _scaled_bound(H, fits_mag, sizes_z, sizes_w):
     """sigma_max(D_z M D_w^-1) per frequency, with the fitted magnitudes."""
-    out = np.empty(H.shape[0])
-    for k in range(H.shape[0]):
-        dz = np.concatenate([np.full(n, m[k]) for m, n in zip(fits_mag, sizes_z)])
-        dw = np.concatenate([np.full(n, m[k]) for m, n in zip(fits_mag, sizes_w)])
-        out[k] = np.linalg.norm((dz[:, None] * H[k]) / dw[None, :], 2)
-    return out
+    m = np.stack(fits_mag, axis=1)                         # (frequency, block)
+    dz = np.repeat(m, sizes_z, axis=1)
+    dw = np.repeat(m, sizes_w, axis=1)
+    return np.linalg.svd(dz[:, :, None] * H / dw[:, None, :], compute_uv=False)[:, 0]
 
 
 def fit_dscales(omega, dscales, mu_upper, H, unc, nd, ne, max_order: int = 5,
                 fit_tol: float = 0.02, auto: bool = True):
     """Fit each block's D-scale by a stable minimum-phase D_i(s); with ``auto`` the order of
-    each is raised, one block at a time (the one that lowers the scaled peak most), from 0
-    until the scaled peak of the fitted scalings is within ``fit_tol`` of the unfitted mu
-    upper bound, or every order is ``max_order``.  Returns (fits, orders)."""
+    each is raised, one block at a time (the one that lowers the excess most), from 0 until
+    the scaled bound of the fitted scalings exceeds the unfitted mu upper bound by at most
+    ``fit_tol`` times its peak at every frequency, or every order is ``max_order``.  Returns
+    (fits, orders)."""
     k = omega > 0
     om = omega[k]
     weight = _fit_weight(mu_upper[k] / mu_upper.max())
@@ -129,10 +128,9 @@ def fit_dscales(omega, dscales, mu_upper, H, unc, nd, ne, max_order: int = 5,
     sizes_w = [b.rows for b in unc] + [nd]
     one = np.ones(len(om))
     Hk = H[k]
-
     mu_k, mu_max = mu_upper[k], mu_upper.max()
 
-    def peak(orders):
+    def excess(orders):
         """How far the fitted scaled bound rises above the unfitted one, relative to the peak
         (the worst frequency counts: a fit that is off below the peak misleads the K-step)."""
         sb = _scaled_bound(Hk, [fit(i, o)[1] for i, o in enumerate(orders)] + [one], sizes_z, sizes_w)
@@ -140,16 +138,15 @@ def fit_dscales(omega, dscales, mu_upper, H, unc, nd, ne, max_order: int = 5,
     if not auto:
         orders = [max_order] * nb
         return [fit(i, o)[0] for i, o in enumerate(orders)], orders
-    target = fit_tol
     orders = [0] * nb
-    cur = peak(orders)
-    while cur > target and min(orders) < max_order:
+    cur = excess(orders)
+    while cur > fit_tol and min(orders) < max_order:
         trials = []
         for i in range(nb):
             if orders[i] < max_order:
                 o2 = list(orders)
                 o2[i] += 1
-                trials.append((peak(o2), o2))
+                trials.append((excess(o2), o2))
         cur, orders = min(trials, key=lambda t: t[0])
     return [fit(i, o)[0] for i, o in enumerate(orders)], orders
 

@@ -29,7 +29,8 @@ def fit_magnitude(omega, mag, order: int, weight=None) -> ct.StateSpace:
     w = np.ones_like(mag) if weight is None else np.asarray(weight, float)
     lm = np.log(mag)
     if order == 0:
-        return dscale_system(np.array([np.sum(w * lm) / np.sum(w)]), 0)
+        k = np.exp(np.sum(w * lm) / np.sum(w))
+        return ct.ss([], [], [], [[k]])
     pos = omega[omega > 0]
     # poles and zeros a decade inside the grid: a fitted pole at the grid's edge is a nearly
     # marginal mode of the scaled plant that the data cannot pin down
@@ -38,29 +39,18 @@ def fit_magnitude(omega, mag, order: int, weight=None) -> ct.StateSpace:
     x0 = np.concatenate([[np.sum(w * lm) / np.sum(w)], init, init])
 
     def model(x, om):
-        return log_magnitude(x, om, order)
+        lk, lz, lp = x[0], x[1:order + 1], x[order + 1:]
+        s = 1j * om[:, None]
+        return lk + np.sum(np.log(np.abs(s + np.exp(lz))) - np.log(np.abs(s + np.exp(lp))), axis=1)
 
     sw = np.sqrt(w)
     res = so.least_squares(lambda x: sw * (model(x, omega) - lm), x0, method="trf",
                            bounds=([-np.inf] + [lo] * 2 * order, [np.inf] + [hi] * 2 * order),
                            max_nfev=400 * (2 * order + 1))
-    return dscale_system(res.x, order)
-
-
-def log_magnitude(x, omega, order: int) -> np.ndarray:
-    """log |D(j omega)| of D(s) = k prod (s + z_j) / (s + p_j), x = [log k, log z, log p]."""
-    lk, lz, lp = x[0], x[1:order + 1], x[order + 1:]
-    s = 1j * np.asarray(omega, float)[:, None]
-    return lk + np.sum(np.log(np.abs(s + np.exp(lz))) - np.log(np.abs(s + np.exp(lp))), axis=1)
-
-
-def dscale_system(x, order: int) -> ct.StateSpace:
-    """The state-space D(s) of the parameters x = [log k, log z_1.., log p_1..]."""
-    k, z, p = np.exp(x[0]), np.exp(x[1:order + 1]), np.exp(x[order + 1:])
+    k, z, p = np.exp(res.x[0]), np.exp(res.x[1:order + 1]), np.exp(res.x[order + 1:])
     D = ct.ss([], [], [], [[k]])
     for zj, pj in zip(z, p):
         D = ct.series(D, ct.ss([[-pj]], [[1.0]], [[zj - pj]], [[1.0]]))
-    D.params = np.asarray(x, float)
     return D
 
 

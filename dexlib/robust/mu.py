@@ -100,6 +100,15 @@ class _Scaling:
         logd = np.concatenate([x[: self.nb - 1], [0.0]])
         return np.exp(logd), x[self.nb - 1:]
 
+    def matrices(self, x):
+        """D_z (nc x nc), D_w (nr x nr) and G (nr x nc) of the scalar scalings x."""
+        d, g = self.unpack(x)
+        Dz, Dw = np.diag(d @ self.Pz), np.diag(d @ self.Pw)
+        G = np.zeros(Dw.shape[:1] + Dz.shape[1:], complex)
+        for gi, E in zip(g, self.E):
+            G = G + gi * E
+        return Dz, Dw, G
+
     def value_grad(self, x, M):
         d, g = self.unpack(x)
         dz, dw = d @ self.Pz, d @ self.Pw
@@ -243,10 +252,21 @@ def _gevp_bound(M, blocks, Ds, Gs) -> float:
     Dw = 0.5 * (Dw + Dw.conj().T)
     if np.linalg.eigvalsh(Dw).min() <= 0:
         return np.inf
-    X = M.conj().T @ Dz @ M + 1j * (G @ M - M.conj().T @ G.conj().T)
-    X = 0.5 * (X + X.conj().T)
-    lam = sla.eigh(X, Dw, eigvals_only=True)[-1]
-    return float(np.sqrt(max(lam, 0.0)))
+    return float(np.sqrt(max(scaled_lmax(popov_matrix(M, Dz, Dw, G, 0.0), Dw), 0.0)))
+
+
+def popov_matrix(Mw, Dz, Dw, G, beta) -> np.ndarray:
+    """Phi = M^H D_z M + j (G M - M^H G^H) - beta^2 D_w at one frequency (Hermitian): the
+    D-G bound holds at level beta when Phi <= 0."""
+    X = Mw.conj().T @ Dz @ Mw + 1j * (G @ Mw - Mw.conj().T @ G.conj().T) - beta ** 2 * Dw
+    return 0.5 * (X + X.conj().T)
+
+
+def scaled_lmax(Phi, Dw) -> float:
+    """Largest eigenvalue of D_w^-1/2 Phi D_w^-1/2 (its sign is the sign of Phi's largest);
+    with beta = 0 in Phi, the square of the bound the scalings give."""
+    import scipy.linalg as sla
+    return float(sla.eigh(Phi, Dw, eigvals_only=True)[-1])
 
 
 def _blockdiag(parts):

@@ -16,7 +16,7 @@ import control as ct
 import numpy as np
 
 from . import blocks as bl
-from .certify import Coverage, certified_upper
+from .certify import certified_upper
 from .mu import FrequencyResponse, MuResult, _lower, _Perturbation, mussv
 
 
@@ -109,10 +109,11 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
             w_crit = w_c
             peak_lo = 1.0 / k
     upper = 1.0 / peak_lo if peak_lo > 0 else np.inf
-    # start the cover at the level the destabilizing Delta proves: mu's peak is at least that
+    if w_crit is None:
+        w_crit = np.nan
     if not certify:
-        return RobstabResult(0.0, upper, w_crit if w_crit is not None else np.nan, delta, res,
-                             seconds=time.perf_counter() - t0)
+        return RobstabResult(0.0, upper, w_crit, delta, res, seconds=time.perf_counter() - t0)
+    # start the cover at the level the destabilizing Delta proves: mu's peak is at least that
     cov = certified_upper(M, blk, beta0=max(peak_lo, 1e-12), slack=slack,
                           time_limit=max(time_limit - (time.perf_counter() - t0), 1.0))
     lower = 1.0 / cov.beta if cov.certified else 0.0
@@ -123,32 +124,26 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
         if bb["upper"] < upper:
             upper, delta, w_crit = bb["upper"], bb["delta"], bb["omega"]
     lower = min(lower, upper)
-    return RobstabResult(lower, upper, w_crit if w_crit is not None else np.nan, delta, res,
+    return RobstabResult(lower, upper, w_crit, delta, res,
                          certified=cov.certified, boxes=boxes, intervals=len(cov.intervals),
                          seconds=time.perf_counter() - t0)
 
 
-def recentre(M: ct.StateSpace, c, r) -> ct.StateSpace:
-    """The system that delta sees when Delta = diag(c) + diag(r) delta (c, r per row of
-    Delta, real): M_c = (I - M C)^-1 M R, so that ||delta|| <= 1 is the box c +- r.
+def recentre(M: ct.StateSpace, Cc, R) -> ct.StateSpace:
+    """The system that delta sees when Delta = Cc + R delta (Cc, R real, in the structure):
+    M_c = (I - M Cc)^-1 M R, so that ||delta|| <= 1 is the box Cc +- R.
 
     Raises
     ------
     ValueError
-        When the loop is ill-posed at Delta = diag(c).
+        When the loop is ill-posed at Delta = Cc.
     """
     A, B, C, D = (np.asarray(X, float) for X in (M.A, M.B, M.C, M.D))
-    Cc, R = np.diag(c), np.diag(r)
     X = np.eye(D.shape[0]) - D @ Cc
     if np.linalg.cond(X) > 1e12:
         raise ValueError("I - D Delta is singular at the box centre: the loop is ill-posed there")
     XiC, XiD = np.linalg.solve(X, C), np.linalg.solve(X, D)
     return ct.ss(A + B @ Cc @ XiC, B @ (Cc @ XiD + np.eye(B.shape[1])) @ R, XiC, XiD @ R)
-
-
-def _rows(blocks, p):
-    """Per-row values of Delta from one value per block."""
-    return np.concatenate([np.full(b.rows, v) for b, v in zip(blocks, p)])
 
 
 def _branch_and_bound(M, blocks, lower, upper, tol, deadline, slack, seed):
@@ -158,7 +153,6 @@ def _branch_and_bound(M, blocks, lower, upper, tol, deadline, slack, seed):
     the boxes whose bound failed worst first) until every piece is proven, a piece's centre
     or its mu lower bound turns out to destabilize (then ``upper`` drops), or the pieces get
     too small or time runs out (then a smaller target is tried)."""
-    nb = len(blocks)
     blk = [[-b.rows, 0] for b in blocks]
     pert = _Perturbation(blocks)
     rng = np.random.default_rng(seed)
@@ -193,7 +187,7 @@ def _certify_box(M, blocks, blk, pert, rng, k, deadline, slack, max_boxes: int =
             return "undecided", None, count
         _, _, c, r = heapq.heappop(heap)
         count += 1
-        Delta_c = np.diag(_rows(blocks, c))
+        Delta_c = bl.assemble(blocks, c).real
         if spectral_abscissa(M, Delta_c) >= 0:
             # the centre is unstable: the first crossing on the way there is a smaller one
             kc = np.abs(c).max()
@@ -201,7 +195,7 @@ def _certify_box(M, blocks, blk, pert, rng, k, deadline, slack, max_boxes: int =
             kk = min(kk, kc)
             return "unstable", dict(norm=kk, delta=bl.assemble(blocks, kk * c / kc).real,
                                     omega=w), count
-        Mc = recentre(M, _rows(blocks, c), _rows(blocks, r))
+        Mc = recentre(M, Delta_c, bl.assemble(blocks, r).real)
         cov = certified_upper(Mc, blk, beta=1.0, slack=slack,
                               time_limit=max(deadline - time.perf_counter(), 0.1))
         if cov.certified:
