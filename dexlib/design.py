@@ -60,7 +60,9 @@ def nominal_floor(P: ct.StateSpace) -> float:
     controller reaches.  With the paper's weights it is 16.28, set by the noise path at
     infinite frequency."""
     s = pl.sizes(P)
-    return hinfsyn(pl.nominal(P), s["ny"], s["nu"]).gamma
+    # SB10AD's gamma, as the stored designs were normalized with (the central controller's
+    # own norm is within its 1e-3 bisection tolerance of it)
+    return hinfsyn(pl.nominal(P), s["ny"], s["nu"], verify=False).gamma
 
 
 def scale_performance(P: ct.StateSpace, alpha: float) -> ct.StateSpace:
@@ -108,7 +110,7 @@ def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: in
     # and every closed-loop number downstream, come from it); dksyn's own defaults choose the
     # grid and the fit orders themselves (compared in notebook 03).
     res = dksyn(P, s["ny"], s["nu"], blk, omega=default_omega(P, 120), max_iter=max_iter,
-                fit_order=fit_order, auto_order=False, tol=0.005, progress=progress,
+                fit_order=fit_order, auto_order=False, tol=0.005, window=1, lower=True, legacy=True, progress=progress,
                 verbose=verbose)
     m_full = robstab(uncertainty_loop(P, res.K, s), blk, time_limit=time_limit,
                      certify=certify_full or order is None or order >= res.K.nstates)

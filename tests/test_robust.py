@@ -9,6 +9,8 @@ from dexlib.robust import (AssumptionError, balred, check_assumptions, dksyn, fr
                            spectral_abscissa, uncertain_closed_loop, closed_loop)
 from dexlib.robust import blocks as bl
 from dexlib.robust.dscale import fit_magnitude
+from dexlib.robust.hinf import hinfnorm
+from dexlib.robust.interconnect import lft_lower
 
 
 def test_parse_blk_matlab_rows():
@@ -142,17 +144,26 @@ def test_dk_iteration_skogestaddistillation_column():
 
 
 def test_dk_defaultsdistillation_column():
-    """At its defaults (grid from the closed loop, fit orders chosen per block, relative
-    stopping tolerance) dksyn does better on the column than its old defaults (1.0675) and
-    as well as dkpy at its documented settings (1.036); the controller returned is the best
-    iterate, and the table says which."""
+    """At its defaults (grid from the closed loop, fit orders chosen per block and checked off
+    the grid, a relative stopping tolerance over three K-steps) dksyn reaches peak mu <= 1.02
+    on the column: its old defaults gave 1.0675, dkpy at its documented settings 1.036.  The
+    controller returned is the best iterate, and the table says which."""
     P = distillation_column()
     r = dksyn(P, 2, 2, [[1, 0], [1, 0]], progress=False, verbose=False)
-    assert r.mu_peak <= 1.04
+    assert r.mu_peak <= 1.02
     h = r.history
     assert r.mu_peak == pytest.approx(h["mu_upper"].min())
     assert int(h.loc[h["best"], "iteration"].iloc[0]) == r.best_iteration
     assert np.all(r.omega[1:] >= 1e-4)   # not pulled decades down by W_p's pole at 1e-6 rad/s
+
+
+def test_hinfsyn_gamma_is_the_closed_loop_norm():
+    """hinfsyn's gamma is the H-infinity norm of the closed loop it returns, computed
+    independently (AB13DD on F_l(P, K)), not SLICOT's word for it."""
+    P = distillation_column()
+    r = hinfsyn(P, 2, 2)
+    assert r.gamma == pytest.approx(hinfnorm(lft_lower(P, r.K, 2, 2))[0], rel=1e-5)  # AB13DD tol 1e-6
+    assert r.gamma == pytest.approx(1.18, rel=0.01)       # Table 8.2, first K-step
 
 
 def test_dk_accepts_the_performance_block_last():

@@ -9,19 +9,21 @@ real mu (:func:`dexlib.robust.robstab`).
 At the defaults nothing needs tuning (as musyn): the mu grid is chosen from the first closed
 loop, dense where its mu peaks; each D-scale's fit order is the lowest (0 up to ``fit_order``)
 whose fitted scaling keeps the scaled bound within ``fit_tol`` of the unfitted mu bound; the
-iteration keeps the best controller and stops when the peak improves by less than ``tol``.
+iteration keeps the best controller and stops when the last ``window`` K-steps together
+improved its peak by less than ``tol``.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import control as ct
 import numpy as np
 import pandas as pd
 
 from . import blocks as bl
+from . import gscale as gs
 from .dscale import fit_magnitude, scaling_system
-from .hinf import hinfsyn
+from .hinf import hinfnorm, hinfsyn
 from .interconnect import lft_lower
 from .mu import default_omega, freqresp, mussv
 
@@ -107,7 +109,7 @@ def _scaled_bound(H, fits_mag, sizes_z, sizes_w):
 
 
 def fit_dscales(omega, dscales, mu_upper, H, unc, nd, ne, max_order: int = 5,
-                fit_tol: float = 0.02, auto: bool = True):
+                fit_tol: float = 0.02, auto: bool = True, exact_jac: bool = True):
     """Fit each block's D-scale by a stable minimum-phase D_i(s); with ``auto`` the order of
     each is raised, one block at a time (the one that lowers the excess most), from 0 until
     the scaled bound of the fitted scalings exceeds the unfitted mu upper bound by at most
@@ -120,7 +122,7 @@ def fit_dscales(omega, dscales, mu_upper, H, unc, nd, ne, max_order: int = 5,
 
     def fit(i, o):
         if (i, o) not in cache:
-            f = fit_magnitude(om, np.sqrt(dscales[k, i]), o, weight)
+            f = fit_magnitude(om, np.sqrt(dscales[k, i]), o, weight, exact_jac)
             cache[i, o] = (f, np.abs(freqresp(f, om)[:, 0, 0]))
         return cache[i, o]
     nb = len(unc)
@@ -151,9 +153,144 @@ def fit_dscales(omega, dscales, mu_upper, H, unc, nd, ne, max_order: int = 5,
     return [fit(i, o)[0] for i, o in enumerate(orders)], orders
 
 
+def _dg_fitted_bound(H, beta, dmag, gvals, cmag, unc, nd, ne):
+    """sigma_max((N - j G~) diag(1/|c|)) per frequency, N = D M D^-1 / beta, for the fitted
+    |D_i|, g~_i and |c_i| (per block; g~ = 0, |c| = 1 on complex blocks): <= 1 where the fitted
+    scalings prove the level beta (see :mod:`dexlib.robust.gscale`)."""
+    nf = H.shape[0]
+    sizes_z = [b.cols for b in unc] + [ne]
+    sizes_w = [b.rows for b in unc] + [nd]
+    m = np.stack(list(dmag) + [np.ones(nf)], axis=1)
+    N = np.repeat(m, sizes_z, axis=1)[:, :, None] * H / np.repeat(m, sizes_w, axis=1)[:, None, :] / beta
+    rr = bl.ranges(unc)
+    for i, b in enumerate(unc):
+        if b.kind == "real":
+            r, c = rr[i]
+            idx = np.arange(b.rows)
+            N[:, c.start + idx, r.start + idx] -= 1j * gvals[i][:, None]
+            N[:, :, r] /= cmag[i][:, None, None]
+    return np.linalg.svd(N, compute_uv=False)[:, 0]
+
+
+def dg_step(P, CL, omega, unc, nd, ne, nmeas, ncon, beta, max_order: int = 5,
+            g_order: int = 2, fit_tol: float = 0.02):
+    """The D-G step of mixed-mu synthesis: D and G scalings of the closed loop CL at the level
+    ``beta`` (:func:`dexlib.robust.gscale.scalings_at_level`), fitted (orders raised one
+    scaling at a time until the fitted bound is within ``fit_tol`` of the unfitted one), and
+    the scaled plant whose H-infinity norm below 1 proves mixed mu below beta.
+
+    Returns (Pk, orders, bound): orders of the D fits, then of the G fits of the real blocks;
+    the fitted scaled bound of CL on the grid's positive frequencies (sigma_max of the scaled
+    loop there, :func:`_dg_fitted_bound`).
+    """
+    blocks = list(unc) + [bl.Block("full", nd, ne)]
+    H = freqresp(CL, omega)
+    d, gt, bound = gs.scalings_at_level(H, blocks, beta)
+    k = omega > 0
+    om, Hk = omega[k], H[k]
+    weight = _fit_weight(bound[k] / bound.max())
+    real = [i for i, b in enumerate(unc) if b.kind == "real"]
+    gcol = {i: j for j, i in enumerate(real)}
+    cache = {}
+
+    def dfit(i, o):
+        if ("d", i, o) not in cache:
+            f = fit_magnitude(om, np.sqrt(d[k, i]), o, weight)
+            cache["d", i, o] = (f, np.abs(freqresp(f, om)[:, 0, 0]))
+        return cache["d", i, o]
+
+    def gfit(i, o):
+        if ("g", i, o) not in cache:
+            p, r = gs.fit_gscale(om, gt[k, gcol[i]], o, weight)
+            gv = gs.g_values(om, p, r)
+            c = fit_magnitude(om, np.sqrt(1 + gv ** 2), 2 * len(p), weight) if len(p) else \
+                ct.ss([], [], [], [[1.0]])
+            cache["g", i, o] = (p, r, gv, c, np.abs(freqresp(c, om)[:, 0, 0]))
+        return cache["g", i, o]
+    nb = len(unc)
+    zero, one = np.zeros(len(om)), np.ones(len(om))
+    gdata = {i: gt[k, gcol[i]] for i in real}
+    target = _dg_fitted_bound(Hk, beta, [np.sqrt(d[k, i]) for i in range(nb)],
+                              [gdata.get(i, zero) for i in range(nb)],
+                              [np.sqrt(1 + gdata[i] ** 2) if i in gdata else one for i in range(nb)],
+                              unc, nd, ne)
+
+    def fitted(do, go):
+        gv = [gfit(i, go[i])[2] if i in gdata else zero for i in range(nb)]
+        cm = [gfit(i, go[i])[4] if i in gdata else one for i in range(nb)]
+        return _dg_fitted_bound(Hk, beta, [dfit(i, do[i])[1] for i in range(nb)], gv, cm, unc, nd, ne)
+
+    def excess(do, go):
+        return float(np.max(fitted(do, go) - target)) / float(target.max())
+    do, go = [0] * nb, {i: 0 for i in real}
+    cur = excess(do, go)
+    while cur > fit_tol:
+        trials = []
+        for i in range(nb):
+            if do[i] < max_order:
+                d2 = list(do)
+                d2[i] += 1
+                trials.append((excess(d2, go), d2, go))
+            if i in go and go[i] < g_order:
+                g2 = dict(go)
+                g2[i] += 1
+                trials.append((excess(do, g2), do, g2))
+        if not trials:
+            break
+        cur, do, go = min(trials, key=lambda t: t[0])
+    one_ss = ct.ss([], [], [], [[1.0]])
+    dsys = [dfit(i, do[i])[0] for i in range(nb)]
+    left, right, add = [], [], []
+    for i, b in enumerate(unc):
+        if i in gdata:
+            p, r, _, c, _ = gfit(i, go[i])
+            a, bsys = gs.allpass_and_b(p, r)
+            ci = _inv(c)
+            left += [ct.series(dsys[i], a)] * b.cols
+            right += [ct.series(ci, _inv(dsys[i]))] * b.rows
+            add.append(ct.append(*[ct.series(ci, bsys)] * b.rows))
+        else:
+            left += [dsys[i]] * b.cols
+            right += [_inv(dsys[i])] * b.rows
+            add.append(ct.ss([], [], [], np.zeros((b.cols, b.rows))))
+    L = ct.append(*(left + [one_ss] * ne), ct.ss([], [], [], np.eye(nmeas) * beta))
+    R = ct.append(*(right + [one_ss] * nd), ct.ss([], [], [], np.eye(ncon)))
+    Add = ct.append(*add, ct.ss([], [], [], np.zeros((ne + nmeas, nd + ncon))))
+    # L carries beta on y so that dividing everything by beta leaves y unscaled
+    Pk = ct.ss(ct.parallel(ct.series(R, P, L) * (1.0 / beta), Add))
+    return Pk, list(do) + [go[i] for i in real], fitted(do, go)
+
+
+def _with_frequency(mu, extra):
+    """mu's grid data with one more frequency (``extra``, a one-point analysis) merged in."""
+    om = np.concatenate([mu.omega, extra.omega])
+    i = np.argsort(om, kind="stable")
+    up = np.concatenate([mu.upper, extra.upper])[i]
+    merged = replace(mu, omega=om[i], upper=up, lower=np.concatenate([mu.lower, extra.lower])[i],
+                     dscales=np.concatenate([mu.dscales, extra.dscales])[i],
+                     peak_upper=max(mu.peak_upper, extra.peak_upper))
+    return merged.omega, merged
+
+
+def d_step(P, CL, omega, mu, unc, nd, ne, nmeas, ncon, fit_order, fit_tol, auto_order,
+           exact_jac=True):
+    """The D-step of D-K: fit sqrt(d_i) (d_i scales z^H D z) of each uncertainty block and
+    scale the plant.  Returns (Pk, fits, orders)."""
+    H = freqresp(CL, omega)
+    fits, orders = fit_dscales(omega, mu.dscales, mu.upper, H, unc, nd, ne, max_order=fit_order,
+                               fit_tol=fit_tol, auto=auto_order, exact_jac=exact_jac)
+    one = ct.ss([], [], [], [[1.0]])
+    Dz = scaling_system(fits + [one], [b.cols for b in unc] + [ne])
+    Dw = scaling_system(fits + [one], [b.rows for b in unc] + [nd])
+    L = ct.append(Dz, ct.ss([], [], [], np.eye(nmeas)))
+    R = ct.append(_inv(Dw), ct.ss([], [], [], np.eye(ncon)))
+    return ct.ss(ct.series(R, P, L)), fits, orders
+
+
 def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: int = 10,
-          fit_order: int = 5, tol: float = 0.01, auto_order: bool = True, fit_tol: float = 0.02,
-          progress: bool = True, verbose: bool = True, lower: bool = True) -> DKResult:
+          fit_order: int = 5, tol: float = 0.005, window: int = 3, auto_order: bool = True,
+          fit_tol: float = 0.02, mixed: bool = False, g_order: int = 2, progress: bool = True,
+          verbose: bool = True, lower: bool = False, legacy: bool = False) -> DKResult:
     """D-K iteration on the generalized plant P.
 
     Parameters
@@ -173,16 +310,28 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
     fit_order : int
         Largest order of a fitted D-scale (pole/zero pairs); with ``auto_order`` False, the
         order of every fit.
-    tol : float
-        Stop when a K-step improves the best peak mu by less than this fraction.
+    tol, window : float, int
+        Stop when the last ``window`` K-steps together improved the best peak mu by less than
+        the fraction ``tol`` (D-K improves slowly but steadily near its end: on the
+        distillation column about 0.4% a step, so a one-step 1% rule stops it early).
     auto_order : bool
         Choose each block's fit order (see :func:`fit_dscales`).
     fit_tol : float
         How close to the unfitted mu bound the fitted scalings must keep the scaled bound.
+    mixed : bool
+        Mixed-mu synthesis (D-G-K, MATLAB's ``MixedMU``): real blocks stay real.  The mu-step
+        is the mixed (D-G) bound, the D-step also fits a G-scaling of each real block (order
+        up to ``g_order``), and the K-step uses the scaled plant of :func:`dg_step`.  The
+        peak mu in the table and in the result is then the mixed-mu upper bound.
     progress, verbose : bool
         Show a tqdm bar; print the iteration table as musyn does.
     lower : bool
-        Also compute mu lower bounds near the peak for the table.
+        Also compute mu lower bounds near the peak for the table (off by default: on the
+        distillation column they took three quarters of the time).
+    legacy : bool
+        The iteration as it designed ``K_2d.npz`` and ``K_3d.npz`` (kept to reproduce them):
+        D-fits with a finite-difference Jacobian (:func:`dexlib.robust.dscale.fit_magnitude`)
+        and SB10AD's gamma taken on trust (``hinfsyn(verify=False)``).
 
     Raises
     ------
@@ -196,6 +345,9 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
     nd = P.ninputs - nr - ncon
     ne = P.noutputs - nc - nmeas
     blk_an = np.array([[b.rows, 0 if b.scalar else b.cols] for b in bl.as_complex(unc)] + [[nd, ne]])
+    if mixed:
+        blk_an = np.array([[-b.rows if b.kind == "real" else b.rows, 0 if b.scalar else b.cols]
+                           for b in unc] + [[nd, ne]])
     omega = None if omega is None else np.asarray(omega, float)
     try:
         from tqdm.auto import tqdm
@@ -205,9 +357,9 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
     rows = []
     best = None
     fits, orders = [], [0] * len(unc)
-    Pk = P
+    Pk, g_old = P, None
     for it in range(max_iter + 1):
-        syn = hinfsyn(Pk, nmeas, ncon)
+        syn = hinfsyn(Pk, nmeas, ncon, verify=not legacy, gamma_known=g_old)
         K = syn.K
         CL = lft_lower(P, K, nmeas, ncon)
         if np.linalg.eigvals(CL.A).real.max() >= 0:
@@ -215,7 +367,6 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
         if omega is None:
             omega = loop_omega(CL, blk_an)
         mu = mussv(CL, blk_an, omega, refine=False, lower="peak" if lower else False)
-        improved = best is None or mu.peak_upper < best[1] * (1 - tol)
         if best is None or mu.peak_upper < best[1]:
             best = (K, mu.peak_upper, mu, list(fits), it + 1)
         rows.append(dict(iteration=it + 1, gamma=syn.gamma, mu_upper=mu.peak_upper,
@@ -227,21 +378,36 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
             if it == 0:
                 print(f"{'Iter':>4} {'gamma':>10} {'peak mu (upper)':>16} {'peak mu (lower)':>16} "
                       f"{'D-fit order':>11} {'K order':>7}")
-            print(f"{r['iteration']:4d} {r['gamma']:10.4g} {r['mu_upper']:16.4g} {r['mu_lower']:16.4g} "
+            lo = f"{r['mu_lower']:16.4g}" if lower else f"{'-':>16}"
+            print(f"{r['iteration']:4d} {r['gamma']:10.4g} {r['mu_upper']:16.4g} {lo} "
                   f"{r['fit_order']:>11} {r['K_order']:7d}")
         if bar is not None:
             bar.update(1)
-        if (not improved and it > 0) or it == max_iter:
+        bests = np.minimum.accumulate([r["mu_upper"] for r in rows])
+        if (it >= window and bests[-1] > bests[-1 - window] * (1 - tol)) or it == max_iter:
             break
-        # D-step: fit sqrt(d_i) (d_i scales z^H D z) for each uncertainty block
-        H = freqresp(CL, omega)
-        fits, orders = fit_dscales(omega, mu.dscales, mu.upper, H, unc, nd, ne,
-                                   max_order=fit_order, fit_tol=fit_tol, auto=auto_order)
-        Dz = scaling_system(fits + [ct.ss([], [], [], [[1.0]])], [b.cols for b in unc] + [ne])
-        Dw = scaling_system(fits + [ct.ss([], [], [], [[1.0]])], [b.rows for b in unc] + [nd])
-        L = ct.append(Dz, ct.ss([], [], [], np.eye(nmeas)))
-        R = ct.append(_inv(Dw), ct.ss([], [], [], np.eye(ncon)))
-        Pk = ct.ss(ct.series(R, P, L))
+        # D-step; with chosen fit orders the fits are also checked off the grid: the scaled
+        # loop of the current K must keep its H-infinity norm near the level the grid
+        # promised, and where it does not, that frequency joins the grid and the fit is redone
+        for attempt in range(4 if auto_order and not legacy else 1):
+            if mixed:
+                Pk, orders, _ = dg_step(P, CL, omega, unc, nd, ne, nmeas, ncon, mu.peak_upper,
+                                        max_order=fit_order, g_order=g_order, fit_tol=fit_tol)
+                fits, level = [], 1.0
+            else:
+                Pk, fits, orders = d_step(P, CL, omega, mu, unc, nd, ne, nmeas, ncon, fit_order,
+                                          fit_tol, auto_order, exact_jac=not legacy)
+                level = mu.peak_upper
+            if not (auto_order and not legacy):
+                break
+            g_old, w_old = hinfnorm(lft_lower(Pk, K, nmeas, ncon))
+            if attempt == 3:
+                break
+            if g_old <= level * (1 + fit_tol):
+                break
+            w_new = w_old if 0 < w_old < 1e3 * omega.max() else (10 * omega.max() if w_old > 0 else omega[1] / 10)
+            omega, mu = _with_frequency(mu, mussv(CL, blk_an, np.array([w_new]), refine=False,
+                                                  lower=False, peak_search=False))
     if bar is not None:
         bar.close()
     K, mu_peak, mu, used, best_it = best

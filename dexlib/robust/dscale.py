@@ -7,7 +7,7 @@ import numpy as np
 import scipy.optimize as so
 
 
-def fit_magnitude(omega, mag, order: int, weight=None) -> ct.StateSpace:
+def fit_magnitude(omega, mag, order: int, weight=None, exact_jac: bool = True) -> ct.StateSpace:
     """SISO D(s) = k prod_j (s + z_j) / (s + p_j), z_j, p_j > 0 (stable and minimum phase),
     fitted to ``mag`` = |D(j omega)| in the log domain by bounded least squares.
 
@@ -21,6 +21,10 @@ def fit_magnitude(omega, mag, order: int, weight=None) -> ct.StateSpace:
         Number of pole/zero pairs (0: a constant).
     weight : array, optional
         Relative importance of each frequency (e.g. the mu bound there).
+    exact_jac : bool
+        Give the least-squares its exact Jacobian.  False: finite differences within the same
+        evaluation limit, which often stop before convergence; the stored controllers
+        ``K_2d.npz`` and ``K_3d.npz`` were designed that way (``dksyn(legacy=True)``).
     """
     omega = np.asarray(omega, float)
     mag = np.asarray(mag, float)
@@ -43,10 +47,18 @@ def fit_magnitude(omega, mag, order: int, weight=None) -> ct.StateSpace:
         s = 1j * om[:, None]
         return lk + np.sum(np.log(np.abs(s + np.exp(lz))) - np.log(np.abs(s + np.exp(lp))), axis=1)
 
+    def jac(x):
+        z2, p2 = np.exp(2 * x[1:order + 1]), np.exp(2 * x[order + 1:])
+        o2 = omega[:, None] ** 2
+        # d log|jw + e^l| / dl = e^2l / (w^2 + e^2l)
+        J = np.hstack([np.ones((len(omega), 1)), z2 / (o2 + z2), -p2 / (o2 + p2)])
+        return sw[:, None] * J
+
     sw = np.sqrt(w)
-    res = so.least_squares(lambda x: sw * (model(x, omega) - lm), x0, method="trf",
+    res = so.least_squares(lambda x: sw * (model(x, omega) - lm), x0, jac=jac if exact_jac else "2-point", method="trf",
                            bounds=([-np.inf] + [lo] * 2 * order, [np.inf] + [hi] * 2 * order),
-                           max_nfev=400 * (2 * order + 1))
+                           max_nfev=400 * (2 * order + 1),
+                           **(dict(ftol=1e-6, xtol=1e-6) if exact_jac else {}))
     k, z, p = np.exp(res.x[0]), np.exp(res.x[1:order + 1]), np.exp(res.x[order + 1:])
     D = ct.ss([], [], [], [[k]])
     for zj, pj in zip(z, p):

@@ -107,23 +107,23 @@ def check_assumptions(P: ct.StateSpace, nmeas: int, ncon: int, tol: float = 1e-1
 class HinfResult:
     K: ct.StateSpace        #: the controller, u = K e
     CL: ct.StateSpace       #: the closed loop F_l(P, K)
-    gamma: float            #: achieved H-infinity norm bound
+    gamma: float            #: the closed loop's H-infinity norm (SB10AD's gamma with verify=False)
     rcond: np.ndarray       #: SB10AD's condition estimates (small values: an ill-conditioned plant)
 
 
-def _sb10ad_bounded(timeout, n, m, p, ncon, nmeas, g, A, B, C, D, gtol):
-    """SB10AD (job 1) in a forked child that is killed after ``timeout`` seconds: SLICOT
+def _sb10ad_bounded(timeout, n, m, p, ncon, nmeas, g, A, B, C, D, gtol, job: int = 1):
+    """SB10AD (bisection, job 1, or one gamma, job 4) in a forked child that is killed after ``timeout`` seconds: SLICOT
     cannot be interrupted from Python, and a call must not hang."""
     import multiprocessing as mp
     try:
         ctx = mp.get_context("fork")
     except ValueError:  # pragma: no cover - no fork on this platform: call directly
-        return slycot.sb10ad(n, m, p, ncon, nmeas, g, A, B, C, D, job=1, gtol=gtol)
+        return slycot.sb10ad(n, m, p, ncon, nmeas, g, A, B, C, D, job=job, gtol=gtol)
     recv, send = ctx.Pipe(duplex=False)
 
     def child():
         try:
-            send.send(("ok", slycot.sb10ad(n, m, p, ncon, nmeas, g, A, B, C, D, job=1, gtol=gtol)))
+            send.send(("ok", slycot.sb10ad(n, m, p, ncon, nmeas, g, A, B, C, D, job=job, gtol=gtol)))
         except Exception as e:  # noqa: BLE001 - report SLICOT's own error to the parent
             send.send(("err", str(e)))
         finally:
@@ -146,15 +146,54 @@ def _sb10ad_bounded(timeout, n, m, p, ncon, nmeas, g, A, B, C, D, gtol):
     return val
 
 
+def _achieved(res: HinfResult, args, timeout: float, known: float | None = None) -> HinfResult:
+    """The controller's real closed-loop norm in place of SB10AD's gamma.  Where the
+    bisection accepted a gamma its controller does not reach (ill-conditioned Riccati
+    equations: seen on the D-scaled planar plant, gamma 1.0002 against a closed-loop norm of
+    1.50), the suboptimal controllers a little above that gamma are tried, and the one with
+    the smallest closed-loop norm is kept; so is SB10AD's controller at ``known``, a gamma
+    known to be achievable (by the current controller, in a D-K iteration)."""
+    achieved = hinfnorm(res.CL)[0]
+    best = HinfResult(res.K, res.CL, float(achieved), res.rcond)
+    if achieved <= res.gamma * 1.01:
+        return best
+    g0 = res.gamma
+    tries = [g0 * f for f in (1.01, 1.03, 1.1, 1.3, 2.0)]
+    if known is not None and known < achieved:
+        tries = sorted([g for g in tries if g < known] + [known * 1.001])
+    for g in tries:
+        n, m, p, ncon, nmeas, A, B, C, D = args
+        try:
+            out = _sb10ad_bounded(timeout, n, m, p, ncon, nmeas, g, A, B, C, D, 0.0, job=4)
+        except TimeoutError:
+            raise
+        except Exception:  # noqa: BLE001 - not admissible at this gamma either
+            continue
+        _, Ak, Bk, Ck, Dk, Ac, Bc, Cc, Dc, rcond = out
+        if np.linalg.eigvals(Ac).real.max() >= 0:
+            continue
+        CL = ct.ss(Ac, Bc, Cc, Dc)
+        a = hinfnorm(CL)[0]
+        if a < best.gamma:
+            best = HinfResult(ct.ss(Ak, Bk, Ck, Dk), CL, float(a), np.asarray(rcond))
+        if a <= g * 1.01:
+            break
+    return best
+
+
 def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None,
             gtol: float = 1e-3, max_tries: int = 12, check: bool = True,
-            timeout: float = 120.0) -> HinfResult:
+            timeout: float = 120.0, verify: bool = True,
+            gamma_known: float | None = None) -> HinfResult:
     """gamma-optimal H-infinity controller of P (last ``nmeas`` outputs, ``ncon`` inputs).
 
     Checks (A1)-(A4) first (:func:`check_assumptions`), then runs SB10AD's bisection (job 1)
     from a finite ``gamma0``; when that gamma is not achievable the start is raised tenfold,
     at most ``max_tries`` times, and each SLICOT call is killed after ``timeout`` seconds, so
-    no call runs unbounded.
+    no call runs unbounded.  With ``verify`` the result's ``gamma`` is the closed loop's
+    H-infinity norm as computed (AB13DD), not SB10AD's word for it (see :func:`_achieved`);
+    ``gamma_known``, a level some controller is known to reach, is tried where SB10AD's
+    bisection ends at a controller that does worse.
 
     Raises
     ------
@@ -182,11 +221,11 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
             g *= 10.0
             continue
         gamma, Ak, Bk, Ck, Dk, Ac, Bc, Cc, Dc, rcond = out
-        K = ct.ss(Ak, Bk, Ck, Dk)
-        CL = ct.ss(Ac, Bc, Cc, Dc)
         if np.linalg.eigvals(Ac).real.max() >= 0:
             raise RuntimeError("SB10AD returned a controller that does not stabilize the plant")
-        return HinfResult(K=K, CL=CL, gamma=float(gamma), rcond=np.asarray(rcond))
+        res = HinfResult(K=ct.ss(Ak, Bk, Ck, Dk), CL=ct.ss(Ac, Bc, Cc, Dc), gamma=float(gamma),
+                         rcond=np.asarray(rcond))
+        return _achieved(res, (n, m, p, ncon, nmeas, A, B, C, D), timeout, gamma_known) if verify else res
     raise RuntimeError(f"H-infinity synthesis found no admissible controller up to gamma = {g / 10:.3g} "
                        f"({last})")
 

@@ -151,10 +151,16 @@ def _upper_fast(M, sc: _Scaling, x0=None, maxiter: int = 200):
         x0 = zero
     if sc.nx == 0:  # one full block: mu is the largest singular value
         return float(np.sqrt(max(f0, 0.0))), x0
-    res = so.minimize(f, x0, jac=True, method="L-BFGS-B",
-                      bounds=[(-30, 30)] * (sc.nb - 1) + [(None, None)] * len(sc.real),
-                      options=dict(maxiter=maxiter, gtol=1e-10, ftol=1e-12))
-    x, val = (res.x, res.fun) if res.fun <= f0 else (x0, f0)
+    starts = [x0] if not (sc.real and np.any(x0)) else [x0, zero]
+    x, val = x0, f0
+    for xs in starts:
+        # with real blocks a warm start with a large G can stall L-BFGS on a kink of lambda_max
+        # far above the optimum (seen: 0.845 against 0.813): the cold start is tried as well
+        res = so.minimize(f, xs, jac=True, method="L-BFGS-B",
+                          bounds=[(-30, 30)] * (sc.nb - 1) + [(None, None)] * len(sc.real),
+                          options=dict(maxiter=maxiter, gtol=1e-10, ftol=1e-12))
+        if res.fun <= val:
+            x, val = res.x, res.fun
     return float(np.sqrt(max(val, 0.0))), x
 
 
@@ -573,6 +579,9 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
             peak_up, peak_w = inf.peak_upper, np.inf
         if inf.peak_lower > peak_lo:
             peak_lo, d_w, delta_inf = inf.peak_lower, np.inf, inf.delta
+    # a lower bound found between grid points (or at infinity) can exceed every grid upper
+    # bound: the peak upper bound is no bound below it
+    peak_up = max(peak_up, peak_lo)
     delta = (delta_inf if d_w == np.inf else bl.assemble(blocks, pert.values(d_x))) if peak_lo > 0 else None
     return MuResult(omega, up, lo, peak_up, peak_lo, float(peak_w), delta,
                     None if delta is None else float(d_w), ds)
