@@ -102,6 +102,17 @@ def main():
     print(f"D-K at its defaults, planar hand: {t_dp:.1f} s; peak mu {rp.mu_peak:.4g}, "
           f"K order {rp.K.nstates}")
     rows.append(("dk_defaults_planar", t_dp, 1))
+    t_dg, rg = _timed(lambda: dksyn(P, s["ny"], s["nu"], G["blk"], mixed=True, progress=False,
+                                    verbose=False))
+    print(f"D-G-K (mixed=True) at its defaults, planar hand: {t_dg:.1f} s; peak mixed mu "
+          f"{rg.mu_peak:.4g}, K order {rg.K.nstates}")
+    rows.append(("dgk_defaults_planar", t_dg, 1))
+    from .robust.examples import two_mass_spring
+    Pt = two_mass_spring()
+    t_dt, rt = _timed(lambda: dksyn(Pt, 1, 1, [[-1, 0]], mixed=True, progress=False, verbose=False))
+    print(f"D-G-K at its defaults, two-mass spring: {t_dt:.1f} s; peak mixed mu {rt.mu_peak:.4f}, "
+          f"K order {rt.K.nstates}")
+    rows.append(("dgk_defaults_two_mass", t_dt, 1))
     from .robust import robstab
     for name in ("K_2d", "K_3d"):
         f = load_controller(MODELS / "controllers" / f"{name}.npz")

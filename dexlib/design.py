@@ -10,6 +10,7 @@ from pathlib import Path
 
 import control as ct
 import numpy as np
+import pandas as pd
 
 from . import plant as pl
 from .robust import (DKResult, Reduction, RobstabResult, balred, dksyn, freqresp, hinfsyn,
@@ -126,13 +127,28 @@ def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: in
     return RobustDesign(P, s, blk, res, res.K, K, red, m_full, m_red, err, alpha)
 
 
-def nominal_performance(d: RobustDesign) -> float:
+def nominal_performance(d: RobustDesign, K: ct.StateSpace | None = None) -> float:
     """H-infinity norm of the nominal closed loop d -> e with the paper's weights (undoing the
-    normalization), for the reduced controller."""
+    normalization), for the reduced controller (or ``K``)."""
     from .robust import hinfnorm
     s = d.sizes
-    CL = pl.lft_lower(d.P, d.K, s["ny"], s["nu"])
+    CL = pl.lft_lower(d.P, d.K if K is None else K, s["ny"], s["nu"])
     return hinfnorm(CL[s["nz"]:, s["nw"]:])[0] / d.perf_scale
+
+
+def synthesis_table(d: RobustDesign, controllers: dict, time_limit: float = 300.0) -> pd.DataFrame:
+    """Controllers of the design's P_general side by side: robust performance (complex and
+    mixed mu, :func:`dexlib.robust.rp_table`), the certified real-mu stability margin, the
+    nominal performance with the paper's weights, and the order."""
+    from .robust import rp_table
+    s = d.sizes
+    tab = rp_table(d.P, controllers, s["ny"], s["nu"], d.blk)
+    margins = [robstab(uncertainty_loop(d.P, K, s), d.blk, time_limit=time_limit)
+               for K in controllers.values()]
+    tab.insert(len(tab.columns) - 1, "certified margin",
+               [f"{m.lower:.3f} .. {m.upper:.3f}" if m.certified else f"? .. {m.upper:.3f}" for m in margins])
+    tab.insert(len(tab.columns) - 1, "nominal perf.", [nominal_performance(d, K) for K in controllers.values()])
+    return tab
 
 
 def expand_delta(blk, deltas) -> np.ndarray:

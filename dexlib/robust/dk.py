@@ -4,7 +4,9 @@ Like MATLAB's musyn: the first inputs/outputs of P are the uncertainty channels 
 the performance channels (d, e), then the control channels (u, y).  The D-step uses complex-mu
 D-scales (real blocks relaxed to complex, the classical D-K iteration of the mu-Analysis and
 Synthesis Toolbox the paper cites); the robust stability of the result is then analysed with
-real mu (:func:`dexlib.robust.robstab`).
+real mu (:func:`dexlib.robust.robstab`).  With ``mixed=True`` it is D-G-K instead (Young 1996,
+MATLAB's ``MixedMU``): real blocks stay real, the D-step also fits G-scalings, and the K-step
+is the scaled plant of :func:`dg_step` (see :mod:`dexlib.robust.gscale`).
 
 At the defaults nothing needs tuning (as musyn): the mu grid is chosen from the first closed
 loop, dense where its mu peaks; each D-scale's fit order is the lowest (0 up to ``fit_order``)
@@ -76,6 +78,14 @@ def split_blk(blk, ninputs: int, noutputs: int, nmeas: int, ncon: int):
     raise ValueError(f"blk does not fit P: with nmeas = {nmeas}, ncon = {ncon} its blocks leave "
                      f"nd = {nd} performance inputs and ne = {ne} outputs; give the uncertainty "
                      f"blocks alone, or with the performance block [nd, ne] last")
+
+
+def analysis_blk(unc, nd: int, ne: int, mixed: bool = False) -> np.ndarray:
+    """MATLAB rows of the robust-performance structure: the uncertainty blocks (real ones
+    relaxed to complex unless ``mixed``) and the full performance block [nd, ne]."""
+    blocks = unc if mixed else bl.as_complex(unc)
+    return np.array([[-b.rows if b.kind == "real" else b.rows, 0 if b.scalar else b.cols]
+                     for b in blocks] + [[nd, ne]])
 
 
 def loop_omega(CL: ct.StateSpace, blk_an, n: int = 60, n_peak: int = 30) -> np.ndarray:
@@ -344,10 +354,7 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
     nr, nc = bl.dims(unc)                 # Delta: nr x nc, so w has nr, z has nc entries
     nd = P.ninputs - nr - ncon
     ne = P.noutputs - nc - nmeas
-    blk_an = np.array([[b.rows, 0 if b.scalar else b.cols] for b in bl.as_complex(unc)] + [[nd, ne]])
-    if mixed:
-        blk_an = np.array([[-b.rows if b.kind == "real" else b.rows, 0 if b.scalar else b.cols]
-                           for b in unc] + [[nd, ne]])
+    blk_an = analysis_blk(unc, nd, ne, mixed)
     omega = None if omega is None else np.asarray(omega, float)
     try:
         from tqdm.auto import tqdm
@@ -417,6 +424,34 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
         print(f"best controller: iteration {best_it}, peak mu {mu_peak:.4g}")
     return DKResult(K=K, mu_peak=mu_peak, history=hist, omega=omega, mu_upper=mu.upper,
                     dscales=mu.dscales, fits=used, best_iteration=best_it)
+
+
+def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk, omega=None,
+             certify: bool = False, time_limit: float = 120.0) -> pd.DataFrame:
+    """Robust performance of several controllers of one generalized plant, side by side: peak
+    mu of F_l(P, K) with the real blocks relaxed to complex (what D-K minimizes) and as they
+    are (mixed mu, what D-G-K minimizes: upper and lower bound on the grid), and with
+    ``certify`` the mixed-mu level proven over the whole frequency axis
+    (:func:`dexlib.robust.certify.certified_upper`; NaN where the time limit ended it)."""
+    from .certify import certified_upper
+    unc = split_blk(blk, P.ninputs, P.noutputs, nmeas, ncon)
+    nr, nc = bl.dims(unc)
+    nd, ne = P.ninputs - nr - ncon, P.noutputs - nc - nmeas
+    rows_c, rows_m = analysis_blk(unc, nd, ne), analysis_blk(unc, nd, ne, mixed=True)
+    out = []
+    for name, K in controllers.items():
+        CL = lft_lower(P, K, nmeas, ncon)
+        om = default_omega(CL, 200) if omega is None else np.asarray(omega, float)
+        mc = mussv(CL, rows_c, om, refine=False, lower=False)
+        mm = mussv(CL, rows_m, om, refine=False)
+        row = {"controller": name, "RP mu, complex": mc.peak_upper, "RP mixed mu, upper": mm.peak_upper,
+               "RP mixed mu, lower": mm.peak_lower}
+        if certify:
+            cov = certified_upper(CL, rows_m, beta0=mm.peak_upper, time_limit=time_limit)
+            row["RP mixed mu, certified <="] = cov.beta if cov.certified else np.nan
+        row["K order"] = K.nstates
+        out.append(row)
+    return pd.DataFrame(out)
 
 
 musyn = dksyn
