@@ -24,7 +24,6 @@ import control as ct
 import numpy as np
 import scipy.optimize as so
 
-from . import blocks as bl
 from .mu import _Scaling
 
 

@@ -239,7 +239,6 @@ def upper_lmi(M, blocks, beta_hi: float | None = None, rtol: float = 1e-3, max_i
 def _gevp_bound(M, blocks, Ds, Gs) -> float:
     """beta = sqrt(lambda_max(D_w^-1/2 (M^H D_z M + j(G M - M^H G^H)) D_w^-1/2)) for given
     scalings; inf if D is not positive definite."""
-    import scipy.linalg as sla
     nr, nc = bl.dims(blocks)
     Dz = np.zeros((nc, nc), complex)
     Dw = np.zeros((nr, nr), complex)

@@ -99,7 +99,7 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
     # lower bounds are then needed only near its peaks
     kw.setdefault("lower", "peak" if real else True)
     res = mussv(M, blk, omega, **kw)
-    peak_up, peak_lo = res.peak_upper, res.peak_lower
+    peak_lo = res.peak_lower
     delta, w_crit = res.delta, res.delta_omega
     if real:
         k_max = 1.0 / peak_lo if peak_lo > 0 else 100.0
