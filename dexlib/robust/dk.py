@@ -110,12 +110,49 @@ def loop_omega(CL: ct.StateSpace, blk_an, n: int = 60, n_peak: int = 30) -> np.n
     return np.concatenate([[0.0], grid])
 
 
-def _scaled_bound(H, fits_mag, sizes_z, sizes_w):
-    """sigma_max(D_z M D_w^-1) per frequency, with the fitted magnitudes."""
-    m = np.stack(fits_mag, axis=1)                         # (frequency, block)
-    dz = np.repeat(m, sizes_z, axis=1)
-    dw = np.repeat(m, sizes_w, axis=1)
-    return np.linalg.svd(dz[:, :, None] * H / dw[:, None, :], compute_uv=False)[:, 0]
+def _channels(P: ct.StateSpace, blk, nmeas: int, ncon: int):
+    """The uncertainty blocks of ``blk`` (:func:`split_blk`) and the sizes nd, ne of P's
+    performance channels."""
+    unc = split_blk(blk, P.ninputs, P.noutputs, nmeas, ncon)
+    nr, nc = bl.dims(unc)                 # Delta: nr x nc, so w has nr, z has nc entries
+    return unc, P.ninputs - nr - ncon, P.noutputs - nc - nmeas
+
+
+def _scaled(H, mags, unc, nd, ne):
+    """D_z M D_w^-1 per frequency, with the D magnitudes ``mags`` of the uncertainty blocks
+    (the performance block's is 1)."""
+    m = np.stack(list(mags) + [np.ones(H.shape[0])], axis=1)        # (frequency, block)
+    dz = np.repeat(m, [b.cols for b in unc] + [ne], axis=1)
+    dw = np.repeat(m, [b.rows for b in unc] + [nd], axis=1)
+    return dz[:, :, None] * H / dw[:, None, :]
+
+
+def _sigma_max(X) -> np.ndarray:
+    return np.linalg.svd(X, compute_uv=False)[:, 0]
+
+
+def _magnitude_fit(om, mag, order, weight, exact_jac=True):
+    """A D-scale fit (:func:`dexlib.robust.dscale.fit_magnitude`) and its magnitude on om."""
+    f = fit_magnitude(om, mag, order, weight, exact_jac)
+    return f, np.abs(freqresp(f, om)[:, 0, 0])
+
+
+def _raise_orders(excess, maxima: dict, fit_tol: float) -> dict:
+    """Fit orders raised from 0 one at a time, always the one that lowers ``excess(orders)``
+    most, until it is at most ``fit_tol`` or every order is at its maximum."""
+    orders = {c: 0 for c in maxima}
+    cur = excess(orders)
+    while cur > fit_tol:
+        trials = []
+        for c in maxima:
+            if orders[c] < maxima[c]:
+                o2 = dict(orders)
+                o2[c] += 1
+                trials.append((excess(o2), o2))
+        if not trials:
+            break
+        cur, orders = min(trials, key=lambda t: t[0])
+    return orders
 
 
 def fit_dscales(omega, dscales, mu_upper, H, unc, nd, ne, max_order: int = 5,
@@ -132,34 +169,21 @@ def fit_dscales(omega, dscales, mu_upper, H, unc, nd, ne, max_order: int = 5,
 
     def fit(i, o):
         if (i, o) not in cache:
-            f = fit_magnitude(om, np.sqrt(dscales[k, i]), o, weight, exact_jac)
-            cache[i, o] = (f, np.abs(freqresp(f, om)[:, 0, 0]))
+            cache[i, o] = _magnitude_fit(om, np.sqrt(dscales[k, i]), o, weight, exact_jac)
         return cache[i, o]
     nb = len(unc)
-    sizes_z = [b.cols for b in unc] + [ne]
-    sizes_w = [b.rows for b in unc] + [nd]
-    one = np.ones(len(om))
     Hk = H[k]
     mu_k, mu_max = mu_upper[k], mu_upper.max()
 
     def excess(orders):
         """How far the fitted scaled bound rises above the unfitted one, relative to the peak
         (the worst frequency counts: a fit that is off below the peak misleads the K-step)."""
-        sb = _scaled_bound(Hk, [fit(i, o)[1] for i, o in enumerate(orders)] + [one], sizes_z, sizes_w)
+        sb = _sigma_max(_scaled(Hk, [fit(i, orders[i])[1] for i in range(nb)], unc, nd, ne))
         return float(np.max(sb - mu_k)) / mu_max
-    if not auto:
-        orders = [max_order] * nb
-        return [fit(i, o)[0] for i, o in enumerate(orders)], orders
-    orders = [0] * nb
-    cur = excess(orders)
-    while cur > fit_tol and min(orders) < max_order:
-        trials = []
-        for i in range(nb):
-            if orders[i] < max_order:
-                o2 = list(orders)
-                o2[i] += 1
-                trials.append((excess(o2), o2))
-        cur, orders = min(trials, key=lambda t: t[0])
+    orders = [max_order] * nb
+    if auto:
+        chosen = _raise_orders(excess, {i: max_order for i in range(nb)}, fit_tol)
+        orders = [chosen[i] for i in range(nb)]
     return [fit(i, o)[0] for i, o in enumerate(orders)], orders
 
 
@@ -167,11 +191,7 @@ def _dg_fitted_bound(H, beta, dmag, gvals, cmag, unc, nd, ne):
     """sigma_max((N - j G~) diag(1/|c|)) per frequency, N = D M D^-1 / beta, for the fitted
     |D_i|, g~_i and |c_i| (per block; g~ = 0, |c| = 1 on complex blocks): <= 1 where the fitted
     scalings prove the level beta (see :mod:`dexlib.robust.gscale`)."""
-    nf = H.shape[0]
-    sizes_z = [b.cols for b in unc] + [ne]
-    sizes_w = [b.rows for b in unc] + [nd]
-    m = np.stack(list(dmag) + [np.ones(nf)], axis=1)
-    N = np.repeat(m, sizes_z, axis=1)[:, :, None] * H / np.repeat(m, sizes_w, axis=1)[:, None, :] / beta
+    N = _scaled(H, dmag, unc, nd, ne) / beta
     rr = bl.ranges(unc)
     for i, b in enumerate(unc):
         if b.kind == "real":
@@ -179,7 +199,7 @@ def _dg_fitted_bound(H, beta, dmag, gvals, cmag, unc, nd, ne):
             idx = np.arange(b.rows)
             N[:, c.start + idx, r.start + idx] -= 1j * gvals[i][:, None]
             N[:, :, r] /= cmag[i][:, None, None]
-    return np.linalg.svd(N, compute_uv=False)[:, 0]
+    return _sigma_max(N)
 
 
 def dg_step(P, CL, omega, unc, nd, ne, nmeas, ncon, beta, max_order: int = 5,
@@ -205,17 +225,16 @@ def dg_step(P, CL, omega, unc, nd, ne, nmeas, ncon, beta, max_order: int = 5,
 
     def dfit(i, o):
         if ("d", i, o) not in cache:
-            f = fit_magnitude(om, np.sqrt(d[k, i]), o, weight)
-            cache["d", i, o] = (f, np.abs(freqresp(f, om)[:, 0, 0]))
+            cache["d", i, o] = _magnitude_fit(om, np.sqrt(d[k, i]), o, weight)
         return cache["d", i, o]
 
     def gfit(i, o):
         if ("g", i, o) not in cache:
             p, r = gs.fit_gscale(om, gt[k, gcol[i]], o, weight)
             gv = gs.g_values(om, p, r)
-            c = fit_magnitude(om, np.sqrt(1 + gv ** 2), 2 * len(p), weight) if len(p) else \
-                ct.ss([], [], [], [[1.0]])
-            cache["g", i, o] = (p, r, gv, c, np.abs(freqresp(c, om)[:, 0, 0]))
+            c = _magnitude_fit(om, np.sqrt(1 + gv ** 2), 2 * len(p), weight) if len(p) else \
+                (ct.ss([], [], [], [[1.0]]), np.ones(len(om)))
+            cache["g", i, o] = (p, r, gv) + c
         return cache["g", i, o]
     nb = len(unc)
     zero, one = np.zeros(len(om)), np.ones(len(om))
@@ -225,35 +244,27 @@ def dg_step(P, CL, omega, unc, nd, ne, nmeas, ncon, beta, max_order: int = 5,
                               [np.sqrt(1 + gdata[i] ** 2) if i in gdata else one for i in range(nb)],
                               unc, nd, ne)
 
-    def fitted(do, go):
-        gv = [gfit(i, go[i])[2] if i in gdata else zero for i in range(nb)]
-        cm = [gfit(i, go[i])[4] if i in gdata else one for i in range(nb)]
-        return _dg_fitted_bound(Hk, beta, [dfit(i, do[i])[1] for i in range(nb)], gv, cm, unc, nd, ne)
+    def fitted(orders):
+        """The fitted scaled bound for orders {("d", i): ..., ("g", i): ...}."""
+        gv = [gfit(i, orders["g", i])[2] if i in gdata else zero for i in range(nb)]
+        cm = [gfit(i, orders["g", i])[4] if i in gdata else one for i in range(nb)]
+        dm = [dfit(i, orders["d", i])[1] for i in range(nb)]
+        return _dg_fitted_bound(Hk, beta, dm, gv, cm, unc, nd, ne)
 
-    def excess(do, go):
-        return float(np.max(fitted(do, go) - target)) / float(target.max())
-    do, go = [0] * nb, {i: 0 for i in real}
-    cur = excess(do, go)
-    while cur > fit_tol:
-        trials = []
-        for i in range(nb):
-            if do[i] < max_order:
-                d2 = list(do)
-                d2[i] += 1
-                trials.append((excess(d2, go), d2, go))
-            if i in go and go[i] < g_order:
-                g2 = dict(go)
-                g2[i] += 1
-                trials.append((excess(do, g2), do, g2))
-        if not trials:
-            break
-        cur, do, go = min(trials, key=lambda t: t[0])
+    def excess(orders):
+        return float(np.max(fitted(orders) - target)) / float(target.max())
+    maxima = {}
+    for i in range(nb):           # each block's D, then its G: the order in which ties are broken
+        maxima["d", i] = max_order
+        if i in gdata:
+            maxima["g", i] = g_order
+    orders = _raise_orders(excess, maxima, fit_tol)
     one_ss = ct.ss([], [], [], [[1.0]])
-    dsys = [dfit(i, do[i])[0] for i in range(nb)]
+    dsys = [dfit(i, orders["d", i])[0] for i in range(nb)]
     left, right, add = [], [], []
     for i, b in enumerate(unc):
         if i in gdata:
-            p, r, _, c, _ = gfit(i, go[i])
+            p, r, _, c, _ = gfit(i, orders["g", i])
             a, bsys = gs.allpass_and_b(p, r)
             ci = _inv(c)
             left += [ct.series(dsys[i], a)] * b.cols
@@ -268,7 +279,7 @@ def dg_step(P, CL, omega, unc, nd, ne, nmeas, ncon, beta, max_order: int = 5,
     Add = ct.append(*add, ct.ss([], [], [], np.zeros((ne + nmeas, nd + ncon))))
     # L carries beta on y so that dividing everything by beta leaves y unscaled
     Pk = ct.ss(ct.parallel(ct.series(R, P, L) * (1.0 / beta), Add))
-    return Pk, list(do) + [go[i] for i in real], fitted(do, go)
+    return Pk, [orders["d", i] for i in range(nb)] + [orders["g", i] for i in real], fitted(orders)
 
 
 def _with_frequency(mu, extra):
@@ -276,10 +287,9 @@ def _with_frequency(mu, extra):
     om = np.concatenate([mu.omega, extra.omega])
     i = np.argsort(om, kind="stable")
     up = np.concatenate([mu.upper, extra.upper])[i]
-    merged = replace(mu, omega=om[i], upper=up, lower=np.concatenate([mu.lower, extra.lower])[i],
-                     dscales=np.concatenate([mu.dscales, extra.dscales])[i],
-                     peak_upper=max(mu.peak_upper, extra.peak_upper))
-    return merged.omega, merged
+    return replace(mu, omega=om[i], upper=up, lower=np.concatenate([mu.lower, extra.lower])[i],
+                   dscales=np.concatenate([mu.dscales, extra.dscales])[i],
+                   peak_upper=max(mu.peak_upper, extra.peak_upper))
 
 
 def d_step(P, CL, omega, mu, unc, nd, ne, nmeas, ncon, fit_order, fit_tol, auto_order,
@@ -350,10 +360,7 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
     AssumptionError, RuntimeError
         From the H-infinity steps (see :func:`dexlib.robust.hinf.hinfsyn`).
     """
-    unc = split_blk(blk, P.ninputs, P.noutputs, nmeas, ncon)
-    nr, nc = bl.dims(unc)                 # Delta: nr x nc, so w has nr, z has nc entries
-    nd = P.ninputs - nr - ncon
-    ne = P.noutputs - nc - nmeas
+    unc, nd, ne = _channels(P, blk, nmeas, ncon)
     blk_an = analysis_blk(unc, nd, ne, mixed)
     omega = None if omega is None else np.asarray(omega, float)
     try:
@@ -396,7 +403,8 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
         # D-step; with chosen fit orders the fits are also checked off the grid: the scaled
         # loop of the current K must keep its H-infinity norm near the level the grid
         # promised, and where it does not, that frequency joins the grid and the fit is redone
-        for attempt in range(4 if auto_order and not legacy else 1):
+        check_fits = auto_order and not legacy
+        for attempt in range(4):
             if mixed:
                 Pk, orders, _ = dg_step(P, CL, omega, unc, nd, ne, nmeas, ncon, mu.peak_upper,
                                         max_order=fit_order, g_order=g_order, fit_tol=fit_tol)
@@ -405,16 +413,15 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
                 Pk, fits, orders = d_step(P, CL, omega, mu, unc, nd, ne, nmeas, ncon, fit_order,
                                           fit_tol, auto_order, exact_jac=not legacy)
                 level = mu.peak_upper
-            if not (auto_order and not legacy):
+            if not check_fits:
                 break
             g_old, w_old = hinfnorm(lft_lower(Pk, K, nmeas, ncon))
-            if attempt == 3:
-                break
-            if g_old <= level * (1 + fit_tol):
+            if attempt == 3 or g_old <= level * (1 + fit_tol):
                 break
             w_new = w_old if 0 < w_old < 1e3 * omega.max() else (10 * omega.max() if w_old > 0 else omega[1] / 10)
-            omega, mu = _with_frequency(mu, mussv(CL, blk_an, np.array([w_new]), refine=False,
-                                                  lower=False, peak_search=False))
+            mu = _with_frequency(mu, mussv(CL, blk_an, np.array([w_new]), refine=False,
+                                           lower=False, peak_search=False))
+            omega = mu.omega
     if bar is not None:
         bar.close()
     K, mu_peak, mu, used, best_it = best
@@ -434,9 +441,7 @@ def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk, om
     ``certify`` the mixed-mu level proven over the whole frequency axis
     (:func:`dexlib.robust.certify.certified_upper`; NaN where the time limit ended it)."""
     from .certify import certified_upper
-    unc = split_blk(blk, P.ninputs, P.noutputs, nmeas, ncon)
-    nr, nc = bl.dims(unc)
-    nd, ne = P.ninputs - nr - ncon, P.noutputs - nc - nmeas
+    unc, nd, ne = _channels(P, blk, nmeas, ncon)
     rows_c, rows_m = analysis_blk(unc, nd, ne), analysis_blk(unc, nd, ne, mixed=True)
     out = []
     for name, K in controllers.items():

@@ -98,12 +98,8 @@ def fit_gscale(omega, gt, order: int, weight=None):
     sw = np.sqrt(w)
     lo, hi = np.log(om.min() * 10), np.log(om.max() / 10)
 
-    def basis(lp):
-        p = np.exp(lp)
-        return 2 * om[:, None] / (om[:, None] ** 2 + p[None, :] ** 2)
-
     def resid(lp):
-        A = basis(lp) * sw[:, None]
+        A = _g_basis(om, np.exp(lp)) * sw[:, None]
         r, *_ = np.linalg.lstsq(A, sw * gt, rcond=None)
         return A @ r - sw * gt
     # start from the single best pole on a coarse grid, then spread the others around it
@@ -111,9 +107,14 @@ def fit_gscale(omega, gt, order: int, weight=None):
     best = min(cand, key=lambda c: np.sum(resid(np.array([c])) ** 2))
     x0 = np.clip(best + np.linspace(-1.0, 1.0, order) * (order > 1), lo, hi)
     res = so.least_squares(resid, x0, bounds=([lo] * order, [hi] * order), max_nfev=200 * order)
-    A = basis(res.x) * sw[:, None]
+    A = _g_basis(om, np.exp(res.x)) * sw[:, None]
     r, *_ = np.linalg.lstsq(A, sw * gt, rcond=None)
     return np.exp(res.x), r
+
+
+def _g_basis(om, p) -> np.ndarray:
+    """2 w / (w^2 + p_k^2), one column per pole: -2 Im of 1 / (jw + p_k)."""
+    return 2 * om[:, None] / (om[:, None] ** 2 + p[None, :] ** 2)
 
 
 def g_values(omega, p, r) -> np.ndarray:
@@ -121,7 +122,7 @@ def g_values(omega, p, r) -> np.ndarray:
     om = np.asarray(omega, float)
     if len(p) == 0:
         return np.zeros_like(om)
-    return (2 * om[:, None] / (om[:, None] ** 2 + p[None, :] ** 2)) @ r
+    return _g_basis(om, p) @ r
 
 
 def allpass_and_b(p, r):

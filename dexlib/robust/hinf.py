@@ -161,8 +161,8 @@ def _achieved(res: HinfResult, args, timeout: float, known: float | None = None)
     tries = [g0 * f for f in (1.01, 1.03, 1.1, 1.3, 2.0)]
     if known is not None and known < achieved:
         tries = sorted([g for g in tries if g < known] + [known * 1.001])
+    n, m, p, ncon, nmeas, A, B, C, D = args
     for g in tries:
-        n, m, p, ncon, nmeas, A, B, C, D = args
         try:
             out = _sb10ad_bounded(timeout, n, m, p, ncon, nmeas, g, A, B, C, D, 0.0, job=4)
         except TimeoutError:
