@@ -4,7 +4,7 @@ STAMP   := .venv/.stamp-env
 NB      := $(sort $(wildcard notebooks/*.ipynb))
 export MUJOCO_GL ?= egl
 
-.PHONY: env test figures notebooks bench clean keyframes
+.PHONY: env test figures pipeline check-outputs notebooks bench clean keyframes
 
 env: $(STAMP)
 
@@ -20,23 +20,31 @@ test: $(STAMP)
 	$(PY) -m pytest -q --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
 
 SRC     := $(wildcard dexlib/*.py dexlib/robust/*.py dexlib/control/*.py)
-NBCONV   = $(PY) -m jupyter nbconvert --to notebook --execute --inplace --ExecutePreprocessor.timeout=1200 \
-           --ExecutePreprocessor.record_timing=False
-# Execute a notebook in place, then drop its progress-bar widgets (random ids, wall times), so
-# that a rerun without a change in its inputs leaves it byte-identical.
-run_nb   = $(NBCONV) $(1) && $(PY) -m dexlib.nbclean $(1)
+# Execute a notebook, drop its progress-bar widgets (random ids, wall times), so that a rerun
+# without a change in its inputs leaves it byte-identical, and write it back atomically (a
+# killed run leaves the notebook as it was).
+run_nb   = $(PY) -m dexlib.nbclean --execute $(1)
 DONE     = figures/data/.done-
 CODE_FIGS := figures/fig01_framework.png figures/fig02_generalized_plant.png \
              figures/fig03_closed_loop_lft.png figures/fig04_hands.png
 
 # Execute every notebook in place (outputs stored, as committed), in order.
 notebooks: $(STAMP)
-	for nb in $(NB); do DEXROBUST_FULL=1 $(NBCONV) $$nb && $(PY) -m dexlib.nbclean $$nb || exit 1; done
+	for nb in $(NB); do DEXROBUST_FULL=1 $(PY) -m dexlib.nbclean --execute $$nb || exit 1; done
 
 # The main job: the whole pipeline, which writes models/controllers/ and figures/ and then
 # REPRODUCTION.md.  Each step reruns only when it, the library, or what it reads has changed;
 # a second `make figures` runs nothing.
-figures: $(DONE)01 $(DONE)02 $(DONE)03 $(DONE)04 $(DONE)05 $(CODE_FIGS) REPRODUCTION.md
+# First the damage check (dexlib.outputs): an output that is empty or does not parse is
+# deleted and its notebook's stamp removed, a truncated notebook restored from git, so that the
+# time stamps below never take a damaged file for a finished one.
+figures: check-outputs
+	$(MAKE) --no-print-directory pipeline
+
+check-outputs: $(STAMP)
+	$(PY) -m dexlib.outputs
+
+pipeline: $(DONE)01 $(DONE)02 $(DONE)03 $(DONE)04 $(DONE)05 $(CODE_FIGS) REPRODUCTION.md
 
 # Figs. 1-3 (block diagrams) and 4 (renders of the hands): drawn from code and models alone.
 $(CODE_FIGS) &: dexlib/diagrams.py dexlib/figures.py models/planar_hand.xml models/hand3d.xml | $(STAMP)

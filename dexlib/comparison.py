@@ -11,6 +11,7 @@ import pandas as pd
 
 from . import metrics, sim
 from .reference import HAND3D_GOAL, HAND3D_START
+from .robust.atomic import atomic_write
 
 #: (case, scenario, the paper's settling time in s, figure)
 PAPER_CASES = [
@@ -34,7 +35,7 @@ GRID_MOI = (0.5, 1.0, 1.5)
 def summarize(r: sim.Run) -> dict:
     """One row of ``settling_times.csv``: the scenario, the status and the run's metrics."""
     sc = r.scenario
-    pose = sim.POSE_2D if sc.model == "planar_hand.xml" else sim.POSE_3D
+    pose = sim.POSE_2D if "theta" in r.df.columns else sim.POSE_3D
     row = dict(run_id=sc.run_id, controller=sc.controller, mass_scale=sc.mass_scale,
                moi_scale=sc.moi_scale, qp_weight=sc.qp_weight, noise_pos_m=sc.noise[0],
                noise_rot_rad=sc.noise[1], ramp_s=sc.ramp, duration_s=sc.duration,
@@ -67,10 +68,7 @@ def run_many(scenarios, save_runs: bool = True, progress: bool = True,
         rows.append(summarize(r))
     out = pd.DataFrame(rows)
     if cache is not None and (rerun or cached is None or len(cached) != len(out)):
-        path = Path(cache)
-        tmp = path.with_suffix(".csv.tmp")
-        out.to_csv(tmp, index=False)
-        tmp.replace(path)
+        atomic_write(cache, lambda p: out.to_csv(p, index=False))
     return out
 
 

@@ -78,7 +78,7 @@ def scale_performance(P: ct.StateSpace, alpha: float) -> ct.StateSpace:
 def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: int = 4,
            progress: bool = True, verbose: bool = True, weights: dict | None = None,
            normalize: bool = True, certify_full: bool = True,
-           time_limit: float = 300.0) -> RobustDesign:
+           timeout: float | None = None) -> RobustDesign:
     """D-K iteration on P_general (Fig. 2) for the LFT model ``plant`` (Eq. 15), then
     balanced truncation to ``order`` states (None: keep the full controller).
 
@@ -90,8 +90,8 @@ def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: in
     iteration trades performance for robustness.  ``normalize=False`` uses the weights as
     printed.
 
-    The margins are certified (:func:`dexlib.robust.robstab`, within ``time_limit`` seconds
-    each); with ``certify_full`` False the full-order controller's margin, when it is reduced
+    The margins are certified (:func:`dexlib.robust.robstab` at its count budgets;
+    ``timeout`` is only its hang guard); with ``certify_full`` False the full-order controller's margin, when it is reduced
     after, gets only its upper bound (lower 0, ``certified`` False): the 3D full-order loop
     takes minutes to certify, and the reduced controller is the one used.
 
@@ -113,7 +113,7 @@ def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: in
     res = dksyn(P, s["ny"], s["nu"], blk, omega=default_omega(P, 120), max_iter=max_iter,
                 fit_order=fit_order, auto_order=False, tol=0.005, window=1, lower=True, legacy=True, progress=progress,
                 verbose=verbose)
-    m_full = robstab(uncertainty_loop(P, res.K, s), blk, time_limit=time_limit,
+    m_full = robstab(uncertainty_loop(P, res.K, s), blk, timeout=timeout,
                      certify=certify_full or order is None or order >= res.K.nstates)
     red, K = None, res.K
     err = 0.0
@@ -123,7 +123,7 @@ def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: in
         if not stable:
             raise RuntimeError(f"the controller reduced to {order} states does not stabilize the "
                                f"nominal loop: choose a larger order")
-    m_red = robstab(uncertainty_loop(P, K, s), blk, time_limit=time_limit) if red is not None else m_full
+    m_red = robstab(uncertainty_loop(P, K, s), blk, timeout=timeout) if red is not None else m_full
     return RobustDesign(P, s, blk, res, res.K, K, red, m_full, m_red, err, alpha)
 
 
@@ -136,14 +136,14 @@ def nominal_performance(d: RobustDesign, K: ct.StateSpace | None = None) -> floa
     return hinfnorm(CL[s["nz"]:, s["nw"]:])[0] / d.perf_scale
 
 
-def synthesis_table(d: RobustDesign, controllers: dict, time_limit: float = 300.0) -> pd.DataFrame:
+def synthesis_table(d: RobustDesign, controllers: dict, timeout: float | None = None) -> pd.DataFrame:
     """Controllers of the design's P_general side by side: robust performance (complex and
     mixed mu, :func:`dexlib.robust.rp_table`), the certified real-mu stability margin, the
     nominal performance with the paper's weights, and the order."""
     from .robust import rp_table
     s = d.sizes
     tab = rp_table(d.P, controllers, s["ny"], s["nu"], d.blk)
-    margins = [robstab(uncertainty_loop(d.P, K, s), d.blk, time_limit=time_limit)
+    margins = [robstab(uncertainty_loop(d.P, K, s), d.blk, timeout=timeout)
                for K in controllers.values()]
     tab.insert(len(tab.columns) - 1, "certified margin",
                [f"{m.lower:.3f} .. {m.upper:.3f}" if m.certified else f"? .. {m.upper:.3f}" for m in margins])

@@ -14,6 +14,8 @@ from . import ROOT
 
 import matplotlib.pyplot as plt
 
+from .robust.atomic import atomic_write
+
 FIGURES = ROOT / "figures"
 DATA = FIGURES / "data"
 CHANNELS_2D = ("X", "Y", "RZ")
@@ -22,21 +24,16 @@ CHANNELS_3D = ("X", "Y", "Z", "RX", "RY", "RZ")
 
 def save(fig, stem: str) -> Path:
     """Write ``figures/<stem>.png`` and ``.pdf``; returns the PNG path."""
-    FIGURES.mkdir(parents=True, exist_ok=True)
     png = FIGURES / f"{stem}.png"
-    fig.savefig(png, dpi=150, bbox_inches="tight")
-    fig.savefig(FIGURES / f"{stem}.pdf", bbox_inches="tight", metadata={"CreationDate": None})
+    atomic_write(png, lambda p: fig.savefig(p, dpi=150, bbox_inches="tight"))
+    atomic_write(FIGURES / f"{stem}.pdf",
+                 lambda p: fig.savefig(p, bbox_inches="tight", metadata={"CreationDate": None}))
     return png
 
 
 def save_data(df: pd.DataFrame, name: str) -> Path:
     """Write ``figures/data/<name>.csv`` atomically."""
-    DATA.mkdir(parents=True, exist_ok=True)
-    path = DATA / f"{name}.csv"
-    tmp = path.with_suffix(".csv.tmp")
-    df.to_csv(tmp, index=False)
-    tmp.replace(path)
-    return path
+    return atomic_write(DATA / f"{name}.csv", lambda p: df.to_csv(p, index=False))
 
 
 def fig08_d_lti(csv: str | Path = DATA / "fig08_d_lti.csv"):
@@ -274,12 +271,8 @@ def save_animation(df: pd.DataFrame, stem: str, model: str = "planar_hand.xml",
     import imageio.v3 as iio
     times = np.arange(0.0, t_end + 1e-9, 1.0 / fps)
     frames = render_frames(df, times, model=model, camera=camera, size=size, crop=crop)
-    FIGURES.mkdir(parents=True, exist_ok=True)
-    path = FIGURES / f"{stem}.gif"
-    tmp = FIGURES / f"{stem}.tmp.gif"
-    iio.imwrite(tmp, np.stack(frames), duration=1000.0 / fps, loop=0)
-    tmp.replace(path)
-    return path
+    return atomic_write(FIGURES / f"{stem}.gif",
+                        lambda p: iio.imwrite(p, np.stack(frames), duration=1000.0 / fps, loop=0))
 
 
 def main():

@@ -147,11 +147,16 @@ class ForceOptimizer:
         self.alpha = alpha
         self.tau_min = np.broadcast_to(np.asarray(tau_min, float), n_q).copy()
         self.tau_max = np.broadcast_to(np.asarray(tau_max, float), n_q).copy()
+        if np.any(np.isnan(self.tau_min)) or np.any(np.isnan(self.tau_max)):
+            raise ValueError(f"torque limits must be numbers (+-inf for none), got tau_min = "
+                             f"{self.tau_min}, tau_max = {self.tau_max}")
         if np.any(self.tau_min > self.tau_max):
             raise ValueError("tau_min must not exceed tau_max")
         self.W = np.ones(n_x) if W is None else np.broadcast_to(np.asarray(W, float), n_x).copy()
-        if np.any(self.W < 0):
-            raise ValueError("the weights on Psi must be non-negative")
+        if np.any(self.W < 0) or not np.all(np.isfinite(self.W)):
+            raise ValueError(f"the weights on Psi must be finite and non-negative, got W = {self.W}")
+        if not np.isfinite(self.mu):
+            raise ValueError(f"friction coefficient must be finite, got mu = {self.mu}")
         self.B = pyramid(self.d_c, n_c, self.mu)
         self._faces = pyramid_faces(self.d_c, n_c, self.mu)
         nk = len(self._faces)
@@ -171,6 +176,9 @@ class ForceOptimizer:
         f_prev = np.zeros(self.n_f) if f_prev is None else np.asarray(f_prev, float)
         if f_prev.shape != (self.n_f,):
             raise ValueError(f"f_prev must have {self.n_f} entries, got {f_prev.shape}")
+        for name, a in (("F", F), ("G", G), ("J_h", J_h), ("f_prev", f_prev)):
+            if not np.all(np.isfinite(a)):
+                raise ValueError(f"QP (19): {name} must be finite, got {a}")
         return F, G, J_h, f_prev
 
     def _result(self, f, F, G, J_h, f_prev, status) -> ForceOptResult:
@@ -183,7 +191,13 @@ class ForceOptimizer:
 
     def solve(self, F, G, J_h, f_prev=None) -> ForceOptResult:
         """Fast path.  ``status`` is "optimal" or DAQP's reason; f is then what DAQP returned
-        (never silently replaced)."""
+        (never silently replaced).
+
+        Raises
+        ------
+        ValueError
+            When F, G, J_h or f_prev has the wrong shape or a non-finite entry.
+        """
         import daqp
         F, G, J_h, f_prev = self._args(F, G, J_h, f_prev)
         a1, a2, a3 = self.alpha
@@ -194,14 +208,14 @@ class ForceOptimizer:
         x, _, flag, _ = daqp.solve(H, q, self._A, self._bu, self._bl, self._sense,
                                    primal_tol=1e-9, iter_limit=1000)
         status = _DAQP_STATUS.get(int(flag), f"daqp_exitflag_{int(flag)}")
+        if status == "optimal" and not np.all(np.isfinite(x)):
+            status = "nonfinite_solution"
         return self._result(np.asarray(x, float), F, G, J_h, f_prev, status)
 
     def solve_reference(self, F, G, J_h, f_prev=None) -> ForceOptResult:
         """QP (19) as printed, in beta with the pyramid's edges, by cvxpy + Clarabel."""
         import cvxpy as cp
         F, G, J_h, f_prev = self._args(F, G, J_h, f_prev)
-        if not (np.all(np.isfinite(F)) and np.all(np.isfinite(G)) and np.all(np.isfinite(J_h))):
-            raise ValueError("F, G and J_h must be finite")
         beta = cp.Variable(self.B.shape[1], nonneg=True)
         f = self.B @ beta
         psi = F - G @ f

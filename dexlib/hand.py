@@ -156,8 +156,9 @@ def load(path: str | Path) -> Hand:
     Raises
     ------
     ValueError
-        When the model has no body ``object``, no ``tip_<finger>`` geoms, or an object
-        joint layout that is neither planar (slide x, slide y, hinge z) nor free.
+        When the model has no body ``object``, no ``tip_<finger>`` geoms, an object
+        joint layout that is neither planar (slide x, slide y, hinge z) nor free, or too few
+        fingertips for its joints (J_h must be square).
     """
     path = Path(path)
     model = mujoco.MjModel.from_xml_path(str(path))
@@ -204,6 +205,11 @@ def from_model(model: mujoco.MjModel, path: Path | None = None) -> Hand:
         raise ValueError(f"{name}: hand joints must be hinge or slide joints")
     hand_dofs = np.array([model.jnt_dofadr[j] for j in hand_j], int)
     hand_qpos = np.array([model.jnt_qposadr[j] for j in hand_j], int)
+    d_c, n_x = (2, 3) if planar else (3, 6)
+    if d_c * len(tips) != len(hand_j) or d_c * len(tips) < n_x:
+        raise ValueError(f"{name}: {len(tips)} fingertip(s) {[t[0] for t in tips]} with {len(hand_j)} hand "
+                         f"joints: the grasp needs d_c x fingertips = hand joints (a square hand Jacobian "
+                         f"J_h, d_c = {d_c}) and at least {n_x} contact force components to hold the object")
     return Hand(model=model, data=mujoco.MjData(model), planar=planar, object_body=obj,
                 object_geoms=object_geoms, fingers=[t[0] for t in tips],
                 tip_geoms=[t[1] for t in tips],

@@ -21,6 +21,7 @@ import numpy as np
 
 from . import hand as hand_mod
 from .dynamics import composite_dynamics
+from .robust.atomic import atomic_write
 
 #: Per model: object pose, tip-centre targets (m), IK starting angles, squeeze force f_n (N).
 SPECS = {
@@ -119,9 +120,7 @@ def write_keyframe(path: Path, qpos, ctrl, name: str = "grasp") -> None:
     new, n = re.subn(r"  <keyframe>.*?</keyframe>", key, text, flags=re.S)
     if n != 1:
         raise ValueError(f"{path} has no single <keyframe> element to replace")
-    tmp = Path(str(path) + ".tmp")
-    tmp.write_text(new)
-    tmp.replace(path)
+    atomic_write(path, lambda p: p.write_text(new))
 
 
 def main():

@@ -17,6 +17,7 @@ import numpy as np
 
 from .dynamics import Composite
 from .hand import Q_euler
+from .robust.atomic import atomic_write
 
 
 @dataclass(frozen=True)
@@ -161,12 +162,9 @@ def d_LTI(M_bar: np.ndarray, M_eq: np.ndarray, xdd_o: np.ndarray, M_tilde_o: np.
 
 def save_plant(path: str | Path, plant: dict, unc: Uncertainty, M_nom, q_eq, x_eq) -> None:
     """Write Eq. (15) and its context to an .npz (atomically: a temporary file, then rename)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp.npz")
-    np.savez(tmp, **plant, M_nom=M_nom, dM=unc.dM, blk=unc.blk, q_eq=q_eq, x_eq=x_eq,
-             m_nom=unc.m_nom, I_nom=unc.I_nom, frac_m=unc.frac_m, frac_I=unc.frac_I)
-    tmp.replace(path)
+    atomic_write(path, lambda p: np.savez(p, **plant, M_nom=M_nom, dM=unc.dM, blk=unc.blk, q_eq=q_eq,
+                                          x_eq=x_eq, m_nom=unc.m_nom, I_nom=unc.I_nom,
+                                          frac_m=unc.frac_m, frac_I=unc.frac_I))
 
 
 def load_plant(path: str | Path) -> dict:

@@ -4,12 +4,17 @@ Progress bars (tqdm's ipywidgets) are stored as widget views whose model ids are
 every run and whose text carries wall times; they say nothing once the run is over.  This
 removes those outputs and the notebook's widget state, so that rerunning a notebook without a
 change in its inputs leaves the file byte-identical.  Everything else is left as it is.
+
+``python -m dexlib.nbclean --execute NB.ipynb ...`` runs each notebook first and writes it
+atomically (what ``make figures`` uses).
 """
 from __future__ import annotations
 
 import sys
 
 import nbformat
+
+from .robust.atomic import atomic_write
 
 WIDGET = "application/vnd.jupyter.widget-view+json"
 
@@ -27,11 +32,29 @@ def clean(nb) -> bool:
     return changed
 
 
+def execute(path, timeout: int = 1200) -> None:
+    """Run a notebook top to bottom in its own folder, clean it (:func:`clean`), and write it
+    back atomically: a run that fails or is killed leaves the committed notebook as it was."""
+    from pathlib import Path
+
+    from nbconvert.preprocessors import ExecutePreprocessor
+    path = Path(path)
+    nb = nbformat.read(path, as_version=4)
+    ExecutePreprocessor(timeout=timeout, record_timing=False).preprocess(
+        nb, {"metadata": {"path": str(path.parent)}})
+    clean(nb)
+    atomic_write(path, lambda p: nbformat.write(nb, p))
+
+
 def main(paths) -> None:
+    if paths and paths[0] == "--execute":
+        for path in paths[1:]:
+            execute(path)
+        return
     for path in paths:
         nb = nbformat.read(path, as_version=4)
         if clean(nb):
-            nbformat.write(nb, path)
+            atomic_write(path, lambda p: nbformat.write(nb, p))
 
 
 if __name__ == "__main__":

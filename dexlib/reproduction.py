@@ -10,6 +10,7 @@ import pandas as pd
 
 from . import MODELS, ROOT
 from .figures import DATA
+from .robust.atomic import atomic_write
 
 REPORT = ROOT / "REPRODUCTION.md"
 
@@ -151,9 +152,7 @@ def render(rows=None) -> str:
 
 def main() -> None:
     text = render()
-    tmp = REPORT.with_suffix(".md.tmp")
-    tmp.write_text(text)
-    tmp.replace(REPORT)
+    atomic_write(REPORT, lambda p: p.write_text(text))
     print(f"{REPORT.relative_to(ROOT)}: {text.count(chr(10) + '| ') - 1} claims")
 
 

@@ -29,6 +29,7 @@ from .control import DOB, MIC, DualStage, Measurement, RobustNoFL, StepReference
 from .dynamics import NominalModel
 from .forceopt import ForceOptimizer, per_channel_weight
 from .reference import PLANAR_GOAL, PLANAR_START
+from .robust.atomic import atomic_write
 
 CONTROLLERS_DIR = MODELS / "controllers"
 RUNS_DIR = MODELS.parent / "figures" / "data" / "runs"
@@ -76,10 +77,36 @@ class Scenario:
     model: str = "planar_hand.xml"
     tag: str = ""
 
+    def __post_init__(self):
+        # canonical values (floats, tuples), so that equal scenarios are equal and hash alike
+        for name in ("mass_scale", "moi_scale", "duration", "ramp"):
+            setattr(self, name, _finite(name, getattr(self, name)))
+        for name in ("mass_scale", "moi_scale", "duration"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"Scenario.{name} must be positive, got {getattr(self, name)!r}")
+        if self.ramp < 0:
+            raise ValueError(f"Scenario.ramp must be 0 (the paper's step) or a positive duration in s, got {self.ramp!r}")
+        self.noise = _vector("noise", self.noise, 2)
+        if min(self.noise) < 0:
+            raise ValueError(f"Scenario.noise must be two non-negative standard deviations (m, rad), got {self.noise!r}")
+        self.start, self.goal = _vector("start", self.start), _vector("goal", self.goal)
+        if len(self.start) != len(self.goal):
+            raise ValueError(f"Scenario.goal must have as many values as Scenario.start ({len(self.start)}), "
+                             f"got {len(self.goal)}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
+            raise ValueError(f"Scenario.seed must be a non-negative integer, got {self.seed!r}")
+        self.seed = int(self.seed)
+        if self.qp_weight not in QP_WEIGHTS:
+            raise ValueError(f"Scenario.qp_weight must be one of {QP_WEIGHTS}, got {self.qp_weight!r}")
+        for name in ("controller", "model", "tag"):
+            if not isinstance(getattr(self, name), str):
+                raise ValueError(f"Scenario.{name} must be a string, got {getattr(self, name)!r}")
+
     @property
     def run_id(self) -> str:
-        """File name of the run: controller, mass and MoI change in %, and what else differs
-        from the paper's case."""
+        """File name of the run: a readable prefix (controller, mass and MoI change in %, and
+        what else differs from the paper's case) and a short hash of every field, so that two
+        scenarios share an id exactly when they are equal."""
         s = f"{self.controller}_m{round(100 * (self.mass_scale - 1)):+d}_I{round(100 * (self.moi_scale - 1)):+d}"
         if self.model != "planar_hand.xml":
             s = f"{Path(self.model).stem}_{s}"
@@ -91,7 +118,46 @@ class Scenario:
             s += f"_qp-{self.qp_weight}"
         if self.duration != 6.0:
             s += f"_{self.duration:g}s"
-        return s + (f"_{self.tag}" if self.tag else "")
+        s += f"_{self.tag}" if self.tag else ""
+        return f"{s}_{self.digest()}"
+
+    def digest(self) -> str:
+        """8 hex digits of a hash of every field's canonical value (floats exactly, by hex)."""
+        import hashlib
+        import json
+
+        def canon(v):
+            if isinstance(v, float):
+                return float(v).hex()
+            if isinstance(v, tuple):
+                return [canon(x) for x in v]
+            return v
+        text = json.dumps({k: canon(v) for k, v in sorted(self.__dict__.items())}, sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:8]
+
+
+QP_WEIGHTS = ("per_channel", "paper")
+
+
+def _finite(name, v) -> float:
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise ValueError(f"Scenario.{name} must be a finite number, got {v!r}") from None
+    if not np.isfinite(x):
+        raise ValueError(f"Scenario.{name} must be a finite number, got {v!r}")
+    return x + 0.0      # -0.0 and 0.0 are the same scenario
+
+
+def _vector(name, v, n=None) -> tuple:
+    try:
+        x = np.asarray(v, float)
+    except (TypeError, ValueError):
+        raise ValueError(f"Scenario.{name} must be a sequence of finite numbers, got {v!r}") from None
+    if x.ndim != 1 or x.size == 0 or (n is not None and len(x) != n) or not np.all(np.isfinite(x)):
+        what = f"{n} finite numbers" if n is not None else "a sequence of finite numbers"
+        raise ValueError(f"Scenario.{name} must be {what}, got {v!r}")
+    return tuple(float(e) + 0.0 for e in x)
 
 
 @dataclass
@@ -165,6 +231,44 @@ def _palm_contact(h, d, palm_geom) -> bool:
     return False
 
 
+def check_scenario(sc: Scenario, h: hand_mod.Hand) -> None:
+    """Refuse, before simulating, a scenario that cannot run on the hand ``h``.
+
+    Raises
+    ------
+    ValueError
+        When start or goal do not have the hand's pose dimension, the duration is shorter
+        than one control step, the paper's step would be farther than ``DROP_DISTANCE`` (the
+        run would end ``dropped`` at its first step), or the fingers cannot reach the goal
+        with the grasp held (inverse kinematics of the anchored contacts).
+    """
+    names = POSE_2D if h.planar else POSE_3D
+    for what in ("start", "goal"):
+        if len(getattr(sc, what)) != h.n_x:
+            raise ValueError(f"Scenario.{what} has {len(getattr(sc, what))} values, but {sc.model} "
+                             f"has the {h.n_x} pose coordinates {names}")
+    dt = h.model.opt.timestep
+    if sc.duration < dt:
+        raise ValueError(f"Scenario.duration must be at least one control step ({dt:g} s), got {sc.duration:g}")
+    nt = 2 if h.planar else 3
+    step = np.asarray(sc.goal) - np.asarray(sc.start)
+    if sc.ramp == 0 and np.linalg.norm(step[:nt]) > DROP_DISTANCE:
+        raise ValueError(f"the step from start to goal is {1e3 * np.linalg.norm(step[:nt]):.0f} mm: "
+                         f"farther than DROP_DISTANCE ({1e3 * DROP_DISTANCE:.0f} mm), so the run would "
+                         f"end 'dropped' before it starts; use a ramp or a nearer goal")
+    from .dynamics import anchor_contacts
+    from .trajectory import track_anchors
+    d = mujoco.MjData(h.model)
+    h.reset(data=d)
+    anchors = anchor_contacts(h, d, h.contacts(d))
+    h.set_object_pose(np.asarray(sc.goal, float), d)
+    try:
+        track_anchors(h, d, anchors)
+    except RuntimeError as e:
+        raise ValueError(f"the goal {tuple(round(v, 4) for v in sc.goal)} is out of the hand's reach "
+                         f"with the grasp held ({e})") from None
+
+
 def run(sc: Scenario, progress=None) -> Run:
     """Simulate one scenario; never raises on a failing run (see the module docstring).
 
@@ -182,14 +286,13 @@ def run(sc: Scenario, progress=None) -> Run:
         (``saturated``) and the QP's ``qp_status``.
     """
     h = hand_mod.load(MODELS / sc.model)
+    check_scenario(sc, h)
     nom = NominalModel(hand_mod.load(MODELS / sc.model))
     set_true_object(h, sc.mass_scale, sc.moi_scale)
     m, d = h.model, h.reset()
     dt = m.opt.timestep
     n_x, n_c, n_q = h.n_x, len(h.fingers), h.n_q
     pose_names, wrench_names = (POSE_2D, WRENCH_2D) if h.planar else (POSE_3D, WRENCH_3D)
-    if sc.qp_weight not in ("per_channel", "paper"):
-        raise ValueError(f"qp_weight must be 'per_channel' or 'paper', got {sc.qp_weight!r}")
     W = per_channel_weight(n_x) if sc.qp_weight == "per_channel" else None
     tau_lim = m.actuator_ctrlrange[:, 1].copy()
     opt = ForceOptimizer(n_x, n_c, n_q, tau_min=-tau_lim, tau_max=tau_lim, W=W)
@@ -250,13 +353,13 @@ def run(sc: Scenario, progress=None) -> Run:
         meas = Measurement(t, x_meas, d.qpos[h.hand_qpos].copy(), contacts,
                            h.object_velocity(d) if ctrl.needs_velocity else None)
         F = ctrl.step(t, meas, terms)
-        if not np.all(np.isfinite(F)):
+        if not (np.all(np.isfinite(F)) and np.all(np.isfinite(terms.G)) and np.all(np.isfinite(terms.J_h))):
             status = "nan"
             break
         res = opt.solve(F, terms.G, terms.J_h, f_prev)
         qp_status.append(res.status)
         qp_bad = qp_bad + 1 if res.status != "optimal" else 0
-        if np.all(np.isfinite(res.f)):     # else the last torques stay; qp_status says why
+        if res.status == "optimal":     # else the last torques stay; qp_status says why
             f_prev = res.f
             d.ctrl[:] = res.tau
         is_sat = bool(np.any(np.abs(d.ctrl) >= tau_lim - 1e-9))
@@ -300,10 +403,5 @@ def run(sc: Scenario, progress=None) -> Run:
 
 def save_run(r: Run, directory: str | Path = RUNS_DIR) -> Path:
     """``figures/data/runs/<run_id>.csv`` (atomically)."""
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    path = directory / f"{r.scenario.run_id}.csv"
-    tmp = path.with_suffix(".csv.tmp")
-    r.df.to_csv(tmp, index=False, float_format="%.7g")
-    tmp.replace(path)
-    return path
+    return atomic_write(Path(directory) / f"{r.scenario.run_id}.csv",
+                        lambda p: r.df.to_csv(p, index=False, float_format="%.7g"))

@@ -82,6 +82,6 @@ def test_dgk_reaches_robust_performance_where_dk_does_not():
     om = np.union1d(rk.omega, rg.omega)
     lo_dk = mussv(lft_lower(P, rk.K, 1, 1), MIXED, om, refine=False).peak_lower
     assert lo_dk > 1.03
-    cov = certified_upper(lft_lower(P, rg.K, 1, 1), MIXED, beta=0.95, time_limit=120)
+    cov = certified_upper(lft_lower(P, rg.K, 1, 1), MIXED, beta=0.95)
     assert cov.certified
     assert rg.mu_peak < 0.95

@@ -90,11 +90,12 @@ def test_true_margin_is_what_the_construction_says(name):
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_robstab_brackets_the_true_margin(name):
-    """The bracket holds in every case.  The gap closes to 1 % within the time limit in all
+    """The bracket holds in every case.  The gap closes to 1 % within the box budget in all
     but the sliver, where the D-G bound of the squared parameters stays loose and the branch
-    and bound runs out of time; there the gap is reported as it is (not 1)."""
+    and bound runs out of boxes (50 here, to keep the test short); there the gap is reported
+    as it is (not 1)."""
     M, blk, k = CASES[name]()
-    r = robstab(M, blk, time_limit=40.0 if name != "sliver" else 15.0)
+    r = robstab(M, blk, max_boxes=50 if name == "sliver" else 200)
     assert r.certified
     assert r.lower <= k <= r.upper * (1 + 1e-6), str(r)
     if name != "sliver":

@@ -29,6 +29,21 @@ def discretize(K: ct.StateSpace, dt: float, method: str = "tustin") -> ct.StateS
     return Kd
 
 
+def check_controller_size(K: ct.StateSpace, reference: Reference, who: str) -> None:
+    """K maps the pose error to one input per pose coordinate: a controller of the other
+    hand (K_3d on the planar hand, say) is refused by name.
+
+    Raises
+    ------
+    ValueError
+        When K's inputs or outputs differ from the reference's pose dimension.
+    """
+    n = len(reference(0.0)[0])
+    if K.ninputs != n or K.noutputs != n:
+        raise ValueError(f"{who}: K has {K.ninputs} inputs and {K.noutputs} outputs, but the hand's "
+                         f"pose has {n} coordinates: a controller designed for the other hand?")
+
+
 class LinearController:
     """u = K e, K discrete-time, state kept between calls."""
 
@@ -69,6 +84,7 @@ class DualStage:
     def __init__(self, K, reference: Reference, dt: float = 0.002, method: str = "tustin"):
         if isinstance(K, (str, Path)):
             K = load_controller(K)["K"]
+        check_controller_size(K, reference, self.name)
         self.K_c = K
         self.K = LinearController(discretize(K, dt, method))
         self.reference = reference

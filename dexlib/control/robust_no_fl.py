@@ -7,7 +7,7 @@ import numpy as np
 
 from ..robust import load_controller
 from .base import Measurement, Reference
-from .dual_stage import LinearController, discretize
+from .dual_stage import LinearController, check_controller_size, discretize
 
 
 class RobustNoFL:
@@ -26,6 +26,7 @@ class RobustNoFL:
     def __init__(self, K, reference: Reference, u_0, dt: float = 0.002, method: str = "tustin"):
         if isinstance(K, (str, Path)):
             K = load_controller(K)["K"]
+        check_controller_size(K, reference, self.name)
         self.K = LinearController(discretize(K, dt, method))
         self.reference = reference
         self.u_0 = np.asarray(u_0, float)

@@ -16,18 +16,18 @@ every w, so the loop w = Delta z is stable for every Delta in the structure with
 ||Delta|| <= 1 / beta (M stable, small-mu theorem).
 
 What is certified, and what is not: the bound is proven in floating point, not in interval
-arithmetic.  Eigenvalues of the Hamiltonian within 1e-5 (relative) of the imaginary axis are
-treated as crossings (a false one only shortens an interval), except that those farther than
-1e-8 from it are dropped where Phi is found negative definite at 21 points around them (a
-lightly damped mode of M would otherwise stop the cover for good); each interval ends
-``POSITION_RTOL`` before its crossing (a crossing's computed frequency can be that far off
-where G is large) and is also sampled at interior points.  A crossing whose computed
-eigenvalue lies farther from the axis than that would be missed; we know of no case, but it is
-not excluded by proof.
+arithmetic.  An eigenvalue of the Hamiltonian counts as a crossing unless its distance from
+the imaginary axis exceeds 100 times its first-order error bound (condition number x eps x
+||H||, see :func:`crossings`); a false crossing only shortens an interval.  Each interval
+ends that error bound (at least ``POSITION_RTOL``) before its crossing and is also sampled at
+interior points.  First-order perturbation bounds are estimates, not proofs; the safety
+factor 100 is what stands between them and a missed crossing.
+
+Every budget is a count (intervals, scaling optimizations per interval), so the answer does
+not depend on the machine's speed; a ``timeout`` only guards against a hang, and raises.
 """
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 
 import control as ct
@@ -35,6 +35,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from . import blocks as bl
+from .budget import Deadline, as_deadline
 from .mu import FrequencyResponse, _Scaling, _upper_fast, popov_matrix, scaled_lmax
 
 
@@ -43,22 +44,35 @@ class Coverage:
     """Result of :func:`certified_upper`."""
 
     beta: float                 #: the level proven: mu(M(jw)) < beta for all w in [0, inf]
-    certified: bool             #: False when the time or interval budget ran out first
+    certified: bool             #: False when the level failed (fixed ``beta``) or a count budget ran out
     intervals: list = field(default_factory=list)   #: (w_from, w_to, bound at w_from) proven
     fail_omega: float | None = None   #: with ``certified`` False: where a scaling reached beta
     fail_bound: float = 0.0            #: the scaled bound there
     samples_violated: int = 0          #: interior samples that shortened an interval (0 expected)
 
 
-def crossings(sys: ct.StateSpace, Dz, Dw, G, beta, rtol: float = 1e-5, sure: bool = True):
+def crossings(sys: ct.StateSpace, Dz, Dw, G, beta, safety: float = 10.0, with_error: bool = False):
     """Frequencies w (any sign) where det Phi(w) may vanish, from the Hamiltonian of the Popov
     function Psi(s) = [M(s); I]^~ Pi [M(s); I], Pi = [[D_z, -j G^H], [j G, -beta^2 D_w]].
 
     With Psi's realization (A, B; Q, S, R), its zeros are the eigenvalues of
     H = [[A - B R^-1 S^H, -B R^-1 B^H], [-Q + S R^-1 S^H, -(A - B R^-1 S^H)^H]].
-    Eigenvalues within ``rtol`` (relative) of the imaginary axis are all returned; with
-    ``sure`` False, also (second array) those of them farther than 1e-8 from it, which a
-    caller may check by evaluating Phi around them.
+    An eigenvalue within 1e-8 (relative, beyond a floor of 1e-12 ||H||) of the imaginary axis
+    is a crossing.  One between 1e-8 and 1e-5 of it is a crossing unless it lies provably off
+    the axis: its real part must exceed ``safety`` times its first-order error bound, kappa
+    eps ||H|| (kappa its condition number, from the left and right eigenvectors).  A thin
+    window where Phi turns indefinite has two crossings close together: rounding makes them
+    a complex pair a little off the axis, but then kappa is large (a nearly defective pair),
+    and the pair is kept.  A well-conditioned eigenvalue off the axis (a lightly damped mode
+    of M puts them there) is dropped.  Eigenvalues farther than 1e-5 from the axis are not
+    crossings (first-order bounds there are too pessimistic to use: on the paper's plants
+    they exceed the slow weight poles themselves).
+
+    Returns
+    -------
+    ndarray, or (ndarray, ndarray) with ``with_error``
+        The crossings' frequencies, sorted, and with ``with_error`` the error bound of each
+        (where it lies, to what accuracy: an interval must stop that far before it).
 
     Raises
     ------
@@ -70,7 +84,7 @@ def crossings(sys: ct.StateSpace, Dz, Dw, G, beta, rtol: float = 1e-5, sure: boo
     R = D.T @ Dz @ D + 1j * (G @ D - D.T @ Gh) - beta ** 2 * Dw
     R = 0.5 * (R + R.conj().T)
     if A.shape[0] == 0:
-        return np.zeros(0) if sure else (np.zeros(0), np.zeros(0))
+        return (np.zeros(0), np.zeros(0)) if with_error else np.zeros(0)
     S = C.T @ (Dz @ D - 1j * Gh)
     Q = C.T @ Dz @ C
     try:
@@ -80,21 +94,34 @@ def crossings(sys: ct.StateSpace, Dz, Dw, G, beta, rtol: float = 1e-5, sure: boo
         raise ValueError("Phi(inf) is singular for this scaling") from e
     Ah = A - B @ RiSh
     H = np.block([[Ah, -B @ RiBh], [-Q + S @ RiSh, -Ah.conj().T]])
+    if not np.all(np.isfinite(H)):
+        raise ValueError("the Hamiltonian of this scaling is not finite")
     Hb = sla.matrix_balance(H, permute=False, separate=False)[0]
-    ev = sla.eigvals(Hb)
-    # eigenvalue errors are about eps ||H_balanced||: the floor keeps crossings at low
-    # frequency, the relative part those where H is large
-    floor = 1e-12 * np.linalg.norm(Hb, 1)
+    ev, yl, xr = sla.eig(Hb, left=True, right=True)
+    nH = np.linalg.norm(Hb, 1)
+    # condition number of each eigenvalue: 1 / |y^H x| for unit left and right eigenvectors
+    yx = np.abs(np.einsum("ij,ij->j", yl.conj(), xr))
+    yx /= np.linalg.norm(yl, axis=0) * np.linalg.norm(xr, axis=0)
+    kappa = 1.0 / np.maximum(yx, np.finfo(float).tiny)
+    err = safety * kappa * np.finfo(float).eps * nH
+    floor = 1e-12 * nH
     dist = np.abs(ev.real) - floor
-    on_axis = dist <= rtol * np.abs(ev)
-    if not sure:
-        return np.sort(ev.imag[on_axis]), np.sort(ev.imag[on_axis & (dist > 1e-8 * np.abs(ev))])
-    return np.sort(ev.imag[on_axis])
+    # on the axis to rounding: a crossing.  Near it (up to 1e-5 relative): a crossing unless
+    # provably off the axis by its error bound.  Farther: not a crossing.
+    keep = (dist <= 1e-8 * np.abs(ev)) | ((dist <= 1e-5 * np.abs(ev)) & (np.abs(ev.real) <= err))
+    # position error of a crossing: its first-order bound, at most the 1e-5 that admitted it
+    # (the absolute floor, eps ||H||, is dominated by H's huge eigenvalues where Phi(inf) is
+    # nearly singular and says little about the small ones)
+    err = np.minimum(err, 1e-5 * np.abs(ev))
+    order = np.argsort(ev.imag[keep])
+    w, e = ev.imag[keep][order], err[keep][order]
+    return (w, e) if with_error else w
 
 
 def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: float | None = None,
-                    slack: float = 0.01, time_limit: float = 60.0, max_intervals: int = 20000,
-                    n_samples: int = 4, min_step: float = 1e-4, max_cuts: int = 6) -> Coverage:
+                    slack: float = 0.01, max_intervals: int = 20000, max_step_iter: int = 300,
+                    n_samples: int = 4, min_step: float = 1e-4, max_cuts: int = 6,
+                    timeout: Deadline | float | None = None) -> Coverage:
     """Prove mu(M(jw)) < beta for every w in [0, inf] by covering the axis with D-G scalings,
     each proven on an interval by :func:`crossings`.
 
@@ -121,17 +148,28 @@ def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: flo
     slack : float
         Relative room between the level and the bounds met: larger gives wider intervals and a
         quicker, looser certificate.
-    time_limit : float
-        Seconds; then ``certified`` is False.
     max_intervals : int
-        Bound on the intervals of one cover.
+        Bound on the intervals of one cover; past it ``certified`` is False.
+    max_step_iter : int
+        Bound on the scaling optimizations (level raises and cuts) of one interval; past it
+        ``certified`` is False.  With these two counts the answer never depends on the
+        machine's speed.
     n_samples : int
         Interior points of each interval where Phi is also evaluated.
     min_step : float
         Shortest interval accepted, relative to max(w, the slowest pole of M).
     max_cuts : int
         Joint re-optimizations per step.
+    timeout : float or Deadline, optional
+        Hang guard in seconds (or one shared with the caller).
+
+    Raises
+    ------
+    dexlib.robust.budget.ComputationTimeout
+        When the hang guard runs out (never a weaker answer instead).
     """
+    from .hinf import _as_statespace
+    M = _as_statespace(M, "certified_upper")
     blocks = bl.parse_blk(blk)
     sc = _Scaling(blocks)
     bl.check_shape(np.zeros((M.noutputs, M.ninputs)), blocks)
@@ -141,7 +179,7 @@ def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: flo
         beta = max(beta0 or 0.0, 1e-12) * (1 + slack)
     poles = np.abs(np.linalg.eigvals(np.asarray(M.A, float))) if M.nstates else np.ones(1)
     w_floor = max(float(poles[poles > 0].min()) if np.any(poles > 0) else 1.0, 1e-12)
-    t_end = time.perf_counter() + time_limit
+    guard = as_deadline(timeout, "certified_upper")
     cov = Coverage(beta=beta, certified=False)
 
     def step(w, x):
@@ -150,7 +188,8 @@ def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: flo
         h = min_step * max(w, w_floor) if np.isfinite(w) else 0.0
         pts, cuts = [w], 0
         Mw = {}                 # M(j p) of the step's points, each computed once
-        while time.perf_counter() < t_end:
+        for _ in range(max_step_iter):
+            guard.check()
             for p in pts:
                 if p not in Mw:
                     Mw[p] = fr(p)
@@ -200,7 +239,7 @@ def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: flo
     cov.intervals.append((a_inf, np.inf, b))
     w, x = 0.0, None
     while w <= a_inf:
-        if time.perf_counter() > t_end or len(cov.intervals) >= max_intervals:
+        if len(cov.intervals) >= max_intervals:
             cov.fail_omega = w
             cov.beta = beta
             return cov
@@ -286,41 +325,34 @@ def _satisfice(M, sc: _Scaling, x0, t2: float):
 POSITION_RTOL = 1e-5
 
 
-def _candidates(M, fr, Dz, Dw, G, beta):
-    """Crossings of Phi(w) = 0, with the doubtful ones (eigenvalues between 1e-8 and 1e-5 of
-    the axis, relative) dropped where Phi is negative definite all around them (21 points
-    over +-1e-4 relative): a lightly damped mode of M puts such eigenvalues near the axis,
-    and taken at face value they would stop the cover there for good."""
-    cand, doubt = crossings(M, Dz, Dw, G, beta, sure=False)
-    keep = []
-    for c in cand:
-        if c in doubt and c > 0:
-            ws = c * (1 + np.linspace(-1e-4, 1e-4, 21))
-            if all(scaled_lmax(popov_matrix(fr(v), Dz, Dw, G, beta), Dw) < 0 for v in ws):
-                continue
-        keep.append(c)
-    return np.array(keep)
+def _margins(cand, err):
+    """How far on each side of a computed crossing it may really lie."""
+    return np.maximum(np.abs(cand) * POSITION_RTOL, err) + 1e-12
 
 
 def _right_end(M, fr, Dz, Dw, G, beta, w0) -> float:
     """Up to which frequency above w0 the scaling keeps Phi < 0 (inf: all the way)."""
     try:
-        cand = _candidates(M, fr, Dz, Dw, G, beta)
+        cand, err = crossings(M, Dz, Dw, G, beta, with_error=True)
     except ValueError:
         return w0       # no Hamiltonian: prove nothing beyond w0
-    cand = cand[cand * (1 + POSITION_RTOL) + 1e-12 > w0]
-    if not cand.size:
+    lo = cand - _margins(cand, err)
+    hi = cand + _margins(cand, err)
+    lo = lo[hi > w0]
+    if not lo.size:
         return np.inf
-    return max(float(cand.min()) * (1 - POSITION_RTOL) - 1e-12, w0)
+    return max(float(lo.min()), w0)
 
 
 def _left_end(M, fr, Dz, Dw, G, beta, w0) -> float:
     """Down to which frequency below w0 (w0 = inf allowed) Phi < 0 holds (-1: down to 0)."""
     try:
-        cand = _candidates(M, fr, Dz, Dw, G, beta)
+        cand, err = crossings(M, Dz, Dw, G, beta, with_error=True)
     except ValueError:
         return w0
-    cand = cand[(cand * (1 - POSITION_RTOL) - 1e-12 < w0) & (cand * (1 + POSITION_RTOL) + 1e-12 >= 0)]
-    if not cand.size:
+    lo = cand - _margins(cand, err)
+    hi = cand + _margins(cand, err)
+    hi = hi[(lo < w0) & (hi >= 0)]
+    if not hi.size:
         return -1.0
-    return min(float(cand.max()) * (1 + POSITION_RTOL) + 1e-12, w0)
+    return min(float(hi.max()), w0)

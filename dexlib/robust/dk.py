@@ -55,26 +55,38 @@ def _inv(D: ct.StateSpace) -> ct.StateSpace:
     return ct.ss(A - B @ Di @ C, B @ Di, -Di @ C, Di)
 
 
-def split_blk(blk, ninputs: int, noutputs: int, nmeas: int, ncon: int):
+def split_blk(blk, ninputs: int, noutputs: int, nmeas: int, ncon: int, perf_block: bool | None = None):
     """The uncertainty blocks of ``blk``, accepting both conventions: the uncertainty blocks
     alone (the performance block is added), or, as dkpy and the mu toolbox write it, with the
-    performance block last (the sizes tell which).
+    performance block last.  ``perf_block`` says which; with None the sizes tell, and a last
+    full block larger than 1 x 1 that could be either (a performance block of the wrong size
+    reads as an uncertainty block and silently re-partitions P) is refused.
 
     Raises
     ------
     ValueError
-        When the sizes fit neither.
+        When the sizes fit neither reading, not the one ``perf_block`` names, or the reading
+        is ambiguous.
     """
     blocks = bl.parse_blk(blk)
     nr, nc = bl.dims(blocks)
     nd, ne = ninputs - nr - ncon, noutputs - nc - nmeas
-    if nd > 0 and ne > 0:
-        return blocks
     last = blocks[-1]
-    if nd == 0 and ne == 0 and len(blocks) > 1 and last.kind == "full":
+    if perf_block is not False and len(blocks) > 1 and last.kind == "full":
         nr1, nc1 = bl.dims(blocks[:-1])
         if (ninputs - nr1 - ncon, noutputs - nc1 - nmeas) == (last.rows, last.cols):
             return blocks[:-1]
+    if perf_block is True:
+        raise ValueError(f"blk's last block {[last.rows, last.cols]} is not P's performance block: "
+                         f"the other blocks leave {ninputs - bl.dims(blocks[:-1])[0] - ncon} performance "
+                         f"inputs and {noutputs - bl.dims(blocks[:-1])[1] - nmeas} outputs")
+    if nd > 0 and ne > 0:
+        if perf_block is None and last.kind == "full" and last.rows * last.cols > 1:
+            raise ValueError(f"blk is ambiguous: its last block {[last.rows, last.cols]} is read as an "
+                             f"uncertainty block (leaving nd = {nd} performance inputs, ne = {ne} "
+                             f"outputs), but it may be meant as the performance block; pass "
+                             f"perf_block=False to confirm the first reading, or fix its size")
+        return blocks
     raise ValueError(f"blk does not fit P: with nmeas = {nmeas}, ncon = {ncon} its blocks leave "
                      f"nd = {nd} performance inputs and ne = {ne} outputs; give the uncertainty "
                      f"blocks alone, or with the performance block [nd, ne] last")
@@ -110,10 +122,10 @@ def loop_omega(CL: ct.StateSpace, blk_an, n: int = 60, n_peak: int = 30) -> np.n
     return np.concatenate([[0.0], grid])
 
 
-def _channels(P: ct.StateSpace, blk, nmeas: int, ncon: int):
+def _channels(P: ct.StateSpace, blk, nmeas: int, ncon: int, perf_block: bool | None = None):
     """The uncertainty blocks of ``blk`` (:func:`split_blk`) and the sizes nd, ne of P's
     performance channels."""
-    unc = split_blk(blk, P.ninputs, P.noutputs, nmeas, ncon)
+    unc = split_blk(blk, P.ninputs, P.noutputs, nmeas, ncon, perf_block)
     nr, nc = bl.dims(unc)                 # Delta: nr x nc, so w has nr, z has nc entries
     return unc, P.ninputs - nr - ncon, P.noutputs - nc - nmeas
 
@@ -310,7 +322,8 @@ def d_step(P, CL, omega, mu, unc, nd, ne, nmeas, ncon, fit_order, fit_tol, auto_
 def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: int = 10,
           fit_order: int = 5, tol: float = 0.005, window: int = 3, auto_order: bool = True,
           fit_tol: float = 0.02, mixed: bool = False, g_order: int = 2, progress: bool = True,
-          verbose: bool = True, lower: bool = False, legacy: bool = False) -> DKResult:
+          verbose: bool = True, lower: bool = False, legacy: bool = False,
+          perf_block: bool | None = None) -> DKResult:
     """D-K iteration on the generalized plant P.
 
     Parameters
@@ -352,15 +365,27 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
         The iteration as it designed ``K_2d.npz`` and ``K_3d.npz`` (kept to reproduce them):
         D-fits with a finite-difference Jacobian (:func:`dexlib.robust.dscale.fit_magnitude`)
         and SB10AD's gamma taken on trust (``hinfsyn(verify=False)``).
+    perf_block : bool, optional
+        Whether ``blk`` ends with the performance block (None: the sizes tell, see
+        :func:`split_blk`).
 
     Raises
     ------
     ValueError
-        When ``blk`` does not fit P's sizes.
+        When ``blk`` does not fit P's sizes or is ambiguous, or a setting is out of range
+        (``max_iter`` < 0, ``fit_order`` < 0, ``window`` < 1, ``tol`` < 0).
     AssumptionError, RuntimeError
         From the H-infinity steps (see :func:`dexlib.robust.hinf.hinfsyn`).
     """
-    unc, nd, ne = _channels(P, blk, nmeas, ncon)
+    from .hinf import _as_statespace
+    P = _as_statespace(P, "dksyn")
+    for name, v, lo in (("max_iter", max_iter, 0), ("fit_order", fit_order, 0), ("window", window, 1),
+                        ("g_order", g_order, 0)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
+            raise ValueError(f"dksyn: {name} must be an integer >= {lo}, got {v!r}")
+    if not (np.isfinite(tol) and tol >= 0):
+        raise ValueError(f"dksyn: tol must be a non-negative number, got {tol!r}")
+    unc, nd, ne = _channels(P, blk, nmeas, ncon, perf_block)
     blk_an = analysis_blk(unc, nd, ne, mixed)
     omega = None if omega is None else np.asarray(omega, float)
     try:
@@ -434,12 +459,13 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
 
 
 def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk, omega=None,
-             certify: bool = False, time_limit: float = 120.0) -> pd.DataFrame:
+             certify: bool = False, timeout: float | None = None) -> pd.DataFrame:
     """Robust performance of several controllers of one generalized plant, side by side: peak
     mu of F_l(P, K) with the real blocks relaxed to complex (what D-K minimizes) and as they
     are (mixed mu, what D-G-K minimizes: upper and lower bound on the grid), and with
     ``certify`` the mixed-mu level proven over the whole frequency axis
-    (:func:`dexlib.robust.certify.certified_upper`; NaN where the time limit ended it)."""
+    (:func:`dexlib.robust.certify.certified_upper`; NaN where its count budget ended it;
+    ``timeout`` is a hang guard that raises)."""
     from .certify import certified_upper
     unc, nd, ne = _channels(P, blk, nmeas, ncon)
     rows_c, rows_m = analysis_blk(unc, nd, ne), analysis_blk(unc, nd, ne, mixed=True)
@@ -452,7 +478,7 @@ def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk, om
         row = {"controller": name, "RP mu, complex": mc.peak_upper, "RP mixed mu, upper": mm.peak_upper,
                "RP mixed mu, lower": mm.peak_lower}
         if certify:
-            cov = certified_upper(CL, rows_m, beta0=mm.peak_upper, time_limit=time_limit)
+            cov = certified_upper(CL, rows_m, beta0=mm.peak_upper, timeout=timeout)
             row["RP mixed mu, certified <="] = cov.beta if cov.certified else np.nan
         row["K order"] = K.nstates
         out.append(row)

@@ -10,6 +10,8 @@ import numpy as np
 import scipy.linalg as sla
 import slycot
 
+from .budget import ComputationTimeout, as_deadline
+
 
 class AssumptionError(ValueError):
     """A generalized plant violates a standard H-infinity assumption."""
@@ -50,6 +52,40 @@ def balance(P: ct.StateSpace) -> ct.StateSpace:
     return ct.ss(A * (1 / T)[:, None] * T[None, :], B / T[:, None], C * T[None, :], D)
 
 
+def _check_ranks(D12, D21, tol: float = 1e-12):
+    """(A2): D12 full column rank, D21 full row rank; their singular values."""
+    s12 = np.linalg.svd(D12, compute_uv=False) if D12.size else np.zeros(1)
+    s21 = np.linalg.svd(D21, compute_uv=False) if D21.size else np.zeros(1)
+    if D12.shape[0] < D12.shape[1] or s12.min() <= tol * max(1.0, s12.max()):
+        raise AssumptionError(f"(A2) D12 ({D12.shape[0]}x{D12.shape[1]}) does not have full column rank: "
+                              f"the control input must be weighted in the error output")
+    if D21.shape[1] < D21.shape[0] or s21.min() <= tol * max(1.0, s21.max()):
+        raise AssumptionError(f"(A2) D21 ({D21.shape[0]}x{D21.shape[1]}) does not have full row rank: "
+                              f"every measurement needs noise")
+    return s12, s21
+
+
+def _as_statespace(sys, who: str) -> ct.StateSpace:
+    """A continuous-time StateSpace from a StateSpace or TransferFunction.
+
+    Raises
+    ------
+    ValueError
+        For a discrete-time system (this package's analysis is continuous-time only: the
+        frequency axis, stability and synthesis of a discrete system differ), or anything
+        that is not a python-control LTI system.
+    """
+    if isinstance(sys, ct.TransferFunction):
+        sys = ct.ss(sys)
+    if not isinstance(sys, ct.StateSpace):
+        raise ValueError(f"{who}: expected a control.StateSpace or TransferFunction, got {type(sys).__name__}")
+    if sys.dt not in (0, None):
+        raise ValueError(f"{who}: the system is discrete-time (dt = {sys.dt}); only continuous-time "
+                         f"systems are supported (convert with control.d2c, or analyse the sampled "
+                         f"loop by its continuous equivalent)")
+    return sys
+
+
 def check_assumptions(P: ct.StateSpace, nmeas: int, ncon: int, tol: float = 1e-12) -> dict:
     """Check the standard H-infinity assumptions (A1)-(A4) of a generalized plant.
 
@@ -81,14 +117,7 @@ def check_assumptions(P: ct.StateSpace, nmeas: int, ncon: int, tol: float = 1e-1
                 raise AssumptionError(f"(A1) (A, B2) is not stabilizable: mode {lam:.4g} is uncontrollable from u")
             if np.linalg.matrix_rank(np.vstack([A - lam * np.eye(n), C2]), tol * scale) < n:
                 raise AssumptionError(f"(A1) (C2, A) is not detectable: mode {lam:.4g} is unobservable from y")
-    s12 = np.linalg.svd(D12, compute_uv=False)
-    s21 = np.linalg.svd(D21, compute_uv=False)
-    if D12.shape[0] < D12.shape[1] or s12.min() <= tol * max(1.0, s12.max()):
-        raise AssumptionError(f"(A2) D12 ({D12.shape[0]}x{D12.shape[1]}) does not have full column rank: "
-                              f"the control input must be weighted in the error output")
-    if D21.shape[1] < D21.shape[0] or s21.min() <= tol * max(1.0, s21.max()):
-        raise AssumptionError(f"(A2) D21 ({D21.shape[0]}x{D21.shape[1]}) does not have full row rank: "
-                              f"every measurement needs noise")
+    s12, s21 = _check_ranks(D12, D21, tol)
     out = dict(sigma_min_D12=float(s12.min()), sigma_min_D21=float(s21.min()))
     for name, sysm in (("A3", (A, B2, C1, D12)), ("A4", (A.T, C2.T, B1.T, D21.T))):
         z = _invariant_zeros(*sysm)
@@ -111,10 +140,13 @@ class HinfResult:
     rcond: np.ndarray       #: SB10AD's condition estimates (small values: an ill-conditioned plant)
 
 
-def _sb10ad_bounded(timeout, n, m, p, ncon, nmeas, g, A, B, C, D, gtol, job: int = 1):
-    """SB10AD (bisection, job 1, or one gamma, job 4) in a forked child that is killed after ``timeout`` seconds: SLICOT
-    cannot be interrupted from Python, and a call must not hang."""
+def _sb10ad_bounded(guard, n, m, p, ncon, nmeas, g, A, B, C, D, gtol, job: int = 1):
+    """SB10AD (bisection, job 1, or one gamma, job 4) in a forked child that is killed when
+    the call's hang guard ``guard`` runs out: SLICOT cannot be interrupted from Python, and a
+    call must not hang."""
     import multiprocessing as mp
+    guard.check()
+    timeout = guard.left()
     try:
         ctx = mp.get_context("fork")
     except ValueError:  # pragma: no cover - no fork on this platform: call directly
@@ -133,10 +165,11 @@ def _sb10ad_bounded(timeout, n, m, p, ncon, nmeas, g, A, B, C, D, gtol, job: int
     proc.start()
     send.close()
     try:
-        if not recv.poll(timeout):
+        if not recv.poll(None if not np.isfinite(timeout) else max(timeout, 0.0)):
             proc.kill()
-            raise TimeoutError(f"SLICOT SB10AD did not return within {timeout:g} s (gamma start {g:.3g}); "
-                               f"check the plant's scaling and assumptions")
+            raise ComputationTimeout(f"hinfsyn: SLICOT SB10AD did not return within the call's "
+                                     f"{guard.seconds:g} s hang guard (gamma start {g:.3g}); check "
+                                     f"the plant's scaling and assumptions")
         status, val = recv.recv()
     finally:
         proc.join(1.0)
@@ -146,7 +179,7 @@ def _sb10ad_bounded(timeout, n, m, p, ncon, nmeas, g, A, B, C, D, gtol, job: int
     return val
 
 
-def _achieved(res: HinfResult, args, timeout: float, known: float | None = None) -> HinfResult:
+def _achieved(res: HinfResult, args, guard, known: float | None = None) -> HinfResult:
     """The controller's real closed-loop norm in place of SB10AD's gamma.  Where the
     bisection accepted a gamma its controller does not reach (ill-conditioned Riccati
     equations: seen on the D-scaled planar plant, gamma 1.0002 against a closed-loop norm of
@@ -164,7 +197,7 @@ def _achieved(res: HinfResult, args, timeout: float, known: float | None = None)
     n, m, p, ncon, nmeas, A, B, C, D = args
     for g in tries:
         try:
-            out = _sb10ad_bounded(timeout, n, m, p, ncon, nmeas, g, A, B, C, D, 0.0, job=4)
+            out = _sb10ad_bounded(guard, n, m, p, ncon, nmeas, g, A, B, C, D, 0.0, job=4)
         except TimeoutError:
             raise
         except Exception:  # noqa: BLE001 - not admissible at this gamma either
@@ -183,14 +216,15 @@ def _achieved(res: HinfResult, args, timeout: float, known: float | None = None)
 
 def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None,
             gtol: float = 1e-3, max_tries: int = 12, check: bool = True,
-            timeout: float = 120.0, verify: bool = True,
+            timeout: float | None = 600.0, verify: bool = True,
             gamma_known: float | None = None) -> HinfResult:
     """gamma-optimal H-infinity controller of P (last ``nmeas`` outputs, ``ncon`` inputs).
 
-    Checks (A1)-(A4) first (:func:`check_assumptions`), then runs SB10AD's bisection (job 1)
-    from a finite ``gamma0``; when that gamma is not achievable the start is raised tenfold,
-    at most ``max_tries`` times, and each SLICOT call is killed after ``timeout`` seconds, so
-    no call runs unbounded.  With ``verify`` the result's ``gamma`` is the closed loop's
+    Checks (A1)-(A4) first (:func:`check_assumptions`; with ``check`` False only the rank
+    conditions (A2), which SB10AD needs and which cost nothing), then runs SB10AD's bisection
+    (job 1) from a finite ``gamma0``; when that gamma is not achievable the start is raised
+    tenfold, at most ``max_tries`` times.  ``timeout`` is one hang guard for all SLICOT calls
+    of this call together (a call is killed when it runs out), so no call runs unbounded.  With ``verify`` the result's ``gamma`` is the closed loop's
     H-infinity norm as computed (AB13DD), not SB10AD's word for it (see :func:`_achieved`);
     ``gamma_known``, a level some controller is known to reach, is tried where SB10AD's
     bisection ends at a controller that does worse.
@@ -199,21 +233,36 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
     ------
     AssumptionError
         When the plant violates an assumption.
+    ValueError
+        For a discrete-time or static plant, ``nmeas`` / ``ncon`` that are not positive
+        integers the plant has room for, or a ``gamma0`` that is not a positive number.
     RuntimeError
         When no admissible controller was found.
-    TimeoutError
-        When SLICOT did not return within ``timeout`` seconds.
+    dexlib.robust.budget.ComputationTimeout
+        When the SLICOT calls together took longer than ``timeout`` seconds.
     """
+    P = _as_statespace(P, "hinfsyn")
+    if P.nstates == 0:
+        raise ValueError("hinfsyn: the plant is static (no states); a static H-infinity problem "
+                         "needs no Riccati synthesis")
+    for name, v in (("nmeas", nmeas), ("ncon", ncon)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+            raise ValueError(f"hinfsyn: {name} must be a positive integer, got {v!r}")
+    if gamma0 is not None and not (np.isfinite(gamma0) and gamma0 > 0):
+        raise ValueError(f"hinfsyn: gamma0 must be a positive number or None, got {gamma0!r}")
+    guard = as_deadline(timeout, "hinfsyn")
     P = balance(P)
     if check:
         check_assumptions(P, nmeas, ncon)
+    else:
+        _check_ranks(*_partition(P, nmeas, ncon)[6:8])
     A, B, C, D = (np.asarray(M, float) for M in (P.A, P.B, P.C, P.D))
     n, m, p = A.shape[0], B.shape[1], C.shape[0]
     g = gamma0 if gamma0 is not None else 10.0 * max(1.0, np.abs(D).max())
     last = None
     for _ in range(max_tries):
         try:
-            out = _sb10ad_bounded(timeout, n, m, p, ncon, nmeas, g, A, B, C, D, gtol)
+            out = _sb10ad_bounded(guard, n, m, p, ncon, nmeas, g, A, B, C, D, gtol)
         except TimeoutError:
             raise
         except Exception as e:  # SLICOT reports an inadmissible start gamma as an error
@@ -225,7 +274,7 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
             raise RuntimeError("SB10AD returned a controller that does not stabilize the plant")
         res = HinfResult(K=ct.ss(Ak, Bk, Ck, Dk), CL=ct.ss(Ac, Bc, Cc, Dc), gamma=float(gamma),
                          rcond=np.asarray(rcond))
-        return _achieved(res, (n, m, p, ncon, nmeas, A, B, C, D), timeout, gamma_known) if verify else res
+        return _achieved(res, (n, m, p, ncon, nmeas, A, B, C, D), guard, gamma_known) if verify else res
     raise RuntimeError(f"H-infinity synthesis found no admissible controller up to gamma = {g / 10:.3g} "
                        f"({last})")
 

@@ -9,6 +9,8 @@ import control as ct
 import numpy as np
 import scipy.io
 
+from .atomic import atomic_write
+
 
 def save_controller(path: str | Path, K: ct.StateSpace, P: ct.StateSpace, sizes: dict, blk,
                     margin_lower: float, margin_upper: float, **extra) -> None:
@@ -27,14 +29,11 @@ def save_controller(path: str | Path, K: ct.StateSpace, P: ct.StateSpace, sizes:
     if data["P_B"].shape[1] != data["nw"] + data["nd"] + data["nu"] or \
             data["P_C"].shape[0] != data["nz"] + data["ne"] + data["ny"]:
         raise ValueError("P's input/output sizes do not add up to nw + nd + nu / nz + ne + ny")
-    tmp = path.with_suffix(".tmp.npz")
-    np.savez(tmp, **data)
-    mat = path.with_suffix(".mat")
-    tmpm = path.with_suffix(".tmp.mat")
-    scipy.io.savemat(tmpm, data)
-    _fixed_mat_header(tmpm)
-    tmp.replace(path)
-    tmpm.replace(mat)
+    def write_mat(p):
+        scipy.io.savemat(p, data)
+        _fixed_mat_header(p)
+    atomic_write(path, lambda p: np.savez(p, **data))
+    atomic_write(path.with_suffix(".mat"), write_mat)
 
 
 def _fixed_mat_header(path: Path) -> None:
@@ -46,10 +45,28 @@ def _fixed_mat_header(path: Path) -> None:
         f.write(text.ljust(116, b" "))
 
 
+#: What every controller file holds (:func:`save_controller`).
+CONTROLLER_KEYS = ("K_A", "K_B", "K_C", "K_D", "P_A", "P_B", "P_C", "P_D",
+                   "nw", "nd", "nu", "nz", "ne", "ny")
+
+
 def load_controller(path: str | Path) -> dict:
-    """Read a controller file: the arrays plus ``K`` and ``P`` as StateSpace systems."""
+    """Read a controller file: the arrays plus ``K`` and ``P`` as StateSpace systems.
+
+    Raises
+    ------
+    ValueError
+        When the file lacks one of :data:`CONTROLLER_KEYS`, or K's sizes do not match the
+        channels ``ny`` (K's inputs) and ``nu`` (its outputs) it records.
+    """
     with np.load(path) as f:
         d = {k: f[k] for k in f.files}
+    missing = [k for k in CONTROLLER_KEYS if k not in d]
+    if missing:
+        raise ValueError(f"{Path(path).name} is not a controller file of save_controller: it lacks {missing}")
+    if d["K_B"].shape[1] != int(d["ny"]) or d["K_C"].shape[0] != int(d["nu"]):
+        raise ValueError(f"{Path(path).name}: K has {d['K_B'].shape[1]} inputs and {d['K_C'].shape[0]} "
+                         f"outputs, but the file records ny = {int(d['ny'])}, nu = {int(d['nu'])}")
     for k in ("nw", "nd", "nu", "nz", "ne", "ny"):
         d[k] = int(d[k])
     d["K"] = ct.ss(d["K_A"], d["K_B"], d["K_C"], d["K_D"])

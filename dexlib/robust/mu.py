@@ -487,7 +487,7 @@ class MuResult:
 
 
 def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int = 0,
-          peak_search: bool = True) -> MuResult:
+          peak_search: bool = True, timeout=None, pointwise: bool = False) -> MuResult:
     """Bounds of the structured singular value of M with respect to the structure ``blk``.
 
     Parameters
@@ -508,8 +508,33 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
     peak_search : bool
         Search the frequency axis near the largest bounds (real mu is discontinuous in
         frequency: a grid alone can miss its peak).
+    timeout : float or dexlib.robust.budget.Deadline, optional
+        Hang guard (the work itself is bounded by the grid and iteration counts).
+    pointwise : bool
+        Accept an unstable system: the bounds are then of M(jw) at each frequency, which
+        says nothing about robust stability (the loop is unstable at Delta = 0).
+
+    Raises
+    ------
+    ValueError
+        For a non-finite M, an empty or non-finite ``omega``, a discrete-time system, or an
+        unstable system without ``pointwise``.
+    dexlib.robust.budget.ComputationTimeout
+        When ``timeout`` runs out.
     """
+    from .budget import as_deadline
+    from .hinf import _as_statespace
+    guard = as_deadline(timeout, "mussv")
     blocks = bl.parse_blk(blk)
+    if isinstance(M, (ct.StateSpace, ct.TransferFunction)):
+        M = _as_statespace(M, "mussv")
+        if not all(np.all(np.isfinite(np.asarray(X, float))) for X in (M.A, M.B, M.C, M.D)):
+            raise ValueError("mussv: the system's matrices must be finite")
+        if M.nstates and not pointwise and np.linalg.eigvals(np.asarray(M.A, float)).real.max() >= 0:
+            raise ValueError("mussv: the system is unstable, so its mu bounds say nothing about robust "
+                             "stability; pass pointwise=True for the bounds of M(jw) alone")
+    elif not np.all(np.isfinite(np.asarray(M, complex))):
+        raise ValueError("mussv: M must be finite")
     sc = _Scaling(blocks)
     pert = _Perturbation(blocks)
     rng = np.random.default_rng(seed)
@@ -527,7 +552,10 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
         return MuResult(None, np.array([up]), np.array([lo]), up, lo, None, delta, None,
                         np.array([sc.unpack(x)[0]]))
     bl.check_shape(np.zeros((M.noutputs, M.ninputs)), blocks)
-    omega = default_omega(M) if omega is None else np.asarray(omega, float)
+    omega = default_omega(M) if omega is None else np.asarray(omega, float).ravel()
+    if omega.size == 0 or not np.all(np.isfinite(omega)) or omega.min() < 0:
+        raise ValueError(f"mussv: omega must be a non-empty array of finite frequencies >= 0 rad/s, "
+                         f"got {omega!r}")
     H = freqresp(M, omega)
     up = np.zeros(len(omega))
     lo = np.zeros(len(omega))
@@ -535,6 +563,7 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
     xs = [None] * len(omega)
     x = None
     for k in range(len(omega)):
+        guard.check()
         up[k], x = _upper_fast(H[k], sc, x)
         ds[k] = sc.unpack(x)[0]
     if lower == "peak":  # only where it matters: near the largest upper bounds
@@ -543,6 +572,7 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
     elif lower:
         xw = None
         for k in range(len(omega)):
+            guard.check()
             lo[k], xk = _lower(H[k], pert, rng, xw, up[k], starts=1)
             if lo[k] > 0:
                 xw = xk
@@ -558,10 +588,20 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
         lo_extra, w_extra, x_extra = _refine_peak(M, omega, up, lo, xs, pert, rng)
     else:
         lo_extra, w_extra, x_extra = 0.0, None, None
-    peak_up = float(up.max())
     if refine:
-        peak_up = min(peak_up, upper_lmi(H[kp], blocks, beta_hi=peak_up * (1 + 1e-9) + 1e-14))
-        up[kp] = peak_up
+        # the LMI tightens the bound where it is largest; a tighter bound there can leave
+        # another frequency's (fast) bound on top, which is then refined in turn: the peak is
+        # the largest bound over the grid, never the refined one alone
+        done = set()
+        for _ in range(5):
+            kp = int(np.argmax(up))
+            if kp in done:
+                break
+            done.add(kp)
+            up[kp] = min(up[kp], upper_lmi(H[kp], blocks, beta_hi=up[kp] * (1 + 1e-9) + 1e-14))
+        kp = int(np.argmax(up))
+        peak_w = omega[kp]
+    peak_up = float(up.max())
     # A lower bound's perturbation zeroes det(I - M Delta) only to a tolerance, and real mu
     # jumps where M(j w) is nearly real: an upper bound below it is raised (still valid).
     up = np.maximum(up, lo)

@@ -16,7 +16,9 @@ import control as ct
 import numpy as np
 
 from . import blocks as bl
+from .budget import as_deadline
 from .certify import certified_upper
+from .hinf import _as_statespace
 from .mu import FrequencyResponse, MuResult, _lower, _Perturbation, mussv
 
 
@@ -30,7 +32,7 @@ class RobstabResult:
     certified: bool = False       #: ``lower`` is proven over all frequencies (and every sub-box)
     boxes: int = 1                #: parameter boxes the branch and bound certified or split
     intervals: int = 0            #: frequency intervals of the whole-box certificate
-    seconds: float = 0.0          #: wall time
+    seconds: float = 0.0          #: wall time (informational: no result depends on it)
 
     @property
     def gap(self) -> float:
@@ -45,8 +47,9 @@ class RobstabResult:
 
 
 def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int = 0,
-            tol: float = 0.01, time_limit: float = 60.0, slack: float = 0.008,
-            certify: bool = True, **kw) -> RobstabResult:
+            tol: float = 0.01, slack: float = 0.008, certify: bool = True,
+            max_boxes: int = 200, max_intervals: int = 20000, timeout: float | None = None,
+            **kw) -> RobstabResult:
     """Robust stability margin of the loop w = Delta z around the stable system M (z = M w).
 
     What is proven, and what is found:
@@ -57,7 +60,7 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
       arithmetic), so the loop is stable for every Delta of the structure with ||Delta|| <
       lower.  For real structures a branch and bound raises it: the box lower * [-1, 1]^n is
       split until each sub-box, recentred, is proven stable the same way.  Without a
-      certificate within ``time_limit``, ``lower`` is 0 and ``certified`` False.
+      certificate within ``max_intervals``, ``lower`` is 0 and ``certified`` False.
     - ``upper`` is found: an actual Delta (``delta``) with ||Delta|| = upper that puts a
       closed-loop pole on the imaginary axis (or makes the loop ill-posed), from the mu lower
       bound on the grid and, for real structures, a search along directions of the box (every
@@ -67,8 +70,8 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
 
     Parameters
     ----------
-    M : control.StateSpace
-        Stable; Delta closes its outputs to its inputs.
+    M : control.StateSpace or control.TransferFunction
+        Continuous-time and stable; Delta closes its outputs to its inputs.
     blk : array-like
         MATLAB-style block rows.
     omega : array, optional
@@ -77,8 +80,14 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
         Random search directions for real structures, and their seed.
     tol : float
         Branch and bound stops when upper / lower <= 1 + tol.
-    time_limit : float
-        Seconds for the certificate and the branch and bound together.
+    max_boxes : int
+        Parameter boxes the branch and bound may certify or split, all targets together.
+    max_intervals : int
+        Frequency intervals of the whole-box certificate.  These two counts bound the work,
+        so the answer does not depend on the machine's speed.
+    timeout : float, optional
+        Hang guard in seconds for the whole call: past it
+        :class:`dexlib.robust.budget.ComputationTimeout` is raised (never a weaker answer).
     slack : float
         Relative room the frequency cover leaves between its level and the bounds it meets.
     certify : bool
@@ -88,9 +97,17 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
     ------
     ValueError
         When M itself is unstable (the margin is then zero by definition and not what
-        one wants to compute).
+        one wants to compute), discrete-time, or a budget is not a positive count.
+    dexlib.robust.budget.ComputationTimeout
+        When ``timeout`` runs out.
     """
     t0 = time.perf_counter()
+    guard = as_deadline(timeout, "robstab")
+    M = _as_statespace(M, "robstab")
+    for name, v, lo in (("max_boxes", max_boxes, 1), ("max_intervals", max_intervals, 1),
+                        ("directions", directions, 0)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
+            raise ValueError(f"robstab: {name} must be an integer >= {lo}, got {v!r}")
     if M.nstates and np.linalg.eigvals(np.asarray(M.A, float)).real.max() >= 0:
         raise ValueError("M is unstable: the nominal loop must be stable before its margin means anything")
     blocks = bl.parse_blk(blk)
@@ -98,12 +115,12 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
     # for real structures the direct search below finds the destabilizing Delta; the grid's
     # lower bounds are then needed only near its peaks
     kw.setdefault("lower", "peak" if real else True)
-    res = mussv(M, blk, omega, **kw)
+    res = mussv(M, blk, omega, timeout=guard, **kw)
     peak_lo = res.peak_lower
     delta, w_crit = res.delta, res.delta_omega
     if real:
         k_max = 1.0 / peak_lo if peak_lo > 0 else 100.0
-        k, theta, w_c = _parametric_margin(M, blocks, k_max, directions, seed)
+        k, theta, w_c = _parametric_margin(M, blocks, k_max, directions, seed, guard)
         if k < (1.0 / peak_lo if peak_lo > 0 else np.inf):
             delta = bl.assemble(blocks, k * theta).real
             w_crit = w_c
@@ -115,11 +132,11 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
         return RobstabResult(0.0, upper, w_crit, delta, res, seconds=time.perf_counter() - t0)
     # start the cover at the level the destabilizing Delta proves: mu's peak is at least that
     cov = certified_upper(M, blk, beta0=max(peak_lo, 1e-12), slack=slack,
-                          time_limit=max(time_limit - (time.perf_counter() - t0), 1.0))
+                          max_intervals=max_intervals, timeout=guard)
     lower = 1.0 / cov.beta if cov.certified else 0.0
     boxes = 1
-    if real and cov.certified and upper / lower > 1 + tol:
-        bb = _branch_and_bound(M, blocks, lower, upper, tol, t0 + time_limit, slack, seed)
+    if real and cov.certified and np.isfinite(upper) and upper / lower > 1 + tol:
+        bb = _branch_and_bound(M, blocks, lower, upper, tol, guard, slack, seed, max_boxes)
         lower, boxes = bb["lower"], bb["boxes"]
         if bb["upper"] < upper:
             upper, delta, w_crit = bb["upper"], bb["delta"], bb["omega"]
@@ -146,23 +163,25 @@ def recentre(M: ct.StateSpace, Cc, R) -> ct.StateSpace:
     return ct.ss(A + B @ Cc @ XiC, B @ (Cc @ XiD + np.eye(B.shape[1])) @ R, XiC, XiD @ R)
 
 
-def _branch_and_bound(M, blocks, lower, upper, tol, deadline, slack, seed):
+def _branch_and_bound(M, blocks, lower, upper, tol, guard, slack, seed, max_boxes):
     """Raise ``lower`` towards ``upper`` by proving boxes k [-1, 1]^n stable piece by piece.
 
     A target k is tried (first upper / sqrt(1 + tol)); its box is split (widest side first,
     the boxes whose bound failed worst first) until every piece is proven, a piece's centre
     or its mu lower bound turns out to destabilize (then ``upper`` drops), or the pieces get
-    too small or time runs out (then a smaller target is tried)."""
+    too small or a target's share of ``max_boxes`` runs out (then a smaller target is
+    tried), until the gap is ``tol`` or ``max_boxes`` are used."""
     blk = [[-b.rows, 0] for b in blocks]
     pert = _Perturbation(blocks)
     rng = np.random.default_rng(seed)
     out = dict(lower=lower, upper=upper, delta=None, omega=None, boxes=1)
     hi = upper
-    while out["upper"] / out["lower"] > 1 + tol and time.perf_counter() < deadline:
+    while out["upper"] / out["lower"] > 1 + tol and out["boxes"] < max_boxes:
         k_t = hi / np.sqrt(1 + tol) if hi >= out["upper"] else np.sqrt(out["lower"] * hi)
         if k_t <= out["lower"] * (1 + 1e-4):
             break
-        verdict, info, n = _certify_box(M, blocks, blk, pert, rng, k_t, deadline, slack)
+        verdict, info, n = _certify_box(M, blocks, blk, pert, rng, k_t, guard, slack,
+                                        min(400, max_boxes - out["boxes"]))
         out["boxes"] += n
         if verdict == "stable":
             out["lower"] = k_t
@@ -175,15 +194,16 @@ def _branch_and_bound(M, blocks, lower, upper, tol, deadline, slack, seed):
     return out
 
 
-def _certify_box(M, blocks, blk, pert, rng, k, deadline, slack, max_boxes: int = 400,
-                 min_width: float = 1e-3):
+def _certify_box(M, blocks, blk, pert, rng, k, guard, slack, max_boxes: int = 400,
+                 min_width: float = 1e-3, max_intervals: int = 2000):
     """Prove the box k [-1, 1]^n stable piece by piece: ("stable" | "unstable" | "undecided",
     info, boxes used)."""
     nb = len(blocks)
     heap = [(0.0, 0, np.zeros(nb), np.full(nb, k))]
     count = 0
     while heap:
-        if time.perf_counter() > deadline or count >= max_boxes:
+        guard.check()
+        if count >= max_boxes:
             return "undecided", None, count
         _, _, c, r = heapq.heappop(heap)
         count += 1
@@ -196,8 +216,8 @@ def _certify_box(M, blocks, blk, pert, rng, k, deadline, slack, max_boxes: int =
             return "unstable", dict(norm=kk, delta=bl.assemble(blocks, kk * c / kc).real,
                                     omega=w), count
         Mc = recentre(M, Delta_c, bl.assemble(blocks, r).real)
-        cov = certified_upper(Mc, blk, beta=1.0, slack=slack,
-                              time_limit=max(deadline - time.perf_counter(), 0.1))
+        cov = certified_upper(Mc, blk, beta=1.0, slack=slack, max_intervals=max_intervals,
+                              timeout=guard)
         if cov.certified:
             continue
         if cov.fail_omega is not None and cov.fail_bound >= 1.0:
@@ -247,7 +267,7 @@ def _first_crossing(M, blocks, theta, k_max, n_scan: int = 24, iters: int = 40):
     return np.inf, np.nan
 
 
-def _parametric_margin(M, blocks, k_max, directions, seed):
+def _parametric_margin(M, blocks, k_max, directions, seed, guard):
     """Smallest destabilizing scale over directions of the box boundary: (k, theta, w)."""
     from itertools import product
     import scipy.optimize as so
@@ -257,6 +277,7 @@ def _parametric_margin(M, blocks, k_max, directions, seed):
     cands += list(rng.uniform(-1, 1, size=(directions, nb)))
     best = (np.inf, None, np.nan)
     for v in cands:
+        guard.check()
         th = v / np.abs(v).max()
         k, w = _first_crossing(M, blocks, th, min(k_max, best[0]) if np.isfinite(best[0]) else k_max)
         if k < best[0]:
@@ -267,6 +288,7 @@ def _parametric_margin(M, blocks, k_max, directions, seed):
     k_hi = best[0] * 1.5
 
     def f(v):
+        guard.check()
         th = v / max(np.abs(v).max(), 1e-12)
         return _first_crossing(M, blocks, th, k_hi, n_scan=12, iters=30)[0]
     r = so.minimize(f, best[1], method="Nelder-Mead", options=dict(maxiter=60 * nb, xatol=1e-4, fatol=1e-6))
@@ -297,8 +319,10 @@ def close_upper(M: ct.StateSpace, Delta) -> ct.StateSpace:
 
 
 def spectral_abscissa(M: ct.StateSpace, Delta) -> float:
-    """Largest real part of the closed loop's poles for a constant Delta (inf if ill-posed)."""
+    """Largest real part of the closed loop's poles for a constant Delta (inf if ill-posed;
+    -inf for a well-posed loop without states, which has no poles)."""
     try:
-        return float(np.linalg.eigvals(close_upper(M, Delta)).real.max())
+        Acl = close_upper(M, Delta)
     except ValueError:
         return np.inf
+    return float(np.linalg.eigvals(Acl).real.max()) if Acl.size else -np.inf

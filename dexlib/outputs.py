@@ -1,0 +1,100 @@
+"""Damage check before ``make figures``: ``python -m dexlib.outputs``.
+
+Make decides by time stamps alone, so an output that a killed run left empty or truncated
+(written before writes were atomic, or by hand) would count as done for good, and a
+truncated notebook would stop the pipeline with ``NotJSONError``.  This check opens every
+output the pipeline makes:
+
+- a notebook that does not parse is restored from git (HEAD) and so runs again;
+- any other damaged output is deleted, and the stamps (``figures/data/.done-NN``) of the
+  notebooks that name it are removed, so that ``make`` rebuilds it.
+"""
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+from . import ROOT
+from .robust.atomic import atomic_write
+
+#: (folder, patterns) of what the pipeline writes.
+OUTPUTS = (("notebooks", ("*.ipynb",)), ("figures", ("*.png", "*.pdf", "*.gif")),
+           ("figures/data", ("*.csv",)), ("figures/data/runs", ("*.csv",)),
+           ("models/controllers", ("*.npz", "*.mat")), (".", ("REPRODUCTION.md",)))
+
+
+def readable(path: Path) -> bool:
+    """Whether ``path`` is a whole file of its kind (parsed, not just present)."""
+    try:
+        if path.stat().st_size == 0:
+            return False
+        suf = path.suffix
+        if suf == ".ipynb":
+            import nbformat
+            nbformat.read(path, as_version=4)
+        elif suf in (".png", ".gif"):
+            from PIL import Image
+            with Image.open(path) as im:
+                im.verify()
+        elif suf == ".pdf":
+            data = path.read_bytes()
+            return data.startswith(b"%PDF") and b"%%EOF" in data[-1024:]
+        elif suf == ".csv":
+            import pandas as pd
+            pd.read_csv(path)
+        elif suf == ".npz":
+            import numpy as np
+            with np.load(path) as f:
+                for k in f.files:
+                    f[k]
+        elif suf == ".mat":
+            import scipy.io
+            scipy.io.loadmat(path)
+        elif suf == ".md":
+            path.read_text()
+        return True
+    except Exception:  # noqa: BLE001 - any failure to parse is damage
+        return False
+
+
+def _restore_from_git(path: Path, root: Path) -> bool:
+    rel = path.relative_to(root).as_posix()
+    out = subprocess.run(["git", "-C", str(root), "show", f"HEAD:{rel}"], capture_output=True)
+    if out.returncode != 0:
+        return False
+    atomic_write(path, lambda p: p.write_bytes(out.stdout))
+    return readable(path)
+
+
+def check(root: Path = ROOT, verbose: bool = True) -> list[str]:
+    """Repair what can be repaired and mark for rebuilding what cannot; the actions taken."""
+    actions = []
+    notebooks = sorted((root / "notebooks").glob("*.ipynb"))
+    for folder, patterns in OUTPUTS:
+        for pat in patterns:
+            for path in sorted((root / folder).glob(pat)):
+                if readable(path):
+                    continue
+                if path.suffix == ".ipynb":
+                    ok = _restore_from_git(path, root)
+                    actions.append(f"{path.relative_to(root)}: damaged, "
+                                   + ("restored from git" if ok else "NOT restorable from git"))
+                    continue
+                path.unlink()
+                named = [nb for nb in notebooks if path.stem in nb.read_text(errors="replace")]
+                if not named and path.parent.name == "runs":
+                    # run files are named by Scenario.run_id in code, not in the notebooks
+                    named = [nb for nb in notebooks if nb.name[:2] in ("04", "05")]
+                for nb in named:
+                    (root / "figures" / "data" / f".done-{nb.name[:2]}").unlink(missing_ok=True)
+                actions.append(f"{path.relative_to(root)}: damaged, deleted; rebuilt by "
+                               + (", ".join(nb.name for nb in named) if named else "its make rule"))
+    if verbose:
+        for a in actions:
+            print(a)
+    return actions
+
+
+if __name__ == "__main__":
+    sys.exit(0 if all("NOT" not in a for a in check()) else 1)
