@@ -25,19 +25,34 @@ class Claim:
     why: str = ""      #: where ours differs, why, in a sentence
 
 
+def _rid(controller: str, mass_scale: float) -> str:
+    """run_id of the paper's case of a controller at a true mass (MoI +50%)."""
+    from .sim import Scenario
+    return Scenario(controller, mass_scale, 1.5).run_id
+
+
+def _run(controller: str, mass_scale: float = 0.8) -> str:
+    return f"figures/data/runs/{_rid(controller, mass_scale)}.csv"
+
+
+def _run_3d() -> str:
+    from .comparison import SCENARIO_3D
+    return f"figures/data/runs/{SCENARIO_3D.run_id}.csv"
+
+
 #: What each figure of the report is drawn from (files under the repository); figures drawn
 #: from a design in memory (notebook 03) have none.
 FIGURE_DATA = {
-    "fig05_dual_stage_frames": ("figures/data/runs/dual_stage_m-20_I+50.csv",),
-    "fig06_dual_stage": ("figures/data/runs/dual_stage_m-20_I+50.csv",),
-    "fig07_robust_no_fl": ("figures/data/runs/robust_no_fl_m-20_I+50.csv",),
+    "fig05_dual_stage_frames": (_run("dual_stage"),),
+    "fig06_dual_stage": (_run("dual_stage"),),
+    "fig07_robust_no_fl": (_run("robust_no_fl"),),
     "fig08_d_lti": ("figures/data/fig08_d_lti.csv",),
-    "fig09_dob": ("figures/data/runs/dob_m-20_I+50.csv",),
-    "fig09_dob_stable": ("figures/data/runs/dob_stable_m-20_I+50.csv",),
-    "fig10_mic": ("figures/data/runs/mic_m-20_I+50.csv",),
-    "fig11_dual_stage_m40": ("figures/data/runs/dual_stage_m-40_I+50.csv",),
-    "fig12_3d_dual_stage": ("figures/data/runs/hand3d_dual_stage_m-20_I+50_3s.csv",),
-    "fig12_3d_frames": ("figures/data/runs/hand3d_dual_stage_m-20_I+50_3s.csv",),
+    "fig09_dob": (_run("dob"),),
+    "fig09_dob_stable": (_run("dob_stable"),),
+    "fig10_mic": (_run("mic"),),
+    "fig11_dual_stage_m40": (_run("dual_stage", 0.6),),
+    "fig12_3d_dual_stage": (_run_3d(),),
+    "fig12_3d_frames": (_run_3d(),),
     "robustness_grid": ("figures/data/robustness.csv", "figures/data/robustness_ramp.csv"),
     "robstab_mu_2d": (),
     "dk_mu_dscales_2d": (),
@@ -64,9 +79,9 @@ def claims() -> list[Claim]:
     ramp = pd.read_csv(DATA / "robustness_ramp.csv")
     K2 = load_controller(MODELS / "controllers" / "K_2d.npz")
     d8 = pd.read_csv(DATA / "fig08_d_lti.csv")
-    ds, nofl, dob, dobs, mic, ds40 = (st.loc[k] for k in (
-        "dual_stage_m-20_I+50", "robust_no_fl_m-20_I+50", "dob_m-20_I+50", "dob_stable_m-20_I+50",
-        "mic_m-20_I+50", "dual_stage_m-40_I+50"))
+    ds, nofl, dob, dobs, mic, ds40 = (st.loc[_rid(c, m)] for c, m in (
+        ("dual_stage", 0.8), ("robust_no_fl", 0.8), ("dob", 0.8), ("dob_stable", 0.8), ("mic", 0.8),
+        ("dual_stage", 0.6)))
     r3 = st3.iloc[0]
     out = []
     out.append(Claim("dual-stage controller, -20% mass, +50% MoI: maximum settling time", "0.91 s",
