@@ -363,3 +363,13 @@ def test_mussv_peak_is_an_upper_bound_at_every_grid_point():
     assert r.peak_upper >= 2.5 * (1 - 1e-6)
     assert r.peak_upper == pytest.approx(r.upper.max())
     assert r.peak_omega == 1.0
+
+
+def test_hinfsyn_unpacks_like_python_control():
+    """Issue 18, item 6: ``K, CL, gam, rcond = hinfsyn(...)`` as with ``control.hinfsyn``;
+    the closed loop is F_l(P, K) and gam its norm."""
+    from dexlib.robust import hinfnorm
+    K, CL, gam, rcond = hinfsyn(_plant(), 1, 1)
+    assert K.ninputs == 1 and K.noutputs == 1
+    assert gam == pytest.approx(hinfnorm(CL)[0], rel=1e-6)
+    assert len(rcond) == 4

@@ -139,6 +139,10 @@ class HinfResult:
     gamma: float            #: the closed loop's H-infinity norm (SB10AD's gamma with verify=False)
     rcond: np.ndarray       #: SB10AD's condition estimates (small values: an ill-conditioned plant)
 
+    def __iter__(self):
+        """Unpacks as ``control.hinfsyn``'s result: ``K, CL, gam, rcond = hinfsyn(...)``."""
+        return iter((self.K, self.CL, self.gamma, self.rcond))
+
 
 def _sb10ad_bounded(guard, n, m, p, ncon, nmeas, g, A, B, C, D, gtol, job: int = 1):
     """SB10AD (bisection, job 1, or one gamma, job 4) in a forked child that is killed when
