@@ -17,6 +17,7 @@ $(STAMP): environment.txt pyproject.toml
 
 test: $(STAMP)
 	$(PY) -m pytest -q tests
+	$(PY) -m pytest -q --doctest-modules dexlib/robust
 	$(PY) -m pytest -q --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
 
 SRC     := $(wildcard dexlib/*.py dexlib/robust/*.py dexlib/control/*.py)
@@ -34,7 +35,7 @@ notebooks: $(STAMP)
 
 # The main job: the whole pipeline, which writes models/controllers/ and figures/ and then
 # REPRODUCTION.md.  Each step reruns only when it, the library, or what it reads has changed;
-# a second `make figures` runs nothing.
+# a second `make figures` runs only the output check.
 # First the damage check (dexlib.outputs): an output that is empty or does not parse is
 # deleted and its notebook's stamp removed, a truncated notebook restored from git, so that the
 # time stamps below never take a damaged file for a finished one.

@@ -1,5 +1,11 @@
 import numpy as np
 import pytest
+from hypothesis import settings
+
+# Deterministic property tests: the same examples on every run (the standards' "same command,
+# same numbers"); a failure found once is found again.
+settings.register_profile("dexrobust", derandomize=True)
+settings.load_profile("dexrobust")
 
 from dexlib import hand
 

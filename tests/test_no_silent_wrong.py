@@ -189,7 +189,7 @@ def _plant():
     return ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]], [[0.0, 0.0], [0.0, 0.1], [1.0, 0.0]])
 
 
-@pytest.mark.parametrize("kw, match", [(dict(ncon=0), "ncon must be a positive integer"),
+@pytest.mark.parametrize("kw, match", [(dict(ncon=0), "ncon must be an integer >= 1"),
                                        (dict(gamma0=-1.0), "gamma0 must be a positive number"),
                                        (dict(gamma0=np.nan), "gamma0 must be a positive number")])
 def test_hinfsyn_named_errors(kw, match):
@@ -373,3 +373,26 @@ def test_hinfsyn_unpacks_like_python_control():
     assert K.ninputs == 1 and K.noutputs == 1
     assert gam == pytest.approx(hinfnorm(CL)[0], rel=1e-6)
     assert len(rcond) == 4
+
+
+_entries = st.one_of(st.floats(-10, 10, allow_nan=False), st.sampled_from([np.nan, np.inf, 0.0, 1e6]))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(_entries, min_size=4, max_size=4), st.lists(_entries, min_size=4, max_size=4),
+       st.sampled_from([[[1, 0], [1, 0]], [[-1, 0], [-1, 0]], [[2, 0]], [[-2, 0]], [[2, 2]], [[1, 1], [-1, 0]]]),
+       st.booleans())
+def test_mussv_fuzz_named_error_or_finite_answer(re, im, blk, as_system):
+    """Any 2 x 2 matrix (or a first-order system with that D) and structure: a named
+    ValueError, or finite bounds with lower <= upper; never a bare numpy exception."""
+    M = (np.array(re) + 1j * np.array(im)).reshape(2, 2)
+    try:
+        if as_system:
+            r = mussv(ct.ss(-np.eye(2), np.eye(2), np.eye(2), M.real), blk, np.array([0.0, 1.0]))
+        else:
+            r = mussv(M.real if any(b[0] < 0 for b in blk) else M, blk)
+    except ValueError as e:
+        assert "must be" in str(e) or "unstable" in str(e)
+        return
+    assert np.isfinite(r.peak_upper) and np.isfinite(r.peak_lower)
+    assert r.peak_lower <= r.peak_upper * (1 + 1e-6) + 1e-12

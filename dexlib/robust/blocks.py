@@ -35,6 +35,11 @@ def parse_blk(blk) -> list[Block]:
     ValueError
         For an empty structure, a zero-size block, or a row that is not [k, 0] / [-k, 0] /
         [p, q] with positive integers.
+
+    Examples
+    --------
+    >>> parse_blk([[-2, 0], [1, 1]])
+    [Block(kind='real', rows=2, cols=2), Block(kind='full', rows=1, cols=1)]
     """
     blk = np.atleast_2d(np.asarray(blk))
     if blk.size == 0 or blk.shape[1] != 2:

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 
 class ComputationTimeout(TimeoutError):
     """A hang guard ran out: the computation was stopped, not given a weaker answer."""
@@ -66,3 +68,22 @@ class Deadline:
 def as_deadline(guard: Deadline | float | None, what: str) -> Deadline:
     """A :class:`Deadline` from seconds, None, or an existing guard (shared by nested calls)."""
     return guard if isinstance(guard, Deadline) else Deadline(guard, what)
+
+
+def require_count(who: str, name: str, value, minimum: int = 0) -> int:
+    """``value`` as an int if it is an integer count >= ``minimum`` (a budget, an order, a
+    number of channels).
+
+    Raises
+    ------
+    ValueError
+        Naming the function, the argument and the allowed values.
+
+    Examples
+    --------
+    >>> require_count("dksyn", "max_iter", 3)
+    3
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{who}: {name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)

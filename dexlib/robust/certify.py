@@ -167,6 +167,16 @@ def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: flo
     ------
     dexlib.robust.budget.ComputationTimeout
         When the hang guard runs out (never a weaker answer instead).
+
+    Examples
+    --------
+    mu of 2 / (s + 1) for one real scalar is 2 (at w = 0): a level above it is proven over
+    the whole axis, one below it is refused.
+
+    >>> import control as ct
+    >>> M = ct.tf([2.0], [1.0, 1.0])
+    >>> certified_upper(M, [[-1, 0]], beta=2.05).certified, certified_upper(M, [[-1, 0]], beta=1.95).certified
+    (True, False)
     """
     from .hinf import _as_statespace
     M = _as_statespace(M, "certified_upper")

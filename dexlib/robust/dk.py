@@ -379,10 +379,10 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
     """
     from .hinf import _as_statespace
     P = _as_statespace(P, "dksyn")
+    from .budget import require_count
     for name, v, lo in (("max_iter", max_iter, 0), ("fit_order", fit_order, 0), ("window", window, 1),
                         ("g_order", g_order, 0)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
-            raise ValueError(f"dksyn: {name} must be an integer >= {lo}, got {v!r}")
+        require_count("dksyn", name, v, lo)
     if not (np.isfinite(tol) and tol >= 0):
         raise ValueError(f"dksyn: tol must be a non-negative number, got {tol!r}")
     unc, nd, ne = _channels(P, blk, nmeas, ncon, perf_block)

@@ -10,7 +10,7 @@ import numpy as np
 import scipy.linalg as sla
 import slycot
 
-from .budget import ComputationTimeout, as_deadline
+from .budget import ComputationTimeout, as_deadline, require_count
 
 
 class AssumptionError(ValueError):
@@ -107,6 +107,13 @@ def check_assumptions(P: ct.StateSpace, nmeas: int, ncon: int, tol: float = 1e-1
     ------
     AssumptionError
         Naming the first assumption that fails.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]], [[0.0, 0.0], [0.0, 0.1], [1.0, 0.0]])
+    >>> check_assumptions(P, 1, 1)["sigma_min_D12"]
+    0.1
     """
     A, B1, B2, C1, C2, D11, D12, D21, D22 = _partition(P, nmeas, ncon)
     n = A.shape[0]
@@ -244,14 +251,23 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
         When no admissible controller was found.
     dexlib.robust.budget.ComputationTimeout
         When the SLICOT calls together took longer than ``timeout`` seconds.
+
+    Examples
+    --------
+    x' = -x + w + u, z = [x; 0.1 u], y = x + w: unpacks as ``control.hinfsyn`` does.
+
+    >>> import control as ct
+    >>> P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]], [[0.0, 0.0], [0.0, 0.1], [1.0, 0.0]])
+    >>> K, CL, gam, rcond = hinfsyn(P, 1, 1)
+    >>> round(gam, 3), K.nstates
+    (0.1, 1)
     """
     P = _as_statespace(P, "hinfsyn")
     if P.nstates == 0:
         raise ValueError("hinfsyn: the plant is static (no states); a static H-infinity problem "
                          "needs no Riccati synthesis")
     for name, v in (("nmeas", nmeas), ("ncon", ncon)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-            raise ValueError(f"hinfsyn: {name} must be a positive integer, got {v!r}")
+        require_count("hinfsyn", name, v, 1)
     if gamma0 is not None and not (np.isfinite(gamma0) and gamma0 > 0):
         raise ValueError(f"hinfsyn: gamma0 must be a positive number or None, got {gamma0!r}")
     guard = as_deadline(timeout, "hinfsyn")
@@ -284,7 +300,17 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
 
 
 def hinfnorm(sys: ct.StateSpace, tol: float = 1e-6) -> tuple[float, float]:
-    """H-infinity norm and peak frequency (rad/s) of a stable system (SLICOT AB13DD)."""
+    """H-infinity norm and peak frequency (rad/s) of a stable system (SLICOT AB13DD).
+
+    Examples
+    --------
+    1 / (s^2 + 0.2 s + 1) peaks at 1 / (2 zeta sqrt(1 - zeta^2)) = 5.025 near 0.99 rad/s.
+
+    >>> import control as ct
+    >>> g, w = hinfnorm(ct.ss(ct.tf([1.0], [1.0, 0.2, 1.0])))
+    >>> round(g, 3), round(w, 3)
+    (5.025, 0.99)
+    """
     A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
     if A.shape[0] and np.linalg.eigvals(A).real.max() >= 0:
         return np.inf, np.nan

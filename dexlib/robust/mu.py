@@ -56,7 +56,15 @@ class FrequencyResponse:
 
 
 def freqresp(sys: ct.StateSpace, omega) -> np.ndarray:
-    """Frequency response (len(omega), p, m) of a state-space system at s = j omega."""
+    """Frequency response (len(omega), p, m) of a state-space system at s = j omega.
+
+    Examples
+    --------
+    >>> import control as ct, numpy as np
+    >>> H = freqresp(ct.ss(ct.tf([1.0], [1.0, 1.0])), [0.0, 1.0])
+    >>> H.shape, np.round(H[:, 0, 0], 3).tolist()
+    ((2, 1, 1), [(1+0j), (0.5-0.5j)])
+    """
     fr = FrequencyResponse(sys)
     out = np.empty((len(omega), sys.noutputs, sys.ninputs), complex)
     for k, w in enumerate(omega):
@@ -216,13 +224,17 @@ def upper_lmi(M, blocks, beta_hi: float | None = None, rtol: float = 1e-3, max_i
             warnings.simplefilter("ignore")
             try:
                 prob.solve(solver=cp.CLARABEL)
-            except cp.SolverError:
+            except (cp.SolverError, ValueError):   # ValueError: cvxpy's "data contains NaN or Inf"
                 return np.inf
         if prob.status not in ("optimal", "optimal_inaccurate"):
             return np.inf
         return _gevp_bound(Ms, blocks, Ds, Gs)
 
     hi = (beta_hi / scale) if beta_hi is not None else 1.0 + 1e-9
+    if hi > 2.0:
+        # mu(Ms) <= sigma_max(Ms) = 1; for a tiny M, beta_hi's absolute slack over its norm
+        # would overflow beta^2
+        hi = 1.0 + 1e-9
     lo = 0.0
     for _ in range(max_iter):
         if hi - lo <= rtol * hi:
@@ -521,6 +533,15 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
         unstable system without ``pointwise``.
     dexlib.robust.budget.ComputationTimeout
         When ``timeout`` runs out.
+
+    Examples
+    --------
+    A constant diagonal matrix and two complex scalars: mu is the largest entry.
+
+    >>> import numpy as np
+    >>> r = mussv(np.array([[0.5, 0.0], [0.0, 0.25]]), [[1, 0], [1, 0]])
+    >>> round(r.peak_upper, 6), round(r.peak_lower, 6)
+    (0.5, 0.5)
     """
     from .budget import as_deadline
     from .hinf import _as_statespace
@@ -549,7 +570,7 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
             lo, xl = _lower(M, pert, rng, mu_up=up, starts=24)
         up = max(up, lo)  # see the note in the system branch
         delta = bl.assemble(blocks, pert.values(xl)) if lo > 0 else None
-        return MuResult(None, np.array([up]), np.array([lo]), up, lo, None, delta, None,
+        return MuResult(None, np.array([up]), np.array([lo]), float(up), float(lo), None, delta, None,
                         np.array([sc.unpack(x)[0]]))
     bl.check_shape(np.zeros((M.noutputs, M.ninputs)), blocks)
     omega = default_omega(M) if omega is None else np.asarray(omega, float).ravel()

@@ -45,6 +45,13 @@ def balred(sys: ct.StateSpace, order: int, stab_tol: float = 0.0) -> Reduction:
     ------
     ValueError
         When ``order`` is smaller than the number of unstable modes.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> r = balred(ct.ss(ct.tf([1.0], [1, 3, 3, 1])), 2)
+    >>> r.K.nstates, bool(r.bound < 0.05)
+    (2, True)
     """
     Gs, Gu = stable_unstable(sys, stab_tol)
     nu = 0 if Gu is None else Gu.nstates

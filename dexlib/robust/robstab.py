@@ -16,7 +16,7 @@ import control as ct
 import numpy as np
 
 from . import blocks as bl
-from .budget import as_deadline
+from .budget import as_deadline, require_count
 from .certify import certified_upper
 from .hinf import _as_statespace
 from .mu import FrequencyResponse, MuResult, _lower, _Perturbation, mussv
@@ -100,14 +100,22 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
         one wants to compute), discrete-time, or a budget is not a positive count.
     dexlib.robust.budget.ComputationTimeout
         When ``timeout`` runs out.
+
+    Examples
+    --------
+    1 - d 2 / (s + 1) = 0 puts the pole at -1 + 2 d: stable for |d| < 0.5, a textbook margin.
+
+    >>> import control as ct
+    >>> r = robstab(ct.tf([2.0], [1.0, 1.0]), [[-1, 0]])
+    >>> r.certified, r.lower <= 0.5 <= r.upper, round(r.upper, 4)
+    (True, True, 0.5)
     """
     t0 = time.perf_counter()
     guard = as_deadline(timeout, "robstab")
     M = _as_statespace(M, "robstab")
     for name, v, lo in (("max_boxes", max_boxes, 1), ("max_intervals", max_intervals, 1),
                         ("directions", directions, 0)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
-            raise ValueError(f"robstab: {name} must be an integer >= {lo}, got {v!r}")
+        require_count("robstab", name, v, lo)
     if M.nstates and np.linalg.eigvals(np.asarray(M.A, float)).real.max() >= 0:
         raise ValueError("M is unstable: the nominal loop must be stable before its margin means anything")
     blocks = bl.parse_blk(blk)
@@ -320,7 +328,14 @@ def close_upper(M: ct.StateSpace, Delta) -> ct.StateSpace:
 
 def spectral_abscissa(M: ct.StateSpace, Delta) -> float:
     """Largest real part of the closed loop's poles for a constant Delta (inf if ill-posed;
-    -inf for a well-posed loop without states, which has no poles)."""
+    -inf for a well-posed loop without states, which has no poles).
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> spectral_abscissa(ct.ss(ct.tf([2.0], [1.0, 1.0])), [[0.25]])
+    -0.5
+    """
     try:
         Acl = close_upper(M, Delta)
     except ValueError:
