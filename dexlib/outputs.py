@@ -58,6 +58,21 @@ def readable(path: Path) -> bool:
         return False
 
 
+def _source(nb: Path) -> str:
+    """The code and text of a notebook's cells ('' when it does not parse)."""
+    import json
+    try:
+        return "\n".join("".join(c.get("source", "")) for c in json.loads(nb.read_text())["cells"])
+    except Exception:  # noqa: BLE001 - a damaged notebook names nothing; it is restored first
+        return ""
+
+
+def _names(source: str, stem: str) -> bool:
+    """Whether a notebook's source names an output by its stem, as a string literal or a file
+    name (a bare word such as 'bench' in prose does not count)."""
+    return any(f"{q}{stem}{e}" in source for q in ('"', "'", "/") for e in ('"', "'", "."))
+
+
 def _restore_from_git(path: Path, root: Path) -> bool:
     rel = path.relative_to(root).as_posix()
     out = subprocess.run(["git", "-C", str(root), "show", f"HEAD:{rel}"], capture_output=True)
@@ -74,6 +89,11 @@ def check(root: Path = ROOT, verbose: bool = True) -> list[str]:
     for folder, patterns in OUTPUTS:
         for pat in patterns:
             for path in sorted((root / folder).glob(pat)):
+                if path.name.startswith("."):
+                    if ".tmp" in path.name:     # left by a killed atomic write: never an output
+                        path.unlink()
+                        actions.append(f"{path.relative_to(root)}: temporary of a killed write, deleted")
+                    continue
                 if readable(path):
                     continue
                 if path.suffix == ".ipynb":
@@ -82,7 +102,11 @@ def check(root: Path = ROOT, verbose: bool = True) -> list[str]:
                                    + ("restored from git" if ok else "NOT restorable from git"))
                     continue
                 path.unlink()
-                named = [nb for nb in notebooks if path.stem in nb.read_text(errors="replace")]
+                # the PNG and PDF of a figure go together: a make rule may name only one of them
+                for twin in (path.with_suffix(".png"), path.with_suffix(".pdf")):
+                    if twin != path and path.suffix in (".png", ".pdf"):
+                        twin.unlink(missing_ok=True)
+                named = [nb for nb in notebooks if _names(_source(nb), path.stem)]
                 if not named and path.parent.name == "runs":
                     # run files are named by Scenario.run_id in code, not in the notebooks
                     named = [nb for nb in notebooks if nb.name[:2] in ("04", "05")]

@@ -11,8 +11,10 @@ nominal 0.5 kg object), the sensors, the logging and the failure statuses.  Ever
     f     = ForceOptimizer.solve(F, G, J_h, f_prev)     # QP (19)
     tau   = J_h^T f  -> MuJoCo ctrl -> mj_step
 
-A run never raises: it ends early with a ``status`` that says why (``dropped``, ``hit_palm``,
-``saturated``, ``nan``, ``qp_failed``, ``singular``) and keeps its data up to that point.
+A scenario that cannot run on its hand is refused before simulating (:func:`check_scenario`,
+``ValueError``); once started, a run never raises: it ends early with a ``status`` that says why
+(``dropped``, ``hit_palm``, ``saturated``, ``nan``, ``qp_failed``, ``singular``) and keeps its
+data up to that point.
 """
 from __future__ import annotations
 
@@ -78,7 +80,7 @@ class Scenario:
     tag: str = ""
 
     def __post_init__(self):
-        # canonical values (floats, tuples), so that equal scenarios are equal and hash alike
+        # canonical values (floats, tuples), so that equal scenarios are equal and get one run_id
         for name in ("mass_scale", "moi_scale", "duration", "ramp"):
             setattr(self, name, _finite(name, getattr(self, name)))
         for name in ("mass_scale", "moi_scale", "duration"):
@@ -271,6 +273,11 @@ def check_scenario(sc: Scenario, h: hand_mod.Hand) -> None:
 
 def run(sc: Scenario, progress=None) -> Run:
     """Simulate one scenario; never raises on a failing run (see the module docstring).
+
+    Raises
+    ------
+    ValueError
+        Before simulating, for a scenario that cannot run on its hand (:func:`check_scenario`).
 
     Returns
     -------

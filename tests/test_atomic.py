@@ -108,7 +108,7 @@ def test_damage_check_repairs_and_marks_for_rebuild(tmp_path):
     assert not (root / "figures" / "fig99_x.pdf").exists()
     assert not (root / "figures" / "data" / ".done-07").exists()
     assert (root / "figures" / "data" / "ok.csv").exists()
-    assert len(acts) == 3
+    assert len(acts) == 2     # the PDF went with its PNG
     assert outputs.check(root, verbose=False) == []      # nothing left to repair
 
 
@@ -118,3 +118,28 @@ def test_every_committed_output_is_readable():
     bad = [p for folder, pats in outputs.OUTPUTS for pat in pats for p in (ROOT / folder).glob(pat)
            if not outputs.readable(p)]
     assert bad == []
+
+
+def test_atomic_files_get_ordinary_permissions(tmp_path):
+    """mkstemp's 0600 must not leak into the outputs: a new file gets what open() would give."""
+    import os
+    umask = os.umask(0)
+    os.umask(umask)
+    p = atomic_write(tmp_path / "a.csv", lambda t: t.write_text("a\n1\n"))
+    assert p.stat().st_mode & 0o777 == 0o666 & ~umask
+
+
+def test_a_writer_that_renames_its_output_is_caught(tmp_path):
+    """np.savez adds .npz to a name without it: the target must not become an empty file."""
+    with pytest.raises(FileNotFoundError, match="wrote nothing"):
+        atomic_write(tmp_path / "K", lambda t: np.savez(t, a=np.zeros(2)))
+    assert not (tmp_path / "K").exists()
+
+
+def test_damage_check_deletes_temporaries_of_killed_writes(tmp_path):
+    root = tmp_path / "repo"
+    (root / "notebooks").mkdir(parents=True)
+    (root / "figures" / "data").mkdir(parents=True)
+    (root / "notebooks" / ".03_x.abcd.tmp.ipynb").write_text("{trunc")
+    acts = outputs.check(root, verbose=False)
+    assert acts and not (root / "notebooks" / ".03_x.abcd.tmp.ipynb").exists()

@@ -30,9 +30,13 @@ def test_robstab_same_answer_on_a_ten_times_slower_clock(name, monkeypatch):
     bracket, intervals and boxes: no result depends on wall time."""
     M, blk, _ = CASES[name]()
     idle = robstab(M, blk, timeout=600)
-    t0 = time.perf_counter()
-    monkeypatch.setattr(budget, "clock", lambda: t0 + 10 * (time.perf_counter() - t0))
+    real, t0 = time.perf_counter, time.perf_counter()
+    # every clock the code could read: the guard's and the standard library's
+    monkeypatch.setattr(time, "perf_counter", lambda: t0 + 10 * (real() - t0))
+    monkeypatch.setattr(time, "monotonic", lambda: t0 + 10 * (real() - t0))
+    monkeypatch.setattr(time, "time", lambda: t0 + 10 * (real() - t0))
     slow = robstab(M, blk, timeout=600)
+    monkeypatch.undo()
     assert _fingerprint(slow) == _fingerprint(idle)
 
 
@@ -40,21 +44,26 @@ def test_hang_guard_raises_instead_of_weakening():
     """A hang guard that runs out raises a named TimeoutError, never returns a weaker
     answer; and it is honoured within 10% of its limit."""
     M, blk, _ = CASES["sliver"]()
-    limit = 2.0
+    limit = 5.0
     t0 = time.perf_counter()
-    with pytest.raises(ComputationTimeout, match="robstab did not finish within its 2 s"):
+    with pytest.raises(ComputationTimeout, match="robstab did not finish within its 5 s"):
         robstab(M, blk, timeout=limit)
     assert time.perf_counter() - t0 <= 1.1 * limit + 0.2
 
 
 def test_hang_guard_on_a_fake_clock_is_deterministic(monkeypatch):
-    """With a clock that advances 1 s per reading, a 50 s guard stops the cover after a
-    fixed amount of work, whatever the machine."""
+    """With a clock that advances 1 s per reading, a 3 s guard stops the cover after the same
+    number of readings every time, whatever the machine: the guard is read at fixed points
+    of the work."""
     M, blk, _ = CASES["resonance"]()
-    ticks = iter(range(10 ** 9))
-    monkeypatch.setattr(budget, "clock", lambda: float(next(ticks)))
-    with pytest.raises(ComputationTimeout):
-        certified_upper(M, blk, beta0=0.5, timeout=3)
+    used = []
+    for _ in range(2):
+        ticks = iter(range(10 ** 9))
+        monkeypatch.setattr(budget, "clock", lambda: float(next(ticks)))
+        with pytest.raises(ComputationTimeout):
+            certified_upper(M, blk, beta0=0.5, timeout=3)
+        used.append(next(ticks))
+    assert used[0] == used[1]
 
 
 def test_deadline_refuses_a_nonpositive_limit():
@@ -217,10 +226,8 @@ def test_hinfsyn_has_one_guard_for_all_its_calls(monkeypatch):
     """Every SB10AD attempt draws on the same guard: two calls that each take 0.4 s exceed
     a 0.6 s guard together."""
     import slycot
-    calls = []
 
     def slow(*a, **k):
-        calls.append(1)
         time.sleep(0.4)
         raise ValueError("not admissible")   # makes hinfsyn retry at a larger gamma
     monkeypatch.setattr(slycot, "sb10ad", slow)

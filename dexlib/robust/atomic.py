@@ -47,12 +47,18 @@ def atomic_write(path: str | Path, write: Callable[[Path], object]) -> Path:
     fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}")
     os.close(fd)
     tmp = Path(name)
+    tmp.unlink()        # the name is ours; the writer creates the file (or fails to)
     try:
         write(tmp)
         if not tmp.exists():
-            raise FileNotFoundError(f"the writer of {path.name} wrote nothing to {tmp.name}")
+            raise FileNotFoundError(f"the writer of {path.name} wrote nothing to {tmp.name} (a writer "
+                                    f"that adds its own suffix needs a target with that suffix)")
         with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
+        # the permissions an ordinary open() would have given, or the old file's
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, path.stat().st_mode & 0o7777 if path.exists() else 0o666 & ~umask)
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)

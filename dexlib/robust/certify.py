@@ -16,12 +16,13 @@ every w, so the loop w = Delta z is stable for every Delta in the structure with
 ||Delta|| <= 1 / beta (M stable, small-mu theorem).
 
 What is certified, and what is not: the bound is proven in floating point, not in interval
-arithmetic.  An eigenvalue of the Hamiltonian counts as a crossing unless its distance from
-the imaginary axis exceeds 100 times its first-order error bound (condition number x eps x
-||H||, see :func:`crossings`); a false crossing only shortens an interval.  Each interval
-ends that error bound (at least ``POSITION_RTOL``) before its crossing and is also sampled at
+arithmetic.  An eigenvalue of the Hamiltonian within 1e-8 (relative) of the imaginary axis
+is a crossing; one between 1e-8 and 1e-5 of it is a crossing unless its distance exceeds 10
+times its first-order error bound (condition number x eps x ||H||, see :func:`crossings`);
+one farther away is not.  A false crossing only shortens an interval.  Each interval ends
+that error bound (at least ``POSITION_RTOL``) before its crossing and is also sampled at
 interior points.  First-order perturbation bounds are estimates, not proofs; the safety
-factor 100 is what stands between them and a missed crossing.
+factor (``crossings(safety=10)``) is what stands between them and a missed crossing.
 
 Every budget is a count (intervals, scaling optimizations per interval), so the answer does
 not depend on the machine's speed; a ``timeout`` only guards against a hang, and raises.
@@ -203,7 +204,7 @@ def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: flo
             for p in pts:
                 if p not in Mw:
                     Mw[p] = fr(p)
-            b, x = _common_upper(sc, [Mw[p] for p in pts], x, beta / (1 + slack))
+            b, x = _common_upper(sc, [Mw[p] for p in pts], x, beta / (1 + slack), guard)
             if b >= beta:
                 if not adaptive:
                     cov.fail_omega, cov.fail_bound = w, b
@@ -265,16 +266,16 @@ def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: flo
     return cov
 
 
-def _common_upper(sc: _Scaling, Ms, x0, target: float):
+def _common_upper(sc: _Scaling, Ms, x0, target: float, guard=None):
     """One scalar D-G scaling for all the matrices Ms: minimizes the largest of their bounds,
     but not below ``target`` (no reason to drive G to extremes once that is reached)."""
     if x0 is None:
         x0 = np.zeros(sc.nx)
     t2 = target ** 2
     if len(Ms) == 1:
-        b, x = _satisfice(Ms[0], sc, x0, t2)
+        b, x = _satisfice(Ms[0], sc, x0, t2, guard)
         if b >= target:
-            b, x = _upper_fast(Ms[0], sc, x)
+            b, x = _upper_fast(Ms[0], sc, x, guard=guard)
         if b >= target:
             return b, x
     if sc.nx == 0:
@@ -286,6 +287,8 @@ def _common_upper(sc: _Scaling, Ms, x0, target: float):
     def vg(z):
         """(values, gradients) of every point's bound at z, computed once per iterate."""
         key = z.tobytes()
+        if guard is not None:
+            guard.check()
         if key not in last:
             last.clear()
             last[key] = [sc.value_grad(z[:-1], Mi) for Mi in Ms]
@@ -309,7 +312,7 @@ def _common_upper(sc: _Scaling, Ms, x0, target: float):
     return float(np.sqrt(max(v, 0.0))), x
 
 
-def _satisfice(M, sc: _Scaling, x0, t2: float):
+def _satisfice(M, sc: _Scaling, x0, t2: float, guard=None):
     """Scalar D-G scalings with bound below sqrt(t2), stopping as soon as there (L-BFGS on
     max(beta^2, t2)): fewer iterations, and no G driven to extremes."""
     import scipy.optimize as so
@@ -317,6 +320,8 @@ def _satisfice(M, sc: _Scaling, x0, t2: float):
         return float(np.sqrt(max(sc.value_grad(x0, M)[0], 0.0))), x0
 
     def f(x):
+        if guard is not None:
+            guard.check()
         v, g = sc.value_grad(x, M)
         return (t2, np.zeros_like(g)) if v <= t2 else (v, g)
     v0 = sc.value_grad(x0, M)[0]

@@ -459,15 +459,16 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
 
 
 def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk, omega=None,
-             certify: bool = False, timeout: float | None = None) -> pd.DataFrame:
+             certify: bool = False, timeout: float | None = None,
+             perf_block: bool | None = None) -> pd.DataFrame:
     """Robust performance of several controllers of one generalized plant, side by side: peak
     mu of F_l(P, K) with the real blocks relaxed to complex (what D-K minimizes) and as they
     are (mixed mu, what D-G-K minimizes: upper and lower bound on the grid), and with
     ``certify`` the mixed-mu level proven over the whole frequency axis
     (:func:`dexlib.robust.certify.certified_upper`; NaN where its count budget ended it;
-    ``timeout`` is a hang guard that raises)."""
+    ``timeout`` is a hang guard that raises; ``perf_block`` as in :func:`dksyn`)."""
     from .certify import certified_upper
-    unc, nd, ne = _channels(P, blk, nmeas, ncon)
+    unc, nd, ne = _channels(P, blk, nmeas, ncon, perf_block)
     rows_c, rows_m = analysis_blk(unc, nd, ne), analysis_blk(unc, nd, ne, mixed=True)
     out = []
     for name, K in controllers.items():

@@ -45,14 +45,14 @@ class FrequencyResponse:
             self.I = np.eye(self.n)
 
     def __call__(self, w: float) -> np.ndarray:
-        import scipy.linalg as sla
         if self.n == 0 or np.isinf(w):
             return self.D.copy()
-        with warnings.catch_warnings():
-            # slow weight poles beside fast ones make (j w I - A) ill-conditioned; the solve is
-            # still accurate to the system's own conditioning
-            warnings.simplefilter("ignore", sla.LinAlgWarning)
-            return self.C @ sla.solve(1j * w * self.I - self.H, self.B) + self.D
+        # numpy's solve, not scipy's: the same LAPACK LU (bit-identical results here), but
+        # scipy 1.17's batched path was seen to take 16 ms per 2 x 2 solve on a loaded machine
+        # (its BLAS threads contending with the load), 140 times numpy's.  Slow weight poles
+        # beside fast ones make (j w I - A) ill-conditioned; the solve is still accurate to
+        # the system's own conditioning.
+        return self.C @ np.linalg.solve(1j * w * self.I - self.H, self.B) + self.D
 
 
 def freqresp(sys: ct.StateSpace, omega) -> np.ndarray:
@@ -142,8 +142,10 @@ class _Scaling:
         return lmax, grad
 
 
-def _upper_fast(M, sc: _Scaling, x0=None, maxiter: int = 200):
+def _upper_fast(M, sc: _Scaling, x0=None, maxiter: int = 200, guard=None):
     def f(x):
+        if guard is not None:   # one optimization can take seconds on a loaded machine
+            guard.check()
         v, g = sc.value_grad(x, M)
         # beta^2 <= 0 already proves mu = 0 (it is unbounded below where G can grow): stop there
         return (0.0, np.zeros_like(g)) if v <= 0 else (v, g)
@@ -172,7 +174,8 @@ def _upper_fast(M, sc: _Scaling, x0=None, maxiter: int = 200):
     return float(np.sqrt(max(val, 0.0))), x
 
 
-def upper_lmi(M, blocks, beta_hi: float | None = None, rtol: float = 1e-3, max_iter: int = 40):
+def upper_lmi(M, blocks, beta_hi: float | None = None, rtol: float = 1e-3, max_iter: int = 40,
+              guard=None):
     """The D-G upper bound with full Hermitian D_i, G_i on repeated scalar blocks, by
     bisection on beta of an LMI feasibility problem (cvxpy + Clarabel).
 
@@ -239,6 +242,8 @@ def upper_lmi(M, blocks, beta_hi: float | None = None, rtol: float = 1e-3, max_i
     for _ in range(max_iter):
         if hi - lo <= rtol * hi:
             break
+        if guard is not None:
+            guard.check()
         mid = 0.5 * (lo + hi)
         b = certified(mid)
         if b <= mid * (1 + 1e-6):
@@ -497,6 +502,17 @@ class MuResult:
     delta_omega: float | None           #: the frequency at which ``delta`` does that
     dscales: np.ndarray = field(default=None, repr=False)  #: per frequency, d_i of each block (last = 1)
 
+    def __str__(self):
+        def at(w):
+            if w is None:
+                return ""
+            return " at w = inf (M(j inf) = D: the loop loses well-posedness)" if np.isinf(w) else f" at {w:.4g} rad/s"
+        s = f"mu <= {self.peak_upper:.4g}{at(self.peak_omega)}"
+        if self.peak_lower > 0:
+            s += (f"; mu >= {self.peak_lower:.4g}: a Delta of norm {1 / self.peak_lower:.4g} makes "
+                  f"I - M Delta singular{at(self.delta_omega)}")
+        return s
+
 
 def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int = 0,
           peak_search: bool = True, timeout=None, pointwise: bool = False) -> MuResult:
@@ -542,6 +558,9 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
     >>> r = mussv(np.array([[0.5, 0.0], [0.0, 0.25]]), [[1, 0], [1, 0]])
     >>> round(r.peak_upper, 6), round(r.peak_lower, 6)
     (0.5, 0.5)
+    >>> import control as ct
+    >>> print(mussv(ct.tf([2.0], [1.0, 1.0]), [[-1, 0]], [0.0, 1.0]))
+    mu <= 2 at 0 rad/s; mu >= 2: a Delta of norm 0.5 makes I - M Delta singular at 0 rad/s
     """
     from .budget import as_deadline
     from .hinf import _as_statespace
@@ -564,7 +583,7 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
         bl.check_shape(M, blocks)
         up, x = _upper_fast(M, sc)
         if refine:
-            up = min(up, upper_lmi(M, blocks, beta_hi=up * (1 + 1e-9) + 1e-14))
+            up = min(up, upper_lmi(M, blocks, beta_hi=up * (1 + 1e-9) + 1e-14, guard=guard))
         lo, xl = (0.0, None)
         if lower:
             lo, xl = _lower(M, pert, rng, mu_up=up, starts=24)
@@ -584,11 +603,11 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
     xs = [None] * len(omega)
     x = None
     for k in range(len(omega)):
-        guard.check()
-        up[k], x = _upper_fast(H[k], sc, x)
+        up[k], x = _upper_fast(H[k], sc, x, guard=guard)
         ds[k] = sc.unpack(x)[0]
     if lower == "peak":  # only where it matters: near the largest upper bounds
         for k in np.argsort(up)[::-1][:3]:
+            guard.check()
             lo[k], xs[k] = _lower(H[k], pert, rng, None, up[k], starts=4)
     elif lower:
         xw = None
@@ -603,6 +622,7 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
     if lower is True and peak_search:
         # Look harder near the largest upper bounds, and between grid points around them.
         for k in np.argsort(up)[::-1][:3]:
+            guard.check()
             l2, x2 = _lower(H[k], pert, rng, xs[k], up[k], starts=12)
             if l2 > lo[k]:
                 lo[k], xs[k] = l2, x2
@@ -619,7 +639,7 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
             if kp in done:
                 break
             done.add(kp)
-            up[kp] = min(up[kp], upper_lmi(H[kp], blocks, beta_hi=up[kp] * (1 + 1e-9) + 1e-14))
+            up[kp] = min(up[kp], upper_lmi(H[kp], blocks, beta_hi=up[kp] * (1 + 1e-9) + 1e-14, guard=guard))
         kp = int(np.argmax(up))
         peak_w = omega[kp]
     peak_up = float(up.max())
@@ -634,7 +654,7 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
     # omega = infinity: M(j inf) = D, where the loop can lose well-posedness.
     Dm = np.asarray(M.D, complex)
     if np.any(Dm):
-        inf = mussv(Dm, blk, refine=refine, lower=lower, seed=seed)
+        inf = mussv(Dm, blk, refine=refine, lower=lower, seed=seed, timeout=guard)
         if inf.peak_upper > peak_up:
             peak_up, peak_w = inf.peak_upper, np.inf
         if inf.peak_lower > peak_lo:
