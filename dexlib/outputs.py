@@ -103,8 +103,8 @@ def check(root: Path = ROOT, verbose: bool = True) -> list[str]:
                     continue
                 path.unlink()
                 # the PNG and PDF of a figure go together: a make rule may name only one of them
-                for twin in (path.with_suffix(".png"), path.with_suffix(".pdf")):
-                    if twin != path and path.suffix in (".png", ".pdf"):
+                if path.suffix in (".png", ".pdf"):
+                    for twin in (path.with_suffix(".png"), path.with_suffix(".pdf")):
                         twin.unlink(missing_ok=True)
                 named = [nb for nb in notebooks if _names(_source(nb), path.stem)]
                 if not named and path.parent.name == "runs":

@@ -36,6 +36,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from . import blocks as bl
+from .interconnect import as_statespace
 from .budget import Deadline, as_deadline
 from .mu import FrequencyResponse, _Scaling, _upper_fast, popov_matrix, scaled_lmax
 
@@ -179,8 +180,7 @@ def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: flo
     >>> certified_upper(M, [[-1, 0]], beta=2.05).certified, certified_upper(M, [[-1, 0]], beta=1.95).certified
     (True, False)
     """
-    from .hinf import _as_statespace
-    M = _as_statespace(M, "certified_upper")
+    M = as_statespace(M, "certified_upper")
     blocks = bl.parse_blk(blk)
     sc = _Scaling(blocks)
     bl.check_shape(np.zeros((M.noutputs, M.ninputs)), blocks)

@@ -26,7 +26,7 @@ from . import blocks as bl
 from . import gscale as gs
 from .dscale import fit_magnitude, scaling_system
 from .hinf import hinfnorm, hinfsyn
-from .interconnect import lft_lower
+from .interconnect import as_statespace, lft_lower
 from .mu import default_omega, freqresp, mussv
 
 
@@ -377,8 +377,7 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
     AssumptionError, RuntimeError
         From the H-infinity steps (see :func:`dexlib.robust.hinf.hinfsyn`).
     """
-    from .hinf import _as_statespace
-    P = _as_statespace(P, "dksyn")
+    P = as_statespace(P, "dksyn")
     from .budget import require_count
     for name, v, lo in (("max_iter", max_iter, 0), ("fit_order", fit_order, 0), ("window", window, 1),
                         ("g_order", g_order, 0)):

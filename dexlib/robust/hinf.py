@@ -11,6 +11,7 @@ import scipy.linalg as sla
 import slycot
 
 from .budget import ComputationTimeout, as_deadline, require_count
+from .interconnect import as_statespace
 
 
 class AssumptionError(ValueError):
@@ -63,27 +64,6 @@ def _check_ranks(D12, D21, tol: float = 1e-12):
         raise AssumptionError(f"(A2) D21 ({D21.shape[0]}x{D21.shape[1]}) does not have full row rank: "
                               f"every measurement needs noise")
     return s12, s21
-
-
-def _as_statespace(sys, who: str) -> ct.StateSpace:
-    """A continuous-time StateSpace from a StateSpace or TransferFunction.
-
-    Raises
-    ------
-    ValueError
-        For a discrete-time system (this package's analysis is continuous-time only: the
-        frequency axis, stability and synthesis of a discrete system differ), or anything
-        that is not a python-control LTI system.
-    """
-    if isinstance(sys, ct.TransferFunction):
-        sys = ct.ss(sys)
-    if not isinstance(sys, ct.StateSpace):
-        raise ValueError(f"{who}: expected a control.StateSpace or TransferFunction, got {type(sys).__name__}")
-    if sys.dt not in (0, None):
-        raise ValueError(f"{who}: the system is discrete-time (dt = {sys.dt}); only continuous-time "
-                         f"systems are supported (convert with control.d2c, or analyse the sampled "
-                         f"loop by its continuous equivalent)")
-    return sys
 
 
 def check_assumptions(P: ct.StateSpace, nmeas: int, ncon: int, tol: float = 1e-12) -> dict:
@@ -262,7 +242,7 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
     >>> round(gam, 3), K.nstates
     (0.1, 1)
     """
-    P = _as_statespace(P, "hinfsyn")
+    P = as_statespace(P, "hinfsyn")
     if P.nstates == 0:
         raise ValueError("hinfsyn: the plant is static (no states); a static H-infinity problem "
                          "needs no Riccati synthesis")

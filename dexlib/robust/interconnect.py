@@ -5,6 +5,27 @@ import control as ct
 import numpy as np
 
 
+def as_statespace(sys, who: str) -> ct.StateSpace:
+    """A continuous-time StateSpace from a StateSpace or TransferFunction.
+
+    Raises
+    ------
+    ValueError
+        For a discrete-time system (this package's analysis is continuous-time only: the
+        frequency axis, stability and synthesis of a discrete system differ), or anything
+        that is not a python-control LTI system.
+    """
+    if isinstance(sys, ct.TransferFunction):
+        sys = ct.ss(sys)
+    if not isinstance(sys, ct.StateSpace):
+        raise ValueError(f"{who}: expected a control.StateSpace or TransferFunction, got {type(sys).__name__}")
+    if sys.dt not in (0, None):
+        raise ValueError(f"{who}: the system is discrete-time (dt = {sys.dt}); only continuous-time "
+                         f"systems are supported (convert with control.d2c, or analyse the sampled "
+                         f"loop by its continuous equivalent)")
+    return sys
+
+
 def lft_lower(P: ct.StateSpace, K: ct.StateSpace, ny: int, nu: int) -> ct.StateSpace:
     """Lower LFT of state-space systems, with well-posedness checked.
 

@@ -26,6 +26,7 @@ import numpy as np
 import scipy.optimize as so
 
 from . import blocks as bl
+from .interconnect import as_statespace
 
 
 # --------------------------------------------------------------------------------------
@@ -563,11 +564,10 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
     mu <= 2 at 0 rad/s; mu >= 2: a Delta of norm 0.5 makes I - M Delta singular at 0 rad/s
     """
     from .budget import as_deadline
-    from .hinf import _as_statespace
     guard = as_deadline(timeout, "mussv")
     blocks = bl.parse_blk(blk)
     if isinstance(M, (ct.StateSpace, ct.TransferFunction)):
-        M = _as_statespace(M, "mussv")
+        M = as_statespace(M, "mussv")
         if not all(np.all(np.isfinite(np.asarray(X, float))) for X in (M.A, M.B, M.C, M.D)):
             raise ValueError("mussv: the system's matrices must be finite")
         if M.nstates and not pointwise and np.linalg.eigvals(np.asarray(M.A, float)).real.max() >= 0:

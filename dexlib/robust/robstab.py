@@ -18,7 +18,7 @@ import numpy as np
 from . import blocks as bl
 from .budget import as_deadline, require_count
 from .certify import certified_upper
-from .hinf import _as_statespace
+from .interconnect import as_statespace
 from .mu import FrequencyResponse, MuResult, _lower, _Perturbation, mussv
 
 
@@ -112,7 +112,7 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
     """
     t0 = time.perf_counter()
     guard = as_deadline(timeout, "robstab")
-    M = _as_statespace(M, "robstab")
+    M = as_statespace(M, "robstab")
     for name, v, lo in (("max_boxes", max_boxes, 1), ("max_intervals", max_intervals, 1),
                         ("directions", directions, 0)):
         require_count("robstab", name, v, lo)
