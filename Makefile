@@ -4,7 +4,7 @@ STAMP   := .venv/.stamp-env
 NB      := $(sort $(wildcard notebooks/*.ipynb))
 export MUJOCO_GL ?= egl
 
-.PHONY: env test figures pipeline check-outputs notebooks bench clean keyframes
+.PHONY: env test figures pipeline check-outputs notebooks bench clean keyframes redesign
 
 env: $(STAMP)
 
@@ -75,6 +75,13 @@ $(DONE)04: notebooks/04_planar_manipulation.ipynb $(DONE)03 $(SRC) | $(STAMP)
 $(DONE)05: notebooks/05_3d_manipulation.ipynb $(DONE)03 $(SRC) | $(STAMP)
 	$(call run_nb,$<)
 	@touch $@
+
+# Redesign the controllers (K_2d, K_2d_dksyn, K_3d, K_2d_nofl) on this machine and rerun
+# everything after them.  D-K on this plant depends on floating-point rounding, so the
+# controllers can differ from the committed ones; without this target the notebooks keep them.
+redesign: $(STAMP)
+	rm -f $(DONE)03 $(DONE)04 $(DONE)05
+	DEXROBUST_REDESIGN=1 $(MAKE) --no-print-directory figures
 
 bench: $(STAMP)
 	$(PY) -m dexlib.bench

@@ -66,6 +66,15 @@ def closed_loop_benchmarks() -> list[tuple[str, float, int]]:
     return out
 
 
+def tuning_benchmarks() -> list[tuple[str, float, int]]:
+    """What one slider change of notebook 02's panel costs: a nominal H-infinity design and its
+    step response (target: under 1 s on 2 cores)."""
+    from . import MODELS, lft, reference, tuning
+    G = lft.load_plant(MODELS / "controllers" / "plant_2d.npz")
+    step = reference.PLANAR_GOAL - reference.PLANAR_START
+    return [("nominal_design_planar", _median(lambda: tuning.nominal_design(G, step=step), 3), 3)]
+
+
 def main():
     from . import MODELS, lft, plant as pl
     from .design import nominal_floor, scale_performance, uncertainty_loop
@@ -121,8 +130,9 @@ def main():
         print(f"certified robstab, {name}: {t_rs:.1f} s; {r.lower:.4f} <= k <= {r.upper:.4f} "
               f"(gap {r.gap:.4f}, {r.intervals} intervals, {r.boxes} boxes)   target < 30 s")
         rows.append((f"robstab_certified_{name}", t_rs, 1))
-    targets = dict(qp_fast_planar=1e-4, control_step_planar=2e-4, closed_loop_run_5s_planar=2.0)
-    for name, med, n in closed_loop_benchmarks():
+    targets = dict(qp_fast_planar=1e-4, control_step_planar=2e-4, closed_loop_run_5s_planar=2.0,
+                   nominal_design_planar=1.0)
+    for name, med, n in closed_loop_benchmarks() + tuning_benchmarks():
         tgt = f"   target < {targets[name] * 1e3:g} ms" if name in targets else ""
         print(f"{name}: median {med * 1e3:.3f} ms over {n}{tgt}")
         rows.append((name, med, n))

@@ -3,7 +3,6 @@ the table of each claim beside our number.  Runs come from :mod:`dexlib.sim`, me
 :mod:`dexlib.metrics`; this module only composes them."""
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -13,30 +12,144 @@ from . import metrics, sim
 from .reference import HAND3D_GOAL, HAND3D_START
 from .robust.atomic import atomic_write
 
-#: (case, scenario, the paper's settling time in s, figure)
+#: The controller rows of the comparison: key -> (label, the change from the paper's
+#: configuration as printed, "" for none).  The key is the scenario's controller, with "+psi"
+#: where QP (19) weighs Psi per channel instead of uniformly (:func:`row_key`).
+ROWS = {
+    "dual_stage": ("dual-stage (K_2d)", ""),
+    "dual_stage+psi": ("dual-stage, per-channel Psi", "per-channel Psi weighting in QP (19)"),
+    "dual_stage_dksyn": ("dual-stage, dksyn-defaults K", "the dksyn-defaults design instead of K_2d"),
+    "robust_no_fl": ("robust without FL", ""),
+    "robust_no_fl+psi": ("robust without FL, per-channel Psi", "per-channel Psi weighting in QP (19)"),
+    "dob": ("DOB as printed", ""),
+    "dob_accel": ("DOB, acceleration units", "u read as an acceleration (F = M_bar u + N_bar)"),
+    "dob_stable": ("DOB, standard observer law", "standard observer law, acceleration units"),
+    "dob_retuned": ("DOB retuned", "k1, k2, Q retuned for this hand (dexlib.baselines)"),
+    "mic": ("MIC as printed", ""),
+    "mic_retuned": ("MIC retuned", "K^d, B^d, I^d retuned for this hand (dexlib.baselines)"),
+}
+#: The family each row belongs to (the claims compare against the best row of each).
+FAMILY = {k: ("dual_stage" if k.startswith("dual_stage") else "robust_no_fl" if k.startswith("robust_no_fl")
+              else "dob" if k.startswith("dob") else "mic") for k in ROWS}
+SEARCH_CSV = "baseline_search.csv"
+
+
+def row_key(sc: sim.Scenario) -> str:
+    """The :data:`ROWS` key of a scenario."""
+    return sc.controller + ("+psi" if sc.qp_weight == "per_channel" else "")
+
+
+def retuned_gains(controller: str) -> tuple:
+    """The gains the stated search chose (``figures/data/baseline_search.csv``, notebook 04).
+
+    Raises
+    ------
+    FileNotFoundError
+        When the search has not been run (``make figures``).
+    """
+    from .baselines import best_gains
+    from .figures import DATA
+    path = DATA / SEARCH_CSV
+    if not path.exists():
+        raise FileNotFoundError(f"{path.name} is missing: run notebook 04 (make figures) for the retuned gains")
+    tab = pd.read_csv(path)
+    return best_gains(tab[tab["controller"] == controller].reset_index(drop=True))
+
+
+def scenario(key: str, mass_scale: float = 0.8, moi_scale: float = 1.5, **kw) -> sim.Scenario:
+    """The scenario of a :data:`ROWS` row on a true object (the paper's -20% mass, +50% MoI by
+    default); keyword arguments go to :class:`dexlib.sim.Scenario`."""
+    if key not in ROWS:
+        raise ValueError(f"unknown row {key!r}; the rows are {tuple(ROWS)}")
+    controller = key.removesuffix("+psi")
+    qp = "per_channel" if key.endswith("+psi") else "paper"
+    if controller in ("dob_retuned", "mic_retuned") and "gains" not in kw:
+        kw["gains"] = retuned_gains(controller)
+    return sim.Scenario(controller, mass_scale, moi_scale, qp_weight=qp, **kw)
+
+
+#: (case, row, true mass scale, the paper's settling time in s, figure): the paper's cases
 PAPER_CASES = [
-    ("dual-stage, -20% mass, +50% MoI", sim.Scenario("dual_stage", 0.8, 1.5), 0.91, "Figs. 5, 6"),
-    ("robust without FL, -20% mass, +50% MoI", sim.Scenario("robust_no_fl", 0.8, 1.5), 1.6836, "Fig. 7"),
-    ("DOB (as printed), -20% mass, +50% MoI", sim.Scenario("dob", 0.8, 1.5), 3.3321, "Fig. 9"),
-    ("DOB (standard observer), -20% mass, +50% MoI", sim.Scenario("dob_stable", 0.8, 1.5), 3.3321, "Fig. 9"),
-    ("MIC, -20% mass, +50% MoI", sim.Scenario("mic", 0.8, 1.5), 3.6097, "Fig. 10"),
-    ("dual-stage, -40% mass, +50% MoI", sim.Scenario("dual_stage", 0.6, 1.5), 1.6804, "Fig. 11"),
+    ("dual-stage, -20% mass, +50% MoI", "dual_stage", 0.8, 0.91, "Figs. 5, 6"),
+    ("robust without FL, -20% mass, +50% MoI", "robust_no_fl", 0.8, 1.6836, "Fig. 7"),
+    ("DOB, -20% mass, +50% MoI", "dob", 0.8, 3.3321, "Fig. 9"),
+    ("MIC, -20% mass, +50% MoI", "mic", 0.8, 3.6097, "Fig. 10"),
+    ("dual-stage, -40% mass, +50% MoI", "dual_stage", 0.6, 1.6804, "Fig. 11"),
 ]
 
 #: Fig. 12: the 3D task, -20% mass, +50% MoI (the paper: max settling 1.1064 s).
 SCENARIO_3D = sim.Scenario("dual_stage", 0.8, 1.5, model="hand3d.xml",
                            start=tuple(HAND3D_START), goal=tuple(HAND3D_GOAL), duration=3.0)
 
-GRID_CONTROLLERS = ("dual_stage", "robust_no_fl", "dob", "dob_stable", "mic")
+#: the rows run on the robustness grid (the DOB variants that fail at the nominal object are
+#: reported in the paper's cases only)
+GRID_ROWS = ("dual_stage", "dual_stage+psi", "dual_stage_dksyn", "robust_no_fl", "robust_no_fl+psi",
+             "dob", "dob_retuned", "mic", "mic_retuned")
 GRID_MASS = (0.6, 0.8, 1.0, 1.2, 1.4)
 GRID_MOI = (0.5, 1.0, 1.5)
+
+#: External wrench during a hold of the nominal object at the start pose (issue: disturbance
+#: rejection, design goal 2 of Sec. IV): 1 N down and 20 N mm about z, from t = 0.5 s, for
+#: 0.1 s (pulse) or to the end (push).
+WRENCH = (0.0, -1.0, 0.02)
+DISTURBANCES = {"pulse": (0.5, 0.1), "push": (0.5, 5.5)}
+DISTURBANCE_DURATION = 6.0
+
+#: The 1.62x box (issue: beyond the box): mass +-65%, MoI +-81% (1.62 x 40% and 50%).
+BEYOND_MASS = (0.35, 1.0, 1.65)
+BEYOND_MOI = (0.19, 1.0, 1.81)
+
+#: A task where theta is the binding channel: a 15 deg turn in place (x and y stay).
+THETA_TASK_DEG = 15.0
+THETA_MOI = (0.5, 0.75, 1.0, 1.25, 1.5)
+
+
+def settling_band(start, goal) -> np.ndarray:
+    """Per channel, the 5% band (footnote 1) of the paper's step from ``start`` to ``goal``."""
+    return metrics.SETTLING_THRESHOLD * np.abs(np.asarray(goal, float) - np.asarray(start, float))
+
+
+def disturbance_scenarios(rows=None) -> list:
+    """Every row holding the nominal object at the start pose under each disturbance."""
+    start = tuple(sim.Scenario().start)
+    return [scenario(k, 1.0, 1.0, goal=start, duration=DISTURBANCE_DURATION, wrench=(t0, dur) + WRENCH)
+            for k in (rows or [r for r in ROWS]) for t0, dur in DISTURBANCES.values()]
+
+
+def disturbance_summary(r: sim.Run) -> dict:
+    """One row of ``disturbance.csv``: the run's status and :func:`dexlib.metrics.disturbance_metrics`
+    with the bands of the paper's task (5% of its step per channel)."""
+    sc = r.scenario
+    t0, dur = sc.wrench[0], sc.wrench[1]
+    kind = next(k for k, v in DISTURBANCES.items() if v == (t0, dur))
+    band = settling_band(sim.Scenario().start, sim.Scenario().goal)
+    row = dict(run_id=sc.run_id, row=row_key(sc), disturbance=kind, status=r.status,
+               t_end_s=float(r.df["t"].iloc[-1]) if len(r.df) else 0.0)
+    # a pulse is recovered from once it has ended, a push (to the end of the record) while it acts
+    t_from = t0 + dur if kind == "pulse" else t0
+    row.update(metrics.disturbance_metrics(r.df, sim.POSE_2D, sc.goal, t0, t_from, band, ok=r.status == "ok"))
+    return row
+
+
+def theta_task_scenarios(rows=("dual_stage", "dual_stage+psi", "dob_retuned", "mic", "mic_retuned")) -> list:
+    """The 15 deg turn in place on the nominal mass, along the MoI axis."""
+    start = np.array(sim.Scenario().start)
+    goal = start + np.array([0.0, 0.0, np.deg2rad(THETA_TASK_DEG)])
+    return [scenario(k, 1.0, i, goal=tuple(goal)) for k in rows for i in THETA_MOI]
+
+
+def beyond_box_scenarios(rows=("dual_stage", "dual_stage+psi")) -> list:
+    """The corners and edge midpoints of the 1.62x box, with the paper's step and with the
+    0.5 s smoothed step."""
+    pts = [(m, i) for m in BEYOND_MASS for i in BEYOND_MOI if (m, i) != (1.0, 1.0)]
+    return [scenario(k, m, i, ramp=ramp) for k in rows for ramp in (0.0, 0.5) for m, i in pts]
 
 
 def summarize(r: sim.Run) -> dict:
     """One row of ``settling_times.csv``: the scenario, the status and the run's metrics."""
     sc = r.scenario
     pose = sim.POSE_2D if "theta" in r.df.columns else sim.POSE_3D
-    row = dict(run_id=sc.run_id, controller=sc.controller, mass_scale=sc.mass_scale,
+    row = dict(run_id=sc.run_id, row=row_key(sc), controller=sc.controller, mass_scale=sc.mass_scale,
                moi_scale=sc.moi_scale, qp_weight=sc.qp_weight, noise_pos_m=sc.noise[0],
                noise_rot_rad=sc.noise[1], ramp_s=sc.ramp, duration_s=sc.duration,
                status=r.status, t_end_s=float(r.df["t"].iloc[-1]) if len(r.df) else 0.0)
@@ -44,80 +157,116 @@ def summarize(r: sim.Run) -> dict:
     return row
 
 
+def _run_one(sc: sim.Scenario, save: bool) -> dict:
+    r = sim.run(sc)
+    if save:
+        sim.save_run(r)
+    return summarize(r)
+
+
 def run_many(scenarios, save_runs: bool = True, progress: bool = True,
-             cache: str | Path | None = None, rerun: bool = True) -> pd.DataFrame:
+             cache: str | Path | None = None, rerun: bool = True, workers: int = 1) -> pd.DataFrame:
     """Run each scenario (tqdm progress), save each run's CSV when ``save_runs``, and return
-    one :func:`summarize` row per run.
+    one :func:`summarize` row per run, in the order of ``scenarios``.
 
     With a ``cache`` (a CSV of earlier summaries) and ``rerun`` False, scenarios whose run_id
     is in the cache are taken from it instead of being simulated; with ``rerun`` True every
-    scenario is simulated and the cache is rewritten.
+    scenario is simulated and the cache is rewritten.  ``workers`` > 1 simulates in that many
+    processes; every run is independent and seeded by its scenario, so the rows are the same.
     """
     from tqdm.auto import tqdm
+    scenarios = list(scenarios)
     cached = None
     if cache is not None and not rerun and Path(cache).exists():
         cached = pd.read_csv(cache).set_index("run_id", drop=False)
-    rows = []
-    for sc in tqdm(list(scenarios), disable=not progress, desc="runs"):
+    rows = [None] * len(scenarios)
+    todo = []
+    for k, sc in enumerate(scenarios):
         if cached is not None and sc.run_id in cached.index:
-            rows.append(cached.loc[sc.run_id].to_dict())
-            continue
-        r = sim.run(sc)
-        if save_runs:
-            sim.save_run(r)
-        rows.append(summarize(r))
+            rows[k] = cached.loc[sc.run_id].to_dict()
+        else:
+            todo.append(k)
+    bar = tqdm(total=len(todo), disable=not progress or not todo, desc="runs")
+    if workers > 1 and len(todo) > 1:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+        with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as ex:
+            futs = {k: ex.submit(_run_one, scenarios[k], save_runs) for k in todo}
+            for k, f in futs.items():
+                rows[k] = f.result()
+                bar.update(1)
+    else:
+        for k in todo:
+            rows[k] = _run_one(scenarios[k], save_runs)
+            bar.update(1)
+    bar.close()
     out = pd.DataFrame(rows)
     if cache is not None and (rerun or cached is None or len(cached) != len(out)):
         atomic_write(cache, lambda p: out.to_csv(p, index=False))
     return out
 
 
-def grid_scenarios(controllers=GRID_CONTROLLERS, masses=GRID_MASS, mois=GRID_MOI, **kw):
-    """The robustness grid: every controller on every mass x MoI change."""
-    return [sim.Scenario(c, m, i, **kw) for c in controllers for m in masses for i in mois]
+def grid_scenarios(rows=GRID_ROWS, masses=GRID_MASS, mois=GRID_MOI, **kw):
+    """The robustness grid: every row on every mass x MoI change."""
+    return [scenario(k, m, i, **kw) for k in rows for m in masses for i in mois]
 
 
-def robustness_table(grid: pd.DataFrame) -> pd.DataFrame:
-    """Settling time (s) per controller (rows) and mass / MoI change (columns); a failed run
-    shows its status, one that does not settle within the record '> T s'."""
+def _case(m, i) -> str:
+    return f"m {100 * (m - 1):+.0f}%, I {100 * (i - 1):+.0f}%"
+
+
+def settled(g: pd.DataFrame, column: str = "settling_time_s") -> pd.Series:
+    """Whether each run finished and settled within its record."""
+    return (g["status"] == "ok") & np.isfinite(g[column].astype(float))
+
+
+def robustness_table(grid: pd.DataFrame, column: str = "settling_time_s") -> pd.DataFrame:
+    """Settling time (s; ``column``: the maximum over the channels, or one channel's) per row
+    of :data:`ROWS` and mass / MoI change; a failed run shows its status, one that does not
+    settle within the record '> T'."""
     def cell(r):
         if r["status"] != "ok":
             return r["status"]
-        ts = r["settling_time_s"]
+        ts = r[column]
         return f"{ts:.2f}" if np.isfinite(ts) else f"> {r['duration_s']:g}"
     g = grid.copy()
-    g["case"] = [f"m {100 * (m - 1):+.0f}%, I {100 * (i - 1):+.0f}%"
-                 for m, i in zip(g["mass_scale"], g["moi_scale"])]
+    g["case"] = [_case(m, i) for m, i in zip(g["mass_scale"], g["moi_scale"])]
     g["cell"] = g.apply(cell, axis=1)
-    t = g.pivot(index="controller", columns="case", values="cell")
-    order = [c for c in GRID_CONTROLLERS if c in t.index]
-    cols = [f"m {100 * (m - 1):+.0f}%, I {100 * (i - 1):+.0f}%" for m in GRID_MASS for i in GRID_MOI]
+    t = g.pivot(index="row", columns="case", values="cell")
+    order = [c for c in ROWS if c in t.index]
+    cols = [_case(m, i) for m in sorted(set(g["mass_scale"])) for i in sorted(set(g["moi_scale"]))]
     return t.loc[order, [c for c in cols if c in t.columns]]
 
 
-def robustness_counts(grid: pd.DataFrame, limit_s: float = 5.0) -> pd.DataFrame:
-    """Per controller: how many grid cases it finished, and how many it settled within
-    ``limit_s`` seconds."""
-    g = grid.assign(ok=grid["status"] == "ok",
-                    settled=(grid["status"] == "ok") & (grid["settling_time_s"] <= limit_s))
-    out = g.groupby("controller")[["ok", "settled"]].sum().astype(int)
-    out["cases"] = g.groupby("controller").size()
-    return out.loc[[c for c in GRID_CONTROLLERS if c in out.index]]
+def robustness_counts(grid: pd.DataFrame) -> pd.DataFrame:
+    """Per row: how many grid cases it finished, and how many it settled within the record."""
+    g = grid.assign(ok=grid["status"] == "ok", settled=settled(grid))
+    out = g.groupby("row")[["ok", "settled"]].sum().astype(int)
+    out["cases"] = g.groupby("row").size()
+    return out.loc[[c for c in ROWS if c in out.index]]
+
+
+def case_scenarios(rows=None) -> list:
+    """Every row of :data:`ROWS` on the nominal object and on the paper's cases (-20% and
+    -40% mass, +50% MoI)."""
+    return [scenario(k, m, i) for k in (rows or list(ROWS)) for m, i in ((1.0, 1.0), (0.8, 1.5), (0.6, 1.5))]
 
 
 def paper_table(summary: pd.DataFrame) -> pd.DataFrame:
-    """The paper's settling times beside ours, one row per case of :data:`PAPER_CASES`."""
-    rows = []
-    by_id = summary.set_index("run_id")
-    for case, sc, paper, fig in PAPER_CASES:
-        r = by_id.loc[sc.run_id]
-        ts = r["settling_time_s"]
-        rows.append(dict(case=case, figure=fig, paper_s=paper,
-                         ours_s=round(float(ts), 3) if np.isfinite(ts) else np.inf,
-                         status=r["status"], slip_max_mm=round(1e3 * float(r["slip_max_m"]), 3)))
-    return pd.DataFrame(rows)
-
-
-def paper_scenarios(**kw):
-    """The scenarios of :data:`PAPER_CASES` (keyword arguments override fields)."""
-    return [replace(sc, **kw) for _, sc, _, _ in PAPER_CASES]
+    """Each case of :data:`PAPER_CASES`: the paper's settling time, then every row of the same
+    family (the paper's configuration first, then each labelled change) with its status and
+    per-channel settling times."""
+    out = []
+    by = summary.set_index("run_id")
+    for case, key, m, paper, fig in PAPER_CASES:
+        for k in ROWS:
+            if FAMILY[k] != FAMILY[key]:
+                continue
+            try:
+                r = by.loc[scenario(k, m, 1.5).run_id]
+            except (KeyError, FileNotFoundError):
+                continue
+            out.append(dict(case=case, figure=fig, paper_s=paper, row=ROWS[k][0], change=ROWS[k][1] or "(as printed)",
+                            status=r["status"], **{p: round(float(r[f"settling_{p}_s"]), 3) for p in sim.POSE_2D},
+                            max_s=round(float(r["settling_time_s"]), 3)))
+    return pd.DataFrame(out)

@@ -14,7 +14,7 @@ import pandas as pd
 
 from . import plant as pl
 from .robust import (DKResult, Reduction, RobstabResult, balred, dksyn, freqresp, hinfsyn,
-                     robstab, save_controller, spectral_abscissa)
+                     load_controller, robstab, save_controller, spectral_abscissa)
 from .robust.blocks import parse_blk
 from .robust.mu import default_omega
 
@@ -193,6 +193,88 @@ def save(d: RobustDesign, path: str | Path) -> None:
     save_controller(path, d.K, d.P, d.sizes, d.blk, d.margin.lower, d.margin.upper,
                     margin_full_lower=d.margin_full.lower, margin_full_upper=d.margin_full.upper,
                     K_full_order=d.K_full.nstates, mu_peak=d.dk.mu_peak, perf_scale=d.perf_scale)
+
+
+#: ``make redesign`` sets it: only then do the notebooks overwrite the saved controllers.
+REDESIGN_ENV = "DEXROBUST_REDESIGN"
+
+
+def redesign_requested() -> bool:
+    """Whether the saved controllers may be overwritten (``DEXROBUST_REDESIGN=1``)."""
+    import os
+    return os.environ.get(REDESIGN_ENV) == "1"
+
+
+def save_or_keep(path: str | Path, save_fn, K_new: ct.StateSpace) -> str:
+    """Write a freshly designed controller with ``save_fn(path)`` only when a redesign is asked
+    for (:func:`redesign_requested`) or no file exists; otherwise keep the saved one (the
+    reference every later notebook uses) and say how the fresh design differs from it.
+
+    Why: the D-K iterates on this plant depend on floating-point rounding (BLAS kernels, thread
+    count), so the same code gives a different controller on another machine; the saved file is
+    the design every number downstream is measured on.
+    """
+    path = Path(path)
+    if redesign_requested() or not path.exists():
+        save_fn(path)
+        return f"saved {path.name} (order {K_new.nstates})"
+    K_old = load_controller(path)["K"]
+    same = (K_old.nstates == K_new.nstates and np.allclose(K_old.A, K_new.A, rtol=1e-9, atol=1e-12)
+            and np.allclose(K_old.C @ K_old.B, K_new.C @ K_new.B, rtol=1e-9, atol=1e-12))
+    return (f"kept the saved {path.name} (order {K_old.nstates}); the design just computed "
+            f"{'is the same' if same else f'differs from it (order {K_new.nstates})'}; "
+            f"`make redesign` would replace it")
+
+
+def save_synthesized(d: RobustDesign, K: ct.StateSpace, path: str | Path, **extra):
+    """Save a controller synthesized on the design's P_general (``dksyn`` at its defaults,
+    say) like :func:`save`: its certified margin from :func:`dexlib.robust.robstab` first.
+    Returns the margin (RobstabResult)."""
+    m = robstab(uncertainty_loop(d.P, K, d.sizes), d.blk)
+    save_controller(path, K, d.P, d.sizes, d.blk, m.lower, m.upper, perf_scale=d.perf_scale, **extra)
+    return m
+
+
+SIZE_KEYS = ("nw", "nd", "nu", "nz", "ne", "ny")
+
+
+def designs_table(raw: RobustDesign, syn: pd.DataFrame) -> pd.DataFrame:
+    """``figures/data/designs_2d.csv``: D-K on the weights as printed (``raw``: its peak mu and
+    the margin of its full controller) and the rows of a :func:`synthesis_table` (robust-
+    performance mu with the real blocks as complex, Eq. (17); certified margin; order)."""
+    rows = [dict(design="weights as printed", rp_mu=float(raw.dk.mu_peak), margin_lower=float(raw.margin_full.lower),
+                 margin_upper=float(raw.margin_full.upper), nominal_perf=nominal_performance(raw, raw.K_full),
+                 order=raw.K_full.nstates)]
+    for _, r in syn.iterrows():
+        rows.append(dict(design=r["controller"], rp_mu=float(r["RP mu, complex"]), margin_lower=float(r["margin lower"]),
+                         margin_upper=float(r["margin upper"]), nominal_perf=float(r["nominal perf."]),
+                         order=int(r["K order"])))
+    return pd.DataFrame(rows)
+
+
+def order_table(path: str | Path, orders=(29, 21, 17, 13)) -> pd.DataFrame:
+    """The saved controller reduced further: per order, the largest relative change of K(j w)
+    and the certified margin (:func:`dexlib.robust.robstab`) of the reduced controller
+    (``figures/data/orders_2d.csv``)."""
+    f = load_controller(path)
+    s = {k: f[k] for k in SIZE_KEYS}
+    rows = []
+    for order in orders:
+        if order >= f["K"].nstates:
+            K, err = f["K"], 0.0
+        else:
+            red = balred(f["K"], order, stab_tol=SLOW)
+            om = np.logspace(-4, 6, 400)
+            Hf, Hr = freqresp(f["K"], om), freqresp(red.K, om)
+            K = red.K
+            err = float((np.linalg.norm(Hf - Hr, axis=(1, 2)) / np.linalg.norm(Hf, axis=(1, 2))).max())
+        CL = pl.lft_lower(f["P"], K, s["ny"], s["nu"])
+        if np.linalg.eigvals(CL.A).real.max() >= 0:
+            rows.append(dict(order=order, max_rel_change=err, margin_lower=np.nan, margin_upper=np.nan))
+            continue
+        m = robstab(uncertainty_loop(f["P"], K, s), f["blk"])
+        rows.append(dict(order=order, max_rel_change=err, margin_lower=m.lower, margin_upper=m.upper))
+    return pd.DataFrame(rows)
 
 
 def plant_without_fl(plant: dict) -> dict:

@@ -140,6 +140,28 @@ def load_run(run_id: str) -> pd.DataFrame:
     return pd.read_csv(DATA / "runs" / f"{run_id}.csv")
 
 
+def align_zeros(a, b) -> None:
+    """Set the y-limits of two twin axes so that their zeros sit at the same height (each keeps
+    at least its data range)."""
+    lims = []
+    for x in (a, b):
+        lo, hi = x.get_ylim()
+        lo, hi = min(lo, 0.0), max(hi, 0.0)
+        span = hi - lo if hi > lo else 1.0
+        lo, hi = (lo, hi) if hi > lo else (-0.5, 0.5)
+        hi = max(hi, 0.05 * span)          # room above zero, so that the fraction below is < 1
+        lims.append([lo, hi])
+    f = max(-lo / (hi - lo) for lo, hi in lims)        # the larger share of the span below zero
+    for x, (lo, hi) in zip((a, b), lims):
+        if -lo / (hi - lo) < f:            # lower the bottom: -lo' / (hi - lo') = f
+            lo = -f * hi / (1 - f)
+        x.set_ylim(lo, hi)
+
+
+def _legend_below(a, handles, labels, ncol: int = 3) -> None:
+    a.legend(handles, labels, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=ncol, frameon=False)
+
+
 def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
     """The paper's panel layout for one run (Figs. 6, 7, 9-12): (a) pose errors, (b) desired
     wrench on the object, with the true composite gravity dashed, (c) the measured wrench on
@@ -153,7 +175,7 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
     moments = ["M_z"] if planar else ["M_x", "M_y", "M_z"]
     g = "y" if planar else "z"
     t = df["t"].to_numpy()
-    fig, ax = plt.subplots(1, 3, figsize=(15, 3.8))
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.6))
     ax0r = ax[0].twinx()
     for i, p in enumerate(trans):
         ax[0].plot(t, 1e3 * (df[p] - df[f"{p}_ref"]), color=f"C{i}", label=f"{p.upper()} [mm]")
@@ -165,7 +187,8 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
     ax[0].set_title("(a) pose error")
     h1, l1 = ax[0].get_legend_handles_labels()
     h2, l2 = ax0r.get_legend_handles_labels()
-    ax[0].legend(h1 + h2, l1 + l2, fontsize=8)
+    _legend_below(ax[0], h1 + h2, l1 + l2)
+    twins = [(ax[0], ax0r)]
     for a, measured, name in ((ax[1], False, "(b) desired wrench"), (ax[2], True, "(c) measured wrench")):
         ar = a.twinx()
         for i, c in enumerate(forces):
@@ -180,12 +203,15 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
         a.set_title(name)
         h1, l1 = a.get_legend_handles_labels()
         h2, l2 = ar.get_legend_handles_labels()
-        a.legend(h1 + h2, l1 + l2, fontsize=8)
+        _legend_below(a, h1 + h2, l1 + l2)
+        twins.append((a, ar))
     for a in ax:
         a.set_xlabel("time [s]")
         a.grid(True, lw=0.3)
         if t_max is not None:
             a.set_xlim(0, t_max)
+    for a, b in twins:
+        align_zeros(a, b)
     if title:
         fig.suptitle(title)
     fig.tight_layout()
@@ -290,34 +316,73 @@ if __name__ == "__main__":
     main()
 
 
-def fig_robustness(grids: dict):
-    """Settling time per controller and mass / MoI change, one heat map per grid (``grids``:
-    title -> summary DataFrame of :func:`dexlib.comparison.run_many`); failed runs hatched
-    and labelled with their status, runs that never settle marked '>'."""
-    from .comparison import GRID_CONTROLLERS, GRID_MASS, GRID_MOI
-    fig, axes = plt.subplots(1, len(grids), figsize=(7.5 * len(grids), 3.6), squeeze=False)
-    cases = [(m, i) for m in GRID_MASS for i in GRID_MOI]
-    for ax, (title, g) in zip(axes[0], grids.items()):
-        ctrls = [c for c in GRID_CONTROLLERS if c in set(g.controller)]
-        Z = np.full((len(ctrls), len(cases)), np.nan)
-        by = g.set_index(["controller", "mass_scale", "moi_scale"])
-        for r, c in enumerate(ctrls):
-            for k, (m, i) in enumerate(cases):
-                row = by.loc[(c, m, i)]
-                ts = row["settling_time_s"]
-                if row["status"] != "ok":
-                    ax.text(k, r, row["status"].replace("_", "\n"), ha="center", va="center", fontsize=5, color="0.3")
-                elif not np.isfinite(ts):
-                    ax.text(k, r, ">", ha="center", va="center", fontsize=8)
-                else:
-                    Z[r, k] = ts
-                    ax.text(k, r, f"{ts:.2f}", ha="center", va="center", fontsize=6)
-        im = ax.imshow(Z, cmap="viridis_r", vmin=0, vmax=4, aspect="auto")
-        ax.set_yticks(range(len(ctrls)), ctrls)
-        ax.set_xticks(range(len(cases)), [f"m{100 * (m - 1):+.0f}%\nI{100 * (i - 1):+.0f}%" for m, i in cases],
-                      fontsize=6)
-        ax.set_xlabel("true mass and MoI change from nominal [%]")
-        ax.set_title(title)
-        fig.colorbar(im, ax=ax, label="settling time [s]")
-    fig.tight_layout()
+#: colours of the failure statuses in the heat maps (settled runs: the viridis scale)
+STATUS_STYLE = {"not settled": ("0.85", ""), "hit_palm": ("#d62728", "//"), "dropped": ("#ff7f0e", "\\\\"),
+                "saturated": ("#9467bd", "xx"), "qp_failed": ("#8c564b", ".."), "nan": ("k", ""),
+                "singular": ("#e377c2", "++")}
+
+
+def fig_robustness(grids: dict, column: str = "settling_time_s", vmax: float = 6.0):
+    """Robustness grids as mass x MoI heat maps: one row of panels per grid (``grids``: title
+    -> summary DataFrame of :func:`dexlib.comparison.run_many`), one panel per controller row;
+    the colour is ``column`` (s), failed runs are filled with their status's colour and hatch
+    (legend below), runs that never settle light grey."""
+    from matplotlib.patches import Patch, Rectangle
+    from .comparison import ROWS
+    rows = [k for k in ROWS if any(k in set(g["row"]) for g in grids.values())]
+    fig, axes = plt.subplots(len(grids), len(rows), figsize=(2.0 * len(rows) + 1.2, 2.5 * len(grids) + 0.9),
+                             squeeze=False)
+    im = None
+    for gi, (title, g) in enumerate(grids.items()):
+        masses, mois = sorted(set(g["mass_scale"])), sorted(set(g["moi_scale"]))
+        by = g.set_index(["row", "mass_scale", "moi_scale"])
+        for ri, k in enumerate(rows):
+            ax = axes[gi, ri]
+            Z = np.full((len(mois), len(masses)), np.nan)
+            for a, m in enumerate(masses):
+                for b, i in enumerate(mois):
+                    if (k, m, i) not in by.index:
+                        continue
+                    r = by.loc[(k, m, i)]
+                    st = r["status"] if r["status"] != "ok" else ("ok" if np.isfinite(r[column]) else "not settled")
+                    if st == "ok":
+                        Z[b, a] = r[column]
+                        ax.text(a, b, f"{r[column]:.2f}", ha="center", va="center", fontsize=8,
+                                color="w" if r[column] > 0.6 * vmax else "k")
+                    else:
+                        c, h = STATUS_STYLE.get(st, ("0.5", ""))
+                        ax.add_patch(Rectangle((a - 0.5, b - 0.5), 1, 1, facecolor=c, hatch=h, edgecolor="w", lw=0.5))
+            im = ax.imshow(Z, cmap="viridis", vmin=0, vmax=vmax, origin="lower", aspect="auto")
+            ax.set_xticks(range(len(masses)), [f"{100 * (m - 1):+.0f}" for m in masses], fontsize=8)
+            ax.set_yticks(range(len(mois)), [f"{100 * (i - 1):+.0f}" for i in mois], fontsize=8)
+            ax.set_title(ROWS[k][0], fontsize=8)
+            if gi == len(grids) - 1:
+                ax.set_xlabel("mass change [%]", fontsize=8)
+            if ri == 0:
+                ax.set_ylabel(f"{title}\nMoI change [%]", fontsize=8)
+    handles = [Patch(facecolor=c, hatch=h, edgecolor="w", label=s) for s, (c, h) in STATUS_STYLE.items()]
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.06, 0.94, 1))
+    cax = fig.add_axes((0.95, 0.2, 0.012, 0.6))
+    fig.colorbar(im, cax=cax).set_label(f"{'maximum ' if column == 'settling_time_s' else ''}settling time [s]", fontsize=8)
+    return fig
+
+
+def fig_disturbance(runs: dict, title: str = ""):
+    """Deviation of the held object from its pose under the external wrench: y (mm) and theta
+    (deg) against time, one line per run (``runs``: label -> run DataFrame)."""
+    fig, ax = plt.subplots(1, 2, figsize=(11, 3.8))
+    for j, (label, df) in enumerate(runs.items()):
+        ax[0].plot(df["t"], 1e3 * (df["y"] - df["y_ref"]), color=f"C{j}", label=label)
+        ax[1].plot(df["t"], np.rad2deg(df["theta"] - df["theta_ref"]), color=f"C{j}", label=label)
+    ax[0].set_ylabel("y deviation [mm]")
+    ax[1].set_ylabel("theta deviation [deg]")
+    for a in ax:
+        a.set_xlabel("time [s]")
+        a.grid(True, lw=0.3)
+    h, l = ax[0].get_legend_handles_labels()
+    fig.legend(h, l, loc="lower center", ncol=min(len(l), 4), fontsize=8, frameon=False)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
     return fig

@@ -64,9 +64,11 @@ def run_metrics(df, pose_names, start, goal, ok: bool = True) -> dict:
     Settling times (5% band of each channel's step, around the goal: a steady-state error
     above 5% never settles), per channel and their maximum over the channels that move
     (``settling_time_s``: the paper's "maximum settling time of all channels"); overshoot and
-    steady-state error per channel; the peak joint torque; slip; the friction used and the
-    smallest normal force; how many steps had a torque at its limit; and the final gap between
-    the desired force and the true composite gravity along gravity (Fig. 6b), in %.  A run
+    steady-state error per channel; the peak joint torque; slip; the friction used, the
+    smallest normal force and how many steps had a fingertip without normal force; how many
+    steps had a torque at its limit; and the final gap between the desired force and the true
+    composite gravity along gravity (Fig. 6b), in %, beside the gap between the nominal and the
+    true composite gravity (``gravity_mismatch_pct``).  A run
     that did not finish (``ok`` False) has infinite settling times.
     """
     t = df["t"].to_numpy()
@@ -86,7 +88,9 @@ def run_metrics(df, pose_names, start, goal, ok: bool = True) -> dict:
     slips = df[[c for c in df.columns if c.startswith("slip_")]]
     out["slip_max_m"] = float(slips.iloc[-1].max()) if len(df) else np.nan
     out["cone_max"] = float(df[[c for c in df.columns if c.startswith("cone_")]].max().max())
-    out["fn_min_N"] = float(df[[c for c in df.columns if c.startswith("fn_")]].min().min())
+    fn = df[[c for c in df.columns if c.startswith("fn_")]].to_numpy()
+    out["fn_min_N"] = float(fn.min()) if fn.size else np.nan
+    out["contact_lost_steps"] = int((fn.min(axis=1) <= 0).sum()) if fn.size else 0
     out["saturated_steps"] = int(df["saturated"].sum())
     if "palm_gap" in df:
         out["palm_gap_min_m"] = float(df["palm_gap"].min()) if len(df) else np.nan
@@ -95,6 +99,8 @@ def run_metrics(df, pose_names, start, goal, ok: bool = True) -> dict:
     if len(df):
         Fg, Ng = df[f"F_{g}"].iloc[-1], df[f"N_true_{g}"].iloc[-1]
         out["gravity_gap_pct"] = float(100 * abs(Fg - Ng) / abs(Ng))
+        if f"N_bar_{g}" in df:
+            out["gravity_mismatch_pct"] = float(100 * abs(df[f"N_bar_{g}"].iloc[-1] - Ng) / abs(Ng))
     return out
 
 
@@ -103,3 +109,35 @@ def max_drift(df, names, ref) -> float:
     translation columns)."""
     X = df[list(names)].to_numpy() - np.asarray(ref, float)[: len(names)]
     return float(np.linalg.norm(X, axis=1).max())
+
+
+def recovery_time(t, y, y_goal: float, t_from: float, band: float) -> float:
+    """Time (s) after ``t_from`` from which |y - y_goal| stays within ``band``: 0 if it never
+    leaves the band after ``t_from``, ``inf`` if it is outside at the end of the record."""
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    after = t >= t_from
+    outside = np.nonzero(after & (np.abs(y - y_goal) > band))[0]
+    if outside.size == 0:
+        return 0.0
+    k = outside[-1]
+    return float(t[k + 1] - t_from) if k + 1 < len(t) else np.inf
+
+
+def disturbance_metrics(df, pose_names, goal, t_on: float, t_from: float, bands, ok: bool = True) -> dict:
+    """The response to an external wrench that starts at ``t_on`` while the object is held at
+    ``goal``: per channel the peak deviation from the goal after ``t_on`` (``peak_dev_<p>``, m
+    or rad) and the recovery time (``recovery_<p>_s``: from ``t_from`` until the channel stays
+    within its band of ``bands``, :func:`recovery_time`); their
+    maximum over the channels (``recovery_s``; ``inf`` for a run that did not finish)."""
+    t = df["t"].to_numpy()
+    out = {}
+    rec = []
+    for i, p in enumerate(pose_names):
+        y = df[p].to_numpy()
+        sel = t >= t_on
+        out[f"peak_dev_{p}"] = float(np.abs(y[sel] - goal[i]).max()) if sel.any() else np.nan
+        r = recovery_time(t, y, goal[i], t_from, bands[i]) if ok else np.inf
+        out[f"recovery_{p}_s"] = r
+        rec.append(r)
+    out["recovery_s"] = max(rec)
+    return out

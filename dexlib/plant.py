@@ -106,3 +106,15 @@ def tracking_loop(plant: dict, K: ct.StateSpace) -> ct.StateSpace:
     ins, outs = _names("r", nx) + _names("d", nx), _names("y", nx) + _names("u", nx)
     return ct.ss(ct.interconnect([Gn, Kn, sum_u, sum_e], inplist=ins, outlist=outs,
                                  inputs=ins, outputs=outs, name="tracking"))
+
+
+def disturbance_response(plant: dict, K: ct.StateSpace, t, d_force) -> np.ndarray:
+    """The pose error of the nominal loop of Fig. 1 (:func:`tracking_loop`, r = 0) driven by a
+    disturbance force ``d_force`` (N, N m; shape (len(t), n_x)), e.g. d_LTI of Eq. (20): it
+    enters as the acceleration M_nom^-1 d.  Returns y (len(t), n_x), m and rad."""
+    t = np.asarray(t, float)
+    d = np.linalg.solve(np.asarray(plant["M_nom"], float), np.asarray(d_force, float).T)
+    nx = d.shape[0]
+    loop = tracking_loop(plant, K)
+    U = np.vstack([np.zeros((nx, len(t))), d])
+    return ct.forced_response(loop[:nx, :], t, U).outputs.T

@@ -55,15 +55,26 @@ QP_FAILURES = 10
 class Scenario:
     """One closed-loop run, as plain data.
 
-    controller : "dual_stage", "robust_no_fl", "dob", "dob_stable" or "mic"
+    controller : one of :data:`CONTROLLER_NAMES`: "dual_stage" (K_2d.npz / K_3d.npz),
+        "dual_stage_dksyn" (K_2d_dksyn.npz: the ``dksyn``-defaults design), "robust_no_fl",
+        "dob" (Sec. VI-B.1 as printed: printed law, gains and force units), "dob_accel" (the
+        same in acceleration units, F = M_bar u + N_bar), "dob_stable" (the standard observer
+        law, acceleration units), "dob_retuned" (as printed, gains from ``gains``), "mic"
+        (Sec. VI-B.2 as printed), "mic_retuned" (gains from ``gains``)
     mass_scale, moi_scale : true object mass and MoI as multiples of the nominal ones
         (0.8 and 1.5: the paper's -20% mass, +50% MoI)
     noise : standard deviations of the pose noise, (m, rad)
     seed : seed of the noise
     duration : s
     ramp : 0 for the paper's step; T > 0 for a minimum-jerk move over T seconds
-    qp_weight : "per_channel" (moment residual priced at a 25 mm lever) or "paper" (uniform)
+    qp_weight : "paper" (QP (19) as printed: alpha_3 on every entry of Psi) or "per_channel"
+        (ours: the moment residual priced at a 25 mm lever)
     start, goal : object poses (m, rad); Sec. VI-D by default
+    gains : the retuned baselines' gains, flat: DOB (k1, k2, Q) = 3 + 3 + 6 numbers, MIC (K^d,
+        B^d, I^d) = 3 + 3 + 3 (planar); empty for every other controller
+    wrench : an external wrench on the object's centre of mass, world frame: (t_0, duration,
+        then one value per pose coordinate: F_x, F_y, M_z on the planar hand; N, N m), applied
+        for t_0 <= t < t_0 + duration; empty for none
     """
 
     controller: str = "dual_stage"
@@ -73,11 +84,13 @@ class Scenario:
     seed: int = 0
     duration: float = 6.0
     ramp: float = 0.0
-    qp_weight: str = "per_channel"
+    qp_weight: str = "paper"
     start: tuple = tuple(PLANAR_START)
     goal: tuple = tuple(PLANAR_GOAL)
     model: str = "planar_hand.xml"
     tag: str = ""
+    gains: tuple = ()
+    wrench: tuple = ()
 
     def __post_init__(self):
         # canonical values (floats, tuples), so that equal scenarios are equal and get one run_id
@@ -98,6 +111,21 @@ class Scenario:
         if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
             raise ValueError(f"Scenario.seed must be a non-negative integer, got {self.seed!r}")
         self.seed = int(self.seed)
+        if self.controller not in CONTROLLER_NAMES:
+            raise ValueError(f"Scenario.controller must be one of {CONTROLLER_NAMES}, got {self.controller!r}")
+        self.gains = _vector("gains", self.gains) if len(self.gains) else ()
+        need = GAIN_COUNTS.get(self.controller)
+        if need is None and self.gains:
+            raise ValueError(f"Scenario.gains is only for {tuple(GAIN_COUNTS)}, not {self.controller!r}")
+        if need is not None and len(self.gains) != need * len(self.start) // 3:
+            raise ValueError(f"{self.controller} needs {need * len(self.start) // 3} gains (per pose coordinate: "
+                             f"{'k1, k2, Q (two)' if need == 4 else 'K^d, B^d, I^d'}), got {len(self.gains)}")
+        if need is not None and min(self.gains) <= 0:
+            raise ValueError(f"Scenario.gains must be positive, got {self.gains!r}")
+        self.wrench = _vector("wrench", self.wrench) if len(self.wrench) else ()
+        if self.wrench and (len(self.wrench) != 2 + len(self.start) or self.wrench[0] < 0 or self.wrench[1] <= 0):
+            raise ValueError(f"Scenario.wrench must be (t_0 >= 0, duration > 0, then {len(self.start)} wrench "
+                             f"values), got {self.wrench!r}")
         if self.qp_weight not in QP_WEIGHTS:
             raise ValueError(f"Scenario.qp_weight must be one of {QP_WEIGHTS}, got {self.qp_weight!r}")
         for name in ("controller", "model", "tag"):
@@ -116,8 +144,12 @@ class Scenario:
             s += f"_noise{self.seed}"
         if self.ramp > 0:
             s += f"_ramp{self.ramp:g}"
-        if self.qp_weight != "per_channel":
+        if self.qp_weight != "paper":
             s += f"_qp-{self.qp_weight}"
+        if self.gains:
+            s += "_tuned"
+        if self.wrench:
+            s += f"_wrench{self.wrench[1]:g}s"
         if self.duration != 6.0:
             s += f"_{self.duration:g}s"
         s += f"_{self.tag}" if self.tag else ""
@@ -138,7 +170,11 @@ class Scenario:
         return hashlib.sha256(text.encode()).hexdigest()[:8]
 
 
-QP_WEIGHTS = ("per_channel", "paper")
+QP_WEIGHTS = ("paper", "per_channel")
+CONTROLLER_NAMES = ("dual_stage", "dual_stage_dksyn", "robust_no_fl", "dob", "dob_accel", "dob_stable",
+                    "dob_retuned", "mic", "mic_retuned")
+#: how many gains per three pose coordinates the retuned baselines take
+GAIN_COUNTS = {"dob_retuned": 12, "mic_retuned": 9}
 
 
 def _finite(name, v) -> float:
@@ -185,14 +221,26 @@ def make_controller(sc: Scenario, nominal: NominalModel, terms0, dt: float):
     """The controller a scenario names, built from the nominal model and the saved designs."""
     ref = StepReference(np.asarray(sc.start, float), np.asarray(sc.goal, float), sc.ramp)
     suffix = "2d" if nominal.hand.planar else "3d"
+    n = len(sc.start)
+    g = np.asarray(sc.gains, float)
     if sc.controller == "dual_stage":
         return DualStage(CONTROLLERS_DIR / f"K_{suffix}.npz", ref, dt)
+    if sc.controller == "dual_stage_dksyn":
+        return DualStage(CONTROLLERS_DIR / f"K_{suffix}_dksyn.npz", ref, dt)
     if sc.controller == "robust_no_fl":
         return RobustNoFL(CONTROLLERS_DIR / f"K_{suffix}_nofl.npz", ref, terms0.N, dt)
-    if sc.controller in ("dob", "dob_stable"):
-        return DOB(ref, law="printed" if sc.controller == "dob" else "stable", dt=dt)
+    if sc.controller == "dob":
+        return DOB(ref, dt=dt)
+    if sc.controller == "dob_accel":
+        return DOB(ref, dt=dt, units="acceleration")
+    if sc.controller == "dob_stable":
+        return DOB(ref, law="stable", dt=dt, units="acceleration")
+    if sc.controller == "dob_retuned":
+        return DOB(ref, g[:n], g[n:2 * n], g[2 * n:], dt=dt)
     if sc.controller == "mic":
         return MIC(ref, dt=dt)
+    if sc.controller == "mic_retuned":
+        return MIC(ref, g[:n], g[n:2 * n], g[2 * n:], dt=dt)
     raise ValueError(f"unknown controller {sc.controller!r}")
 
 
@@ -284,7 +332,7 @@ def run(sc: Scenario, progress=None) -> Run:
     Run
         ``df`` columns: t, the pose and reference (``x, y, theta``, ``x_ref``, ...; m, rad),
         the desired wrench (``F_x, F_y, M_z``), the measured wrench on the object (``Fm_x,
-        Fm_y, Mm_z``), the true composite gravity (``N_true_*``), joint torques
+        Fm_y, Mm_z``), the true and the nominal composite gravity (``N_true_*``, ``N_bar_*``), joint torques
         (``tau_1..``) and angles (``q_1..``), per fingertip the normal force (``fn_k``, N), friction use |f_t| / f_n
         (``cone_k``, against the true mu = 1) and the accumulated slip (``slip_k``, m: the
         integral of the tangential velocity of the tip's material point relative to the
@@ -316,10 +364,18 @@ def run(sc: Scenario, progress=None) -> Run:
     palm = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "palm")
     fromto = np.zeros(6)
 
+    W_ext = np.zeros(6)                 # xfrc_applied: force (3), then torque (3), world frame
+    if sc.wrench:
+        w = np.asarray(sc.wrench[2:], float)
+        if h.planar:
+            W_ext[[0, 1, 5]] = w
+        else:
+            W_ext[:] = w
     n_steps = int(round(sc.duration / dt)) + 1
     cols = (["t"] + list(pose_names) + [f"{p}_ref" for p in pose_names] + list(wrench_names)
             + [w.replace("_", "m_", 1) for w in wrench_names]
-            + [f"N_true_{p}" for p in pose_names] + [f"tau_{k + 1}" for k in range(n_q)]
+            + [f"N_true_{p}" for p in pose_names] + [f"N_bar_{p}" for p in pose_names]
+            + [f"tau_{k + 1}" for k in range(n_q)]
             + [f"q_{k + 1}" for k in range(n_q)]
             + [f"fn_{k + 1}" for k in range(n_c)] + [f"cone_{k + 1}" for k in range(n_c)]
             + [f"slip_{k + 1}" for k in range(n_c)] + ["palm_gap", "saturated"])
@@ -386,7 +442,7 @@ def run(sc: Scenario, progress=None) -> Run:
             n = c.frame[:, 0]
             n3 = np.array([n[0], n[1], 0.0]) if h.planar else n
             slip[kk] += np.linalg.norm(v_rel - (v_rel @ n3) * n3) * dt
-        log[k] = np.concatenate([[t], x_true, r, F, Fm, terms.N + dN, d.ctrl,
+        log[k] = np.concatenate([[t], x_true, r, F, Fm, terms.N + dN, terms.N, d.ctrl,
                                  d.qpos[h.hand_qpos], fn, cone, slip,
                                  [mujoco.mj_geomDistance(m, d, palm, h.object_geoms[0], 0.1, fromto), is_sat]])
         n_done = k + 1
@@ -396,6 +452,9 @@ def run(sc: Scenario, progress=None) -> Run:
         if sat * dt >= SATURATED_S:
             status = "saturated"
             break
+        if sc.wrench:
+            on = sc.wrench[0] <= t < sc.wrench[0] + sc.wrench[1]      # over the step from t to t + dt
+            d.xfrc_applied[h.object_body] = W_ext if on else 0.0
         mujoco.mj_step(m, d)
         if not np.all(np.isfinite(d.qpos)):
             status = "nan"

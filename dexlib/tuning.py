@@ -63,14 +63,17 @@ def weight_panel(G: dict, step=None):
         row = {}
         if s.omega_c is not None:
             row["omega_c"] = w.FloatLogSlider(value=s.omega_c, base=10, min=-1, max=4, step=0.05,
-                                              description=f"{name} omega_c")
-        row["G_l"] = w.FloatLogSlider(value=s.G_l, base=10, min=-5, max=4, step=0.05, description=f"{name} G_l")
+                                              description=f"{name} omega_c",
+                                              continuous_update=False)
+        row["G_l"] = w.FloatLogSlider(value=s.G_l, base=10, min=-5, max=4, step=0.05, description=f"{name} G_l",
+                                          continuous_update=False)
         if s.G_l != s.G_h:
-            row["G_h"] = w.FloatLogSlider(value=s.G_h, base=10, min=-5, max=4, step=0.05, description=f"{name} G_h")
+            row["G_h"] = w.FloatLogSlider(value=s.G_h, base=10, min=-5, max=4, step=0.05, description=f"{name} G_h",
+                                              continuous_update=False)
         for i, ai in enumerate(s.a):
             row[f"a{i + 1}"] = w.FloatLogSlider(value=ai, base=10, min=-2, max=2, step=0.05,
-                                                description=f"{name} a{i + 1}")
-        row["n"] = w.IntSlider(value=s.n, min=1, max=3, description=f"{name} n")
+                                                description=f"{name} a{i + 1}", continuous_update=False)
+        row["n"] = w.IntSlider(value=s.n, min=1, max=3, description=f"{name} n", continuous_update=False)
         sliders[name] = row
     out = w.Output()
 
@@ -110,3 +113,42 @@ def weight_panel(G: dict, step=None):
     redraw()
     boxes = [w.VBox(list(row.values())) for row in sliders.values()]
     return w.VBox([w.HBox(boxes), out])
+
+
+#: The tuning rules of Sec. IV-B that the sweep of notebook 02 can test: (weight, parameter,
+#: the column of the sweep's table, the direction the paper states as the parameter grows:
+#: -1 smaller, +1 larger, the paper's words).
+RULES = [
+    ("W_perf", "omega_c", "settling [s]", -1, "larger w_c: shorter time to settle"),
+    ("W_perf", "G_l", "settling [s]", +1, "very small G_l: shorter time to converge"),
+    ("W_perf", "G_h", "settling [s]", -1, "increasing G_h speeds up the convergence"),
+    ("W_u", "G_l", "max |u_X| [m/s^2]", -1, "larger G: smaller force"),
+    ("W_u", "G_l", "settling [s]", +1, "larger G: slower convergence"),
+    ("W_dis", "G_l", "settling [s]", -1, "increasing G_l makes the response faster"),
+    ("W_dis", "G_l", "max |u_X| [m/s^2]", +1, "increasing G_l uses larger control effort"),
+]
+
+
+def rule_verdicts(table, resolution: float = 0.002, effort_rel: float = 0.01):
+    """Each rule of :data:`RULES` against the sweep (a DataFrame with columns weight,
+    parameter, value and the measured columns): ``held`` when every step up in the parameter
+    that moves the column by more than the resolution (2 ms for settling times, 1% for the
+    control effort) moves it in the stated direction, ``contradicted`` when one moves it the
+    other way, ``no effect`` when no step moves it that much."""
+    import pandas as pd
+    rows = []
+    for weight, param, col, sign, words in RULES:
+        t = table[(table["weight"] == weight) & (table["parameter"] == param)].sort_values("value")
+        v = t[col].to_numpy(float)
+        d = np.diff(v)
+        tol = resolution if col.startswith("settling") else effort_rel * np.abs(v[:-1])
+        moved = np.abs(d) > tol
+        if not moved.any():
+            verdict = "no effect"
+        elif np.any(moved & (np.sign(d) != sign)):
+            verdict = "contradicted"
+        else:
+            verdict = "held"
+        rows.append(dict(weight=weight, parameter=param, paper=words, measured=col,
+                         values=" -> ".join(f"{x:.3g}" for x in v), verdict=verdict))
+    return pd.DataFrame(rows)

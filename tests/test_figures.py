@@ -20,18 +20,22 @@ def test_fig2_shows_what_dexlib_plant_wires():
 
 
 def test_report_is_generated_from_the_data():
-    """REPRODUCTION.md is exactly what dexlib.reproduction renders from figures/data."""
-    assert (ROOT / "REPRODUCTION.md").read_text() == reproduction.render()
+    """REPRODUCTION.md and README's headline table are exactly what dexlib.reproduction renders
+    from figures/data."""
+    rows = reproduction.claims()
+    assert (ROOT / "REPRODUCTION.md").read_text() == reproduction.render(rows)
+    assert reproduction.headline(rows) in (ROOT / "README.md").read_text()
 
 
 def test_every_figure_in_the_report_exists_and_is_not_older_than_its_data():
     """Each figure a claim names exists as PNG and PDF, and was written after the data it is
-    drawn from (reproduction.FIGURE_DATA; 2 s of slack: a fresh clone gives every file its
+    drawn from (reproduction.figure_data(); 2 s of slack: a fresh clone gives every file its
     checkout time)."""
+    drawn_from = reproduction.figure_data()
     for c in reproduction.claims():
         for stem in c.figures:
-            assert stem in reproduction.FIGURE_DATA, f"{stem}: say what it is drawn from"
-            data = reproduction.FIGURE_DATA[stem]
+            assert stem in drawn_from, f"{stem}: say what it is drawn from"
+            data = drawn_from[stem]
             data_mtime = max((ROOT / d).stat().st_mtime for d in data) if data else 0.0
             for ext in ("png", "pdf"):
                 f = ROOT / "figures" / f"{stem}.{ext}"

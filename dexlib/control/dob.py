@@ -93,17 +93,79 @@ def dob_gains(k1=K1, k2=K2, Q=Q_DOB) -> list[DOBChannel]:
     return chans
 
 
+#: The two readings of the DOB's units: "force", as printed (u = F - N_bar, F = u + N_bar), and
+#: "acceleration" (ours: x_ddot = u + w read literally, F = M_bar u + N_bar).
+UNITS = ("force", "acceleration")
+
+
+def channel_loop(m: float, k1: float, k2: float, Q=(1.0, 1.0), units: str = "force",
+                 law: str = "printed", dt: float | None = None) -> np.ndarray:
+    """State matrix of one DOB channel in closed loop with the nominal object, for a constant
+    reference: the channel's plant m x_ddot = F - N (N = N_bar), the law of :class:`DOB`, state
+    (e, e_dot, w0_hat).
+
+    ``units`` "force" (printed): F = u + N_bar, so e_ddot = u / m; "acceleration": F =
+    m u + N_bar, so e_ddot = u.  With ``dt`` the loop as it runs at 2 ms: u held over each step
+    (zero-order hold, exact for the double integrator) and w0_hat integrated by forward Euler as
+    :meth:`DOB.step` does; the discrete state matrix is returned (stable when every eigenvalue
+    is inside the unit circle).
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``units`` or ``law``, m <= 0, or gains without a real K_o.
+    """
+    if units not in UNITS:
+        raise ValueError(f"units must be one of {UNITS}, got {units!r}")
+    if law not in ("printed", "stable"):
+        raise ValueError(f"law must be 'printed' or 'stable', got {law!r}")
+    if not m > 0:
+        raise ValueError(f"the channel's inertia m must be positive, got {m!r}")
+    ch = dob_gains([k1], [k2], [Q[0], Q[1]])[0]
+    K_o = ch.solutions[ch.chosen if law == "printed" else ch.chosen_stable]
+    g = ch.P[1] if law == "printed" else -(K_o @ ch.A)
+    b = 1.0 / m if units == "force" else 1.0
+    # u = -(k2 + K_o[0]) e - (k1 + K_o[1]) e_dot - w0
+    ku = np.array([-(k2 + K_o[0]), -(k1 + K_o[1]), -1.0])
+    if dt is None:
+        return np.array([[0.0, 1.0, 0.0], b * ku, [g[0], g[1], 0.0]])
+    Phi = np.array([[1.0, dt], [0.0, 1.0]])
+    Gam = b * np.array([dt ** 2 / 2, dt])
+    top = np.hstack([Phi, np.zeros((2, 1))]) + np.outer(Gam, ku)
+    return np.vstack([top, [dt * g[0], dt * g[1], 1.0]])
+
+
+def pole_table(M_diag, k1=None, k2=None, Q=None, dt: float = 0.002, channels=("x", "y", "theta")):
+    """Per channel and reading of the units, the slowest and fastest closed-loop poles of
+    :func:`channel_loop` (continuous, 1/s) and the spectral radius of the loop at ``dt``
+    (stable below 1), for the printed observer law; a list of dicts (one per channel and
+    reading).  Defaults: the gains of Sec. VI-C."""
+    k1 = K1 if k1 is None else np.asarray(k1, float)
+    k2 = K2 if k2 is None else np.asarray(k2, float)
+    Q = Q_DOB if Q is None else np.asarray(Q, float)
+    n = len(k1)
+    rows = []
+    for units in UNITS:
+        for i in range(n):
+            args = (float(M_diag[i]), float(k1[i]), float(k2[i]), (Q[i], Q[n + i]), units, "printed")
+            lam = np.linalg.eigvals(channel_loop(*args))
+            rad = float(np.abs(np.linalg.eigvals(channel_loop(*args, dt=dt))).max())
+            rows.append(dict(units=units, channel=channels[i], max_real_1_per_s=float(lam.real.max()),
+                             fastest_1_per_s=float(-np.abs(lam).max()) if np.all(lam.real < 0) else float(lam.real.min()),
+                             spectral_radius_at_dt=rad, stable_continuous=bool(lam.real.max() < 0),
+                             stable_at_dt=rad < 1.0))
+    return rows
+
+
 class DOB:
     """u = r_ddot - k1 e_dot - k2 e - w_hat, w_hat = w0_hat + K_o E, E = [e; e_dot],
-    e = x - r; the desired wrench F = M_bar u + N_bar.
+    e = x - r; the desired wrench F = u + N_bar (``units="force"``, as printed: Sec. VI-B.1
+    writes u = F - N_bar and F = u + N_bar) or F = M_bar u + N_bar (``units="acceleration"``,
+    our reading of x_ddot = u + w; :func:`pole_table` compares the two).  ``law``:
 
-    The paper writes x_ddot = u + w with u = F - N_bar; u is then an acceleration, so the
-    consistent force is F = M_bar u + N_bar (reading u = F - N_bar literally puts a theta pole
-    near -4e3 1/s, which chatters at 2 ms).  ``law``:
-
-    - "printed" (``dob``): w0_hat' = B^T P E, as printed;
-    - "stable" (``dob_stable``): w0_hat' = -K_o A E (which equals B^T P E + K_o B K_o E), the
-      standard structure, whose error obeys e_w' = -K_o B e_w.
+    - "printed": w0_hat' = B^T P E, as printed;
+    - "stable": w0_hat' = -K_o A E (which equals B^T P E + K_o B K_o E), the standard
+      structure, whose error obeys e_w' = -K_o B e_w.
 
     Measures the object pose and velocity (DOB assumes full state feedback; the velocity is
     taken from the simulator).
@@ -112,12 +174,15 @@ class DOB:
     #: whether the simulation hands it the object velocity (Measurement.xd_o)
     needs_velocity = True
 
+    name = "dob"
+
     def __init__(self, reference: Reference, k1=K1, k2=K2, Q=Q_DOB, law: str = "printed",
-                 dt: float = 0.002):
+                 dt: float = 0.002, units: str = "force"):
         if law not in ("printed", "stable"):
             raise ValueError(f"law must be 'printed' or 'stable', got {law!r}")
-        self.name = "dob" if law == "printed" else "dob_stable"
-        self.reference, self.law, self.dt = reference, law, dt
+        if units not in UNITS:
+            raise ValueError(f"units must be one of {UNITS}, got {units!r}")
+        self.reference, self.law, self.dt, self.units = reference, law, dt, units
         self.k1, self.k2 = np.asarray(k1, float), np.asarray(k2, float)
         self.channels = dob_gains(k1, k2, Q)
         self.K_o = np.array([c.solutions[c.chosen if law == "printed" else c.chosen_stable]
@@ -135,4 +200,4 @@ class DOB:
         u = rdd - self.k1 * ed - self.k2 * e - w_hat
         G = self.BtP if self.law == "printed" else -self.K_oA
         self.w0 += self.dt * (G[:, 0] * e + G[:, 1] * ed)
-        return terms.M @ u + terms.N
+        return (terms.M @ u if self.units == "acceleration" else u) + terms.N

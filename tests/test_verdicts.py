@@ -1,0 +1,137 @@
+"""Every verdict rule gets `not held` (or the weaker verdict its claim calls for) on data where
+its claim is false, `held` where it is true in the paper's configuration, and `held only with
+our change` where only a labelled change makes it true."""
+import numpy as np
+import pandas as pd
+import pytest
+
+from dexlib import verdicts as vd
+from dexlib.tuning import rule_verdicts
+
+INF = np.inf
+
+
+def test_vocabulary_is_closed():
+    with pytest.raises(ValueError):
+        vd.Verdict("yes", "r")
+    with pytest.raises(ValueError):
+        vd.Verdict(vd.ONLY, "r")              # must name the change
+    assert vd.Verdict(vd.ONLY, "r", "smoothed step").text == "held only with our change (smoothed step)"
+
+
+def test_hand_tolerance():
+    assert vd.hand_tolerance(3.4287, 3.6097) == pytest.approx(0.0501, abs=1e-4)
+    with pytest.raises(ValueError, match="cannot be measured"):
+        vd.hand_tolerance(INF, 3.6)
+
+
+def test_within():
+    assert vd.within(0.91, 0.05, 0.90).verdict == vd.HELD
+    assert vd.within(0.91, 0.05, 0.957).verdict == vd.HELD         # <= 0.91 * 1.05 + 2 ms
+    assert vd.within(0.91, 0.05, 0.958).verdict == vd.NOT
+    assert vd.within(0.91, 0.05, 1.26).verdict == vd.NOT
+    assert vd.within(0.91, 0.05, INF).verdict == vd.NOT              # a failed run
+    v = vd.within(0.91, 0.05, 1.26, {"per-channel Psi": 0.89})
+    assert (v.verdict, v.change) == (vd.ONLY, "per-channel Psi")
+    assert vd.within(0.91, 0.05, 1.26, {"per-channel Psi": 1.20}).verdict == vd.NOT
+
+
+def test_slower():
+    ok = {"": True, "c": True}
+    assert vd.slower({"": 0.9, "c": 0.9}, {"": 1.7, "c": 1.7}, ok, "B").verdict == vd.HELD
+    assert vd.slower({"": 0.9, "c": 0.9}, {"": 0.5, "c": 0.5}, ok, "B").verdict == vd.NOT
+    # equal within the 2 ms resolution is not slower
+    assert vd.slower({"": 0.9, "c": 0.9}, {"": 0.901, "c": 0.901}, ok, "B").verdict == vd.NOT
+    # a baseline that fails at the nominal object proves nothing ...
+    v = vd.slower({"": 1.26, "c": 0.89}, {"": INF, "c": 1.02}, {"": False, "c": True}, "B")
+    assert (v.verdict, v.change) == (vd.ONLY, "c")
+    # ... and if it fails there in every configuration the claim is not testable
+    assert vd.slower({"": 1.26}, {"": INF}, {"": False}, "B").verdict == vd.UNTESTABLE
+
+
+def test_faster_than_best():
+    assert vd.faster_than_best({"": 1.26}, {"DOB": 5.0, "MIC": 3.4}, "ds").verdict == vd.HELD
+    assert vd.faster_than_best({"": 1.26}, {"DOB": 5.0, "MIC": 0.9}, "ds").verdict == vd.NOT
+    v = vd.faster_than_best({"": 1.26, "psi": 0.8}, {"DOB": 5.0, "MIC": 0.9}, "ds")
+    assert (v.verdict, v.change) == (vd.ONLY, "psi")
+    assert vd.faster_than_best({"": INF}, {"DOB": INF, "MIC": INF}, "ds").verdict == vd.NOT
+
+
+def test_interval_matches():
+    assert vd.interval_matches(1.62, 2, {"": (1.617, 1.630)}).verdict == vd.HELD
+    assert vd.interval_matches(1.62, 2, {"": (1.16, 1.17)}).verdict == vd.NOT
+    v = vd.interval_matches(1.62, 2, {"": (1.16, 1.17), "normalized": (1.617, 1.630)})
+    assert (v.verdict, v.change) == (vd.ONLY, "normalized")
+    assert vd.interval_matches(1.62, 2, {"": (1.626, 1.64)}).verdict == vd.NOT
+
+
+def test_below():
+    assert vd.below(1.0, {"": 0.93}, "mu").verdict == vd.HELD
+    assert vd.below(1.0, {"": 16.3, "K_2d": 2.43, "dksyn": 1.05}, "mu").verdict == vd.NOT
+    assert vd.below(1.0, {"": 16.3, "dksyn": 0.98}, "mu").verdict == vd.ONLY
+
+
+def test_all_settle():
+    assert vd.all_settle({"": 15}, 15, {"DOB": {"": 3}, "MIC": {"": 6}}).verdict == vd.HELD
+    # every case, but not more than a baseline
+    assert vd.all_settle({"": 15}, 15, {"DOB": {"": 15}}).verdict == vd.PARTLY
+    assert vd.all_settle({"": 9, "ramp": 15}, 15, {"MIC": {"": 6, "ramp": 9}}).verdict == vd.ONLY
+    assert vd.all_settle({"": 3}, 15).verdict == vd.NOT
+
+
+def test_converges():
+    assert vd.converges({"": 0.03}, 20.0, "F_y").verdict == vd.HELD
+    assert vd.converges({"": 5.0}, 20.0, "F_y").verdict == vd.NOT   # only three quarters of the gap closed
+    assert vd.converges({"": INF}, 20.0, "F_y").verdict == vd.NOT
+
+
+def test_no_slip_and_structural():
+    assert vd.no_slip(0.62, 0.0005, 0.0149).verdict == vd.HELD
+    assert vd.no_slip(0.62, 0.002, 0.0149).verdict == vd.PARTLY
+    assert vd.no_slip(1.2, 0.0, 0.0149).verdict == vd.NOT
+    assert vd.structural(False).verdict == vd.HELD
+    assert vd.structural(True).verdict == vd.NOT
+
+
+def test_small_effect():
+    band = np.array([5.5e-4, 5e-4, 4.4e-3])
+    assert vd.small_effect([2e-5, 6e-6, 6e-5], band, 0.995).verdict == vd.HELD
+    # a pure step has 99% of its energy below 12 Hz too: the share alone does not decide
+    assert vd.small_effect([1e-3, 6e-6, 6e-5], band, 0.99).verdict == vd.PARTLY
+    assert vd.small_effect([1e-3, 6e-6, 6e-5], band, 0.5).verdict == vd.NOT
+
+
+def test_recovers():
+    good = {"pulse": ("ok", 0.3), "push": ("ok", 0.8)}
+    assert vd.recovers({"": good}).verdict == vd.HELD
+    assert vd.recovers({"": {"pulse": ("ok", INF), "push": ("ok", 0.8)}}).verdict == vd.NOT
+    assert vd.recovers({"": {"pulse": ("dropped", INF), "push": ("ok", 0.8)}, "psi": good}).verdict == vd.ONLY
+
+
+def test_order_kept():
+    assert vd.order_kept(29, 1.617, 1.617, 0.01, 13).verdict == vd.UNTESTABLE
+    assert vd.order_kept(29, 1.2, 1.617, 0.01, 33).verdict == vd.NOT
+
+
+def test_tuning_rules_fail_on_a_contradicting_sweep():
+    def sweep(settle):
+        rows = []
+        for w, p, vals in (("W_perf", "omega_c", (1, 2, 3)), ("W_perf", "G_l", (1, 2, 3)), ("W_perf", "G_h", (1, 2, 3)),
+                           ("W_u", "G_l", (1, 2, 3)), ("W_dis", "G_l", (1, 2, 3))):
+            for k, v in enumerate(vals):
+                rows.append(dict(weight=w, parameter=p, value=v, **{"settling [s]": settle[(w, p)][k],
+                                                                    "max |u_X| [m/s^2]": [30, 20, 10][k]}))
+        return pd.DataFrame(rows)
+    as_paper = {("W_perf", "omega_c"): (0.5, 0.4, 0.3), ("W_perf", "G_l"): (0.3, 0.4, 0.5),
+                ("W_perf", "G_h"): (0.5, 0.4, 0.3), ("W_u", "G_l"): (0.3, 0.4, 0.5), ("W_dis", "G_l"): (0.5, 0.4, 0.3)}
+    v = rule_verdicts(sweep(as_paper)).set_index(["weight", "parameter", "measured"]).verdict
+    assert v[("W_perf", "omega_c", "settling [s]")] == "held"
+    assert v[("W_dis", "G_l", "max |u_X| [m/s^2]")] == "contradicted"   # the effort falls here
+    flipped = dict(as_paper)
+    flipped[("W_perf", "omega_c")] = (0.3, 0.4, 0.5)
+    flipped[("W_perf", "G_l")] = (0.4, 0.4, 0.4)
+    v = rule_verdicts(sweep(flipped)).set_index(["weight", "parameter", "measured"]).verdict
+    assert v[("W_perf", "omega_c", "settling [s]")] == "contradicted"
+    assert v[("W_perf", "G_l", "settling [s]")] == "no effect"
+    assert vd.rule_directions(["held", "contradicted"]).verdict == vd.PARTLY
+    assert vd.rule_directions(["contradicted", "no effect"]).verdict == vd.NOT
