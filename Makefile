@@ -62,12 +62,14 @@ $(DONE)02: notebooks/02_weighting_functions.ipynb $(DONE)01 $(SRC) | $(STAMP)
 	$(call run_nb,$<)
 	@touch $@
 
+# Notebook 03 computes its tables of the saved controllers and the fresh 3D design here
+# (DEXROBUST_FULL=1); under nbval it reads the tables from figures/data/.
 $(DONE)03: notebooks/03_dk_iteration.ipynb $(DONE)01 $(SRC) | $(STAMP)
-	$(call run_nb,$<)
+	DEXROBUST_FULL=1 $(call run_nb,$<)
 	@touch $@
 
-# Notebook 04 simulates its robustness grids in full here (DEXROBUST_FULL=1); under nbval
-# (make test) it reads them from figures/data/robustness*.csv and re-runs one cell of them.
+# Notebook 04 simulates its run sets in full here (DEXROBUST_FULL=1, two processes); under
+# nbval (make test) it reads them from figures/data/*.csv and re-runs a few runs of them.
 $(DONE)04: notebooks/04_planar_manipulation.ipynb $(DONE)03 $(SRC) | $(STAMP)
 	DEXROBUST_FULL=1 $(call run_nb,$<)
 	@touch $@

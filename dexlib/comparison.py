@@ -16,7 +16,7 @@ from .robust.atomic import atomic_write
 #: configuration as printed, "" for none).  The key is the scenario's controller, with "+psi"
 #: where QP (19) weighs Psi per channel instead of uniformly (:func:`row_key`).
 ROWS = {
-    "dual_stage": ("dual-stage (K_2d)", ""),
+    "dual_stage": ("dual-stage", ""),
     "dual_stage+psi": ("dual-stage, per-channel Psi", "per-channel Psi weighting in QP (19)"),
     "dual_stage_dksyn": ("dual-stage, dksyn-defaults K", "the dksyn-defaults design instead of K_2d"),
     "robust_no_fl": ("robust without FL", ""),

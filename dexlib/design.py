@@ -148,6 +148,8 @@ def synthesis_table(d: RobustDesign, controllers: dict, timeout: float | None = 
     tab.insert(len(tab.columns) - 1, "certified margin",
                [f"{m.lower:.3f} .. {m.upper:.3f}" if m.certified else f"? .. {m.upper:.3f}" for m in margins])
     tab.insert(len(tab.columns) - 1, "nominal perf.", [nominal_performance(d, K) for K in controllers.values()])
+    tab["margin lower"] = [m.lower if m.certified else np.nan for m in margins]
+    tab["margin upper"] = [m.upper for m in margins]
     return tab
 
 

@@ -110,13 +110,13 @@ def plot_mu(omega, upper, lower=None, ax=None, label: str = "mu", title: str = "
     ax.set_xlabel("frequency [rad/s]")
     ax.set_ylabel("mu [-]")
     ax.grid(True, which="both", lw=0.3)
-    ax.legend()
+    legend_below(ax, *ax.get_legend_handles_labels(), ncol=2)
     if title:
         ax.set_title(title)
     return ax
 
 
-def plot_dscales(omega, dscales, fits, names, ax=None):
+def plot_dscales(omega, dscales, fits, names, ax=None, title: str = ""):
     """D-scales found by the mu upper bound (sqrt of the z^H D z scalings) and their fits."""
     from .robust import freqresp
     omega = np.asarray(omega, float)
@@ -131,7 +131,9 @@ def plot_dscales(omega, dscales, fits, names, ax=None):
     ax.set_xlabel("frequency [rad/s]")
     ax.set_ylabel("|D(j omega)| [-]")
     ax.grid(True, which="both", lw=0.3)
-    ax.legend(fontsize=8)
+    legend_below(ax, *ax.get_legend_handles_labels(), ncol=2)
+    if title:
+        ax.set_title(title)
     return ax
 
 
@@ -158,7 +160,8 @@ def align_zeros(a, b) -> None:
         x.set_ylim(lo, hi)
 
 
-def _legend_below(a, handles, labels, ncol: int = 3) -> None:
+def legend_below(a, handles, labels, ncol: int = 3) -> None:
+    """A legend under the axes, off the data."""
     a.legend(handles, labels, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=ncol, frameon=False)
 
 
@@ -187,7 +190,7 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
     ax[0].set_title("(a) pose error")
     h1, l1 = ax[0].get_legend_handles_labels()
     h2, l2 = ax0r.get_legend_handles_labels()
-    _legend_below(ax[0], h1 + h2, l1 + l2)
+    legend_below(ax[0], h1 + h2, l1 + l2)
     twins = [(ax[0], ax0r)]
     for a, measured, name in ((ax[1], False, "(b) desired wrench"), (ax[2], True, "(c) measured wrench")):
         ar = a.twinx()
@@ -203,7 +206,7 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
         a.set_title(name)
         h1, l1 = a.get_legend_handles_labels()
         h2, l2 = ar.get_legend_handles_labels()
-        _legend_below(a, h1 + h2, l1 + l2)
+        legend_below(a, h1 + h2, l1 + l2)
         twins.append((a, ar))
     for a in ax:
         a.set_xlabel("time [s]")

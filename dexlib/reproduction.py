@@ -84,9 +84,12 @@ def _t(r) -> str:
 
 
 def _chan(r) -> str:
-    if r["status"] != "ok":
-        return _t(r)
     return f"x {_s(r['settling_x_s'])}, y {_s(r['settling_y_s'])}, theta {_s(r['settling_theta_s'])}"
+
+
+def _tc(r) -> str:
+    """Maximum settling time with the channels, or the failure status alone."""
+    return f"{_t(r)} ({_chan(r)})" if r["status"] == "ok" else _t(r)
 
 
 def _ts(r) -> float:
@@ -129,8 +132,8 @@ def claims(data: dict | None = None) -> list[Claim]:
     # -- settling times of the dual-stage controller -----------------------------------------
     def ds_claim(title, paper, a, b, c, figs, head):
         v = vd.within(paper, tol, _ts(a), {psi: _ts(b), dks: _ts(c)})
-        out.append(Claim(title, f"{paper:g} s", f"{_t(a)} ({_chan(a)})",
-                         f"per-channel Psi: {_t(b)} ({_chan(b)}); dksyn-defaults K: {_t(c)}", v, figs,
+        out.append(Claim(title, f"{paper:g} s", _tc(a),
+                         f"per-channel Psi: {_tc(b)}; dksyn-defaults K: {_tc(c)}", v, figs,
                          tol_txt, headline=head))
     ds_claim("dual-stage, -20% mass, +50% MoI: maximum settling time of all channels (Fig. 6)", 0.91, ds, dsp, dsk,
              ["fig05_dual_stage_frames", "fig06_dual_stage", "fig06_dual_stage_psi"], True)
@@ -166,7 +169,7 @@ def claims(data: dict | None = None) -> list[Claim]:
         rows = "; ".join(f"{cmp.ROWS[k][0]}: {_t(case(k))} (nominal: {_t(nom[k])})" for k in ks)
         first = ks[0]
         out.append(Claim(f"{f}, same case: settling time (Fig. {9 if f == 'DOB' else 10})",
-                         "3.33 s" if f == "DOB" else "3.61 s", f"{_t(case(first))} ({_chan(case(first))})", rows,
+                         "3.33 s" if f == "DOB" else "3.61 s", _tc(case(first)), rows,
                          vd.within(3.3321 if f == "DOB" else 3.6097, tol, _ts(case(first)),
                                    {cmp.ROWS[k][1]: _ts(case(k)) for k in ks[1:]}) if f == "DOB" else
                          vd.Verdict(vd.UNTESTABLE, "MIC as printed is the measure of the difference in hands "
@@ -238,13 +241,13 @@ def claims(data: dict | None = None) -> list[Claim]:
     v = vd.all_settle({"": int(cmp.settled(tds, "settling_theta_s").sum()),
                        psi: int(cmp.settled(ttp, "settling_theta_s").sum())}, len(tds))
     gth = grid[grid["row"] == "dual_stage"]
-    spread = gth.groupby("mass_scale")["settling_theta_s"].agg(lambda s: s.max() - s.min())
+    spread = gth[cmp.settled(gth, "settling_theta_s")].groupby("mass_scale")["settling_theta_s"].agg(lambda s: s.max() - s.min())
     out.append(Claim("robust to 50% MoI uncertainty, judged on theta (the channel the MoI acts on): a 15 deg turn "
                      "in place, MoI -50..+50%", "yes", f"theta settling {th}",
                      f"per-channel Psi: " + ", ".join(f"{_s(t) if s == 'ok' else s}" for t, s in
                                                       zip(ttp.settling_theta_s, ttp.status)), v, ["robustness_grid"],
-                     f"On the paper's task theta is not the binding channel under every configuration; its settling "
-                     f"spread over the MoI axis of the grid is at most {spread.replace(np.inf, np.nan).max():.2f} s."))
+                     f"On the paper's task (paper's step), theta's settling time changes by at most "
+                     f"{np.nanmax(spread.to_numpy(float)):.2f} s along the MoI axis of the grid at any mass."))
     # beyond the box
     bb = D["beyond_box"]
 
@@ -289,12 +292,19 @@ def claims(data: dict | None = None) -> list[Claim]:
                      ["dk_mu_dscales_2d"]))
 
     # -- the rest ---------------------------------------------------------------------------------
-    path = float(np.hypot(0.011, 0.010))
-    v = vd.no_slip(float(ds.cone_max), float(ds.slip_max_m), path)
+    from .reference import HAND3D_GOAL, HAND3D_START, PLANAR_GOAL, PLANAR_START
+    path2 = float(np.linalg.norm((PLANAR_GOAL - PLANAR_START)[:2]))
+    path3 = float(np.linalg.norm((np.asarray(HAND3D_GOAL) - np.asarray(HAND3D_START))[:3]))
+    v = vd.worst([vd.no_slip(float(ds.cone_max), float(ds.slip_max_m), path2),
+                  vd.no_slip(float(r3.cone_max), float(r3.slip_max_m), path3)])
     out.append(Claim("no slip: contact forces inside the friction cone", "yes",
-                     f"friction use at most {ds.cone_max:.2f} of the true cone (mu = 1); slip {1e3 * ds.slip_max_m:.2f} mm "
-                     f"per tip over 6 s (3D: {1e3 * r3.slip_max_m:.2f} mm)", "", v, ["fig06_dual_stage"],
-                     "What causes the slip that there is was not tested."))
+                     f"planar: friction use at most {ds.cone_max:.2f} of the true cone (mu = 1), slip "
+                     f"{1e3 * ds.slip_max_m:.2f} mm per tip over 6 s ({100 * ds.slip_max_m / path2:.0f}% of the "
+                     f"{1e3 * path2:.1f} mm path); 3D: {r3.cone_max:.2f}, {1e3 * r3.slip_max_m:.2f} mm "
+                     f"({100 * r3.slip_max_m / path3:.0f}% of {1e3 * path3:.1f} mm)",
+                     f"per-channel Psi, 3D: {r3p.cone_max:.2f}, {1e3 * r3p.slip_max_m:.2f} mm", v,
+                     ["fig06_dual_stage", "fig12_3d_dual_stage"],
+                     "What causes the slip (the soft contacts' creep, rolling, or a slide) was not tested."))
     out.append(Claim("no velocity measurement needed", "yes",
                      "the dual-stage runs get no velocity (DualStage.needs_velocity is False)", "",
                      vd.structural(CONTROLLERS["dual_stage"].needs_velocity), ["fig06_dual_stage"],

@@ -163,11 +163,21 @@ def converges(gap_pct: dict, mismatch_pct: float, what: str) -> Verdict:
                             f"final |F - N_true| <= 5% of the {mismatch_pct:.1f}% nominal-to-true gap = {lim:.2f}%")
 
 
+def worst(verdicts) -> Verdict:
+    """The weakest of several verdicts on parts of one claim (held > partly > not held), with
+    their rules joined."""
+    order = {HELD: 0, PARTLY: 1, NOT: 2}
+    v = list(verdicts)
+    w = max(v, key=lambda x: order.get(x.verdict, 3))
+    rules = "; ".join(dict.fromkeys(x.rule for x in v))
+    return Verdict(w.verdict, rules, w.change)
+
+
 def no_slip(cone_max: float, slip_m: float, path_m: float) -> Verdict:
     """"No slip": the contact forces inside the true cone (friction use < 1), and the
     accumulated slip per tip below 5% of the object's path; ``partly`` when only the cone
     holds."""
-    rule = f"friction use < 1 of the true cone, and slip per tip <= 5% of the object's {1e3 * path_m:.1f} mm path"
+    rule = "friction use < 1 of the true cone, and slip per tip <= 5% of the object's path (per hand)"
     if not cone_max < 1:
         return Verdict(NOT, rule)
     return Verdict(HELD if slip_m <= SETTLING_THRESHOLD * path_m else PARTLY, rule)

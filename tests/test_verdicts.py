@@ -135,3 +135,10 @@ def test_tuning_rules_fail_on_a_contradicting_sweep():
     assert v[("W_perf", "G_l", "settling [s]")] == "no effect"
     assert vd.rule_directions(["held", "contradicted"]).verdict == vd.PARTLY
     assert vd.rule_directions(["contradicted", "no effect"]).verdict == vd.NOT
+
+
+def test_worst_of_the_parts():
+    a, b = vd.no_slip(0.6, 0.0005, 0.0149), vd.no_slip(0.9, 0.002, 0.0108)
+    assert vd.worst([a, b]).verdict == vd.PARTLY
+    assert vd.worst([a, vd.no_slip(1.1, 0.0, 0.01)]).verdict == vd.NOT
+    assert vd.worst([a, a]).verdict == vd.HELD
