@@ -157,7 +157,7 @@ def summarize(r: sim.Run) -> dict:
     return row
 
 
-def _run_one(sc: sim.Scenario, save: bool) -> dict:
+def _run_one(sc: sim.Scenario, save) -> dict:
     r = sim.run(sc)
     if save:
         sim.save_run(r)
@@ -176,6 +176,9 @@ def run_many(scenarios, save_runs: bool = True, progress: bool = True,
     """
     from tqdm.auto import tqdm
     scenarios = list(scenarios)
+
+    def keep(sc):
+        return save_runs if isinstance(save_runs, bool) else sc.run_id in save_runs
     cached = None
     if cache is not None and not rerun and Path(cache).exists():
         cached = pd.read_csv(cache).set_index("run_id", drop=False)
@@ -191,13 +194,13 @@ def run_many(scenarios, save_runs: bool = True, progress: bool = True,
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor
         with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as ex:
-            futs = {k: ex.submit(_run_one, scenarios[k], save_runs) for k in todo}
+            futs = {k: ex.submit(_run_one, scenarios[k], keep(scenarios[k])) for k in todo}
             for k, f in futs.items():
                 rows[k] = f.result()
                 bar.update(1)
     else:
         for k in todo:
-            rows[k] = _run_one(scenarios[k], save_runs)
+            rows[k] = _run_one(scenarios[k], keep(scenarios[k]))
             bar.update(1)
     bar.close()
     out = pd.DataFrame(rows)
