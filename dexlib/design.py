@@ -240,13 +240,16 @@ def save_synthesized(d: RobustDesign, K: ct.StateSpace, path: str | Path, **extr
 SIZE_KEYS = ("nw", "nd", "nu", "nz", "ne", "ny")
 
 
-def designs_table(raw: RobustDesign, syn: pd.DataFrame) -> pd.DataFrame:
+def designs_table(raw: RobustDesign, syn: pd.DataFrame, fresh: RobustDesign | None = None) -> pd.DataFrame:
     """``figures/data/designs_2d.csv``: D-K on the weights as printed (``raw``: its peak mu and
-    the margin of its full controller) and the rows of a :func:`synthesis_table` (robust-
-    performance mu with the real blocks as complex, Eq. (17); certified margin; order)."""
-    rows = [dict(design="weights as printed", rp_mu=float(raw.dk.mu_peak), margin_lower=float(raw.margin_full.lower),
-                 margin_upper=float(raw.margin_full.upper), nominal_perf=nominal_performance(raw, raw.K_full),
-                 order=raw.K_full.nstates)]
+    the margin of its full controller), ``fresh`` (this machine's run of the fixed settings that
+    designed ``K_2d.npz``), and the rows of a :func:`synthesis_table` (robust-performance mu
+    with the real blocks as complex, Eq. (17); certified margin; order)."""
+    def row(name, d):
+        return dict(design=name, rp_mu=float(d.dk.mu_peak), margin_lower=float(d.margin_full.lower),
+                    margin_upper=float(d.margin_full.upper), nominal_perf=nominal_performance(d, d.K_full),
+                    order=d.K_full.nstates)
+    rows = [row("weights as printed", raw)] + ([row("fixed settings, this run", fresh)] if fresh is not None else [])
     for _, r in syn.iterrows():
         rows.append(dict(design=r["controller"], rp_mu=float(r["RP mu, complex"]), margin_lower=float(r["margin lower"]),
                          margin_upper=float(r["margin upper"]), nominal_perf=float(r["nominal perf."]),

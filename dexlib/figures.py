@@ -143,21 +143,19 @@ def load_run(run_id: str) -> pd.DataFrame:
 
 
 def align_zeros(a, b) -> None:
-    """Set the y-limits of two twin axes so that their zeros sit at the same height (each keeps
-    at least its data range)."""
-    lims = []
+    """Set the y-limits of two twin axes so that their zeros sit at the same height: each axis
+    is scaled by its largest extent, and both take the largest negative and the largest positive
+    share, so that neither spans more than twice its data."""
+    ext, norm = [], []
     for x in (a, b):
         lo, hi = x.get_ylim()
         lo, hi = min(lo, 0.0), max(hi, 0.0)
-        span = hi - lo if hi > lo else 1.0
-        lo, hi = (lo, hi) if hi > lo else (-0.5, 0.5)
-        hi = max(hi, 0.05 * span)          # room above zero, so that the fraction below is < 1
-        lims.append([lo, hi])
-    f = max(-lo / (hi - lo) for lo, hi in lims)        # the larger share of the span below zero
-    for x, (lo, hi) in zip((a, b), lims):
-        if -lo / (hi - lo) < f:            # lower the bottom: -lo' / (hi - lo') = f
-            lo = -f * hi / (1 - f)
-        x.set_ylim(lo, hi)
+        m = max(-lo, hi) or 1.0
+        ext.append(m)
+        norm.append((lo / m, hi / m))
+    L, H = min(n[0] for n in norm), max(n[1] for n in norm)
+    for x, m in zip((a, b), ext):
+        x.set_ylim(L * m, H * m)
 
 
 def legend_below(a, handles, labels, ncol: int = 3) -> None:
@@ -178,8 +176,10 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
     moments = ["M_z"] if planar else ["M_x", "M_y", "M_z"]
     g = "y" if planar else "z"
     t = df["t"].to_numpy()
-    fig, ax = plt.subplots(1, 3, figsize=(15, 4.6))
+    fig, ax = plt.subplots(1, 3, figsize=(13, 4.4))
     ax0r = ax[0].twinx()
+    ax[0].set_zorder(ax0r.get_zorder() + 1)      # the translations over the rotations
+    ax[0].patch.set_visible(False)
     for i, p in enumerate(trans):
         ax[0].plot(t, 1e3 * (df[p] - df[f"{p}_ref"]), color=f"C{i}", label=f"{p.upper()} [mm]")
     for i, p in enumerate(rots):
@@ -194,12 +194,14 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
     twins = [(ax[0], ax0r)]
     for a, measured, name in ((ax[1], False, "(b) desired wrench"), (ax[2], True, "(c) measured wrench")):
         ar = a.twinx()
+        a.set_zorder(ar.get_zorder() + 1)        # the forces over the (often chattering) moments
+        a.patch.set_visible(False)
         for i, c in enumerate(forces):
             a.plot(t, df[c.replace("_", "m_", 1) if measured else c], color=f"C{i}", label=c)
         if not measured:
             a.plot(t, df[f"N_true_{g}"], ":", color="k", lw=1.5, label=f"true composite gravity ({g})")
         for i, c in enumerate(moments):
-            ar.plot(t, 1e3 * df[c.replace("_", "m_", 1) if measured else c], ls="--", lw=0.8,
+            ar.plot(t, 1e3 * df[c.replace("_", "m_", 1) if measured else c], ls="--", lw=0.7, alpha=0.7,
                     color=f"C{i + 3}", label=c)
         ar.set_ylabel("moment [N mm] (dashed)")
         a.set_ylabel("force [N]")
@@ -215,6 +217,8 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
             a.set_xlim(0, t_max)
     for a, b in twins:
         align_zeros(a, b)
+    if t_max is not None and t[-1] < t_max - 1e-9:
+        title = f"{title} (the run ends at {t[-1]:.2f} s)"
     if title:
         fig.suptitle(title)
     fig.tight_layout()
@@ -325,22 +329,28 @@ STATUS_STYLE = {"not settled": ("0.85", ""), "hit_palm": ("#d62728", "//"), "dro
                 "singular": ("#e377c2", "++")}
 
 
-def fig_robustness(grids: dict, column: str = "settling_time_s", vmax: float = 6.0):
-    """Robustness grids as mass x MoI heat maps: one row of panels per grid (``grids``: title
-    -> summary DataFrame of :func:`dexlib.comparison.run_many`), one panel per controller row;
-    the colour is ``column`` (s), failed runs are filled with their status's colour and hatch
-    (legend below), runs that never settle light grey."""
+def fig_robustness(grids: dict, column: str = "settling_time_s", vmax: float = 6.0, ncols: int = 3):
+    """Robustness grids as mass x MoI heat maps, one panel per controller row, ``ncols`` panels
+    a row, one block of rows per grid (``grids``: title -> summary DataFrame of
+    :func:`dexlib.comparison.run_many`). The colour is ``column`` (s); failed runs are filled
+    with their status's colour and hatch, runs that never settle light grey (legend: only the
+    statuses present)."""
     from matplotlib.patches import Patch, Rectangle
     from .comparison import ROWS
     rows = [k for k in ROWS if any(k in set(g["row"]) for g in grids.values())]
-    fig, axes = plt.subplots(len(grids), len(rows), figsize=(2.0 * len(rows) + 1.2, 2.5 * len(grids) + 0.9),
+    per = -(-len(rows) // ncols)
+    fig, axes = plt.subplots(per * len(grids), ncols, figsize=(2.6 * ncols + 1.0, 2.0 * per * len(grids) + 1.4),
                              squeeze=False)
-    im = None
+    im, seen = None, set()
     for gi, (title, g) in enumerate(grids.items()):
         masses, mois = sorted(set(g["mass_scale"])), sorted(set(g["moi_scale"]))
         by = g.set_index(["row", "mass_scale", "moi_scale"])
-        for ri, k in enumerate(rows):
-            ax = axes[gi, ri]
+        for ri in range(per * ncols):
+            ax = axes[gi * per + ri // ncols, ri % ncols]
+            if ri >= len(rows):
+                ax.axis("off")
+                continue
+            k = rows[ri]
             Z = np.full((len(mois), len(masses)), np.nan)
             for a, m in enumerate(masses):
                 for b, i in enumerate(mois):
@@ -350,24 +360,28 @@ def fig_robustness(grids: dict, column: str = "settling_time_s", vmax: float = 6
                     st = r["status"] if r["status"] != "ok" else ("ok" if np.isfinite(r[column]) else "not settled")
                     if st == "ok":
                         Z[b, a] = r[column]
-                        ax.text(a, b, f"{r[column]:.2f}", ha="center", va="center", fontsize=8,
-                                color="w" if r[column] > 0.6 * vmax else "k")
+                        ax.text(a, b, f"{r[column]:.2f}", ha="center", va="center", fontsize=7,
+                                color="k" if r[column] > 0.5 * vmax else "w")
                     else:
+                        seen.add(st)
                         c, h = STATUS_STYLE.get(st, ("0.5", ""))
                         ax.add_patch(Rectangle((a - 0.5, b - 0.5), 1, 1, facecolor=c, hatch=h, edgecolor="w", lw=0.5))
             im = ax.imshow(Z, cmap="viridis", vmin=0, vmax=vmax, origin="lower", aspect="auto")
             ax.set_xticks(range(len(masses)), [f"{100 * (m - 1):+.0f}" for m in masses], fontsize=8)
             ax.set_yticks(range(len(mois)), [f"{100 * (i - 1):+.0f}" for i in mois], fontsize=8)
             ax.set_title(ROWS[k][0], fontsize=8)
-            if gi == len(grids) - 1:
-                ax.set_xlabel("mass change [%]", fontsize=8)
-            if ri == 0:
+            ax.set_xlabel("mass change [%]", fontsize=8)
+            if ri % ncols == 0:
                 ax.set_ylabel(f"{title}\nMoI change [%]", fontsize=8)
-    handles = [Patch(facecolor=c, hatch=h, edgecolor="w", label=s) for s, (c, h) in STATUS_STYLE.items()]
-    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
-    fig.tight_layout(rect=(0, 0.06, 0.94, 1))
-    cax = fig.add_axes((0.95, 0.2, 0.012, 0.6))
-    fig.colorbar(im, cax=cax).set_label(f"{'maximum ' if column == 'settling_time_s' else ''}settling time [s]", fontsize=8)
+    handles = [Patch(facecolor=c, hatch=h, edgecolor="w", label=s.replace("_", " "))
+               for s, (c, h) in STATUS_STYLE.items() if s in seen]
+    fig.legend(handles=handles, loc="lower center", ncol=max(1, len(handles)), fontsize=8, frameon=False)
+    what = "maximum settling time over x, y, theta" if column == "settling_time_s" else \
+        f"{column.removeprefix('settling_').removesuffix('_s')} settling time"
+    fig.suptitle(f"Robustness grid: {what} (6 s runs)", fontsize=10)
+    fig.tight_layout(rect=(0, 0.04, 0.9, 0.98))
+    cax = fig.add_axes((0.92, 0.25, 0.015, 0.5))
+    fig.colorbar(im, cax=cax).set_label(f"{what} [s]", fontsize=8)
     return fig
 
 
@@ -375,9 +389,11 @@ def fig_disturbance(runs: dict, title: str = ""):
     """Deviation of the held object from its pose under the external wrench: y (mm) and theta
     (deg) against time, one line per run (``runs``: label -> run DataFrame)."""
     fig, ax = plt.subplots(1, 2, figsize=(11, 3.8))
+    styles = ["-", "--", "-.", ":"]
     for j, (label, df) in enumerate(runs.items()):
-        ax[0].plot(df["t"], 1e3 * (df["y"] - df["y_ref"]), color=f"C{j}", label=label)
-        ax[1].plot(df["t"], np.rad2deg(df["theta"] - df["theta_ref"]), color=f"C{j}", label=label)
+        kw = dict(color=f"C{j}", ls=styles[j % len(styles)], lw=1.6 if j == 0 else 1.2, label=label)
+        ax[0].plot(df["t"], 1e3 * (df["y"] - df["y_ref"]), **kw)
+        ax[1].plot(df["t"], np.rad2deg(df["theta"] - df["theta_ref"]), **kw)
     ax[0].set_ylabel("y deviation [mm]")
     ax[1].set_ylabel("theta deviation [deg]")
     for a in ax:

@@ -175,9 +175,10 @@ def claims(data: dict | None = None) -> list[Claim]:
                          vd.Verdict(vd.UNTESTABLE, "MIC as printed is the measure of the difference in hands "
                                     "(the tolerance of every absolute settling time), so it cannot test itself"),
                          ["fig09_dob", "fig09_dob_retuned"] if f == "DOB" else ["fig10_mic"],
-                         "DOB as printed (force units) cannot run at 2 ms on our light object: -k_1/M_theta is a "
-                         "pole beyond the Nyquist rate (notebook 04's pole table); the acceleration reading makes the "
-                         "printed theta observer unstable." if f == "DOB" else ""))
+                         "As printed (force units) the DOB's linearized theta loop is unstable at 2 ms (a pole near "
+                         "-k_1/M_theta, spectral radius 10.9; notebook 04); in MuJoCo it still runs and settles at the "
+                         "nominal object. The acceleration reading makes the printed theta observer unstable."
+                         if f == "DOB" else ""))
     v = vd.faster_than_best({"": _ts(ds), psi: _ts(dsp)},
                             {cmp.ROWS[best[f]][0]: _ts(case(best[f])) for f in fam}, "the dual-stage controller")
     out.append(Claim("the dual-stage controller converges faster than DOB and MIC (Sec. VII)", "yes",
@@ -189,10 +190,12 @@ def claims(data: dict | None = None) -> list[Claim]:
     v = vd.slower({"": _ts(case("dob")), **{cmp.ROWS[k][1]: _ts(case(k)) for k in fam["DOB"][1:]}},
                   {"": _ts(mic), **{cmp.ROWS[k][1]: _ts(case("mic_retuned")) for k in fam["DOB"][1:]}},
                   {"": nominal_ok["dob"] and nominal_ok["mic"],
-                   **{cmp.ROWS[k][1]: nominal_ok[k] and nominal_ok["mic_retuned"] for k in fam["DOB"][1:]}}, "MIC")
+                   **{cmp.ROWS[k][1]: nominal_ok[k] and nominal_ok["mic_retuned"] for k in fam["DOB"][1:]}}, "MIC",
+                  reference="DOB")
     out.append(Claim("DOB converges slightly faster than MIC (Sec. VI-D)", "3.33 s < 3.61 s",
                      f"DOB {_t(case('dob'))}, MIC {_t(mic)}",
-                     f"best DOB row {_t(case(best['DOB']))}, MIC retuned {_t(case('mic_retuned'))}", v,
+                     "; ".join(f"{cmp.ROWS[k][0]} {_t(case(k))}" for k in fam["DOB"][1:])
+                     + f"; against MIC retuned {_t(case('mic_retuned'))}", v,
                      ["fig09_dob", "fig10_mic"], "Compared in pairs of equal effort: as printed, then retuned."))
 
     # -- F_y converges to the true gravity ----------------------------------------------------
@@ -203,11 +206,11 @@ def claims(data: dict | None = None) -> list[Claim]:
                      f"final gap {ds.gravity_gap_pct:.2f}% (-20% mass), {ds40.gravity_gap_pct:.2f}% (-40%)",
                      f"per-channel Psi: {dsp.gravity_gap_pct:.2f}%, {dsp40.gravity_gap_pct:.2f}%", v, ["fig06_dual_stage"]))
     gaps = {"": max(_gap(case("dob")), _gap(mic)),
-            **{f"{cmp.ROWS[best['DOB']][1]}; {cmp.ROWS['mic_retuned'][1]}": max(_gap(case(best["DOB"])),
-                                                                                 _gap(case("mic_retuned")))}}
+            **{f"DOB: {cmp.ROWS[k][1]}": max(_gap(case(k)), _gap(mic)) for k in fam["DOB"][1:]}}
     out.append(Claim("DOB and MIC also make F_y converge to the true gravity (Sec. VI-D)", "yes",
                      f"DOB {_gap_txt(case('dob'))}, MIC {_gap_txt(mic)}",
-                     f"best DOB row {_gap_txt(case(best['DOB']))}, MIC retuned {_gap_txt(case('mic_retuned'))}",
+                     "; ".join(f"{cmp.ROWS[k][0]} {_gap_txt(case(k))}" for k in fam["DOB"][1:])
+                     + f"; MIC retuned {_gap_txt(case('mic_retuned'))}",
                      vd.converges(gaps, mis[0.8], "DOB and MIC"), ["fig09_dob", "fig10_mic"]))
 
     # -- robustness ------------------------------------------------------------------------------
@@ -247,7 +250,8 @@ def claims(data: dict | None = None) -> list[Claim]:
                      f"per-channel Psi: " + ", ".join(f"{_s(t) if s == 'ok' else s}" for t, s in
                                                       zip(ttp.settling_theta_s, ttp.status)), v, ["robustness_grid"],
                      f"On the paper's task (paper's step), theta's settling time changes by at most "
-                     f"{np.nanmax(spread.to_numpy(float)):.2f} s along the MoI axis of the grid at any mass."))
+                     f"{np.nanmax(spread.to_numpy(float)):.3f} s along the MoI axis of the grid, at every mass where "
+                     f"the object is held."))
     # beyond the box
     bb = D["beyond_box"]
 
@@ -267,6 +271,7 @@ def claims(data: dict | None = None) -> list[Claim]:
     # -- the design ------------------------------------------------------------------------------
     dg = D["designs_2d"].set_index("design")
     raw, k2, kd = dg.loc["weights as printed"], dg.loc["K_2d.npz"], dg.loc["K_2d_dksyn.npz"]
+    fr = dg.loc["fixed settings, this run"]
     v = vd.interval_matches(1.62, 2, {"": (raw.margin_lower, raw.margin_upper),
                                       "performance outputs normalized by the nominal floor; fixed D-K settings "
                                       "(2nd-order fits, 4 K-steps)": (k2.margin_lower, k2.margin_upper),
@@ -275,8 +280,10 @@ def claims(data: dict | None = None) -> list[Claim]:
                      f"{raw.margin_lower:.3f} .. {raw.margin_upper:.3f} (D-K on the weights as printed)",
                      f"K_2d.npz: {k2.margin_lower:.3f} .. {k2.margin_upper:.3f}; dksyn defaults: "
                      f"{kd.margin_lower:.3f} .. {kd.margin_upper:.3f}", v, ["robstab_mu_2d"],
-                     "K_2d.npz is one of many D-K outcomes: the iterates depend on the settings and on floating-point "
-                     "rounding (notebook 03), so another machine's redesign differs.", headline=True))
+                     "K_2d.npz is one of many D-K outcomes: the iterates depend on the settings (1.39 .. 1.93 across "
+                     "D-fit weightings and orders, an earlier session's sweep) and on floating-point rounding: the same "
+                     f"settings rerun where make figures last ran give {fr.margin_lower:.3f} .. {fr.margin_upper:.3f} "
+                     "(notebook 03).", headline=True))
     v = vd.below(1.0, {"": raw.rp_mu, "K_2d.npz": k2.rp_mu, "dksyn at its defaults": kd.rp_mu},
                  "robust-performance mu (Eq. (17))")
     out.append(Claim("robust performance: ||D F_l D^-1|| < 1 (Eq. (17), the goal of the synthesis)", "goal (value not printed)",
@@ -337,8 +344,8 @@ def claims(data: dict | None = None) -> list[Claim]:
     out.append(Claim("the tuning rules of Sec. IV-B (nominal designs, notebook 02)", "7 rules",
                      "; ".join(f"{w} {p} ({m.split(' [')[0]}): {x}" for w, p, m, x in
                                zip(tr.weight, tr.parameter, tr.measured, tr.verdict)), "", v, ["weights_tuning_rules"],
-                     "While the nominal norm sits at its floor (16.3), the sliders that do not move the floor cannot "
-                     "change the design."))
+                     "While the nominal norm sits at its floor (16.3), a parameter that does not move the floor cannot "
+                     "change gamma; it can still change the controller."))
     return out
 
 
@@ -360,7 +367,10 @@ def render(rows=None) -> str:
              "runs it last); do not edit by hand.", "",
              "**Paper configuration** is the paper's setup as printed: QP (19) with alpha_1 = alpha_2 = 0.1 and "
              "alpha_3 = 1000 on every entry of Psi, DOB and MIC with the printed laws, units (F = u + N_bar) and "
-             "gains, the paper's step. **Ours, with changes** lists each change of ours as its own labelled "
+             "gains, the paper's step. The dual-stage rows run `K_2d.npz` / `K_3d.npz`, whose design has "
+             "two choices of ours the paper does not print (performance outputs normalized by the nominal floor, "
+             "fixed D-K settings); D-K on the weights as printed gives a margin of 1.16 and is not run in closed "
+             "loop (see the margin row). **Ours, with changes** lists each change of ours as its own labelled "
              "entry. A verdict is computed by a stated rule (`dexlib.verdicts`); a claim that holds only with a "
              "change of ours says which. Our hands are our own MuJoCo models, so absolute settling times carry "
              "a tolerance: the difference in hands, measured on MIC as printed.", "",

@@ -80,13 +80,13 @@ def within(paper_s: float, tol: float, ours_paper_config: float, changed: dict |
     return first_that_holds(lambda v: _finite(v) and float(v) <= lim, ours_paper_config, changed or {}, rule)
 
 
-def slower(fast: dict, slow: dict, slow_nominal_ok: dict, what: str) -> Verdict:
+def slower(fast: dict, slow: dict, slow_nominal_ok: dict, what: str, reference: str = "the reference") -> Verdict:
     """A claim "``what`` is slower than the reference": per configuration (keys: "" for the
     paper's, then labelled changes; values: settling times in s, ``inf`` for failed runs), the
     baseline must settle at the nominal object (``slow_nominal_ok``: a baseline that fails
     without any uncertainty proves nothing) and be slower by more than the 2 ms resolution."""
-    rule = (f"{what} settles at the nominal object, and on the paper's case it is slower than the reference by "
-            f"more than the 2 ms resolution (or fails)")
+    rule = (f"{what} and {reference} settle at the nominal object, {reference} settles on the paper's case, and "
+            f"{what} is slower there by more than the 2 ms resolution (or fails)")
     testable = {k: bool(slow_nominal_ok.get(k)) for k in slow}
     ok = {k: testable[k] and (not _finite(slow[k]) or float(slow[k]) > float(fast[k]) + RESOLUTION_S)
           and _finite(fast[k]) for k in slow}
@@ -141,7 +141,8 @@ def all_settle(counts: dict, n_cases: int, others: dict | None = None) -> Verdic
         c = counts[k]
         return c == n_cases and all(c > o.get(k, 0) for o in others.values())
     rule = f"every one of the {n_cases} cases settles within the record" + (
-        " and more cases than the best row of " + " and of ".join(others) if others else "")
+        " and more cases than the best row of " + " and of ".join(others) if others else "") + \
+        "; partly when ours settles every case without beating another method, or at least half of them"
     keys = list(counts)
     if test(keys[0]):
         return Verdict(HELD, rule)
@@ -160,7 +161,8 @@ def converges(gap_pct: dict, mismatch_pct: float, what: str) -> Verdict:
     first = next(iter(gap_pct))
     return first_that_holds(lambda v: _finite(v) and float(v) <= lim, gap_pct[first],
                             {k: v for k, v in gap_pct.items() if k != first},
-                            f"final |F - N_true| <= 5% of the {mismatch_pct:.1f}% nominal-to-true gap = {lim:.2f}%")
+                            f"the run finishes and its final |F - N_true| <= 5% of the {mismatch_pct:.1f}% nominal-to-true "
+                            f"gap = {lim:.2f}%")
 
 
 def worst(verdicts) -> Verdict:
@@ -208,8 +210,8 @@ def order_kept(order: int, margin_at_order: float, margin_full: float, gap: floa
     """The printed controller order: an input of our reduction, not a result, so the claim is
     not testable as posed unless the controller of that order loses the margin (then not
     held); ``smallest`` is reported beside it."""
-    rule = (f"order {order} is our choice (the paper's number, used as the input of the reduction); smallest order "
-            f"that keeps the margin within the certificate's gap: {smallest}")
+    rule = (f"order {order} is our choice (the paper's number, used as the input of the reduction); smallest of the "
+            f"orders tried that keeps the margin within the certificate's gap: {smallest}")
     if margin_at_order < margin_full / (1 + gap):
         return Verdict(NOT, rule)
     return Verdict(UNTESTABLE, rule)
