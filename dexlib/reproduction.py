@@ -357,6 +357,11 @@ def _gap_txt(r) -> str:
     return f"{r['gravity_gap_pct']:.2f}%" if r["status"] == "ok" else f"{r['status']}"
 
 
+def _cell(text: str) -> str:
+    """A table cell: a literal | (a norm, |F - N|) would end the cell."""
+    return str(text).replace("|", "\\|")
+
+
 def render(rows=None) -> str:
     """The text of REPRODUCTION.md."""
     rows = claims() if rows is None else rows
@@ -378,8 +383,9 @@ def render(rows=None) -> str:
              "|---|---|---|---|---|---|---|---|"]
     for c in rows:
         figs = ", ".join(f"[{f}](figures/{f}.png)" for f in c.figures)
-        lines.append(f"| {c.claim} | {c.paper} | {c.paper_config} | {c.ours} | **{c.verdict.text}** | "
-                     f"{c.verdict.rule} | {figs} | {c.note} |")
+        cells = [_cell(x) for x in (c.claim, c.paper, c.paper_config, c.ours)]
+        lines.append(f"| {' | '.join(cells)} | **{_cell(c.verdict.text)}** | {_cell(c.verdict.rule)} | {figs} | "
+                     f"{_cell(c.note)} |")
     k = {v: sum(c.verdict.verdict == v for c in rows) for v in vd.VERDICTS}
     lines += ["", f"Of {len(rows)} claims: {k[vd.HELD]} held, {k[vd.ONLY]} held only with a change of ours, "
               f"{k[vd.PARTLY]} partly, {k[vd.NOT]} not held, {k[vd.UNTESTABLE]} not testable as posed.", ""]
@@ -392,7 +398,8 @@ def headline(rows) -> str:
              "|---|---|---|---|---|"]
     for c in rows:
         if c.headline:
-            lines.append(f"| {c.claim} | {c.paper} | {c.paper_config} | {c.ours} | {c.verdict.text} |")
+            lines.append("| " + " | ".join(_cell(x) for x in (c.claim, c.paper, c.paper_config, c.ours, c.verdict.text))
+                         + " |")
     return "\n".join(lines + ["", HEADLINE[1]])
 
 
