@@ -232,11 +232,12 @@ def _crop(img, crop):
 
 
 def render_frames(df: pd.DataFrame, times, model: str = "planar_hand.xml", camera: str = "front",
-                  size=(480, 640), crop=(0.28, 0.78, 0.22, 0.78)):
+                  size=(480, 640), crop=(0.28, 0.78, 0.22, 0.78), goal: bool = True):
     """Offscreen MuJoCo renders of a run's configurations at ``times`` (s), from the joint
     angles and object pose logged in its CSV (kinematics only, no simulation).  Needs
     ``MUJOCO_GL=egl`` (or osmesa) without a screen.  ``crop``: (top, bottom, left, right)
-    fractions of the image kept."""
+    fractions of the image kept; with ``goal`` the object at the goal pose (the reference's
+    last value) is drawn as a translucent green ghost."""
     import mujoco
     from . import MODELS, hand as hand_mod
     from .sim import POSE_2D, POSE_3D
@@ -245,6 +246,13 @@ def render_frames(df: pd.DataFrame, times, model: str = "planar_hand.xml", camer
     q_cols = [c for c in df.columns if c.startswith("q_")]
     pose = list(POSE_2D if h.planar else POSE_3D)
     r = mujoco.Renderer(h.model, *size)
+    ghosts = []
+    if goal:
+        dg = h.reset(data=mujoco.MjData(h.model))
+        h.set_object_pose(df[[f"{p}_ref" for p in pose]].iloc[-1].to_numpy(), dg)
+        mujoco.mj_kinematics(h.model, dg)
+        ghosts = [(int(h.model.geom_type[g]), h.model.geom_size[g].copy(), dg.geom_xpos[g].copy(),
+                   dg.geom_xmat[g].copy()) for g in h.object_geoms]
     frames = []
     tt = df["t"].to_numpy()
     for t in times:
@@ -253,6 +261,11 @@ def render_frames(df: pd.DataFrame, times, model: str = "planar_hand.xml", camer
         h.set_object_pose(df[pose].iloc[k].to_numpy(), d)
         mujoco.mj_forward(h.model, d)
         r.update_scene(d, camera=camera)
+        for gtype, gsize, gpos, gmat in ghosts:
+            if r.scene.ngeom < r.scene.maxgeom:
+                mujoco.mjv_initGeom(r.scene.geoms[r.scene.ngeom], gtype, gsize, gpos, gmat,
+                                    np.array([0.1, 0.9, 0.2, 0.35], dtype=np.float32))
+                r.scene.ngeom += 1
         frames.append(_crop(r.render(), crop))
     r.close()
     return frames
