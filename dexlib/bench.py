@@ -79,6 +79,7 @@ def main():
     from . import MODELS, lft, plant as pl
     from .design import nominal_floor, scale_performance, uncertainty_loop
     from .robust import dksyn, mussv, load_controller
+    from .robust.io import SIZE_KEYS
     from .robust.mu import default_omega
 
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
@@ -93,7 +94,7 @@ def main():
     print(f"D-K iteration, planar hand, the paper's settings (as dexlib.design): {t_dk:.1f} s ({len(res.history)} K-steps, peak mu "
           f"{res.mu_peak:.4g}, K order {res.K.nstates})   target < 60 s")
     f = load_controller(MODELS / "controllers" / "K_2d.npz")
-    M = uncertainty_loop(f["P"], f["K"], {k: f[k] for k in ("nw", "nd", "nu", "nz", "ne", "ny")})
+    M = uncertainty_loop(f["P"], f["K"], {k: f[k] for k in SIZE_KEYS})
     om = default_omega(M, 200)
     t_mu, r = _timed(lambda: mussv(M, f["blk"], om), repeat=2)
     gap = (r.peak_upper - r.peak_lower) / r.peak_upper
@@ -125,7 +126,7 @@ def main():
     from .robust import robstab
     for name in ("K_2d", "K_3d"):
         f = load_controller(MODELS / "controllers" / f"{name}.npz")
-        M = uncertainty_loop(f["P"], f["K"], {k: f[k] for k in ("nw", "nd", "nu", "nz", "ne", "ny")})
+        M = uncertainty_loop(f["P"], f["K"], {k: f[k] for k in SIZE_KEYS})
         t_rs, r = _timed(lambda: robstab(M, f["blk"]))
         print(f"certified robstab, {name}: {t_rs:.1f} s; {r.lower:.4f} <= k <= {r.upper:.4f} "
               f"(gap {r.gap:.4f}, {r.intervals} intervals, {r.boxes} boxes)   target < 30 s")

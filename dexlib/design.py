@@ -16,6 +16,7 @@ from . import plant as pl
 from .robust import (DKResult, Reduction, RobstabResult, balred, dksyn, freqresp, hinfsyn,
                      load_controller, robstab, save_controller, spectral_abscissa)
 from .robust.blocks import parse_blk
+from .robust.io import SIZE_KEYS
 from .robust.mu import default_omega
 
 #: Slow modes (the 2.5e-3 rad/s poles of W_perf) are kept whole in the reduction, with the
@@ -237,9 +238,6 @@ def save_synthesized(d: RobustDesign, K: ct.StateSpace, path: str | Path, **extr
     return m
 
 
-SIZE_KEYS = ("nw", "nd", "nu", "nz", "ne", "ny")
-
-
 def designs_table(raw: RobustDesign, syn: pd.DataFrame, fresh: RobustDesign | None = None) -> pd.DataFrame:
     """``figures/data/designs_2d.csv``: D-K on the weights as printed (``raw``: its peak mu and
     the margin of its full controller), ``fresh`` (this machine's run of the fixed settings that
@@ -267,14 +265,11 @@ def order_table(path: str | Path, orders=(29, 21, 17, 13)) -> pd.DataFrame:
     for order in orders:
         if order >= f["K"].nstates:
             K, err = f["K"], 0.0
+            stable = bool(np.linalg.eigvals(pl.lft_lower(f["P"], K, s["ny"], s["nu"]).A).real.max() < 0)
         else:
-            red = balred(f["K"], order, stab_tol=SLOW)
-            om = np.logspace(-4, 6, 400)
-            Hf, Hr = freqresp(f["K"], om), freqresp(red.K, om)
+            red, err, stable = reduce_controller(f["P"], f["K"], order, s)
             K = red.K
-            err = float((np.linalg.norm(Hf - Hr, axis=(1, 2)) / np.linalg.norm(Hf, axis=(1, 2))).max())
-        CL = pl.lft_lower(f["P"], K, s["ny"], s["nu"])
-        if np.linalg.eigvals(CL.A).real.max() >= 0:
+        if not stable:
             rows.append(dict(order=order, max_rel_change=err, margin_lower=np.nan, margin_upper=np.nan))
             continue
         m = robstab(uncertainty_loop(f["P"], K, s), f["blk"])

@@ -36,11 +36,15 @@ def settling_time(t, y, y_final=None, y_start=None, threshold: float = SETTLING_
     band = threshold * abs(yf - ys)
     if band == 0:
         return float(t[0])
-    outside = np.nonzero(np.abs(y - yf) > band)[0]
-    if outside.size == 0:
-        return float(t[0])
-    k = outside[-1]
-    return float(t[k + 1]) if k + 1 < len(t) else np.inf
+    j = _after_last_outside(y - yf, band)
+    return float(t[j]) if j < len(t) else np.inf
+
+
+def _after_last_outside(dev, band: float) -> int:
+    """Index of the first sample after the last one with |dev| > band (0 when none is
+    outside, len(dev) when the last one is)."""
+    outside = np.nonzero(np.abs(dev) > band)[0]
+    return int(outside[-1]) + 1 if outside.size else 0
 
 
 def overshoot(y, y_final: float, y_start: float) -> float:
@@ -115,12 +119,10 @@ def recovery_time(t, y, y_goal: float, t_from: float, band: float) -> float:
     """Time (s) after ``t_from`` from which |y - y_goal| stays within ``band``: 0 if it never
     leaves the band after ``t_from``, ``inf`` if it is outside at the end of the record."""
     t, y = np.asarray(t, float), np.asarray(y, float)
-    after = t >= t_from
-    outside = np.nonzero(after & (np.abs(y - y_goal) > band))[0]
-    if outside.size == 0:
+    j = _after_last_outside(np.where(t >= t_from, y - y_goal, 0.0), band)
+    if j == 0:
         return 0.0
-    k = outside[-1]
-    return float(t[k + 1] - t_from) if k + 1 < len(t) else np.inf
+    return float(t[j] - t_from) if j < len(t) else np.inf
 
 
 def disturbance_metrics(df, pose_names, goal, t_on: float, t_from: float, bands, ok: bool = True) -> dict:

@@ -105,7 +105,7 @@ def load() -> dict:
         When a notebook's data is missing (run ``make figures``).
     """
     names = ["settling_times", "settling_times_3d", "robustness", "robustness_ramp", "disturbance",
-             "beyond_box", "theta_task", "baseline_search", "designs_2d", "orders_2d", "d_lti_effect",
+             "beyond_box", "theta_task", "designs_2d", "orders_2d", "d_lti_effect",
              "weights_tuning_rules", "fig08_d_lti"]
     return {n: pd.read_csv(DATA / f"{n}.csv") for n in names}
 
@@ -199,9 +199,8 @@ def claims(data: dict | None = None) -> list[Claim]:
                      ["fig09_dob", "fig10_mic"], "Compared in pairs of equal effort: as printed, then retuned."))
 
     # -- F_y converges to the true gravity ----------------------------------------------------
-    mis = {0.8: float(ds.gravity_mismatch_pct)}
-    v = vd.converges({"": max(ds.gravity_gap_pct, ds40.gravity_gap_pct) if ds.status == "ok" else np.inf,
-                      psi: max(dsp.gravity_gap_pct, dsp40.gravity_gap_pct)}, mis[0.8], "dual-stage")
+    mismatch = float(ds.gravity_mismatch_pct)
+    v = vd.converges({"": max(_gap(ds), _gap(ds40)), psi: max(_gap(dsp), _gap(dsp40))}, mismatch, "dual-stage")
     out.append(Claim("the desired force in y converges to the true composite gravity (Fig. 6b)", "yes",
                      f"final gap {ds.gravity_gap_pct:.2f}% (-20% mass), {ds40.gravity_gap_pct:.2f}% (-40%)",
                      f"per-channel Psi: {dsp.gravity_gap_pct:.2f}%, {dsp40.gravity_gap_pct:.2f}%", v, ["fig06_dual_stage"]))
@@ -211,7 +210,7 @@ def claims(data: dict | None = None) -> list[Claim]:
                      f"DOB {_gap_txt(case('dob'))}, MIC {_gap_txt(mic)}",
                      "; ".join(f"{cmp.ROWS[k][0]} {_gap_txt(case(k))}" for k in fam["DOB"][1:])
                      + f"; MIC retuned {_gap_txt(case('mic_retuned'))}",
-                     vd.converges(gaps, mis[0.8], "DOB and MIC"), ["fig09_dob", "fig10_mic"]))
+                     vd.converges(gaps, mismatch, "DOB and MIC"), ["fig09_dob", "fig10_mic"]))
 
     # -- robustness ------------------------------------------------------------------------------
     grid, ramp = D["robustness"], D["robustness_ramp"]

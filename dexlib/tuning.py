@@ -3,6 +3,7 @@ design for any set of weights, its step response, and the ipywidgets panel of no
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import partial
 
 import control as ct
 import numpy as np
@@ -58,21 +59,18 @@ def weight_panel(G: dict, step=None):
     import matplotlib.pyplot as plt
     from .figures import plot_pose_response, plot_weights
 
+    # a change redraws once, on release: each redraw is a nominal H-infinity design
+    log = partial(w.FloatLogSlider, base=10, step=0.05, continuous_update=False)
     sliders = {}
     for name, s in PAPER_WEIGHTS.items():
         row = {}
         if s.omega_c is not None:
-            row["omega_c"] = w.FloatLogSlider(value=s.omega_c, base=10, min=-1, max=4, step=0.05,
-                                              description=f"{name} omega_c",
-                                              continuous_update=False)
-        row["G_l"] = w.FloatLogSlider(value=s.G_l, base=10, min=-5, max=4, step=0.05, description=f"{name} G_l",
-                                          continuous_update=False)
+            row["omega_c"] = log(value=s.omega_c, min=-1, max=4, description=f"{name} omega_c")
+        row["G_l"] = log(value=s.G_l, min=-5, max=4, description=f"{name} G_l")
         if s.G_l != s.G_h:
-            row["G_h"] = w.FloatLogSlider(value=s.G_h, base=10, min=-5, max=4, step=0.05, description=f"{name} G_h",
-                                              continuous_update=False)
+            row["G_h"] = log(value=s.G_h, min=-5, max=4, description=f"{name} G_h")
         for i, ai in enumerate(s.a):
-            row[f"a{i + 1}"] = w.FloatLogSlider(value=ai, base=10, min=-2, max=2, step=0.05,
-                                                description=f"{name} a{i + 1}", continuous_update=False)
+            row[f"a{i + 1}"] = log(value=ai, min=-2, max=2, description=f"{name} a{i + 1}")
         row["n"] = w.IntSlider(value=s.n, min=1, max=3, description=f"{name} n", continuous_update=False)
         sliders[name] = row
     out = w.Output()

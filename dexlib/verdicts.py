@@ -56,6 +56,12 @@ def first_that_holds(test, paper, changed: dict, rule: str, otherwise: str = NOT
     return Verdict(otherwise, rule)
 
 
+def by_config(test, values: dict, rule: str) -> Verdict:
+    """:func:`first_that_holds` on one dict of values per configuration, the paper's first."""
+    (_, paper), *changed = values.items()
+    return first_that_holds(test, paper, dict(changed), rule)
+
+
 def hand_tolerance(ours_s: float, paper_s: float) -> float:
     """The relative difference between our hand and the paper's, measured on a controller whose
     every gain is printed and none designed by us (MIC as printed, the paper's case): the
@@ -117,16 +123,12 @@ def interval_matches(printed: float, decimals: int, brackets: dict) -> Verdict:
     h = 0.5 * 10.0 ** -decimals
     rule = (f"the certified bracket [lower, upper] meets [{printed - h:.{decimals + 1}f}, {printed + h:.{decimals + 1}f}], "
             f"the rounding interval of the printed {printed:.{decimals}f}")
-    test = lambda b: b is not None and b[0] <= printed + h and b[1] >= printed - h
-    first = next(iter(brackets))
-    return first_that_holds(test, brackets[first], {k: v for k, v in brackets.items() if k != first}, rule)
+    return by_config(lambda b: b is not None and b[0] <= printed + h and b[1] >= printed - h, brackets, rule)
 
 
 def below(limit: float, values: dict, what: str) -> Verdict:
     """A claim "``what`` < ``limit``" per configuration (the paper's first)."""
-    first = next(iter(values))
-    return first_that_holds(lambda v: _finite(v) and float(v) < limit, values[first],
-                            {k: v for k, v in values.items() if k != first}, f"{what} < {limit:g}")
+    return by_config(lambda v: _finite(v) and float(v) < limit, values, f"{what} < {limit:g}")
 
 
 def all_settle(counts: dict, n_cases: int, others: dict | None = None) -> Verdict:
@@ -158,11 +160,9 @@ def converges(gap_pct: dict, mismatch_pct: float, what: str) -> Verdict:
     """A claim "``what`` converges to the true gravity": the final gap below 5% (footnote 1's
     threshold) of the nominal-to-true mismatch, per configuration (paper's first)."""
     lim = SETTLING_THRESHOLD * mismatch_pct
-    first = next(iter(gap_pct))
-    return first_that_holds(lambda v: _finite(v) and float(v) <= lim, gap_pct[first],
-                            {k: v for k, v in gap_pct.items() if k != first},
-                            f"the run finishes and its final |F - N_true| <= 5% of the {mismatch_pct:.1f}% nominal-to-true "
-                            f"gap = {lim:.2f}%")
+    return by_config(lambda v: _finite(v) and float(v) <= lim, gap_pct,
+                     f"the run finishes and its final |F - N_true| <= 5% of the {mismatch_pct:.1f}% nominal-to-true "
+                     f"gap = {lim:.2f}%")
 
 
 def worst(verdicts) -> Verdict:
@@ -200,10 +200,8 @@ def recovers(results: dict) -> Verdict:
     """Disturbance rejection (design goal 2): per configuration (paper's first) and
     disturbance, the run finishes and the pose returns into the 5% band; values
     {disturbance: (status, recovery time)}."""
-    first = next(iter(results))
-    ok = lambda r: r is not None and all(s == "ok" and _finite(t) for s, t in r.values())
-    return first_that_holds(ok, results[first], {k: v for k, v in results.items() if k != first},
-                            "every disturbance run finishes and returns into the 5% band of the paper's step")
+    return by_config(lambda r: r is not None and all(s == "ok" and _finite(t) for s, t in r.values()), results,
+                     "every disturbance run finishes and returns into the 5% band of the paper's step")
 
 
 def order_kept(order: int, margin_at_order: float, margin_full: float, gap: float, smallest: int) -> Verdict:

@@ -96,6 +96,14 @@ def dob_gains(k1=K1, k2=K2, Q=Q_DOB) -> list[DOBChannel]:
 #: The two readings of the DOB's units: "force", as printed (u = F - N_bar, F = u + N_bar), and
 #: "acceleration" (ours: x_ddot = u + w read literally, F = M_bar u + N_bar).
 UNITS = ("force", "acceleration")
+LAWS = ("printed", "stable")
+
+
+def _check(law: str, units: str) -> None:
+    if law not in LAWS:
+        raise ValueError(f"law must be one of {LAWS}, got {law!r}")
+    if units not in UNITS:
+        raise ValueError(f"units must be one of {UNITS}, got {units!r}")
 
 
 def channel_loop(m: float, k1: float, k2: float, Q=(1.0, 1.0), units: str = "force",
@@ -115,10 +123,7 @@ def channel_loop(m: float, k1: float, k2: float, Q=(1.0, 1.0), units: str = "for
     ValueError
         For an unknown ``units`` or ``law``, m <= 0, or gains without a real K_o.
     """
-    if units not in UNITS:
-        raise ValueError(f"units must be one of {UNITS}, got {units!r}")
-    if law not in ("printed", "stable"):
-        raise ValueError(f"law must be 'printed' or 'stable', got {law!r}")
+    _check(law, units)
     if not m > 0:
         raise ValueError(f"the channel's inertia m must be positive, got {m!r}")
     ch = dob_gains([k1], [k2], [Q[0], Q[1]])[0]
@@ -178,10 +183,7 @@ class DOB:
 
     def __init__(self, reference: Reference, k1=K1, k2=K2, Q=Q_DOB, law: str = "printed",
                  dt: float = 0.002, units: str = "force"):
-        if law not in ("printed", "stable"):
-            raise ValueError(f"law must be 'printed' or 'stable', got {law!r}")
-        if units not in UNITS:
-            raise ValueError(f"units must be one of {UNITS}, got {units!r}")
+        _check(law, units)
         self.reference, self.law, self.dt, self.units = reference, law, dt, units
         self.k1, self.k2 = np.asarray(k1, float), np.asarray(k2, float)
         self.channels = dob_gains(k1, k2, Q)

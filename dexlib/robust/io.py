@@ -11,6 +11,9 @@ import scipy.io
 
 from .atomic import atomic_write
 
+#: The channel sizes of P every controller file records: nw (= nz), nd, nu, ne, ny.
+SIZE_KEYS = ("nw", "nd", "nu", "nz", "ne", "ny")
+
 
 def save_controller(path: str | Path, K: ct.StateSpace, P: ct.StateSpace, sizes: dict, blk,
                     margin_lower: float, margin_upper: float, **extra) -> None:
@@ -23,7 +26,7 @@ def save_controller(path: str | Path, K: ct.StateSpace, P: ct.StateSpace, sizes:
                 P_C=np.asarray(P.C, float), P_D=np.asarray(P.D, float), blk=np.asarray(blk),
                 margin_lower=float(margin_lower), margin_upper=float(margin_upper),
                 **{k: int(v) for k, v in sizes.items()}, **extra)
-    for k in ("nw", "nd", "nu", "nz", "ne", "ny"):
+    for k in SIZE_KEYS:
         if k not in data:
             raise ValueError(f"sizes must give {k}")
     if data["P_B"].shape[1] != data["nw"] + data["nd"] + data["nu"] or \
@@ -46,8 +49,7 @@ def _fixed_mat_header(path: Path) -> None:
 
 
 #: What every controller file holds (:func:`save_controller`).
-CONTROLLER_KEYS = ("K_A", "K_B", "K_C", "K_D", "P_A", "P_B", "P_C", "P_D",
-                   "nw", "nd", "nu", "nz", "ne", "ny")
+CONTROLLER_KEYS = ("K_A", "K_B", "K_C", "K_D", "P_A", "P_B", "P_C", "P_D") + SIZE_KEYS
 
 
 def load_controller(path: str | Path) -> dict:
@@ -67,7 +69,7 @@ def load_controller(path: str | Path) -> dict:
     if d["K_B"].shape[1] != int(d["ny"]) or d["K_C"].shape[0] != int(d["nu"]):
         raise ValueError(f"{Path(path).name}: K has {d['K_B'].shape[1]} inputs and {d['K_C'].shape[0]} "
                          f"outputs, but the file records ny = {int(d['ny'])}, nu = {int(d['nu'])}")
-    for k in ("nw", "nd", "nu", "nz", "ne", "ny"):
+    for k in SIZE_KEYS:
         d[k] = int(d[k])
     d["K"] = ct.ss(d["K_A"], d["K_B"], d["K_C"], d["K_D"])
     d["P"] = ct.ss(d["P_A"], d["P_B"], d["P_C"], d["P_D"])
