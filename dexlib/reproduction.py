@@ -187,16 +187,17 @@ def claims(data: dict | None = None) -> list[Claim]:
                      ["fig06_dual_stage", "fig09_dob_retuned", "fig10_mic"],
                      "The retuned rows come from one stated search per method (dexlib.baselines): same budget, the "
                      "nominal object only.", headline=True))
-    v = vd.slower({"": _ts(case("dob")), **{cmp.ROWS[k][1]: _ts(case(k)) for k in fam["DOB"][1:]}},
-                  {"": _ts(mic), **{cmp.ROWS[k][1]: _ts(case("mic_retuned")) for k in fam["DOB"][1:]}},
-                  {"": nominal_ok["dob"] and nominal_ok["mic"],
-                   **{cmp.ROWS[k][1]: nominal_ok[k] and nominal_ok["mic_retuned"] for k in fam["DOB"][1:]}}, "MIC",
-                  reference="DOB")
+    # pairs of equal effort: a DOB read differently against MIC as printed, retuned against retuned
+    pair = {k: "mic_retuned" if k == "dob_retuned" else "mic" for k in fam["DOB"]}
+    ch = {k: cmp.ROWS[k][1] for k in fam["DOB"]}
+    v = vd.slower({ch[k]: _ts(case(k)) for k in fam["DOB"]}, {ch[k]: _ts(case(pair[k])) for k in fam["DOB"]},
+                  {ch[k]: nominal_ok[k] and nominal_ok[pair[k]] for k in fam["DOB"]}, "MIC", reference="DOB")
     out.append(Claim("DOB converges slightly faster than MIC (Sec. VI-D)", "3.33 s < 3.61 s",
                      f"DOB {_t(case('dob'))}, MIC {_t(mic)}",
-                     "; ".join(f"{cmp.ROWS[k][0]} {_t(case(k))}" for k in fam["DOB"][1:])
-                     + f"; against MIC retuned {_t(case('mic_retuned'))}", v,
-                     ["fig09_dob", "fig10_mic"], "Compared in pairs of equal effort: as printed, then retuned."))
+                     "; ".join(f"{cmp.ROWS[k][0]} {_t(case(k))} against {cmp.ROWS[pair[k]][0]} {_t(case(pair[k]))}"
+                               for k in fam["DOB"][1:]), v,
+                     ["fig09_dob", "fig10_mic"], "Compared in pairs of equal effort: a DOB read in other units or with "
+                     "the standard law against MIC as printed, the retuned DOB against the retuned MIC."))
 
     # -- F_y converges to the true gravity ----------------------------------------------------
     mismatch = float(ds.gravity_mismatch_pct)
