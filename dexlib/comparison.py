@@ -9,28 +9,32 @@ import numpy as np
 import pandas as pd
 
 from . import metrics, sim
+from .control import registry
 from .reference import HAND3D_GOAL, HAND3D_START
 from .robust.atomic import atomic_write
 
-#: The controller rows of the comparison: key -> (label, the change from the paper's
-#: configuration as printed, "" for none).  The key is the scenario's controller, with "+psi"
-#: where QP (19) weighs Psi per channel instead of uniformly (:func:`row_key`).
-ROWS = {
-    "dual_stage": ("dual-stage", ""),
-    "dual_stage+psi": ("dual-stage, per-channel Psi", "per-channel Psi weighting in QP (19)"),
-    "dual_stage_dksyn": ("dual-stage, dksyn-defaults K", "the dksyn-defaults design instead of K_2d"),
-    "robust_no_fl": ("robust without FL", ""),
-    "robust_no_fl+psi": ("robust without FL, per-channel Psi", "per-channel Psi weighting in QP (19)"),
-    "dob": ("DOB as printed", ""),
-    "dob_accel": ("DOB, acceleration units", "u read as an acceleration (F = M_bar u + N_bar)"),
-    "dob_stable": ("DOB, standard observer law", "standard observer law, acceleration units"),
-    "dob_retuned": ("DOB retuned", "k1, k2, Q retuned for this hand (dexlib.baselines)"),
-    "mic": ("MIC as printed", ""),
-    "mic_retuned": ("MIC retuned", "K^d, B^d, I^d retuned for this hand (dexlib.baselines)"),
-}
+#: the controllers whose rows come twice: as printed, and with QP (19) weighing Psi per channel
+PSI_ROWS = ("dual_stage", "robust_no_fl")
+PSI_CHANGE = "per-channel Psi weighting in QP (19)"
+
+
+def _rows() -> dict:
+    out = {}
+    for k in registry.names(paper_only=True):
+        spec = registry.get(k)
+        out[k] = (spec.label, spec.change)
+        if k in PSI_ROWS:
+            out[k + "+psi"] = (f"{spec.label}, per-channel Psi", PSI_CHANGE)
+    return out
+
+
+#: The controller rows of the comparison of Sec. VI: key -> (label, the change from the
+#: paper's configuration as printed, "" for none), in the registry's order
+#: (:mod:`dexlib.control.registry`).  The key is the scenario's controller, with "+psi" where
+#: QP (19) weighs Psi per channel instead of uniformly (:func:`row_key`).
+ROWS = _rows()
 #: The family each row belongs to (the claims compare against the best row of each).
-FAMILY = {k: ("dual_stage" if k.startswith("dual_stage") else "robust_no_fl" if k.startswith("robust_no_fl")
-              else "dob" if k.startswith("dob") else "mic") for k in ROWS}
+FAMILY = {k: registry.get(k.removesuffix("+psi")).family for k in ROWS}
 SEARCH_CSV = "baseline_search.csv"
 
 
@@ -59,12 +63,14 @@ def retuned_gains(controller: str) -> tuple:
 def scenario(key: str, mass_scale: float = 0.8, moi_scale: float = 1.5, **kw) -> sim.Scenario:
     """The scenario of a :data:`ROWS` row on a true object (the paper's -20% mass, +50% MoI by
     default); keyword arguments go to :class:`dexlib.sim.Scenario`."""
-    if key not in ROWS:
-        raise ValueError(f"unknown row {key!r}; the rows are {tuple(ROWS)}")
+    if key not in ROWS and key not in registry.names():
+        raise ValueError(f"unknown row {key!r}; the rows are {tuple(ROWS)}, the other controllers "
+                         f"{tuple(k for k in registry.names() if k not in ROWS)}")
     controller = key.removesuffix("+psi")
     qp = "per_channel" if key.endswith("+psi") else "paper"
-    if controller in ("dob_retuned", "mic_retuned") and "gains" not in kw:
-        kw["gains"] = retuned_gains(controller)
+    spec = registry.get(controller)
+    if spec.gain_groups and spec.default_gains and "gains" not in kw:
+        kw["gains"] = spec.default_gains()
     return sim.Scenario(controller, mass_scale, moi_scale, qp_weight=qp, **kw)
 
 

@@ -362,3 +362,21 @@ def design_without_fl(plant: dict, **kw) -> RobustDesign:
     """The robust controller of Fig. 7: :func:`design` on :func:`plant_without_fl` with
     :func:`weights_without_fl` (keyword arguments as :func:`design`)."""
     return design(plant_without_fl(plant), weights=weights_without_fl(plant, kw.pop("weights", None)), **kw)
+
+
+def design_hinf(plant: dict, weights: dict | None = None, certify: bool = True):
+    """The plain H-infinity controller on the same weights (beyond the paper): gamma-optimal
+    for P_general with Delta = 0 (no D-scales, no mu), and its real-mu margin over the design
+    box (:func:`dexlib.robust.robstab` at its count budgets; skipped with ``certify`` False).
+    Returns (K, gamma, RobstabResult or None, P_general, sizes)."""
+    P = pl.generalized_plant(plant, weights)
+    s = pl.sizes(P)
+    res = hinfsyn(pl.nominal(P), s["ny"], s["nu"])
+    m = robstab(uncertainty_loop(P, res.K, s), np.asarray(plant["blk"])) if certify else None
+    return res.K, res.gamma, m, P, s
+
+
+def save_hinf(path: str | Path, plant: dict, K: ct.StateSpace, gamma: float, margin: RobstabResult, P, sizes):
+    """Save :func:`design_hinf`'s controller like the D-K designs (``K_2d_hinf.npz``)."""
+    save_controller(path, K, P, sizes, np.asarray(plant["blk"]), margin.lower, margin.upper, gamma=float(gamma))
+

@@ -113,7 +113,7 @@ def load() -> dict:
 def claims(data: dict | None = None) -> list[Claim]:
     """Every claim, computed from the saved data (:func:`load`)."""
     from . import comparison as cmp
-    from .control import CONTROLLERS
+    from .control import DualStage
     from .trajectory import spectrum_share_below
     from .tuning import rule_verdicts
     D = load() if data is None else data
@@ -314,7 +314,7 @@ def claims(data: dict | None = None) -> list[Claim]:
                      "What causes the slip (the soft contacts' creep, rolling, or a slide) was not tested."))
     out.append(Claim("no velocity measurement needed", "yes",
                      "the dual-stage runs get no velocity (DualStage.needs_velocity is False)", "",
-                     vd.structural(CONTROLLERS["dual_stage"].needs_velocity), ["fig06_dual_stage"],
+                     vd.structural(DualStage.needs_velocity), ["fig06_dual_stage"],
                      "DOB and MIC read the object velocity from the simulator."))
     d8 = D["fig08_d_lti"]
     share = spectrum_share_below(d8["t"].to_numpy(), d8[[c for c in d8.columns if c.startswith("d_LTI[")]].to_numpy(), 12.0)

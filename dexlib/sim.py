@@ -18,7 +18,9 @@ data up to that point.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+import itertools
+from collections import deque
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
 import mujoco
@@ -27,13 +29,12 @@ import pandas as pd
 
 from . import MODELS, hand as hand_mod
 from .hand import cross3
-from .control import DOB, MIC, DualStage, Measurement, RobustNoFL, StepReference
+from .control import Measurement, StepReference, registry
 from .dynamics import NominalModel
 from .forceopt import ForceOptimizer, per_channel_weight
 from .reference import PLANAR_GOAL, PLANAR_START
 from .robust.atomic import atomic_write
 
-CONTROLLERS_DIR = MODELS / "controllers"
 RUNS_DIR = MODELS.parent / "figures" / "data" / "runs"
 
 POSE_2D = ("x", "y", "theta")
@@ -55,12 +56,14 @@ QP_FAILURES = 10
 class Scenario:
     """One closed-loop run, as plain data.
 
-    controller : one of :data:`CONTROLLER_NAMES`: "dual_stage" (K_2d.npz / K_3d.npz),
-        "dual_stage_dksyn" (K_2d_dksyn.npz: the ``dksyn``-defaults design), "robust_no_fl",
-        "dob" (Sec. VI-B.1 as printed: printed law, gains and force units), "dob_accel" (the
-        same in acceleration units, F = M_bar u + N_bar), "dob_stable" (the standard observer
-        law, acceleration units), "dob_retuned" (as printed, gains from ``gains``), "mic"
-        (Sec. VI-B.2 as printed), "mic_retuned" (gains from ``gains``)
+    controller : a name in :mod:`dexlib.control.registry` (:func:`controller_names`):
+        "dual_stage" (K_2d.npz / K_3d.npz), "dual_stage_dksyn" (K_2d_dksyn.npz: the
+        ``dksyn``-defaults design), "dual_stage_hinf" (K_2d_hinf.npz: plain H-infinity on the
+        same weights), "robust_no_fl", "dob" (Sec. VI-B.1 as printed: printed law, gains and
+        force units), "dob_accel" (the same in acceleration units, F = M_bar u + N_bar),
+        "dob_stable" (the standard observer law, acceleration units), "dob_retuned" (as
+        printed, gains from ``gains``), "mic" (Sec. VI-B.2 as printed), "mic_retuned" (gains
+        from ``gains``)
     mass_scale, moi_scale : true object mass and MoI as multiples of the nominal ones
         (0.8 and 1.5: the paper's -20% mass, +50% MoI)
     noise : standard deviations of the pose noise, (m, rad)
@@ -75,6 +78,11 @@ class Scenario:
     wrench : an external wrench on the object's centre of mass, world frame: (t_0, duration,
         then one value per pose coordinate: F_x, F_y, M_z on the planar hand; N, N m), applied
         for t_0 <= t < t_0 + duration; empty for none
+    friction : the true friction coefficient of every contact with the object (MuJoCo's
+        contact pairs; 1 in the models, Sec. VI-C); the controller keeps mu = 0.5774
+    delay : measurement delay in control steps: the controller sees the object pose (and,
+        for the full-state baselines, velocity) of ``delay`` steps before; joint encoders and
+        the tactile contacts are read without delay
     """
 
     controller: str = "dual_stage"
@@ -91,12 +99,14 @@ class Scenario:
     tag: str = ""
     gains: tuple = ()
     wrench: tuple = ()
+    friction: float = 1.0
+    delay: int = 0
 
     def __post_init__(self):
         # canonical values (floats, tuples), so that equal scenarios are equal and get one run_id
-        for name in ("mass_scale", "moi_scale", "duration", "ramp"):
+        for name in ("mass_scale", "moi_scale", "duration", "ramp", "friction"):
             setattr(self, name, _finite(name, getattr(self, name)))
-        for name in ("mass_scale", "moi_scale", "duration"):
+        for name in ("mass_scale", "moi_scale", "duration", "friction"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"Scenario.{name} must be positive, got {getattr(self, name)!r}")
         if self.ramp < 0:
@@ -108,19 +118,22 @@ class Scenario:
         if len(self.start) != len(self.goal):
             raise ValueError(f"Scenario.goal must have as many values as Scenario.start ({len(self.start)}), "
                              f"got {len(self.goal)}")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
-            raise ValueError(f"Scenario.seed must be a non-negative integer, got {self.seed!r}")
-        self.seed = int(self.seed)
-        if self.controller not in CONTROLLER_NAMES:
-            raise ValueError(f"Scenario.controller must be one of {CONTROLLER_NAMES}, got {self.controller!r}")
+        for name in ("seed", "delay"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
+                raise ValueError(f"Scenario.{name} must be a non-negative integer, got {v!r}")
+            setattr(self, name, int(v))
+        if self.controller not in controller_names():
+            raise ValueError(f"Scenario.controller must be one of {controller_names()}, got {self.controller!r}")
         self.gains = _vector("gains", self.gains) if len(self.gains) else ()
-        need = GAIN_COUNTS.get(self.controller)
-        if need is None and self.gains:
-            raise ValueError(f"Scenario.gains is only for {tuple(GAIN_COUNTS)}, not {self.controller!r}")
-        if need is not None and len(self.gains) != need * len(self.start) // 3:
-            raise ValueError(f"{self.controller} needs {need * len(self.start) // 3} gains (per pose coordinate: "
-                             f"{'k1, k2, Q (two)' if need == 4 else 'K^d, B^d, I^d'}), got {len(self.gains)}")
-        if need is not None and min(self.gains) <= 0:
+        need = registry.get(self.controller).gain_groups * len(self.start)
+        if not need and self.gains:
+            raise ValueError(f"Scenario.gains is only for {tuple(k for k in controller_names() if registry.get(k).gain_groups)}, "
+                             f"not {self.controller!r}")
+        if need and len(self.gains) != need:
+            raise ValueError(f"{self.controller} needs {need} gains ({registry.get(self.controller).gain_groups} per "
+                             f"pose coordinate), got {len(self.gains)}")
+        if need and min(self.gains) <= 0:
             raise ValueError(f"Scenario.gains must be positive, got {self.gains!r}")
         self.wrench = _vector("wrench", self.wrench) if len(self.wrench) else ()
         if self.wrench and (len(self.wrench) != 2 + len(self.start) or self.wrench[0] < 0 or self.wrench[1] <= 0):
@@ -134,29 +147,23 @@ class Scenario:
 
     @property
     def run_id(self) -> str:
-        """File name of the run: a readable prefix (controller, mass and MoI change in %, and
-        what else differs from the paper's case) and a short hash of every field, so that two
-        scenarios share an id exactly when they are equal."""
+        """File name of the run: a readable prefix (controller, mass and MoI change in %, then a
+        tag per field that differs from its default, :data:`ID_TAGS`) and a short hash of the
+        fields (:meth:`digest`), so that two scenarios share an id exactly when they are equal."""
         s = f"{self.controller}_m{round(100 * (self.mass_scale - 1)):+d}_I{round(100 * (self.moi_scale - 1)):+d}"
-        if self.model != "planar_hand.xml":
+        if self.model != DEFAULTS["model"]:
             s = f"{Path(self.model).stem}_{s}"
-        if any(self.noise):
-            s += f"_noise{self.seed}"
-        if self.ramp > 0:
-            s += f"_ramp{self.ramp:g}"
-        if self.qp_weight != "paper":
-            s += f"_qp-{self.qp_weight}"
-        if self.gains:
-            s += "_tuned"
-        if self.wrench:
-            s += f"_wrench{self.wrench[1]:g}s"
-        if self.duration != 6.0:
-            s += f"_{self.duration:g}s"
-        s += f"_{self.tag}" if self.tag else ""
+        changed = [f.name for f in fields(self) if _differs(self, f.name)]
+        for name in [k for k in ID_TAGS if k in changed] + [k for k in changed if k not in ID_TAGS]:
+            tag = ID_TAGS[name](self) if name in ID_TAGS else f"{name}{_short(getattr(self, name))}"
+            s += f"_{tag}" if tag else ""
         return f"{s}_{self.digest()}"
 
     def digest(self) -> str:
-        """8 hex digits of a hash of every field's canonical value (floats exactly, by hex)."""
+        """8 hex digits of a hash of the fields' canonical values (floats exactly, by hex): every
+        field of the first saved runs, and a later field (:data:`LATER_FIELDS`) only where it
+        differs from its default, so that an id saved before that field existed still names
+        the same run."""
         import hashlib
         import json
 
@@ -166,15 +173,74 @@ class Scenario:
             if isinstance(v, tuple):
                 return [canon(x) for x in v]
             return v
-        text = json.dumps({k: canon(v) for k, v in sorted(self.__dict__.items())}, sort_keys=True)
+        d = {k: canon(v) for k, v in sorted(self.__dict__.items())
+             if k not in LATER_FIELDS or _differs(self, k)}
+        text = json.dumps(d, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:8]
 
 
+def _differs(sc: Scenario, name: str) -> bool:
+    return getattr(sc, name) != DEFAULTS[name]
+
+
+def _short(v) -> str:
+    if isinstance(v, tuple):
+        return "-".join(f"{x:g}" for x in v)
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+#: The readable tag in run ids of a field that differs from its default, in this order (the
+#: mass and MoI are always in the prefix, the model before it; ``None``: the field is in the
+#: hash only). A field not listed is written ``<name><value>`` after these.
+ID_TAGS = {
+    "controller": lambda sc: "", "mass_scale": lambda sc: "", "moi_scale": lambda sc: "",
+    "model": lambda sc: "", "start": lambda sc: "", "goal": lambda sc: "", "seed": lambda sc: "",
+    "noise": lambda sc: f"noise{sc.seed}",
+    "ramp": lambda sc: f"ramp{sc.ramp:g}",
+    "qp_weight": lambda sc: f"qp-{sc.qp_weight}",
+    "gains": lambda sc: "tuned",
+    "wrench": lambda sc: f"wrench{sc.wrench[1]:g}s",
+    "duration": lambda sc: f"{sc.duration:g}s",
+    "tag": lambda sc: sc.tag,
+    "friction": lambda sc: f"mu{sc.friction:g}",
+    "delay": lambda sc: f"delay{sc.delay}",
+}
+#: fields added after the first saved runs: hashed only where they differ from the default
+LATER_FIELDS = ("friction", "delay")
+
+
+def controller_names() -> tuple:
+    """Every registered controller (:mod:`dexlib.control.registry`)."""
+    return registry.names()
+
+
+def grid(base: Scenario, axes: dict) -> list:
+    """Every combination of ``axes`` ({field: values}) on the scenario ``base``, the last axis
+    fastest.  Any field of :class:`Scenario` can be an axis; a controller that takes gains and
+    has none gets its searched ones (``Spec.default_gains``).
+
+    Raises
+    ------
+    ValueError
+        When an axis is not a field of :class:`Scenario`, or has no values.
+    """
+    names = [f.name for f in fields(Scenario)]
+    for k, v in axes.items():
+        if k not in names:
+            raise ValueError(f"grid axis {k!r} is not a field of Scenario ({', '.join(names)})")
+        if len(v) == 0:
+            raise ValueError(f"grid axis {k!r} has no values")
+    out = []
+    for combo in itertools.product(*axes.values()):
+        kw = dict(zip(axes, combo))
+        spec = registry.get(kw.get("controller", base.controller))
+        if "gains" not in kw and "controller" in kw and kw["controller"] != base.controller:
+            kw["gains"] = spec.default_gains() if spec.gain_groups and spec.default_gains else ()
+        out.append(replace(base, **kw))
+    return out
+
+
 QP_WEIGHTS = ("paper", "per_channel")
-CONTROLLER_NAMES = ("dual_stage", "dual_stage_dksyn", "robust_no_fl", "dob", "dob_accel", "dob_stable",
-                    "dob_retuned", "mic", "mic_retuned")
-#: how many gains per three pose coordinates the retuned baselines take
-GAIN_COUNTS = {"dob_retuned": 12, "mic_retuned": 9}
 
 
 def _finite(name, v) -> float:
@@ -198,6 +264,10 @@ def _vector(name, v, n=None) -> tuple:
     return tuple(float(e) + 0.0 for e in x)
 
 
+#: every field's default, canonical (as ``Scenario()`` holds it)
+DEFAULTS = dict(Scenario(duration=6.0).__dict__)
+
+
 @dataclass
 class Run:
     """A finished run: its data, how it ended, and the scenario."""
@@ -217,31 +287,26 @@ def set_true_object(h: hand_mod.Hand, mass_scale: float, moi_scale: float) -> No
     mujoco.mj_setConst(m, h.data)
 
 
+def set_true_friction(h: hand_mod.Hand, mu: float) -> None:
+    """Set the friction coefficient of every contact pair with the object (the simulated truth;
+    the force optimizer keeps its design value)."""
+    if not mu > 0:
+        raise ValueError(f"friction coefficient must be positive, got {mu}")
+    m = h.model
+    obj = set(h.object_geoms)
+    for i in range(m.npair):
+        if m.pair_geom1[i] in obj or m.pair_geom2[i] in obj:
+            m.pair_friction[i, :2] = mu
+
+
 def make_controller(sc: Scenario, nominal: NominalModel, terms0, dt: float):
-    """The controller a scenario names, built from the nominal model and the saved designs."""
+    """The controller a scenario names (:mod:`dexlib.control.registry`), built from the nominal
+    model and its saved design."""
     ref = StepReference(np.asarray(sc.start, float), np.asarray(sc.goal, float), sc.ramp)
-    suffix = "2d" if nominal.hand.planar else "3d"
     n = len(sc.start)
-    g = np.asarray(sc.gains, float)
-    if sc.controller == "dual_stage":
-        return DualStage(CONTROLLERS_DIR / f"K_{suffix}.npz", ref, dt)
-    if sc.controller == "dual_stage_dksyn":
-        return DualStage(CONTROLLERS_DIR / f"K_{suffix}_dksyn.npz", ref, dt)
-    if sc.controller == "robust_no_fl":
-        return RobustNoFL(CONTROLLERS_DIR / f"K_{suffix}_nofl.npz", ref, terms0.N, dt)
-    if sc.controller == "dob":
-        return DOB(ref, dt=dt)
-    if sc.controller == "dob_accel":
-        return DOB(ref, dt=dt, units="acceleration")
-    if sc.controller == "dob_stable":
-        return DOB(ref, law="stable", dt=dt, units="acceleration")
-    if sc.controller == "dob_retuned":
-        return DOB(ref, g[:n], g[n:2 * n], g[2 * n:], dt=dt)
-    if sc.controller == "mic":
-        return MIC(ref, dt=dt)
-    if sc.controller == "mic_retuned":
-        return MIC(ref, g[:n], g[n:2 * n], g[2 * n:], dt=dt)
-    raise ValueError(f"unknown controller {sc.controller!r}")
+    gains = np.asarray(sc.gains, float).reshape(-1, n)
+    b = registry.Build(ref, dt, "2d" if nominal.hand.planar else "3d", terms0, gains)
+    return registry.build(sc.controller, b)
 
 
 def _body_velocity(m, d, body, p) -> np.ndarray:
@@ -319,8 +384,159 @@ def check_scenario(sc: Scenario, h: hand_mod.Hand) -> None:
                          f"with the grasp held ({e})") from None
 
 
+class Sensing:
+    """Sensing stage: the true state -> what the controller measures.  Pose noise (seeded by
+    the scenario; one draw per step, only when ``noise`` is set) and a measurement delay of
+    ``delay`` control steps on the object pose and velocity (before the first ``delay`` steps
+    the controller sees the start)."""
+
+    def __init__(self, sc: Scenario, h: hand_mod.Hand):
+        nt = 2 if h.planar else 3
+        self.rng = np.random.default_rng(sc.seed)
+        self.std = np.concatenate([np.full(nt, sc.noise[0]), np.full(h.n_x - nt, sc.noise[1])])
+        self.noisy = any(sc.noise)
+        self.past = deque(maxlen=sc.delay + 1)
+
+    def object_state(self, x_true: np.ndarray, xd_true: np.ndarray | None):
+        """(pose, velocity) as measured this step."""
+        x = x_true + self.rng.normal(size=len(x_true)) * self.std if self.noisy else x_true
+        self.past.append((x, xd_true))
+        return self.past[0]
+
+
+class Actuation:
+    """Actuation stage: the desired wrench F -> fingertip forces (QP (19)) -> joint torques in
+    MuJoCo's ``ctrl``; and the scenario's external wrench on the object."""
+
+    def __init__(self, sc: Scenario, h: hand_mod.Hand, terms0):
+        m = h.model
+        W = per_channel_weight(h.n_x) if sc.qp_weight == "per_channel" else None
+        self.tau_lim = m.actuator_ctrlrange[:, 1].copy()
+        self.opt = ForceOptimizer(h.n_x, len(h.fingers), h.n_q, tau_min=-self.tau_lim, tau_max=self.tau_lim, W=W)
+        self.f_prev = np.linalg.solve(terms0.J_h.T, h.data.ctrl)
+        self.wrench = sc.wrench
+        self.W_ext = np.zeros(6)        # xfrc_applied: force (3), then torque (3), world frame
+        if sc.wrench:
+            w = np.asarray(sc.wrench[2:], float)
+            if h.planar:
+                self.W_ext[[0, 1, 5]] = w
+            else:
+                self.W_ext[:] = w
+
+    def torques(self, F, terms, d: mujoco.MjData):
+        """Solve QP (19); on success write the torques (else the last ones stay: the QP's status
+        says why).  Returns (QP status, whether a torque is at its limit)."""
+        res = self.opt.solve(F, terms.G, terms.J_h, self.f_prev)
+        if res.status == "optimal":
+            self.f_prev = res.f
+            d.ctrl[:] = res.tau
+        return res.status, bool(np.any(np.abs(d.ctrl) >= self.tau_lim - 1e-9))
+
+    def external(self, t: float, h: hand_mod.Hand, d: mujoco.MjData) -> None:
+        """The external wrench over the step from t to t + dt."""
+        if self.wrench:
+            on = self.wrench[0] <= t < self.wrench[0] + self.wrench[1]
+            d.xfrc_applied[h.object_body] = self.W_ext if on else 0.0
+
+
+class Watchdog:
+    """Decides how a run ends (the statuses of the module docstring): each check returns
+    whether the run goes on, and ``status`` says why it stopped."""
+
+    def __init__(self, dt: float, n_c: int, nt: int):
+        self.dt, self.n_c, self.nt = dt, n_c, nt
+        self.lost = self.sat = self.qp_bad = 0
+        self.status = "ok"
+
+    def _stop(self, status: str) -> bool:
+        self.status = status
+        return False
+
+    def sensed(self, n_contacts: int, x_true, r, palm_hit: bool) -> bool:
+        """Before control: a fingertip off too long, the object too far, the palm hit."""
+        if n_contacts < self.n_c:
+            self.lost += 1
+            if self.lost * self.dt >= LOST_CONTACT_S:
+                return self._stop("dropped")
+        else:
+            self.lost = 0
+        if np.linalg.norm((x_true - r)[:self.nt]) > DROP_DISTANCE:
+            return self._stop("dropped")
+        return self._stop("hit_palm") if palm_hit else True
+
+    def commanded(self, F, terms) -> bool:
+        """A wrench or grasp terms that are not finite."""
+        ok = np.all(np.isfinite(F)) and np.all(np.isfinite(terms.G)) and np.all(np.isfinite(terms.J_h))
+        return True if ok else self._stop("nan")
+
+    def actuated(self, qp_status: str, saturated: bool) -> bool:
+        """After the step is logged: too many failed QPs in a row, or a torque held at its limit."""
+        self.qp_bad = self.qp_bad + 1 if qp_status != "optimal" else 0
+        self.sat = self.sat + 1 if saturated else 0
+        if self.qp_bad >= QP_FAILURES:
+            return self._stop("qp_failed")
+        return self._stop("saturated") if self.sat * self.dt >= SATURATED_S else True
+
+    def stepped(self, qpos) -> bool:
+        """After MuJoCo's step: a state that is not finite."""
+        return True if np.all(np.isfinite(qpos)) else self._stop("nan")
+
+
+class Recorder:
+    """The run's log: each step's values are given with their column names, together
+    (``record(k, [(names, values), ...])``); the first step fixes the columns, a later step
+    that names them otherwise is refused."""
+
+    def __init__(self, n_steps: int):
+        self.n_steps = n_steps
+        self.names = None
+        self.log = None
+        self.n = 0
+
+    def record(self, k: int, groups) -> None:
+        if self.names is None:
+            self.names = [names for names, _ in groups]
+            widths = [len(names) for names in self.names]
+            edges = np.concatenate([[0], np.cumsum(widths)])
+            self.slices = [slice(a, b) for a, b in zip(edges[:-1], edges[1:])]
+            self.log = np.full((self.n_steps, edges[-1]), np.nan)
+        elif len(groups) != len(self.names) or any(g[0] is not n and g[0] != n for g, n in zip(groups, self.names)):
+            raise ValueError("Recorder.record: the columns differ from the first step's")
+        row = self.log[k]
+        for (_, v), sl in zip(groups, self.slices):
+            row[sl] = v
+        self.n = k + 1
+
+    def frame(self) -> pd.DataFrame:
+        cols = [c for names in (self.names or []) for c in names]
+        return pd.DataFrame(self.log[:self.n] if self.log is not None else np.zeros((0, 0)), columns=cols)
+
+
+def contact_readings(h: hand_mod.Hand, d: mujoco.MjData, contacts, slip: np.ndarray, dt: float):
+    """Per fingertip: normal force (N), friction use |f_t| / f_n, and ``slip`` (m) advanced by
+    this step's tangential velocity of the tip's material point relative to the object's at
+    the contact (so rolling is not slip).  For analysis only, like Fig. 6c's sensor."""
+    m = h.model
+    n_c = len(h.fingers)
+    fn, cone = np.zeros(n_c), np.zeros(n_c)
+    c6 = np.zeros(6)
+    for c in contacts:
+        kk = h.fingers.index(c.finger)
+        mujoco.mj_contactForce(m, d, c.index, c6)      # contacts were read this step
+        fn[kk] = c6[0]
+        cone[kk] = np.hypot(c6[1], c6[2]) / c6[0] if c6[0] > 0 else 0.0
+        v_rel = _body_velocity(m, d, h.tip_bodies[kk], c.pos) - _body_velocity(m, d, h.object_body, c.pos)
+        n = c.frame[:, 0]
+        n3 = np.array([n[0], n[1], 0.0]) if h.planar else n
+        slip[kk] += np.linalg.norm(v_rel - (v_rel @ n3) * n3) * dt
+    return fn, cone
+
+
 def run(sc: Scenario, progress=None) -> Run:
     """Simulate one scenario; never raises on a failing run (see the module docstring).
+
+    The loop is its stages: :class:`Sensing`, the controller, :class:`Actuation`, a
+    :class:`Recorder` and a :class:`Watchdog`.
 
     Raises
     ------
@@ -332,139 +548,89 @@ def run(sc: Scenario, progress=None) -> Run:
     Run
         ``df`` columns: t, the pose and reference (``x, y, theta``, ``x_ref``, ...; m, rad),
         the desired wrench (``F_x, F_y, M_z``), the measured wrench on the object (``Fm_x,
-        Fm_y, Mm_z``), the true and the nominal composite gravity (``N_true_*``, ``N_bar_*``), joint torques
-        (``tau_1..``) and angles (``q_1..``), per fingertip the normal force (``fn_k``, N), friction use |f_t| / f_n
-        (``cone_k``, against the true mu = 1) and the accumulated slip (``slip_k``, m: the
-        integral of the tangential velocity of the tip's material point relative to the
-        object's at the contact, so rolling is not slip), the gap between the object and the
-        palm (``palm_gap``, m, capped at 0.1), whether a torque is at its limit
+        Fm_y, Mm_z``), the true and the nominal composite gravity (``N_true_*``, ``N_bar_*``),
+        joint torques (``tau_1..``) and angles (``q_1..``), per fingertip the normal force
+        (``fn_k``, N), friction use |f_t| / f_n (``cone_k``, against the true ``friction``)
+        and the accumulated slip (``slip_k``, m, :func:`contact_readings`), the gap between the
+        object and the palm (``palm_gap``, m, capped at 0.1), whether a torque is at its limit
         (``saturated``) and the QP's ``qp_status``.
     """
     h = hand_mod.load(MODELS / sc.model)
     check_scenario(sc, h)
     nom = NominalModel(hand_mod.load(MODELS / sc.model))
     set_true_object(h, sc.mass_scale, sc.moi_scale)
+    if sc.friction != DEFAULTS["friction"]:
+        set_true_friction(h, sc.friction)
     m, d = h.model, h.reset()
     dt = m.opt.timestep
     n_x, n_c, n_q = h.n_x, len(h.fingers), h.n_q
-    pose_names, wrench_names = (POSE_2D, WRENCH_2D) if h.planar else (POSE_3D, WRENCH_3D)
-    W = per_channel_weight(n_x) if sc.qp_weight == "per_channel" else None
-    tau_lim = m.actuator_ctrlrange[:, 1].copy()
-    opt = ForceOptimizer(n_x, n_c, n_q, tau_min=-tau_lim, tau_max=tau_lim, W=W)
+    nt = 2 if h.planar else 3          # translation channels
+    pose, wrench = (POSE_2D, WRENCH_2D) if h.planar else (POSE_3D, WRENCH_3D)
+    # column names, made once: the recorder takes each with its value
+    C_T, C_REF = ("t",), tuple(f"{p}_ref" for p in pose)
+    C_FM = tuple(w.replace("_", "m_", 1) for w in wrench)
+    C_NT, C_NB = tuple(f"N_true_{p}" for p in pose), tuple(f"N_bar_{p}" for p in pose)
+    C_TAU, C_Q = tuple(f"tau_{k + 1}" for k in range(n_q)), tuple(f"q_{k + 1}" for k in range(n_q))
+    C_FN, C_CONE = tuple(f"fn_{k + 1}" for k in range(n_c)), tuple(f"cone_{k + 1}" for k in range(n_c))
+    C_SLIP, C_END = tuple(f"slip_{k + 1}" for k in range(n_c)), ("palm_gap", "saturated")
+
     contacts = h.contacts(d)
     terms = nom.terms(d.qpos[h.hand_qpos], h.object_pose(d), contacts)
     ctrl = make_controller(sc, nom, terms, dt)
     ctrl.reset(h.object_pose(d))
-    f_prev = np.linalg.solve(terms.J_h.T, d.ctrl)
-    nt = 2 if h.planar else 3          # translation channels
+    sensing, act = Sensing(sc, h), Actuation(sc, h, terms)
+    dog = Watchdog(dt, n_c, nt)
     dN = np.zeros(n_x)                  # true minus nominal composite gravity
     dN[:nt] = -(m.body_mass[h.object_body] - nom.m_o) * m.opt.gravity[:nt]
-    rng = np.random.default_rng(sc.seed)
-    noise_std = np.concatenate([np.full(nt, sc.noise[0]), np.full(n_x - nt, sc.noise[1])])
     palm = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "palm")
     fromto = np.zeros(6)
-
-    W_ext = np.zeros(6)                 # xfrc_applied: force (3), then torque (3), world frame
-    if sc.wrench:
-        w = np.asarray(sc.wrench[2:], float)
-        if h.planar:
-            W_ext[[0, 1, 5]] = w
-        else:
-            W_ext[:] = w
     n_steps = int(round(sc.duration / dt)) + 1
-    cols = (["t"] + list(pose_names) + [f"{p}_ref" for p in pose_names] + list(wrench_names)
-            + [w.replace("_", "m_", 1) for w in wrench_names]
-            + [f"N_true_{p}" for p in pose_names] + [f"N_bar_{p}" for p in pose_names]
-            + [f"tau_{k + 1}" for k in range(n_q)]
-            + [f"q_{k + 1}" for k in range(n_q)]
-            + [f"fn_{k + 1}" for k in range(n_c)] + [f"cone_{k + 1}" for k in range(n_c)]
-            + [f"slip_{k + 1}" for k in range(n_c)] + ["palm_gap", "saturated"])
-    log = np.full((n_steps, len(cols)), np.nan)
+    rec = Recorder(n_steps)
     qp_status = []
     slip = np.zeros(n_c)
-    lost = sat = qp_bad = 0
-    status = "ok"
-    c6 = np.zeros(6)
-    n_done = 0
     for k in range(n_steps):
         t = k * dt
         x_true = h.object_pose(d)
         contacts = h.contacts(d, require_all=False)
-        if len(contacts) < n_c:
-            lost += 1
-            if lost * dt >= LOST_CONTACT_S:
-                status = "dropped"
-                break
-        else:
-            lost = 0
         r, _, _ = ctrl.reference(t)
-        if np.linalg.norm((x_true - r)[:nt]) > DROP_DISTANCE:
-            status = "dropped"
+        if not dog.sensed(len(contacts), x_true, r, _palm_contact(h, d, palm)):
             break
-        if _palm_contact(h, d, palm):
-            status = "hit_palm"
-            break
-        x_meas = x_true + rng.normal(size=n_x) * noise_std if any(sc.noise) else x_true
+        x_meas, xd_meas = sensing.object_state(x_true, h.object_velocity(d) if ctrl.needs_velocity else None)
         # A fingertip briefly off the object (for less than LOST_CONTACT_S) reads nothing on its
         # tactile sensor: the controller keeps the last grasp terms until it touches again.
         if len(contacts) == n_c:
             try:
                 terms = nom.terms(d.qpos[h.hand_qpos], x_meas, contacts)
             except ValueError:
-                status = "singular"
+                dog._stop("singular")
                 break
-        meas = Measurement(t, x_meas, d.qpos[h.hand_qpos].copy(), contacts,
-                           h.object_velocity(d) if ctrl.needs_velocity else None)
-        F = ctrl.step(t, meas, terms)
-        if not (np.all(np.isfinite(F)) and np.all(np.isfinite(terms.G)) and np.all(np.isfinite(terms.J_h))):
-            status = "nan"
+        F = ctrl.step(t, Measurement(t, x_meas, d.qpos[h.hand_qpos].copy(), contacts, xd_meas), terms)
+        if not dog.commanded(F, terms):
             break
-        res = opt.solve(F, terms.G, terms.J_h, f_prev)
-        qp_status.append(res.status)
-        qp_bad = qp_bad + 1 if res.status != "optimal" else 0
-        if res.status == "optimal":     # else the last torques stay; qp_status says why
-            f_prev = res.f
-            d.ctrl[:] = res.tau
-        is_sat = bool(np.any(np.abs(d.ctrl) >= tau_lim - 1e-9))
-        sat = sat + 1 if is_sat else 0
+        status, is_sat = act.torques(F, terms, d)
+        qp_status.append(status)
 
         # -- log (the measured quantities are the simulator's, for analysis only) --------
         Fw, Tw = object_wrench(h, d)
         Fm = np.concatenate([Fw[:2], Tw[2:]]) if h.planar else np.concatenate([Fw, Tw])
-        fn, cone = np.zeros(n_c), np.zeros(n_c)
-        for c in contacts:
-            kk = h.fingers.index(c.finger)
-            mujoco.mj_contactForce(m, d, c.index, c6)      # contacts were read this step
-            fn[kk] = c6[0]
-            cone[kk] = np.hypot(c6[1], c6[2]) / c6[0] if c6[0] > 0 else 0.0
-            v_rel = _body_velocity(m, d, h.tip_bodies[kk], c.pos) - \
-                _body_velocity(m, d, h.object_body, c.pos)
-            n = c.frame[:, 0]
-            n3 = np.array([n[0], n[1], 0.0]) if h.planar else n
-            slip[kk] += np.linalg.norm(v_rel - (v_rel @ n3) * n3) * dt
-        log[k] = np.concatenate([[t], x_true, r, F, Fm, terms.N + dN, terms.N, d.ctrl,
-                                 d.qpos[h.hand_qpos], fn, cone, slip,
-                                 [mujoco.mj_geomDistance(m, d, palm, h.object_geoms[0], 0.1, fromto), is_sat]])
-        n_done = k + 1
-        if qp_bad >= QP_FAILURES:
-            status = "qp_failed"
+        fn, cone = contact_readings(h, d, contacts, slip, dt)
+        rec.record(k, [(C_T, t), (pose, x_true), (C_REF, r), (wrench, F), (C_FM, Fm), (C_NT, terms.N + dN),
+                       (C_NB, terms.N), (C_TAU, d.ctrl), (C_Q, d.qpos[h.hand_qpos]), (C_FN, fn), (C_CONE, cone),
+                       (C_SLIP, slip),
+                       (C_END, (mujoco.mj_geomDistance(m, d, palm, h.object_geoms[0], 0.1, fromto), is_sat))])
+        if not dog.actuated(status, is_sat):
             break
-        if sat * dt >= SATURATED_S:
-            status = "saturated"
-            break
-        if sc.wrench:
-            on = sc.wrench[0] <= t < sc.wrench[0] + sc.wrench[1]      # over the step from t to t + dt
-            d.xfrc_applied[h.object_body] = W_ext if on else 0.0
+        act.external(t, h, d)
         mujoco.mj_step(m, d)
-        if not np.all(np.isfinite(d.qpos)):
-            status = "nan"
+        if not dog.stepped(d.qpos):
             break
         if progress is not None:
             progress.update(1)
-    df = pd.DataFrame(log[:n_done], columns=cols)
-    df["saturated"] = df["saturated"].astype(bool)
-    df["qp_status"] = qp_status[:n_done]
-    return Run(sc, df, status)
+    df = rec.frame()
+    if "saturated" in df:
+        df["saturated"] = df["saturated"].astype(bool)
+    df["qp_status"] = qp_status[:rec.n]
+    return Run(sc, df, dog.status)
 
 
 def save_run(r: Run, directory: str | Path = RUNS_DIR) -> Path:

@@ -10,16 +10,20 @@ manipulation controller (QP (19) + tau = J_h^T f, :mod:`dexlib.forceopt`) and th
 - :class:`RobustNoFL`  a robust controller on Eq. (12), without feedback linearization (Fig. 7)
 - :class:`DOB`         disturbance-observer-based tracking control, after Liu & Peng (Fig. 9)
 - :class:`MIC`         modified impedance control (Fig. 10)
-"""
-from .base import Measurement, Reference, StepReference
-from .dob import DOB, dob_gains
-from .dual_stage import DualStage, discretize
-from .mic import MIC
-from .robust_no_fl import RobustNoFL
+- ``dual_stage_hinf``   the dual-stage loop with a plain H-infinity K (beyond the paper)
 
-#: name in data files -> class
-CONTROLLERS = {"dual_stage": DualStage, "robust_no_fl": RobustNoFL, "dob": DOB,
-               "dob_stable": DOB, "mic": MIC}
+Each module registers its variants in :mod:`dexlib.control.registry`, the one list of
+controllers.
+"""
+from . import registry
+from .base import Measurement, Reference, StepReference
+# registration order is the order of the rows in every table: the paper's controller first
+from .dual_stage import DualStage, discretize
+from .robust_no_fl import RobustNoFL
+from .dob import DOB, dob_gains
+from .mic import MIC
+from . import hinf  # noqa: F401  (registers dual_stage_hinf)
+from .registry import Controller, register
 
 __all__ = ["Measurement", "Reference", "StepReference", "DOB", "dob_gains", "DualStage",
-           "discretize", "MIC", "RobustNoFL", "CONTROLLERS"]
+           "discretize", "MIC", "RobustNoFL", "Controller", "register", "registry"]

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from . import registry
 from .base import Measurement, Reference, state_errors
 
 #: Sec. VI-C.
@@ -203,3 +204,14 @@ class DOB:
         G = self.BtP if self.law == "printed" else -self.K_oA
         self.w0 += self.dt * (G[:, 0] * e + G[:, 1] * ed)
         return (terms.M @ u if self.units == "acceleration" else u) + terms.N
+
+
+registry.register("dob", lambda b: DOB(b.reference, dt=b.dt), family="dob", label="DOB as printed")
+registry.register("dob_accel", lambda b: DOB(b.reference, dt=b.dt, units="acceleration"), family="dob",
+                  label="DOB, acceleration units", change="u read as an acceleration (F = M_bar u + N_bar)")
+registry.register("dob_stable", lambda b: DOB(b.reference, law="stable", dt=b.dt, units="acceleration"),
+                  family="dob", label="DOB, standard observer law",
+                  change="standard observer law, acceleration units")
+registry.register("dob_retuned", lambda b: DOB(b.reference, *b.gains[:2], b.gains[2:].ravel(), dt=b.dt),
+                  family="dob", label="DOB retuned", change="k1, k2, Q retuned for this hand (dexlib.baselines)",
+                  gain_groups=4, default_gains=registry.searched_gains("dob_retuned"))

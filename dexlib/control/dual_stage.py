@@ -8,6 +8,7 @@ import control as ct
 import numpy as np
 
 from ..robust import load_controller
+from . import registry
 from .base import Measurement, Reference
 
 
@@ -97,3 +98,12 @@ class DualStage:
         r, _, _ = self.reference(t)
         self.u = self.K(r - meas.x_o)
         return terms.M @ self.u + terms.N
+
+
+def _factory(variant: str = ""):
+    return lambda b: DualStage(b.design(variant), b.reference, b.dt)
+
+
+registry.register("dual_stage", _factory(), family="dual_stage", label="dual-stage")
+registry.register("dual_stage_dksyn", _factory("dksyn"), family="dual_stage", label="dual-stage, dksyn-defaults K",
+                  change="the dksyn-defaults design instead of K_2d")

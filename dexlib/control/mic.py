@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import registry
 from .base import Measurement, Reference, state_errors
 
 #: Sec. VI-C.
@@ -41,3 +42,9 @@ class MIC:
         F = terms.N - self.B_d * ed - self.K_d * e - self.I_d * self.int_e
         self.int_e += e * self.dt
         return F
+
+
+registry.register("mic", lambda b: MIC(b.reference, dt=b.dt), family="mic", label="MIC as printed")
+registry.register("mic_retuned", lambda b: MIC(b.reference, *b.gains, dt=b.dt), family="mic", label="MIC retuned",
+                  change="K^d, B^d, I^d retuned for this hand (dexlib.baselines)", gain_groups=3,
+                  default_gains=registry.searched_gains("mic_retuned"))

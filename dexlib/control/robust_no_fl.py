@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from ..robust import load_controller
+from . import registry
 from .base import Measurement, Reference
 from .dual_stage import LinearController, check_controller_size, discretize
 
@@ -37,3 +38,7 @@ class RobustNoFL:
     def step(self, t: float, meas: Measurement, terms) -> np.ndarray:
         r, _, _ = self.reference(t)
         return self.u_0 + self.K(r - meas.x_o)
+
+
+registry.register("robust_no_fl", lambda b: RobustNoFL(b.design("nofl"), b.reference, b.terms0.N, b.dt),
+                  family="robust_no_fl", label="robust without FL")
