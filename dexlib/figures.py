@@ -418,3 +418,84 @@ def fig_disturbance(runs: dict, title: str = ""):
         fig.suptitle(title)
     fig.tight_layout(rect=(0, 0.1, 1, 1))
     return fig
+
+
+#: what the atlas's heat maps can show: column -> (title, unit label, factor, colour map)
+ATLAS_COLUMNS = {"settling_time_s": ("maximum settling time over the channels", "s", 1.0, "viridis"),
+                 "settling_theta_s": ("theta settling time", "s", 1.0, "viridis"),
+                 "slip_max_m": ("largest accumulated fingertip slip", "mm", 1e3, "magma"),
+                 "peak_tau_Nm": ("peak joint torque", "N m", 1.0, "cividis")}
+
+
+def fig_atlas(rows: pd.DataFrame, column: str = "settling_time_s", title: str = "", boxes: dict | None = None,
+              ncols: int = 5, vmax: float | None = None):
+    """The atlas's mass x MoI heat maps, one panel per controller (its registry label), the axes
+    read from the data.  ``column`` of :data:`ATLAS_COLUMNS` colours the runs that finished
+    (settling times: those that settled; finished runs that never settle light grey), or
+    ``"status"``: every run by how it ended.  Failed runs get their status's colour and hatch
+    (:data:`STATUS_STYLE`).  ``boxes``: label -> (mass_lo, mass_hi, moi_lo, moi_hi) in scales,
+    drawn as outlines (the design box solid, the others dashed)."""
+    from matplotlib.patches import Patch, Rectangle
+    from .control import registry
+    ctrls = [c for c in registry.names() if c in set(rows["controller"])]
+    nrows = -(-len(ctrls) // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(2.7 * ncols + 1.2, 2.4 * nrows + 1.2), squeeze=False)
+    masses, mois = sorted(set(rows["mass_scale"])), sorted(set(rows["moi_scale"]))
+    xs, ys = 100 * (np.array(masses) - 1), 100 * (np.array(mois) - 1)
+    dx = np.diff(xs).min() if len(xs) > 1 else 10.0
+    dy = np.diff(ys).min() if len(ys) > 1 else 10.0
+    name, unit, f, cmap = ATLAS_COLUMNS.get(column, ("end status", "", 1.0, "viridis"))
+    settle = column.startswith("settling_")
+    by = rows.set_index(["controller", "mass_scale", "moi_scale"])
+    vals = rows[column].astype(float) * f if column != "status" else pd.Series(dtype=float)
+    top = vmax if vmax is not None else (float(np.nanmax(vals[np.isfinite(vals)])) if len(vals) and
+                                          np.isfinite(vals).any() else 1.0)
+    seen, im = set(), None
+    for k in range(nrows * ncols):
+        ax = axes[k // ncols, k % ncols]
+        if k >= len(ctrls):
+            ax.axis("off")
+            continue
+        c = ctrls[k]
+        Z = np.full((len(mois), len(masses)), np.nan)
+        for a, m in enumerate(masses):
+            for b, i in enumerate(mois):
+                if (c, m, i) not in by.index:
+                    continue
+                r = by.loc[(c, m, i)]
+                st = r["status"]
+                if st == "ok" and settle and not np.isfinite(r[column]):
+                    st = "not settled"
+                if st == "ok" and column != "status":
+                    Z[b, a] = float(r[column]) * f
+                    continue
+                if st == "ok":
+                    st = "settled" if np.isfinite(r["settling_time_s"]) else "not settled"
+                seen.add(st)
+                col, h = STATUS_STYLE.get(st, ("#2ca02c", "") if st == "settled" else ("0.5", ""))
+                ax.add_patch(Rectangle((xs[a] - dx / 2, ys[b] - dy / 2), dx, dy, facecolor=col, hatch=h,
+                                       edgecolor="w", lw=0.3))
+        im = ax.imshow(Z, cmap=cmap, vmin=0, vmax=top, origin="lower", aspect="auto",
+                       extent=(xs[0] - dx / 2, xs[-1] + dx / 2, ys[0] - dy / 2, ys[-1] + dy / 2))
+        for j, (label, (m0, m1, i0, i1)) in enumerate((boxes or {}).items()):
+            ax.add_patch(Rectangle((100 * (m0 - 1), 100 * (i0 - 1)), 100 * (m1 - m0), 100 * (i1 - i0), fill=False,
+                                   edgecolor="w" if j == 0 else "k", ls="-" if j == 0 else "--", lw=1.2,
+                                   label=label, clip_on=True))
+        ax.set_xlim(xs[0] - dx / 2, xs[-1] + dx / 2)
+        ax.set_ylim(ys[0] - dy / 2, ys[-1] + dy / 2)
+        ax.set_title(registry.get(c).label, fontsize=8)
+        ax.set_xlabel("mass change [%]", fontsize=8)
+        ax.tick_params(labelsize=7)
+        if k % ncols == 0:
+            ax.set_ylabel("MoI change [%]", fontsize=8)
+    handles = [Patch(facecolor=STATUS_STYLE.get(s, ("#2ca02c", ""))[0], hatch=STATUS_STYLE.get(s, ("", ""))[1],
+                     edgecolor="w", label=s.replace("_", " ")) for s in ["settled", *STATUS_STYLE] if s in seen]
+    handles += [Patch(facecolor="none", edgecolor="w" if j == 0 else "k", ls="-" if j == 0 else "--", label=b)
+                for j, b in enumerate(boxes or {})]
+    fig.legend(handles=handles, loc="lower center", ncol=max(1, min(len(handles), 6)), fontsize=8, frameon=False)
+    fig.suptitle(title or f"Robustness atlas: {name}", fontsize=10)
+    fig.tight_layout(rect=(0, 0.06, 0.9 if column != "status" else 1.0, 0.97))
+    if column != "status":
+        cax = fig.add_axes((0.92, 0.25, 0.012, 0.5))
+        fig.colorbar(im, cax=cax).set_label(f"{name} [{unit}]", fontsize=8)
+    return fig

@@ -177,7 +177,7 @@ class ForceOptimizer:
         if f_prev.shape != (self.n_f,):
             raise ValueError(f"f_prev must have {self.n_f} entries, got {f_prev.shape}")
         for name, a in (("F", F), ("G", G), ("J_h", J_h), ("f_prev", f_prev)):
-            if not np.all(np.isfinite(a)):
+            if not np.isfinite(a).all():
                 raise ValueError(f"QP (19): {name} must be finite, got {a}")
         return F, G, J_h, f_prev
 
@@ -208,7 +208,7 @@ class ForceOptimizer:
         x, _, flag, _ = daqp.solve(H, q, self._A, self._bu, self._bl, self._sense,
                                    primal_tol=1e-9, iter_limit=1000)
         status = _DAQP_STATUS.get(int(flag), f"daqp_exitflag_{int(flag)}")
-        if status == "optimal" and not np.all(np.isfinite(x)):
+        if status == "optimal" and not np.isfinite(x).all():
             status = "nonfinite_solution"
         return self._result(np.asarray(x, float), F, G, J_h, f_prev, status)
 

@@ -125,23 +125,27 @@ class Hand:
         d = self.data if data is None else data
         found: dict[int, Contact] = {}
         obj = set(self.object_geoms)
+        tip_of = {g: k for k, g in enumerate(self.tip_geoms)}
         for i in range(d.ncon):
             c = d.contact[i]
             g1, g2 = int(c.geom1), int(c.geom2)
-            for k, tip in enumerate(self.tip_geoms):
-                if {g1, g2} & {tip} and ({g1, g2} - {tip}) & obj:
-                    # MuJoCo's normal points from geom1 to geom2; ours from the tip into the object.
-                    sign = 1.0 if g1 == tip else -1.0
-                    R = c.frame.reshape(3, 3).T.copy()  # columns: normal, tangent1, tangent2
-                    n = sign * R[:, 0]
-                    if self.planar:
-                        n2 = n[:2] / np.linalg.norm(n[:2])
-                        frame = np.column_stack([n2, [-n2[1], n2[0]]])
-                    else:
-                        t1 = sign * R[:, 1]
-                        frame = np.column_stack([n, t1, cross3(n, t1)])
-                    if k not in found or c.dist < found[k].dist:
-                        found[k] = Contact(self.fingers[k], c.pos.copy(), frame, float(c.dist), i)
+            if g1 in tip_of and g2 in obj:
+                k, sign = tip_of[g1], 1.0
+            elif g2 in tip_of and g1 in obj:
+                k, sign = tip_of[g2], -1.0
+            else:
+                continue
+            # MuJoCo's normal points from geom1 to geom2; ours from the tip into the object.
+            R = c.frame.reshape(3, 3).T.copy()  # columns: normal, tangent1, tangent2
+            n = sign * R[:, 0]
+            if self.planar:
+                n2 = n[:2] / np.linalg.norm(n[:2])
+                frame = np.column_stack([n2, [-n2[1], n2[0]]])
+            else:
+                t1 = sign * R[:, 1]
+                frame = np.column_stack([n, t1, cross3(n, t1)])
+            if k not in found or c.dist < found[k].dist:
+                found[k] = Contact(self.fingers[k], c.pos.copy(), frame, float(c.dist), i)
         if require_all and len(found) < len(self.fingers):
             missing = [self.fingers[k] for k in range(len(self.fingers)) if k not in found]
             raise ValueError(

@@ -430,7 +430,7 @@ class Actuation:
         if res.status == "optimal":
             self.f_prev = res.f
             d.ctrl[:] = res.tau
-        return res.status, bool(np.any(np.abs(d.ctrl) >= self.tau_lim - 1e-9))
+        return res.status, bool((np.abs(d.ctrl) >= self.tau_lim - 1e-9).any())
 
     def external(self, t: float, h: hand_mod.Hand, d: mujoco.MjData) -> None:
         """The external wrench over the step from t to t + dt."""
@@ -466,7 +466,7 @@ class Watchdog:
 
     def commanded(self, F, terms) -> bool:
         """A wrench or grasp terms that are not finite."""
-        ok = np.all(np.isfinite(F)) and np.all(np.isfinite(terms.G)) and np.all(np.isfinite(terms.J_h))
+        ok = np.isfinite(F).all() and np.isfinite(terms.G).all() and np.isfinite(terms.J_h).all()
         return True if ok else self._stop("nan")
 
     def actuated(self, qp_status: str, saturated: bool) -> bool:
@@ -479,7 +479,7 @@ class Watchdog:
 
     def stepped(self, qpos) -> bool:
         """After MuJoCo's step: a state that is not finite."""
-        return True if np.all(np.isfinite(qpos)) else self._stop("nan")
+        return True if np.isfinite(qpos).all() else self._stop("nan")
 
 
 class Recorder:
@@ -520,12 +520,15 @@ def contact_readings(h: hand_mod.Hand, d: mujoco.MjData, contacts, slip: np.ndar
     n_c = len(h.fingers)
     fn, cone = np.zeros(n_c), np.zeros(n_c)
     c6 = np.zeros(6)
+    v_o = np.zeros(6)
+    mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, h.object_body, v_o, 0)
+    p_o = d.xpos[h.object_body]
     for c in contacts:
         kk = h.fingers.index(c.finger)
         mujoco.mj_contactForce(m, d, c.index, c6)      # contacts were read this step
         fn[kk] = c6[0]
         cone[kk] = np.hypot(c6[1], c6[2]) / c6[0] if c6[0] > 0 else 0.0
-        v_rel = _body_velocity(m, d, h.tip_bodies[kk], c.pos) - _body_velocity(m, d, h.object_body, c.pos)
+        v_rel = _body_velocity(m, d, h.tip_bodies[kk], c.pos) - (v_o[3:] + cross3(v_o[:3], c.pos - p_o))
         n = c.frame[:, 0]
         n3 = np.array([n[0], n[1], 0.0]) if h.planar else n
         slip[kk] += np.linalg.norm(v_rel - (v_rel @ n3) * n3) * dt
