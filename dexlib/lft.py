@@ -126,6 +126,55 @@ def uncertain_plant(M_nom: np.ndarray, unc: Uncertainty, E_eq=None) -> dict:
     return dict(A=A, B1=L1, B2=B_F, C1=R1 @ A, D11=R1 @ L1, D12=R1 @ B_F, C2=np.hstack([I, Z]))
 
 
+def uncertain_model(M_nom: np.ndarray, unc: Uncertainty, E_eq=None):
+    """Eq. (15) built from the physics with the uncertain-model layer
+    (:mod:`dexlib.robust.uncertain`), not by hand: the true mass and moments are ``ureal``
+    parameters (nominal, +-40% / +-50%), M = M_nom + M~_o(delta) (Eq. 5, Euler-rate
+    coordinates in 3D), and after feedback linearization x_ddot = M^-1 M_nom (u + d) drives the
+    double integrator x = [x_o; x_o_dot].  Its :func:`~dexlib.robust.uncertain.lftdata` is the
+    LFT of :func:`uncertain_plant` up to the scaling of w and z (the same closed loop for every
+    Delta, the same block structure)."""
+    from .robust import uncertain as U
+    nx = M_nom.shape[0]
+    nt = 2 if unc.planar else 3
+    m = U.ureal("mass", unc.m_nom, percentage=100 * unc.frac_m)
+    names = ["I_zz"] if unc.planar else ["I_xx", "I_yy", "I_zz"]
+    Is = [U.ureal(n, float(I0), percentage=100 * unc.frac_I) for n, I0 in zip(names, np.atleast_1d(unc.I_nom))]
+    dm = m - unc.m_nom
+    diag = [dm] * nt + [I - float(I0) for I, I0 in zip(Is, np.atleast_1d(unc.I_nom))]
+    D_unc = U.block([[diag[i] if i == j else 0.0 for j in range(nx)] for i in range(nx)])
+    if unc.planar:
+        Qf = np.eye(nx)
+    else:
+        Qf = np.eye(nx)
+        Qf[3:, 3:] = Q_euler(np.zeros(3) if E_eq is None else E_eq)
+    M_true = M_nom + Qf.T @ D_unc @ Qf
+    G_acc = U.inv(M_true) @ M_nom
+    Z, I = np.zeros((nx, nx)), np.eye(nx)
+    import control as ct
+    integrators = ct.ss(np.block([[Z, I], [Z, Z]]), np.vstack([Z, I]), np.eye(2 * nx), np.zeros((2 * nx, nx)))
+    return integrators @ G_acc
+
+
+def lft_agreement(plant: dict, model, n: int = 20, seed: int = 0) -> float:
+    """Largest entry-wise difference between the closed systems (A, B of x_dot = A x + B u) of
+    :func:`uncertain_plant`'s ``plant`` and of the uncertain ``model`` over ``n`` random Deltas
+    of the box and its vertices (mass first, then each moment)."""
+    from itertools import product
+    from .robust import uncertain as U
+    atoms = U.lftdata(model)[2]
+    rng = np.random.default_rng(seed)
+    k = len(atoms)
+    samples = [np.array(v, float) for v in product((-1.0, 1.0), repeat=k)] + list(rng.uniform(-1, 1, (n, k)))
+    nt = 3 - int(np.size(plant["dM"]) == 3)          # 2 translation channels in 2D, 3 in 3D
+    worst = 0.0
+    for d in samples:
+        A0, B0 = close_upper(plant, np.diag(np.concatenate([np.full(nt, d[0]), d[1:]])))
+        S = U.close(model, {a.name: v for a, v in zip(atoms, d)})
+        worst = max(worst, float(np.abs(np.asarray(S.A) - A0).max()), float(np.abs(np.asarray(S.B) - B0).max()))
+    return worst
+
+
 def close_upper(plant: dict, Delta: np.ndarray):
     """F_u(G, Delta): the plant of Eq. (15) with w = Delta z closed, as (A, B) of
     x_dot = A x + B u.

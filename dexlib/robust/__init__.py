@@ -9,6 +9,8 @@ Knows nothing of hands.  Names and meanings follow MATLAB's Robust Control Toolb
 - :func:`rp_table`   robust performance of controllers side by side (complex / mixed mu)
 - :func:`balred`     balanced truncation, unstable part kept whole
 - :func:`save_controller`, :func:`load_controller`  controller files (.npz / .mat)
+- :func:`ureal`, :func:`ultidyn`, :func:`uss`, :func:`lftdata`, :func:`usample`, :func:`usubs`
+  uncertain parameters, dynamics and systems (:mod:`dexlib.robust.uncertain`)
 
 Block structures are MATLAB ``blk`` rows: ``[-k, 0]`` real repeated scalar, ``[k, 0]``
 complex repeated scalar, ``[p, q]`` full complex p x q block.
@@ -20,8 +22,10 @@ from .io import closed_loop, load_controller, save_controller, uncertain_closed_
 from .mu import MuResult, freqresp, mussv
 from .reduce import Reduction, balred
 from .robstab import RobstabResult, robstab, spectral_abscissa
+from .uncertain import UncertainSystem, lftdata, ultidyn, ureal, usample, uss, usubs
 
 __all__ = ["Block", "parse_blk", "DKResult", "dksyn", "musyn", "rp_table", "AssumptionError", "HinfResult",
            "check_assumptions", "hinfnorm", "hinfsyn", "closed_loop", "load_controller",
            "save_controller", "uncertain_closed_loop", "MuResult", "freqresp", "mussv",
-           "Reduction", "balred", "RobstabResult", "robstab", "spectral_abscissa"]
+           "Reduction", "balred", "RobstabResult", "robstab", "spectral_abscissa",
+           "UncertainSystem", "lftdata", "ultidyn", "ureal", "usample", "uss", "usubs"]

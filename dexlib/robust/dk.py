@@ -319,7 +319,7 @@ def d_step(P, CL, omega, mu, unc, nd, ne, nmeas, ncon, fit_order, fit_tol, auto_
     return ct.ss(ct.series(R, P, L)), fits, orders
 
 
-def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: int = 10,
+def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_iter: int = 10,
           fit_order: int = 5, tol: float = 0.005, window: int = 3, auto_order: bool = True,
           fit_tol: float = 0.02, mixed: bool = False, g_order: int = 2, progress: bool = True,
           verbose: bool = True, lower: bool = False, legacy: bool = False,
@@ -328,8 +328,10 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
 
     Parameters
     ----------
-    P : control.StateSpace
-        Inputs [w, d, u], outputs [z, e, y]; w, z the uncertainty channels of ``blk``.
+    P : control.StateSpace, or an :class:`~dexlib.robust.uncertain.UncertainSystem`
+        Inputs [w, d, u], outputs [z, e, y]; w, z the uncertainty channels of ``blk``.  An
+        uncertain P (inputs [d, u], outputs [e, y]) brings its own w, z and ``blk``
+        (:func:`~dexlib.robust.uncertain.lftdata`).
     nmeas, ncon : int
         Sizes of y and u.
     blk : array-like
@@ -377,6 +379,13 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk, omega=None, max_iter: in
     AssumptionError, RuntimeError
         From the H-infinity steps (see :func:`dexlib.robust.hinf.hinfsyn`).
     """
+    from .uncertain import UncertainSystem, lftdata
+    if isinstance(P, UncertainSystem):
+        if blk is not None:
+            raise ValueError("dksyn: an uncertain P carries its block structure; do not pass blk")
+        P, blk, _ = lftdata(P)
+    if blk is None:
+        raise ValueError("dksyn: give the block structure blk (or an uncertain P, which carries it)")
     P = as_statespace(P, "dksyn")
     from .budget import require_count
     for name, v, lo in (("max_iter", max_iter, 0), ("fit_order", fit_order, 0), ("window", window, 1),

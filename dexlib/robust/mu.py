@@ -515,13 +515,15 @@ class MuResult:
         return s
 
 
-def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int = 0,
+def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed: int = 0,
           peak_search: bool = True, timeout=None, pointwise: bool = False) -> MuResult:
     """Bounds of the structured singular value of M with respect to the structure ``blk``.
 
     Parameters
     ----------
-    M : array (constant matrix) or control.StateSpace
+    M : array (constant matrix), control.StateSpace or TransferFunction, or an
+        :class:`~dexlib.robust.uncertain.UncertainSystem` (its loop seen by Delta and its block
+        structure, :func:`~dexlib.robust.uncertain.lftdata`; then no ``blk``)
         The system that Delta sees (Delta closes M's outputs to its inputs).
     blk : array-like
         MATLAB-style block rows (see :mod:`dexlib.robust.blocks`).
@@ -565,6 +567,10 @@ def mussv(M, blk, omega=None, refine: bool = True, lower: bool = True, seed: int
     """
     from .budget import as_deadline
     guard = as_deadline(timeout, "mussv")
+    from .uncertain import as_m_delta
+    M, blk = as_m_delta(M, blk, "mussv")
+    if blk is None:
+        raise ValueError("mussv: give the block structure blk (or an UncertainSystem, which carries it)")
     blocks = bl.parse_blk(blk)
     if isinstance(M, (ct.StateSpace, ct.TransferFunction)):
         M = as_statespace(M, "mussv")

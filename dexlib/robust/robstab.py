@@ -46,7 +46,7 @@ class RobstabResult:
                 f"{self.critical_frequency:.4g} rad/s")
 
 
-def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int = 0,
+def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: int = 0,
             tol: float = 0.01, slack: float = 0.008, certify: bool = True,
             max_boxes: int = 200, max_intervals: int = 20000, timeout: float | None = None,
             **kw) -> RobstabResult:
@@ -71,7 +71,9 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
     Parameters
     ----------
     M : control.StateSpace or control.TransferFunction
-        Continuous-time and stable; Delta closes its outputs to its inputs.
+        Continuous-time and stable; Delta closes its outputs to its inputs.  Or an
+        :class:`~dexlib.robust.uncertain.UncertainSystem` (``blk`` then comes from it: the
+        margin of the uncertain system's own stability, in units of its normalized ranges).
     blk : array-like
         MATLAB-style block rows.
     omega : array, optional
@@ -112,6 +114,10 @@ def robstab(M: ct.StateSpace, blk, omega=None, directions: int = 60, seed: int =
     """
     t0 = time.perf_counter()
     guard = as_deadline(timeout, "robstab")
+    from .uncertain import as_m_delta
+    M, blk = as_m_delta(M, blk, "robstab")
+    if blk is None:
+        raise ValueError("robstab: give the block structure blk (or an UncertainSystem, which carries it)")
     M = as_statespace(M, "robstab")
     for name, v, lo in (("max_boxes", max_boxes, 1), ("max_intervals", max_intervals, 1),
                         ("directions", directions, 0)):
