@@ -87,3 +87,41 @@ def test_robstab_lower_bound_never_exceeds_the_true_margin(seed):
     r = robstab(M, blk, max_boxes=20)
     assert r.certified
     assert r.lower <= 1.0 <= r.upper * (1 + 1e-6), str(r)
+
+
+def test_guardian_certificate_never_claims_an_unstable_box():
+    """The second certificate (:mod:`dexlib.robust.hurwitz`, the guardians of the characteristic
+    polynomial in the Bernstein basis) on the same 200 boxes: none that holds a destabilizing
+    point is proven stable; and it proves some of the stable ones the frequency cover cannot."""
+    from dexlib.robust import hurwitz
+    rng = np.random.default_rng(0)
+    wrong, proven, stable = [], 0, 0
+    for i in range(N_MEMBERS):
+        M, blk, c, t0, decoy, centre, radius = _member(rng)
+        blocks = bl.parse_blk(blk)
+        assert hurwitz.applicable(M, blocks)
+        f = hurwitz.fit(M, blocks, centre - radius, centre + radius)
+        signs = np.sign(hurwitz.guardians(M, blocks, centre))
+        ok, _ = hurwitz.certify_box(f, centre - radius, centre + radius, signs, max_boxes=200)
+        truth = parabola_box_stable(c, t0, centre, radius, decoy)
+        stable += truth
+        if ok and not truth:
+            wrong.append(i)
+        proven += ok
+    assert wrong == []
+    assert stable >= proven >= 20          # 26 of 26 here; the frequency cover proves none of them
+
+
+@pytest.mark.parametrize("case", ["mathworks", "disc", "ellipsoid3"])
+def test_window_strictly_inside_the_box_is_certified_within_5_percent(case):
+    """Issue 18 item 3: real mu jumps to 0 near the crossing frequency, so the frequency cover
+    alone stalled (0.018 .. 0.2727 on the MathWorks loop, 200 boxes, before the guardian
+    certificate); the exact margins come from the Hurwitz conditions."""
+    from dexlib.robust.examples import mathworks_robstab_loop, window_loop, window_margin
+    loop, truth = {"mathworks": (mathworks_robstab_loop, 3 / 11),
+                   "disc": (lambda: window_loop((0.5, -0.3), (0.1, 0.1)), window_margin((0.5, -0.3), (0.1, 0.1))),
+                   "ellipsoid3": (lambda: window_loop((0.45, -0.3, 0.2), (0.05, 0.1, 0.1)),
+                                  window_margin((0.45, -0.3, 0.2), (0.05, 0.1, 0.1)))}[case]
+    r = robstab(loop())
+    assert r.certified and 0.95 * truth <= r.lower <= truth <= r.upper * (1 + 1e-9), str(r)
+    assert r.upper == pytest.approx(truth, rel=1e-6)

@@ -123,3 +123,69 @@ def parabola_box_mu(c: float, t0: float, centre, radius, decoy: bool = True, k_d
         if hi - lo <= 1e-15 * hi:
             break
     return 1.0 / hi
+
+
+def mathworks_robstab_loop():
+    """MathWorks, robstab reference page: G = tf([1 3 1+r^2], [1 q1+q2 q1+q2 6q1+6q2+2q1q2]),
+    r = 0.1, in unit negative feedback, q1 real in [0.3, 2.5] (nominal 1.4), q2 real in [0, 1.7]
+    (nominal 0.85), built with :mod:`dexlib.robust.uncertain`.  The loop is unstable only
+    inside the disc (q1 - 1)^2 + (q2 - 1)^2 < 0.01, strictly inside the box: the exact margin
+    is 3/11 (at q1 = 1.1, q2 = 1, sqrt(5.1) rad/s).  q2 enters bilinearly: a repeated block.
+
+    Examples
+    --------
+    >>> from dexlib.robust import lftdata
+    >>> lftdata(mathworks_robstab_loop())[1].tolist()
+    [[-1, 0], [-2, 0]]
+    """
+    from . import uncertain as U
+    q1 = U.ureal("q1", 1.4, range=(0.3, 2.5))
+    q2 = U.ureal("q2", 0.85, range=(0.0, 1.7))
+    r = 0.1
+    a0 = 6 * q1 + 6 * q2 + 2 * q1 * q2
+    A = U.block([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1 * a0, -1 * (q1 + q2), -1 * (q1 + q2)]])
+    G = U.state_space(A, np.array([[0.0], [0.0], [1.0]]), np.array([[1 + r ** 2, 3.0, 1.0]]), np.zeros((1, 1)))
+    return U.feedback(G, 1)
+
+
+def window_loop(centre=(0.5, -0.3), semi_axes=(0.1, 0.1), a1: float = 2.0):
+    """A system unstable only inside an ellipsoid strictly inside the box (issue 18, item 3):
+    the characteristic polynomial s^3 + a_2 s^2 + a_1 s + a_0 with a_2 = 1 and
+    a_0 = a_1 - c (sum_i ((p_i - centre_i) / semi_i)^2 - 1), so that its Hurwitz determinant
+    a_2 a_1 - a_0 is negative exactly inside the ellipsoid; the parameters p_i are ureals
+    (nominal 0, +-1, each entering squared: a repeated block), and the crossing is at
+    sqrt(a_1) rad/s.  c is chosen so that a_0 >= a_1 / 2 on the box of the margin (no real
+    root reaches 0 first).  The exact margin is :func:`window_margin`.
+
+    Examples
+    --------
+    >>> from dexlib.robust import lftdata
+    >>> lftdata(window_loop())[1].tolist()
+    [[-2, 0], [-2, 0]]
+    """
+    from . import uncertain as U
+    k = window_margin(centre, semi_axes)
+    widest = sum(((k + abs(float(m))) / float(sd)) ** 2 for m, sd in zip(centre, semi_axes))
+    c = 0.5 * a1 / (widest - 1.0)
+    ps = [U.ureal(f"p{i + 1}", 0.0, plusminus=1.0) for i in range(len(centre))]
+    quad = sum(((p - float(m)) * (1.0 / float(s))) * ((p - float(m)) * (1.0 / float(s)))
+               for p, m, s in zip(ps, centre, semi_axes))
+    a0 = a1 - c * (quad - 1.0)
+    A = U.block([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1 * a0, -a1, -1.0]])
+    return U.state_space(A, np.array([[0.0], [0.0], [1.0]]), np.array([[1.0, 0.0, 0.0]]), np.zeros((1, 1)))
+
+
+def window_margin(centre, semi_axes) -> float:
+    """The exact margin of :func:`window_loop`: the smallest k for which the box k [-1, 1]^n
+    meets the ellipsoid, by bisection on the exact distance test (per coordinate, the point of
+    the box nearest the centre; the ellipsoid's distance is convex, so this is exact)."""
+    m, s = np.abs(np.asarray(centre, float)), np.asarray(semi_axes, float)
+
+    def meets(k):
+        near = np.clip(m, -k, k)
+        return float((((near - m) / s) ** 2).sum()) <= 1.0
+    lo, hi = 0.0, float(m.max())
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if meets(mid) else (mid, hi)
+    return hi

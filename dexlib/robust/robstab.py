@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from . import blocks as bl
+from . import blocks as bl, hurwitz
 from .budget import as_deadline, require_count
 from .certify import certified_upper
 from .interconnect import as_statespace
@@ -144,6 +144,14 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
         w_crit = np.nan
     if not certify:
         return RobstabResult(0.0, upper, w_crit, delta, res, seconds=time.perf_counter() - t0)
+    k_h = 0.0
+    if real and np.isfinite(upper) and hurwitz.applicable(M, blocks):
+        # few parameters and states: the guardians of the characteristic polynomial certify
+        # without a frequency axis, so a jump of real mu in frequency does not weaken them
+        k_h, n_h, _ = hurwitz.margin_lower(M, blocks, 0.0, upper, tol=tol, max_boxes=20 * max_boxes, guard=guard)
+        if k_h > 0 and upper / k_h <= 1 + tol * 1.0001:
+            return RobstabResult(k_h, upper, w_crit, delta, res, certified=True, boxes=n_h, intervals=0,
+                                 seconds=time.perf_counter() - t0)
     # start the cover at the level the destabilizing Delta proves: mu's peak is at least that
     cov = certified_upper(M, blk, beta0=max(peak_lo, 1e-12), slack=slack,
                           max_intervals=max_intervals, timeout=guard)
@@ -154,9 +162,9 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
         lower, boxes = bb["lower"], bb["boxes"]
         if bb["upper"] < upper:
             upper, delta, w_crit = bb["upper"], bb["delta"], bb["omega"]
-    lower = min(lower, upper)
+    lower = min(max(lower, k_h), upper)
     return RobstabResult(lower, upper, w_crit, delta, res,
-                         certified=cov.certified, boxes=boxes, intervals=len(cov.intervals),
+                         certified=cov.certified or k_h > 0, boxes=boxes, intervals=len(cov.intervals),
                          seconds=time.perf_counter() - t0)
 
 

@@ -153,6 +153,12 @@ def ureal(name: str, nominal: float, plusminus: float | None = None, percentage:
         When none or several of the three are given, the width is not positive, or a range is
         not symmetric about the nominal value (the normalization here is affine: a parameter
         with an asymmetric range is written as its midpoint with that half-width).
+
+    Examples
+    --------
+    >>> q = ureal("q", 1.4, range=(0.3, 2.5))
+    >>> q.atoms[0].half_width, q.atoms[0].range
+    (1.1, (0.2999999999999998, 2.5))
     """
     given = [v is not None for v in (plusminus, percentage, range)]
     if sum(given) != 1:
@@ -178,7 +184,13 @@ def ureal(name: str, nominal: float, plusminus: float | None = None, percentage:
 
 def ultidyn(name: str, shape=(1, 1), bound: float = 1.0) -> UncertainSystem:
     """Uncertain stable LTI dynamics of ``shape`` (outputs, inputs) with H-infinity norm at most
-    ``bound`` (MATLAB's ``ultidyn``; nominal value 0)."""
+    ``bound`` (MATLAB's ``ultidyn``; nominal value 0).
+
+    Examples
+    --------
+    >>> lftdata(ultidyn("D", (2, 1), bound=0.1))[1].tolist()
+    [[2, 1]]
+    """
     ny, nu = (int(v) for v in shape)
     if ny < 1 or nu < 1:
         raise ValueError(f"ultidyn {name!r}: the shape must be positive, got {shape!r}")
@@ -192,7 +204,14 @@ def ultidyn(name: str, shape=(1, 1), bound: float = 1.0) -> UncertainSystem:
 
 
 def uss(sys) -> UncertainSystem:
-    """A certain system (StateSpace, TransferFunction, array or number) as an uncertain one."""
+    """A certain system (StateSpace, TransferFunction, array or number) as an uncertain one.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> uss(ct.tf([1.0], [1.0, 1.0])).nominal.poles()
+    array([-1.+0.j])
+    """
     return _as_uss(sys)
 
 
@@ -309,6 +328,12 @@ def series(sys1, sys2) -> UncertainSystem:
     ------
     ValueError
         When sys1's outputs do not match sys2's inputs.
+
+    Examples
+    --------
+    >>> a = ureal("a", 2.0, plusminus=1.0)
+    >>> float(usubs(series(a, 3.0), a=2.5).D[0, 0])          # 3 a
+    7.5
     """
     a, b = _as_uss(sys1), _as_uss(sys2)
     if a.noutputs != b.ninputs:
@@ -339,6 +364,12 @@ def parallel(sys1, sys2) -> UncertainSystem:
     ------
     ValueError
         When the sizes differ.
+
+    Examples
+    --------
+    >>> a = ureal("a", 2.0, plusminus=1.0)
+    >>> float(usubs(parallel(a, -1.0), a=2.5).D[0, 0])       # a - 1
+    1.5
     """
     a, b = _as_uss(sys1), _as_uss(sys2)
     # a scalar added to a square system is scalar * I
@@ -358,7 +389,14 @@ def parallel(sys1, sys2) -> UncertainSystem:
 
 
 def append(*systems) -> UncertainSystem:
-    """Block-diagonal: inputs and outputs of each system side by side."""
+    """Block-diagonal: inputs and outputs of each system side by side.
+
+    Examples
+    --------
+    >>> a = ureal("a", 2.0, plusminus=1.0)
+    >>> usubs(append(a, 5.0), a=3.0).D.tolist()
+    [[3.0, 0.0], [0.0, 5.0]]
+    """
     parts = [_as_uss(s) for s in systems]
 
     def build(nu, ny):
@@ -373,6 +411,13 @@ def feedback(sys1, sys2=1.0, sign: int = -1) -> UncertainSystem:
     ------
     ValueError
         When the sizes do not close a loop, or the loop is ill-posed.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> k = ureal("k", 2.0, percentage=50)
+    >>> usubs(feedback(k * ct.tf([1.0], [1.0, 1.0])), k=3.0).poles()   # 1 / (s + 1 + k)
+    array([-4.+0.j])
     """
     a, b = _as_uss(sys1), _as_uss(sys2)
     if _scalar(b) and a.noutputs == a.ninputs > 1:
@@ -401,6 +446,16 @@ def connect(systems, Q, inputs, outputs) -> UncertainSystem:
     ------
     ValueError
         When an index is out of range, or the loop is ill-posed.
+
+    Examples
+    --------
+    Unity negative feedback around a G (its input 1 from its output 1, negated):
+
+    >>> import control as ct
+    >>> a = ureal("a", 2.0, plusminus=1.0)
+    >>> loop = connect([a * ct.tf([1.0], [1.0, 2.0])], [[1, -1]], inputs=[1], outputs=[1])
+    >>> usubs(loop, a=1.0).poles()
+    array([-3.+0.j])
     """
     parts = [_as_uss(s) for s in systems]
     nu_t, ny_t = sum(p.ninputs for p in parts), sum(p.noutputs for p in parts)
@@ -432,7 +487,14 @@ def connect(systems, Q, inputs, outputs) -> UncertainSystem:
 
 
 def hstack(*systems) -> UncertainSystem:
-    """[S1, S2, ...]: the inputs side by side, the outputs added (same number of outputs)."""
+    """[S1, S2, ...]: the inputs side by side, the outputs added (same number of outputs).
+
+    Examples
+    --------
+    >>> a = ureal("a", 2.0, plusminus=1.0)
+    >>> usubs(hstack(a, 1.0), a=3.0).D.tolist()
+    [[3.0, 1.0]]
+    """
     parts = [_as_uss(x) for x in systems]
     p = parts[0].noutputs
     if any(x.noutputs != p for x in parts):
@@ -444,7 +506,14 @@ def hstack(*systems) -> UncertainSystem:
 
 
 def vstack(*systems) -> UncertainSystem:
-    """[S1; S2; ...]: one input for all (same number of inputs), the outputs stacked."""
+    """[S1; S2; ...]: one input for all (same number of inputs), the outputs stacked.
+
+    Examples
+    --------
+    >>> a = ureal("a", 2.0, plusminus=1.0)
+    >>> usubs(vstack(a, 1.0), a=3.0).D.tolist()
+    [[3.0], [1.0]]
+    """
     parts = [_as_uss(x) for x in systems]
     m = parts[0].ninputs
     if any(x.ninputs != m for x in parts):
@@ -457,13 +526,29 @@ def vstack(*systems) -> UncertainSystem:
 
 def block(rows) -> UncertainSystem:
     """An uncertain matrix from a nested list of parts (numbers, arrays or uncertain systems),
-    like ``numpy.block``."""
+    like ``numpy.block``.
+
+    Examples
+    --------
+    >>> a = ureal("a", 2.0, plusminus=1.0)
+    >>> usubs(block([[a, 0.0], [1.0, a * a]]), a=3.0).D.tolist()
+    [[3.0, 0.0], [1.0, 9.0]]
+    """
     return vstack(*[hstack(*r) for r in rows])
 
 
 def state_space(A, B, C, D) -> UncertainSystem:
     """x' = A x + B u, y = C x + D u with uncertain matrices (MATLAB's ``ss`` of ``umat``s):
-    the static [[A, B], [C, D]] closed over n integrators."""
+    the static [[A, B], [C, D]] closed over n integrators.
+
+    Examples
+    --------
+    x' = -a x + u with a in [1, 3]:
+
+    >>> a = ureal("a", 2.0, plusminus=1.0)
+    >>> usubs(state_space(-1 * a, 1.0, 1.0, 0.0), a=3.0).poles()
+    array([-3.+0.j])
+    """
     H = block([[A, B], [C, D]])
     n = _as_uss(A).noutputs
     if _as_uss(A).ninputs != n:
@@ -484,6 +569,12 @@ def inv(sys) -> UncertainSystem:
     ------
     ValueError
         When the nominal feedthrough is not square and invertible.
+
+    Examples
+    --------
+    >>> a = ureal("a", 2.0, plusminus=1.0)
+    >>> float(usubs(inv(a + 3.0), a=1.0).D[0, 0])            # 1 / (a + 3)
+    0.25
     """
     s = _as_uss(sys)
     A, B, C, D = _mats(s.P)
@@ -518,6 +609,15 @@ def lftdata(sys, reduce: bool = True):
     ValueError
         When an LTI atom occurs more than once (a repeated full block is not a structure
         ``mussv`` handles).
+
+    Examples
+    --------
+    a^2 b: a twice, b once (blocks in the order of first occurrence: b acts first):
+
+    >>> a, b = ureal("a", 2.0, plusminus=1.0), ureal("b", 1.0, plusminus=0.5)
+    >>> M, blk, atoms = lftdata(a * a * b)
+    >>> blk.tolist(), [t.name for t in atoms]
+    ([[-1, 0], [-2, 0]], ['b', 'a'])
     """
     s = _as_uss(sys)
     atoms = s.atoms
@@ -599,6 +699,12 @@ def close(sys, normalized: dict) -> ct.StateSpace:
     ------
     ValueError
         When an atom has no value, or the LFT is ill-posed for these values.
+
+    Examples
+    --------
+    >>> a = ureal("a", 2.0, plusminus=1.0)
+    >>> float(close(a * a, {"a": -1.0}).D[0, 0])            # a = 1
+    1.0
     """
     s = _as_uss(sys)
     missing = [a.name for a in s.atoms if a.name not in normalized]
@@ -619,6 +725,12 @@ def usubs(sys, **values) -> ct.StateSpace:
     ------
     ValueError
         For a name that is not an atom of the system.
+
+    Examples
+    --------
+    >>> a = ureal("a", 2.0, plusminus=1.0)
+    >>> float(usubs(a * a + 1.0, a=3.0).D[0, 0])
+    10.0
     """
     s = _as_uss(sys)
     names = {a.name: a for a in s.atoms}
@@ -639,7 +751,14 @@ def usubs(sys, **values) -> ct.StateSpace:
 def usample(sys, n: int = 1, seed: int = 0) -> list:
     """``n`` certain instances (MATLAB's ``usample``): real parameters uniform over their range,
     each LTI atom a random constant real matrix of norm uniform in [0, bound] (a static sample
-    of the dynamics).  Returns a list of (StateSpace, normalized values)."""
+    of the dynamics).  Returns a list of (StateSpace, normalized values).
+
+    Examples
+    --------
+    >>> a = ureal("a", 2.0, plusminus=1.0)
+    >>> [round(float(S.D[0, 0]), 3) for S, _ in usample(a, 3, seed=1)]
+    [2.024, 2.901, 1.288]
+    """
     s = _as_uss(sys)
     rng = np.random.default_rng(seed)
     out = []
