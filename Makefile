@@ -4,7 +4,7 @@ STAMP   := .venv/.stamp-env
 NB      := $(sort $(wildcard notebooks/*.ipynb))
 export MUJOCO_GL ?= egl
 
-.PHONY: env test figures pipeline check-outputs notebooks bench clean keyframes redesign
+.PHONY: env test figures pipeline check-outputs notebooks bench clean keyframes redesign atlas
 
 env: $(STAMP)
 
@@ -45,7 +45,7 @@ figures: check-outputs
 check-outputs: $(STAMP)
 	$(PY) -m dexlib.outputs
 
-pipeline: $(DONE)01 $(DONE)02 $(DONE)03 $(DONE)04 $(DONE)05 $(CODE_FIGS) REPRODUCTION.md
+pipeline: $(DONE)01 $(DONE)02 $(DONE)03 $(DONE)04 $(DONE)05 $(DONE)06 $(CODE_FIGS) REPRODUCTION.md
 
 # Figs. 1-3 (block diagrams) and 4 (renders of the hands): drawn from code and models alone.
 $(CODE_FIGS) &: dexlib/diagrams.py dexlib/figures.py models/planar_hand.xml models/hand3d.xml | $(STAMP)
@@ -77,6 +77,21 @@ $(DONE)04: notebooks/04_planar_manipulation.ipynb $(DONE)03 $(SRC) | $(STAMP)
 $(DONE)05: notebooks/05_3d_manipulation.ipynb $(DONE)03 $(SRC) | $(STAMP)
 	$(call run_nb,$<)
 	@touch $@
+
+# Notebook 06 draws the robustness atlas from the stored sweep (figures/data/atlas/*.parquet);
+# `make atlas` runs the sweep first (it resumes: only runs not stored are simulated).
+ATLAS_DATA := $(wildcard figures/data/atlas/*.parquet)
+$(DONE)06: notebooks/06_robustness_atlas.ipynb $(DONE)03 $(ATLAS_DATA) $(SRC) | $(STAMP)
+	$(call run_nb,$<)
+	@touch $@
+
+# The robustness atlas (beyond the paper): on a local process pool, or on a Dask cluster with
+# `make atlas SCHEDULER=tcp://host:8786`.
+SCHEDULER ?=
+atlas: $(STAMP)
+	$(PY) -m dexlib.atlas $(if $(SCHEDULER),--scheduler $(SCHEDULER))
+	$(call run_nb,notebooks/06_robustness_atlas.ipynb)
+	@mkdir -p figures/data && touch $(DONE)06
 
 # Redesign the controllers (K_2d, K_2d_dksyn, K_3d, K_2d_nofl) on this machine and rerun
 # everything after them.  D-K on this plant depends on floating-point rounding, so the

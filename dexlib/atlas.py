@@ -138,7 +138,8 @@ def summary_row(sc: sim.Scenario) -> dict:
 def load(store: str | Path = ATLAS_DIR) -> pd.DataFrame:
     """Every stored row (compacted sections and parts of an interrupted sweep), one per run_id."""
     store = Path(store)
-    files = sorted(store.glob("*.parquet")) + sorted((store / "parts").glob("*.parquet"))
+    # parts first: a run done again (``retry_errors``) replaces its compacted row
+    files = sorted((store / "parts").glob("*.parquet")) + sorted(store.glob("*.parquet"))
     if not files:
         return pd.DataFrame(columns=["run_id"])
     df = pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)

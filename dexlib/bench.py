@@ -6,7 +6,8 @@ closed loop over 200 frequencies under 5 s with the bounds within 5% at the peak
 certified robstab of K_2d.npz and K_3d.npz under 30 s each; the fast QP
 (19) under 0.1 ms per planar solve; one full control step (nominal terms, K, feedback
 linearization, QP, torque) under 0.2 ms; a 5 s planar closed-loop run, simulation and logging
-included, under 2 s.
+included, under 2 s; a 6 s one under 0.5 s, and the planar atlas under 20 min on 2 cores
+(:func:`atlas_benchmarks`; rows ``atlas_runs_per_min_*`` hold seconds per run).
 """
 from __future__ import annotations
 
@@ -66,6 +67,21 @@ def closed_loop_benchmarks() -> list[tuple[str, float, int]]:
     return out
 
 
+def atlas_benchmarks() -> list[tuple[str, float, int]]:
+    """The atlas's speed (issue 17): a 6 s planar run (target 0.5 s wall), and runs per minute
+    of full-length 6 s runs (the dual-stage controller on 8 mass changes, all of which settle)
+    serial and on a pool of 2 processes, into a temporary store."""
+    import tempfile
+    from . import atlas, sim
+    out = [("closed_loop_run_6s_planar", _median(lambda: sim.run(sim.Scenario(duration=6.0)), 3), 3)]
+    scs = [sim.Scenario(mass_scale=m) for m in np.linspace(0.7, 1.3, 8)]
+    for name, workers, sample in (("atlas_runs_per_min_serial", 1, scs[:4]), ("atlas_runs_per_min_pool2", 2, scs)):
+        with tempfile.TemporaryDirectory() as tmp:
+            t, _ = _timed(lambda: atlas.sweep(sample, "bench", store=tmp, workers=workers, progress=False))
+        out.append((name, t / len(sample), len(sample)))        # seconds per run; per minute below
+    return out
+
+
 def tuning_benchmarks() -> list[tuple[str, float, int]]:
     """What one slider change of notebook 02's panel costs: a nominal H-infinity design and its
     step response (target: under 1 s on 2 cores)."""
@@ -101,6 +117,18 @@ def main():
     print(f"mussv, planar closed loop, {len(om)} frequencies: {t_mu:.2f} s; peak upper {r.peak_upper:.4f}, "
           f"lower {r.peak_lower:.4f} (gap {100 * gap:.2f}%) on the grid and at w = inf   targets < 5 s, gap < 5%")
     rows = [("dk_iteration_planar", t_dk, 1), ("mussv_planar_200_freq", t_mu, 2)]
+    t_mu_u, ru = _timed(lambda: mussv(M, f["blk"], om, lower=False), repeat=2)
+    print(f"mussv, planar closed loop, {len(om)} frequencies, upper bound only: {t_mu_u:.2f} s "
+          f"(peak {ru.peak_upper:.4f})")
+    rows.append(("mussv_planar_200_freq_upper_only", t_mu_u, 2))
+    rng = np.random.default_rng(7)
+    M7 = rng.normal(size=(7, 7)) + 1j * rng.normal(size=(7, 7))
+    blk7 = [[-2, 0], [1, 1], [2, 2], [2, 0]]
+    for name, lower in (("mussv_7x7_constant", True), ("mussv_7x7_constant_upper_only", False)):
+        t7, r7 = _timed(lambda: mussv(M7, blk7, lower=lower), repeat=5)
+        print(f"mussv, 7x7 complex constant matrix, blk {blk7}{'' if lower else ', upper bound only'}: "
+              f"{t7 * 1e3:.1f} ms (upper {r7.peak_upper:.4f}, lower {r7.peak_lower:.4f})")
+        rows.append((name, t7, 5))
     from .robust.examples import distillation_column
     Pd = distillation_column()
     t_dd, rd = _timed(lambda: dksyn(Pd, 2, 2, [[1, 0], [1, 0]], progress=False, verbose=False))
@@ -133,9 +161,17 @@ def main():
         rows.append((f"robstab_certified_{name}", t_rs, 1))
     targets = dict(qp_fast_planar=1e-4, control_step_planar=2e-4, closed_loop_run_5s_planar=2.0,
                    nominal_design_planar=1.0)
-    for name, med, n in closed_loop_benchmarks() + tuning_benchmarks():
+    targets["closed_loop_run_6s_planar"] = 0.5
+    for name, med, n in closed_loop_benchmarks() + tuning_benchmarks() + atlas_benchmarks():
         tgt = f"   target < {targets[name] * 1e3:g} ms" if name in targets else ""
-        print(f"{name}: median {med * 1e3:.3f} ms over {n}{tgt}")
+        if name.startswith("atlas_runs_per_min"):
+            from .atlas import plan
+            n_planar = len(plan()["main"]) + len(plan()["slices"])
+            print(f"{name}: {60 / med:.1f} runs/min of 6 s runs ({n} runs); the planar atlas ({n_planar} runs) "
+                  f"would take at most {n_planar * med / 60:.0f} min at this rate (failing runs end early)"
+                  + ("   target < 20 min" if name.endswith("pool2") else ""))
+        else:
+            print(f"{name}: median {med * 1e3:.3f} ms over {n}{tgt}")
         rows.append((name, med, n))
     import pandas as pd
     from .figures import save_data

@@ -432,9 +432,12 @@ def fig_atlas(rows: pd.DataFrame, column: str = "settling_time_s", title: str = 
     """The atlas's mass x MoI heat maps, one panel per controller (its registry label), the axes
     read from the data.  ``column`` of :data:`ATLAS_COLUMNS` colours the runs that finished
     (settling times: those that settled; finished runs that never settle light grey), or
-    ``"status"``: every run by how it ended.  Failed runs get their status's colour and hatch
+    ``"status"``: every run by how it ended.  Failed runs get their status's colour
     (:data:`STATUS_STYLE`).  ``boxes``: label -> (mass_lo, mass_hi, moi_lo, moi_hi) in scales,
-    drawn as outlines (the design box solid, the others dashed)."""
+    drawn as outlines (the first solid white, the others dashed black).  Each panel is one
+    RGBA image (no patch per cell), so a 13 x 9 map of ten controllers draws in a second."""
+    from matplotlib import colormaps, colors as mcolors
+    from matplotlib.cm import ScalarMappable
     from matplotlib.patches import Patch, Rectangle
     from .control import registry
     ctrls = [c for c in registry.names() if c in set(rows["controller"])]
@@ -444,43 +447,40 @@ def fig_atlas(rows: pd.DataFrame, column: str = "settling_time_s", title: str = 
     xs, ys = 100 * (np.array(masses) - 1), 100 * (np.array(mois) - 1)
     dx = np.diff(xs).min() if len(xs) > 1 else 10.0
     dy = np.diff(ys).min() if len(ys) > 1 else 10.0
-    name, unit, f, cmap = ATLAS_COLUMNS.get(column, ("end status", "", 1.0, "viridis"))
+    name, unit, f, cmap_name = ATLAS_COLUMNS.get(column, ("end status", "", 1.0, "viridis"))
+    cmap = colormaps[cmap_name]
     settle = column.startswith("settling_")
-    by = rows.set_index(["controller", "mass_scale", "moi_scale"])
     vals = rows[column].astype(float) * f if column != "status" else pd.Series(dtype=float)
-    top = vmax if vmax is not None else (float(np.nanmax(vals[np.isfinite(vals)])) if len(vals) and
-                                          np.isfinite(vals).any() else 1.0)
-    seen, im = set(), None
+    fin = vals[np.isfinite(vals)] if len(vals) else vals
+    top = vmax if vmax is not None else (float(fin.max()) if len(fin) else 1.0)
+    norm = mcolors.Normalize(0.0, top)
+    style = {"settled": "#2ca02c", **{k: v[0] for k, v in STATUS_STYLE.items()}}
+    mi, ii = {m: a for a, m in enumerate(masses)}, {i: b for b, i in enumerate(mois)}
+    seen = set()
     for k in range(nrows * ncols):
         ax = axes[k // ncols, k % ncols]
         if k >= len(ctrls):
             ax.axis("off")
             continue
         c = ctrls[k]
-        Z = np.full((len(mois), len(masses)), np.nan)
-        for a, m in enumerate(masses):
-            for b, i in enumerate(mois):
-                if (c, m, i) not in by.index:
-                    continue
-                r = by.loc[(c, m, i)]
-                st = r["status"]
-                if st == "ok" and settle and not np.isfinite(r[column]):
-                    st = "not settled"
-                if st == "ok" and column != "status":
-                    Z[b, a] = float(r[column]) * f
-                    continue
-                if st == "ok":
-                    st = "settled" if np.isfinite(r["settling_time_s"]) else "not settled"
+        img = np.ones((len(mois), len(masses), 4))
+        for _, r in rows[rows["controller"] == c].iterrows():
+            st = r["status"]
+            if st == "ok" and (column == "status" or settle) and not np.isfinite(r["settling_time_s"] if column == "status"
+                                                                              else r[column]):
+                st = "not settled"
+            if st == "ok" and column != "status":
+                rgba = cmap(norm(float(r[column]) * f))
+            else:
+                st = "settled" if st == "ok" else st
                 seen.add(st)
-                col, h = STATUS_STYLE.get(st, ("#2ca02c", "") if st == "settled" else ("0.5", ""))
-                ax.add_patch(Rectangle((xs[a] - dx / 2, ys[b] - dy / 2), dx, dy, facecolor=col, hatch=h,
-                                       edgecolor="w", lw=0.3))
-        im = ax.imshow(Z, cmap=cmap, vmin=0, vmax=top, origin="lower", aspect="auto",
-                       extent=(xs[0] - dx / 2, xs[-1] + dx / 2, ys[0] - dy / 2, ys[-1] + dy / 2))
+                rgba = mcolors.to_rgba(style.get(st, "0.5"))
+            img[ii[r["moi_scale"]], mi[r["mass_scale"]]] = rgba
+        ax.imshow(img, origin="lower", aspect="auto", interpolation="nearest",
+                  extent=(xs[0] - dx / 2, xs[-1] + dx / 2, ys[0] - dy / 2, ys[-1] + dy / 2))
         for j, (label, (m0, m1, i0, i1)) in enumerate((boxes or {}).items()):
             ax.add_patch(Rectangle((100 * (m0 - 1), 100 * (i0 - 1)), 100 * (m1 - m0), 100 * (i1 - i0), fill=False,
-                                   edgecolor="w" if j == 0 else "k", ls="-" if j == 0 else "--", lw=1.2,
-                                   label=label, clip_on=True))
+                                   edgecolor="w" if j == 0 else "k", ls="-" if j == 0 else "--", lw=1.2))
         ax.set_xlim(xs[0] - dx / 2, xs[-1] + dx / 2)
         ax.set_ylim(ys[0] - dy / 2, ys[-1] + dy / 2)
         ax.set_title(registry.get(c).label, fontsize=8)
@@ -488,14 +488,14 @@ def fig_atlas(rows: pd.DataFrame, column: str = "settling_time_s", title: str = 
         ax.tick_params(labelsize=7)
         if k % ncols == 0:
             ax.set_ylabel("MoI change [%]", fontsize=8)
-    handles = [Patch(facecolor=STATUS_STYLE.get(s, ("#2ca02c", ""))[0], hatch=STATUS_STYLE.get(s, ("", ""))[1],
-                     edgecolor="w", label=s.replace("_", " ")) for s in ["settled", *STATUS_STYLE] if s in seen]
-    handles += [Patch(facecolor="none", edgecolor="w" if j == 0 else "k", ls="-" if j == 0 else "--", label=b)
+    handles = [Patch(facecolor=style[s], edgecolor="0.5", label=s.replace("_", " "))
+               for s in ["settled", *STATUS_STYLE] if s in seen]
+    handles += [Patch(facecolor="none", edgecolor="0.3" if j == 0 else "k", ls="-" if j == 0 else "--", label=b)
                 for j, b in enumerate(boxes or {})]
     fig.legend(handles=handles, loc="lower center", ncol=max(1, min(len(handles), 6)), fontsize=8, frameon=False)
     fig.suptitle(title or f"Robustness atlas: {name}", fontsize=10)
     fig.tight_layout(rect=(0, 0.06, 0.9 if column != "status" else 1.0, 0.97))
     if column != "status":
         cax = fig.add_axes((0.92, 0.25, 0.012, 0.5))
-        fig.colorbar(im, cax=cax).set_label(f"{name} [{unit}]", fontsize=8)
+        fig.colorbar(ScalarMappable(norm, cmap), cax=cax).set_label(f"{name} [{unit}]", fontsize=8)
     return fig

@@ -21,6 +21,7 @@ from .robust.atomic import atomic_write
 #: (folder, patterns) of what the pipeline writes.
 OUTPUTS = (("notebooks", ("*.ipynb",)), ("figures", ("*.png", "*.pdf", "*.gif")),
            ("figures/data", ("*.csv",)), ("figures/data/runs", ("*.csv",)),
+           ("figures/data/atlas", ("*.parquet",)), ("figures/data/atlas/parts", ("*.parquet",)),
            ("models/controllers", ("*.npz", "*.mat")), (".", ("REPRODUCTION.md",)))
 
 
@@ -43,6 +44,9 @@ def readable(path: Path) -> bool:
         elif suf == ".csv":
             import pandas as pd
             pd.read_csv(path)
+        elif suf == ".parquet":
+            import pandas as pd
+            pd.read_parquet(path)
         elif suf == ".npz":
             import numpy as np
             with np.load(path) as f:
@@ -110,6 +114,9 @@ def check(root: Path = ROOT, verbose: bool = True) -> list[str]:
                 if not named and path.parent.name == "runs":
                     # run files are named by Scenario.run_id in code, not in the notebooks
                     named = [nb for nb in notebooks if nb.name[:2] in ("04", "05")]
+                if not named and "atlas" in path.parts:
+                    # the atlas's sweep: `make atlas` computes the deleted runs again
+                    named = [nb for nb in notebooks if nb.name[:2] == "06"]
                 for nb in named:
                     (root / "figures" / "data" / f".done-{nb.name[:2]}").unlink(missing_ok=True)
                 actions.append(f"{path.relative_to(root)}: damaged, deleted; rebuilt by "
