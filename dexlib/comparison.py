@@ -3,6 +3,7 @@ the table of each claim beside our number.  Runs come from :mod:`dexlib.sim`, me
 :mod:`dexlib.metrics`; this module only composes them."""
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -51,11 +52,18 @@ def retuned_gains(controller: str) -> tuple:
     FileNotFoundError
         When the search has not been run (``make figures``).
     """
-    from .baselines import best_gains
     from .figures import DATA
     path = DATA / SEARCH_CSV
     if not path.exists():
         raise FileNotFoundError(f"{path.name} is missing: run notebook 04 (make figures) for the retuned gains")
+    st = path.stat()
+    return _searched(controller, str(path), st.st_mtime_ns, st.st_size)
+
+
+@lru_cache(maxsize=16)
+def _searched(controller: str, path: str, mtime_ns: int, size: int) -> tuple:
+    """The search's choice, read once per version of the file (its time stamp and size key it)."""
+    from .baselines import best_gains
     tab = pd.read_csv(path)
     return best_gains(tab[tab["controller"] == controller].reset_index(drop=True))
 

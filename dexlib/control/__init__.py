@@ -10,7 +10,8 @@ manipulation controller (QP (19) + tau = J_h^T f, :mod:`dexlib.forceopt`) and th
 - :class:`RobustNoFL`  a robust controller on Eq. (12), without feedback linearization (Fig. 7)
 - :class:`DOB`         disturbance-observer-based tracking control, after Liu & Peng (Fig. 9)
 - :class:`MIC`         modified impedance control (Fig. 10)
-- ``dual_stage_hinf``   the dual-stage loop with a plain H-infinity K (beyond the paper)
+- ``dual_stage_hinf``   the dual-stage loop with a plain H-infinity K (beyond the paper); and
+  ``dual_stage_printed``, the dual-stage loop with D-K on the weights as printed
 
 Each module registers its variants in :mod:`dexlib.control.registry`, the one list of
 controllers.

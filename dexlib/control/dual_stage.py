@@ -107,3 +107,6 @@ def _factory(variant: str = ""):
 registry.register("dual_stage", _factory(), family="dual_stage", label="dual-stage")
 registry.register("dual_stage_dksyn", _factory("dksyn"), family="dual_stage", label="dual-stage, dksyn-defaults K",
                   change="the dksyn-defaults design instead of K_2d")
+registry.register("dual_stage_printed", _factory("printed"), family="dual_stage",
+                  label="dual-stage, K on the weights as printed",
+                  change="D-K on the weights as printed (not normalized by the nominal floor)", paper=False)

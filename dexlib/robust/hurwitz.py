@@ -63,9 +63,8 @@ def guardians(M, blocks, delta) -> np.ndarray:
     # det(I - D Delta) det(sI - A(delta)) = det of the pencil; with X invertible:
     if abs(det) < 1e-300:
         return np.array([0.0, 0.0, 0.0])
-    Acl = A + B @ Dl @ np.linalg.solve(X, C)
-    a = det * np.poly(Acl)
-    return np.array([a[0], a[-1], det ** (n - 1) * hurwitz_determinant(np.poly(Acl))])
+    monic = np.poly(A + B @ Dl @ np.linalg.solve(X, C))
+    return np.array([det, det * monic[-1], det ** (n - 1) * hurwitz_determinant(monic)])
 
 
 def degrees(M, blocks) -> list:
