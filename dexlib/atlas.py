@@ -44,7 +44,7 @@ SLICES = {
     "delay": [{"delay": 1}, {"delay": 2}],
 }
 #: the controllers of the slices (the best of each family as the comparison found it, and the
-#: plain H-infinity ablation): a choice of ours, so that the whole atlas fits 20 min on 2 cores
+#: plain H-infinity ablation): a choice of ours, to bound the sweep's length
 SLICE_CONTROLLERS = ("dual_stage", "dual_stage_hinf", "robust_no_fl", "dob_retuned", "mic_retuned")
 MAP_3D_CONTROLLERS = ("dual_stage", "dual_stage_hinf")
 #: the design box (mass 40%, MoI 50%) as (mass_lo, mass_hi, moi_lo, moi_hi) in scales

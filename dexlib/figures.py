@@ -479,8 +479,11 @@ def fig_atlas(rows: pd.DataFrame, column: str = "settling_time_s", title: str = 
         ax.imshow(img, origin="lower", aspect="auto", interpolation="nearest",
                   extent=(xs[0] - dx / 2, xs[-1] + dx / 2, ys[0] - dy / 2, ys[-1] + dy / 2))
         for j, (label, (m0, m1, i0, i1)) in enumerate((boxes or {}).items()):
-            ax.add_patch(Rectangle((100 * (m0 - 1), 100 * (i0 - 1)), 100 * (m1 - m0), 100 * (i1 - i0), fill=False,
-                                   edgecolor="w" if j == 0 else "k", ls="-" if j == 0 else "--", lw=1.2))
+            xy, w, h = (100 * (m0 - 1), 100 * (i0 - 1)), 100 * (m1 - m0), 100 * (i1 - i0)
+            if j:      # dashed black on a white line: visible on dark and light cells alike
+                ax.add_patch(Rectangle(xy, w, h, fill=False, edgecolor="w", lw=2.2))
+            ax.add_patch(Rectangle(xy, w, h, fill=False, edgecolor="w" if j == 0 else "k",
+                                   ls="-" if j == 0 else "--", lw=1.2))
         ax.set_xlim(xs[0] - dx / 2, xs[-1] + dx / 2)
         ax.set_ylim(ys[0] - dy / 2, ys[-1] + dy / 2)
         ax.set_title(registry.get(c).label, fontsize=8)

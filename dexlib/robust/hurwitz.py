@@ -35,7 +35,7 @@ def hurwitz_determinant(a: np.ndarray) -> float:
     --------
     s^2 + 3 s + 2: H_1 = a_1 = 3; s^3 + 2 s^2 + 3 s + 4: H_2 = a_2 a_1 - a_3 a_0 = 2.
 
-    >>> float(hurwitz_determinant(np.array([1.0, 3.0, 2.0]))), float(hurwitz_determinant(np.array([1.0, 2.0, 3.0, 4.0])))
+    >>> round(hurwitz_determinant(np.array([1.0, 3.0, 2.0])), 12), round(hurwitz_determinant(np.array([1.0, 2.0, 3.0, 4.0])), 12)
     (3.0, 2.0)
     """
     n = len(a) - 1

@@ -18,7 +18,21 @@ SIZE_KEYS = ("nw", "nd", "nu", "nz", "ne", "ny")
 def save_controller(path: str | Path, K: ct.StateSpace, P: ct.StateSpace, sizes: dict, blk,
                     margin_lower: float, margin_upper: float, **extra) -> None:
     """Write K (continuous time) and P (inputs [w, d, u], outputs [z, e, y]) to ``path``
-    (.npz) and its .mat twin, atomically (temporary files, then rename)."""
+    (.npz) and its .mat twin, atomically (temporary files, then rename).
+
+    Examples
+    --------
+    The saved controller of the planar hand, written again and read back:
+
+    >>> import tempfile, pathlib
+    >>> from dexlib import MODELS
+    >>> d = load_controller(MODELS / "controllers" / "K_2d.npz")
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "K.npz"
+    >>> save_controller(out, d["K"], d["P"], {k: d[k] for k in SIZE_KEYS}, d["blk"], d["margin_lower"], d["margin_upper"])
+    >>> e = load_controller(out)
+    >>> bool(np.array_equal(e["K_A"], d["K_A"])), e["K"].nstates, sorted(p.name for p in out.parent.iterdir())
+    (True, 29, ['K.mat', 'K.npz'])
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     data = dict(K_A=np.asarray(K.A, float), K_B=np.asarray(K.B, float), K_C=np.asarray(K.C, float),
@@ -60,6 +74,13 @@ def load_controller(path: str | Path) -> dict:
     ValueError
         When the file lacks one of :data:`CONTROLLER_KEYS`, or K's sizes do not match the
         channels ``ny`` (K's inputs) and ``nu`` (its outputs) it records.
+
+    Examples
+    --------
+    >>> from dexlib import MODELS
+    >>> d = load_controller(MODELS / "controllers" / "K_2d.npz")
+    >>> d["K"].nstates, d["blk"].tolist(), round(float(d["margin_lower"]), 3)
+    (29, [[-2, 0], [-1, 0]], 1.617)
     """
     with np.load(path) as f:
         d = {k: f[k] for k in f.files}
@@ -77,7 +98,15 @@ def load_controller(path: str | Path) -> dict:
 
 
 def closed_loop(d: dict) -> ct.StateSpace:
-    """F_l(P, K) from a loaded controller file: inputs [w, d], outputs [z, e]."""
+    """F_l(P, K) from a loaded controller file: inputs [w, d], outputs [z, e].
+
+    Examples
+    --------
+    >>> from dexlib import MODELS
+    >>> CL = closed_loop(load_controller(MODELS / "controllers" / "K_2d.npz"))
+    >>> CL.ninputs, CL.noutputs, bool(np.linalg.eigvals(CL.A).real.max() < 0)
+    (12, 9, True)
+    """
     from .interconnect import lft_lower
     return lft_lower(d["P"], d["K"], d["ny"], d["nu"])
 
@@ -90,6 +119,17 @@ def uncertain_closed_loop(d: dict, Delta) -> ct.StateSpace:
     ------
     ValueError
         When the loop is ill-posed for this Delta.
+
+    Examples
+    --------
+    The planar loop with the true object 20% lighter and its MoI 50% larger (delta_m = -0.5,
+    delta_I = +1 in the normalized ranges of 40% and 50%) is still stable:
+
+    >>> from dexlib import MODELS
+    >>> d = load_controller(MODELS / "controllers" / "K_2d.npz")
+    >>> L = uncertain_closed_loop(d, np.diag([-0.5, -0.5, 1.0]))
+    >>> bool(np.linalg.eigvals(L.A).real.max() < 0)
+    True
     """
     CL = closed_loop(d)
     nw, nz = d["nw"], d["nz"]
