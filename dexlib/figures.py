@@ -428,7 +428,7 @@ ATLAS_COLUMNS = {"settling_time_s": ("maximum settling time over the channels", 
 
 
 def fig_atlas(rows: pd.DataFrame, column: str = "settling_time_s", title: str = "", boxes: dict | None = None,
-              ncols: int = 5, vmax: float | None = None):
+              ncols: int = 4, vmax: float | None = None):
     """The atlas's mass x MoI heat maps, one panel per controller (its registry label), the axes
     read from the data.  ``column`` of :data:`ATLAS_COLUMNS` colours the runs that finished
     (settling times: those that settled; finished runs that never settle light grey), or

@@ -132,15 +132,25 @@ def test_assumption_checks_name_the_failure():
         check_assumptions(P, 1, 1)
 
 
+#: Skogestad & Postlethwaite (2005), Table 8.2: peak mu after K-steps 1, 2, 3 (4th-order D-fits).
+#: dkpy's documented example of the same problem stops at 1.0368, which this test once called
+#: "Table 8.2"; the book prints these.
+SP_TABLE_8_2 = (1.1818, 1.0238, 1.0189)
+
+
 def test_dk_iteration_skogestaddistillation_column():
-    """Table 8.2: three iterations with 4th-order D-scale fits.  Reference peak mu 1.0368
-    (the same problem as reproduced by dkpy's documented example of Table 8.2)."""
+    """Table 8.2: three K-steps with 4th-order D-scale fits on 61 frequencies.  K-step 1 is the
+    book's to 0.5%; K-steps 2 and 3 are 1.0% and 1.1% above it here (1.0345, 1.0297: issue 18
+    item 4, open), so they are held to 1.5%, which catches a regression but not the gap."""
     P = distillation_column()
     r = dksyn(P, 2, 2, [[1, 0], [1, 0]], omega=np.logspace(-3, 3, 61), max_iter=2, fit_order=4,
               auto_order=False, tol=0.0, progress=False, verbose=False)
-    assert r.mu_peak == pytest.approx(1.0368, rel=0.03)
-    assert r.history["mu_upper"].iloc[0] == pytest.approx(1.18, rel=0.01)   # first H-inf design
-    assert len(r.history) == 3
+    mu = r.history["mu_upper"].to_numpy()
+    assert len(mu) == 3
+    assert mu[0] == pytest.approx(SP_TABLE_8_2[0], rel=0.005)      # the first H-infinity design
+    assert mu[1] == pytest.approx(SP_TABLE_8_2[1], rel=0.015)
+    assert mu[2] == pytest.approx(SP_TABLE_8_2[2], rel=0.015)
+    assert r.mu_peak == pytest.approx(mu.min())
 
 
 def test_dk_defaultsdistillation_column():

@@ -16,16 +16,10 @@ def _tf_coeffs(S):
 
 
 def _mathworks_loop():
-    """MathWorks, robstab reference page ("Robust stability of uncertain system"):
-    G = tf([1 3 1+r^2], [1 q1+q2 q1+q2 6q1+6q2+2q1q2]), r = 0.1, unit negative feedback,
-    q1 = ureal('q1', 1.4, 'Range', [0.3 2.5]), q2 = ureal('q2', 0.85, 'Range', [0 1.7])."""
-    q1 = U.ureal("q1", 1.4, range=(0.3, 2.5))
-    q2 = U.ureal("q2", 0.85, range=(0.0, 1.7))
-    r = 0.1
-    a0 = 6 * q1 + 6 * q2 + 2 * q1 * q2
-    A = U.block([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1 * a0, -1 * (q1 + q2), -1 * (q1 + q2)]])
-    G = U.state_space(A, np.array([[0.0], [0.0], [1.0]]), np.array([[1 + r ** 2, 3.0, 1.0]]), np.zeros((1, 1)))
-    return G, U.feedback(G, 1)
+    """MathWorks, robstab reference page ("Robust stability of uncertain system"), as
+    :func:`dexlib.robust.examples.mathworks_robstab_loop` builds it: (G, its unit feedback loop)."""
+    from dexlib.robust.examples import mathworks_robstab_loop
+    return mathworks_robstab_loop(open_loop=True), mathworks_robstab_loop()
 
 
 def test_mathworks_example_structure_values_and_margin():

@@ -125,10 +125,10 @@ def parabola_box_mu(c: float, t0: float, centre, radius, decoy: bool = True, k_d
     return 1.0 / hi
 
 
-def mathworks_robstab_loop():
+def mathworks_robstab_loop(open_loop: bool = False):
     """MathWorks, robstab reference page: G = tf([1 3 1+r^2], [1 q1+q2 q1+q2 6q1+6q2+2q1q2]),
-    r = 0.1, in unit negative feedback, q1 real in [0.3, 2.5] (nominal 1.4), q2 real in [0, 1.7]
-    (nominal 0.85), built with :mod:`dexlib.robust.uncertain`.  The loop is unstable only
+    r = 0.1, in unit negative feedback (``open_loop``: G itself), q1 real in [0.3, 2.5] (nominal
+    1.4), q2 real in [0, 1.7] (nominal 0.85), built with :mod:`dexlib.robust.uncertain`.  The loop is unstable only
     inside the disc (q1 - 1)^2 + (q2 - 1)^2 < 0.01, strictly inside the box: the exact margin
     is 3/11 (at q1 = 1.1, q2 = 1, sqrt(5.1) rad/s).  q2 enters bilinearly: a repeated block.
 
@@ -145,7 +145,7 @@ def mathworks_robstab_loop():
     a0 = 6 * q1 + 6 * q2 + 2 * q1 * q2
     A = U.block([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1 * a0, -1 * (q1 + q2), -1 * (q1 + q2)]])
     G = U.state_space(A, np.array([[0.0], [0.0], [1.0]]), np.array([[1 + r ** 2, 3.0, 1.0]]), np.zeros((1, 1)))
-    return U.feedback(G, 1)
+    return G if open_loop else U.feedback(G, 1)
 
 
 def window_loop(centre=(0.5, -0.3), semi_axes=(0.1, 0.1), a1: float = 2.0):
