@@ -378,6 +378,16 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_ite
         (``max_iter`` < 0, ``fit_order`` < 0, ``window`` < 1, ``tol`` < 0).
     AssumptionError, RuntimeError
         From the H-infinity steps (see :func:`dexlib.robust.hinf.hinfsyn`).
+
+    Examples
+    --------
+    Skogestad & Postlethwaite's distillation column (Table 8.2), one D-step with 2nd-order fits:
+
+    >>> from dexlib.robust.examples import distillation_column
+    >>> r = dksyn(distillation_column(), 2, 2, [[1, 0], [1, 0]], omega=np.logspace(-3, 3, 41), max_iter=1,
+    ...           fit_order=2, auto_order=False, progress=False, verbose=False)
+    >>> r.history["mu_upper"].round(3).tolist(), r.best_iteration
+    ([1.179, 1.058], 2)
     """
     from .uncertain import UncertainSystem, lftdata
     if isinstance(P, UncertainSystem):

@@ -290,7 +290,10 @@ def hinfnorm(sys: ct.StateSpace, tol: float = 1e-6) -> tuple[float, float]:
     >>> g, w = hinfnorm(ct.ss(ct.tf([1.0], [1.0, 0.2, 1.0])))
     >>> round(g, 3), round(w, 3)
     (5.025, 0.99)
+    >>> round(hinfnorm(ct.tf([1.0], [1.0, 0.2, 1.0]))[0], 3)        # a TransferFunction as well
+    5.025
     """
+    sys = as_statespace(sys, "hinfnorm")
     A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
     if A.shape[0] and np.linalg.eigvals(A).real.max() >= 0:
         return np.inf, np.nan

@@ -52,7 +52,11 @@ def balred(sys: ct.StateSpace, order: int, stab_tol: float = 0.0) -> Reduction:
     >>> r = balred(ct.ss(ct.tf([1.0], [1, 3, 3, 1])), 2)
     >>> r.K.nstates, bool(r.bound < 0.05)
     (2, True)
+    >>> balred(ct.tf([1.0], [1, 3, 3, 1]), 2).K.nstates              # a TransferFunction as well
+    2
     """
+    from .interconnect import as_statespace
+    sys = as_statespace(sys, "balred")
     Gs, Gu = stable_unstable(sys, stab_tol)
     nu = 0 if Gu is None else Gu.nstates
     if order < nu:
