@@ -98,9 +98,7 @@ def plan() -> dict:
 
 def describe(sc: sim.Scenario) -> dict:
     """The scenario as flat columns (the axes tables and heat maps read)."""
-    kind = ""
-    if sc.wrench:
-        kind = next((k for k, v in cmp.DISTURBANCES.items() if v == tuple(sc.wrench[:2])), "wrench")
+    kind = cmp.disturbance_kind(sc) if sc.wrench else ""
     return dict(run_id=sc.run_id, controller=sc.controller, model=Path(sc.model).stem, mass_scale=sc.mass_scale,
                 moi_scale=sc.moi_scale, ramp_s=sc.ramp, qp_weight=sc.qp_weight, friction=sc.friction,
                 noise_pos_m=sc.noise[0], noise_rot_rad=sc.noise[1], seed=sc.seed, delay=sc.delay,
@@ -116,18 +114,13 @@ def summary_row(sc: sim.Scenario) -> dict:
     row = describe(sc)
     try:
         r = sim.run(sc)
-        pose = sim.POSE_2D if len(sc.start) == 3 else sim.POSE_3D
-        ok = r.status == "ok"
+        m = metrics.run_metrics(r.df, sim.pose_names(sc), sc.start, sc.goal, ok=r.status == "ok")
         row.update(status=r.status, error="", t_end_s=float(r.df["t"].iloc[-1]) if len(r.df) else 0.0)
-        if sc.wrench:
-            band = cmp.settling_band(sim.Scenario().start, sim.Scenario().goal)
-            t0, dur = sc.wrench[0], sc.wrench[1]
-            t_from = t0 + dur if row["disturbance"] == "pulse" else t0
-            m = metrics.run_metrics(r.df, pose, sc.start, sc.goal, ok=ok)
+        if sc.wrench:      # a hold: no step to settle from, the response to the wrench instead
             row.update({k: m[k] for k in ("peak_tau_Nm", "slip_max_m", "cone_max", "saturated_steps")})
-            row.update(metrics.disturbance_metrics(r.df, pose, sc.goal, t0, t_from, band, ok=ok))
+            row.update(cmp.disturbance_response(r))
         else:
-            row.update(metrics.run_metrics(r.df, pose, sc.start, sc.goal, ok=ok))
+            row.update(m)
     except Exception as e:  # noqa: BLE001 - recorded, never lost
         row.update(status="error", error=f"{type(e).__name__}: {e}", t_end_s=0.0)
     return row
@@ -202,9 +195,8 @@ def sweep(scenarios, section: str = "sweep", store: str | Path = ATLAS_DIR, clie
     scenarios = list({sc.run_id: sc for sc in scenarios}.values())
     done = load(store)
     have = set(done["run_id"]) if not retry_errors else set(done.loc[done["status"] != "error", "run_id"])
-    todo = [sc for sc in scenarios if sc.run_id not in have]
-    if limit is not None:
-        todo = todo[:limit]
+    missing = [sc for sc in scenarios if sc.run_id not in have]
+    todo = missing if limit is None else missing[:limit]
     if isinstance(client, str):
         from distributed import Client
         client = Client(client)
@@ -217,7 +209,7 @@ def sweep(scenarios, section: str = "sweep", store: str | Path = ATLAS_DIR, clie
         bar.set_postfix(errors=failed, refresh=False)
     bar.close()
     ids = [sc.run_id for sc in scenarios]
-    if limit is None or len(todo) == len([sc for sc in scenarios if sc.run_id not in have]):
+    if len(todo) == len(missing):
         _compact(section, ids, store)
     rows = load(store).set_index("run_id", drop=False)
     return rows.loc[[i for i in ids if i in rows.index]].reset_index(drop=True)
@@ -230,11 +222,6 @@ def pivot(rows: pd.DataFrame, index: str, columns: str, values: str) -> pd.DataF
     return rows.pivot_table(index=index, columns=columns, values=values, aggfunc="first").sort_index().sort_index(axis=1)
 
 
-def settles(rows: pd.DataFrame) -> pd.Series:
-    """Whether each run finished and settled within its record (the comparison's rule)."""
-    return cmp.settled(rows)
-
-
 def share_table(rows: pd.DataFrame, boxes: dict | None = None, margin: float | None = None) -> pd.DataFrame:
     """Per controller (rows, in the registry's order), the share of the runs inside each box
     that settle.  ``boxes``: name -> (mass_lo, mass_hi, moi_lo, moi_hi) in scales; by default
@@ -243,7 +230,7 @@ def share_table(rows: pd.DataFrame, boxes: dict | None = None, margin: float | N
         boxes = {"design box": DESIGN_BOX}
         if margin is not None:
             boxes[f"certified box ({margin:.2f}x)"] = certified_box(margin)
-    ok = settles(rows)
+    ok = cmp.settled(rows)
     out = {}
     eps = 1e-9
     for name, (m0, m1, i0, i1) in boxes.items():
@@ -259,7 +246,7 @@ def share_table(rows: pd.DataFrame, boxes: dict | None = None, margin: float | N
 
 def status_counts(rows: pd.DataFrame, by: str = "controller") -> pd.DataFrame:
     """How each controller's runs ended (``not settled``: finished, never inside the band)."""
-    st = rows["status"].where(~((rows["status"] == "ok") & ~settles(rows)), "not settled")
+    st = rows["status"].where(~((rows["status"] == "ok") & ~cmp.settled(rows)), "not settled")
     return pd.crosstab(rows[by], st)
 
 
@@ -278,7 +265,7 @@ def slice_table(rows: pd.DataFrame) -> pd.DataFrame:
         return "nominal world"
     g = rows.assign(slice=rows.apply(name, axis=1))
     hold_ok = (g["status"] == "ok") & np.isfinite(g.get("recovery_s", pd.Series(np.inf, index=g.index)).astype(float))
-    g["works"] = np.where(g["disturbance"] != "", hold_ok, settles(g))
+    g["works"] = np.where(g["disturbance"] != "", hold_ok, cmp.settled(g))
     t = g.pivot_table(index="controller", columns="slice", values="works", aggfunc="mean")
     order = [c for c in sim.controller_names() if c in t.index]
     return t.loc[order]
@@ -294,7 +281,7 @@ def main(argv=None) -> None:
     for name in a.section or list(sections):
         rows = sweep(sections[name], name, client=a.scheduler, workers=a.workers)
         n_err = int((rows["status"] == "error").sum())
-        print(f"{name}: {len(rows)} runs, {int(settles(rows).sum())} settled, {n_err} errors")
+        print(f"{name}: {len(rows)} runs, {int(cmp.settled(rows).sum())} settled, {n_err} errors")
 
 
 if __name__ == "__main__":

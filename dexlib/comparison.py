@@ -76,9 +76,8 @@ def scenario(key: str, mass_scale: float = 0.8, moi_scale: float = 1.5, **kw) ->
                          f"{tuple(k for k in registry.names() if k not in ROWS)}")
     controller = key.removesuffix("+psi")
     qp = "per_channel" if key.endswith("+psi") else "paper"
-    spec = registry.get(controller)
-    if spec.gain_groups and spec.default_gains and "gains" not in kw:
-        kw["gains"] = spec.default_gains()
+    if "gains" not in kw and registry.get(controller).gain_groups:
+        kw["gains"] = registry.gains_for(controller)
     return sim.Scenario(controller, mass_scale, moi_scale, qp_weight=qp, **kw)
 
 
@@ -130,18 +129,28 @@ def disturbance_scenarios(rows=None) -> list:
             for k in (rows or [r for r in ROWS]) for t0, dur in DISTURBANCES.values()]
 
 
-def disturbance_summary(r: sim.Run) -> dict:
-    """One row of ``disturbance.csv``: the run's status and :func:`dexlib.metrics.disturbance_metrics`
-    with the bands of the paper's task (5% of its step per channel)."""
+def disturbance_kind(sc: sim.Scenario) -> str:
+    """The :data:`DISTURBANCES` profile of the scenario's wrench ("wrench" for another one)."""
+    return next((k for k, v in DISTURBANCES.items() if v == tuple(sc.wrench[:2])), "wrench")
+
+
+def disturbance_response(r: sim.Run) -> dict:
+    """:func:`dexlib.metrics.disturbance_metrics` of a run under an external wrench, with the
+    bands of the paper's task (5% of its step per channel)."""
     sc = r.scenario
     t0, dur = sc.wrench[0], sc.wrench[1]
-    kind = next(k for k, v in DISTURBANCES.items() if v == (t0, dur))
     band = settling_band(sim.Scenario().start, sim.Scenario().goal)
-    row = dict(run_id=sc.run_id, row=row_key(sc), disturbance=kind, status=r.status,
-               t_end_s=float(r.df["t"].iloc[-1]) if len(r.df) else 0.0)
     # a pulse is recovered from once it has ended, a push (to the end of the record) while it acts
-    t_from = t0 + dur if kind == "pulse" else t0
-    row.update(metrics.disturbance_metrics(r.df, sim.POSE_2D, sc.goal, t0, t_from, band, ok=r.status == "ok"))
+    t_from = t0 + dur if disturbance_kind(sc) == "pulse" else t0
+    return metrics.disturbance_metrics(r.df, sim.pose_names(sc), sc.goal, t0, t_from, band, ok=r.status == "ok")
+
+
+def disturbance_summary(r: sim.Run) -> dict:
+    """One row of ``disturbance.csv``: the run's status and :func:`disturbance_response`."""
+    sc = r.scenario
+    row = dict(run_id=sc.run_id, row=row_key(sc), disturbance=disturbance_kind(sc), status=r.status,
+               t_end_s=float(r.df["t"].iloc[-1]) if len(r.df) else 0.0)
+    row.update(disturbance_response(r))
     return row
 
 
@@ -162,7 +171,7 @@ def beyond_box_scenarios(rows=("dual_stage", "dual_stage+psi")) -> list:
 def summarize(r: sim.Run) -> dict:
     """One row of ``settling_times.csv``: the scenario, the status and the run's metrics."""
     sc = r.scenario
-    pose = sim.POSE_2D if "theta" in r.df.columns else sim.POSE_3D
+    pose = sim.pose_names(sc)
     row = dict(run_id=sc.run_id, row=row_key(sc), controller=sc.controller, mass_scale=sc.mass_scale,
                moi_scale=sc.moi_scale, qp_weight=sc.qp_weight, noise_pos_m=sc.noise[0],
                noise_rot_rad=sc.noise[1], ramp_s=sc.ramp, duration_s=sc.duration,

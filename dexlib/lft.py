@@ -166,7 +166,7 @@ def lft_agreement(plant: dict, model, n: int = 20, seed: int = 0) -> float:
     rng = np.random.default_rng(seed)
     k = len(atoms)
     samples = [np.array(v, float) for v in product((-1.0, 1.0), repeat=k)] + list(rng.uniform(-1, 1, (n, k)))
-    nt = 3 - int(np.size(plant["dM"]) == 3)          # 2 translation channels in 2D, 3 in 3D
+    nt = -int(plant["blk"][0][0])                    # delta_m's repetitions: 2 in 2D, 3 in 3D
     worst = 0.0
     for d in samples:
         A0, B0 = close_upper(plant, np.diag(np.concatenate([np.full(nt, d[0]), d[1:]])))

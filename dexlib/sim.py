@@ -191,8 +191,8 @@ def _short(v) -> str:
 
 
 #: The readable tag in run ids of a field that differs from its default, in this order (the
-#: mass and MoI are always in the prefix, the model before it; ``None``: the field is in the
-#: hash only). A field not listed is written ``<name><value>`` after these.
+#: mass and MoI are always in the prefix, the model before it; a tag of "": the field is in
+#: the hash only). A field not listed is written ``<name><value>`` after these.
 ID_TAGS = {
     "controller": lambda sc: "", "mass_scale": lambda sc: "", "moi_scale": lambda sc: "",
     "model": lambda sc: "", "start": lambda sc: "", "goal": lambda sc: "", "seed": lambda sc: "",
@@ -215,6 +215,11 @@ def controller_names() -> tuple:
     return registry.names()
 
 
+def pose_names(sc: Scenario) -> tuple:
+    """The pose coordinates of the scenario's hand (planar: x, y, theta)."""
+    return POSE_2D if len(sc.start) == 3 else POSE_3D
+
+
 def grid(base: Scenario, axes: dict) -> list:
     """Every combination of ``axes`` ({field: values}) on the scenario ``base``, the last axis
     fastest.  Any field of :class:`Scenario` can be an axis; a controller that takes gains and
@@ -234,9 +239,8 @@ def grid(base: Scenario, axes: dict) -> list:
     out = []
     for combo in itertools.product(*axes.values()):
         kw = dict(zip(axes, combo))
-        spec = registry.get(kw.get("controller", base.controller))
         if "gains" not in kw and "controller" in kw and kw["controller"] != base.controller:
-            kw["gains"] = spec.default_gains() if spec.gain_groups and spec.default_gains else ()
+            kw["gains"] = registry.gains_for(kw["controller"])
         out.append(replace(base, **kw))
     return out
 
@@ -266,7 +270,7 @@ def _vector(name, v, n=None) -> tuple:
 
 
 #: every field's default, canonical (as ``Scenario()`` holds it)
-DEFAULTS = dict(Scenario(duration=6.0).__dict__)
+DEFAULTS = dict(Scenario().__dict__)
 
 
 @dataclass
@@ -310,11 +314,16 @@ def make_controller(sc: Scenario, nominal: NominalModel, terms0, dt: float):
     return registry.build(sc.controller, b)
 
 
-def _body_velocity(m, d, body, p) -> np.ndarray:
-    """World velocity of the material point of ``body`` at world point ``p``."""
+def _twist(m, d, body) -> np.ndarray:
+    """The body's angular then linear velocity (world frame, at its origin), as MuJoCo gives it."""
     v = np.zeros(6)
     mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, body, v, 0)
-    return v[3:] + cross3(v[:3], p - d.xpos[body])
+    return v
+
+
+def _point_velocity(v: np.ndarray, origin, p) -> np.ndarray:
+    """World velocity of the material point at ``p`` of a body with twist ``v`` at ``origin``."""
+    return v[3:] + cross3(v[:3], p - origin)
 
 
 def object_wrench(h: hand_mod.Hand, d: mujoco.MjData):
@@ -449,7 +458,8 @@ class Watchdog:
         self.lost = self.sat = self.qp_bad = 0
         self.status = "ok"
 
-    def _stop(self, status: str) -> bool:
+    def stop(self, status: str) -> bool:
+        """End the run with ``status``; returns False (the run does not go on)."""
         self.status = status
         return False
 
@@ -458,29 +468,29 @@ class Watchdog:
         if n_contacts < self.n_c:
             self.lost += 1
             if self.lost * self.dt >= LOST_CONTACT_S:
-                return self._stop("dropped")
+                return self.stop("dropped")
         else:
             self.lost = 0
         if np.linalg.norm((x_true - r)[:self.nt]) > DROP_DISTANCE:
-            return self._stop("dropped")
-        return self._stop("hit_palm") if palm_hit else True
+            return self.stop("dropped")
+        return self.stop("hit_palm") if palm_hit else True
 
     def commanded(self, F, terms) -> bool:
         """A wrench or grasp terms that are not finite."""
         ok = np.isfinite(F).all() and np.isfinite(terms.G).all() and np.isfinite(terms.J_h).all()
-        return True if ok else self._stop("nan")
+        return True if ok else self.stop("nan")
 
     def actuated(self, qp_status: str, saturated: bool) -> bool:
         """After the step is logged: too many failed QPs in a row, or a torque held at its limit."""
         self.qp_bad = self.qp_bad + 1 if qp_status != "optimal" else 0
         self.sat = self.sat + 1 if saturated else 0
         if self.qp_bad >= QP_FAILURES:
-            return self._stop("qp_failed")
-        return self._stop("saturated") if self.sat * self.dt >= SATURATED_S else True
+            return self.stop("qp_failed")
+        return self.stop("saturated") if self.sat * self.dt >= SATURATED_S else True
 
     def stepped(self, qpos) -> bool:
         """After MuJoCo's step: a state that is not finite."""
-        return True if np.isfinite(qpos).all() else self._stop("nan")
+        return True if np.isfinite(qpos).all() else self.stop("nan")
 
 
 class Recorder:
@@ -521,15 +531,14 @@ def contact_readings(h: hand_mod.Hand, d: mujoco.MjData, contacts, slip: np.ndar
     n_c = len(h.fingers)
     fn, cone = np.zeros(n_c), np.zeros(n_c)
     c6 = np.zeros(6)
-    v_o = np.zeros(6)
-    mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, h.object_body, v_o, 0)
-    p_o = d.xpos[h.object_body]
+    v_o, p_o = _twist(m, d, h.object_body), d.xpos[h.object_body]     # the same for every contact
     for c in contacts:
         kk = h.fingers.index(c.finger)
         mujoco.mj_contactForce(m, d, c.index, c6)      # contacts were read this step
         fn[kk] = c6[0]
         cone[kk] = np.hypot(c6[1], c6[2]) / c6[0] if c6[0] > 0 else 0.0
-        v_rel = _body_velocity(m, d, h.tip_bodies[kk], c.pos) - (v_o[3:] + cross3(v_o[:3], c.pos - p_o))
+        tip = h.tip_bodies[kk]
+        v_rel = _point_velocity(_twist(m, d, tip), d.xpos[tip], c.pos) - _point_velocity(v_o, p_o, c.pos)
         n = c.frame[:, 0]
         n3 = np.array([n[0], n[1], 0.0]) if h.planar else n
         slip[kk] += np.linalg.norm(v_rel - (v_rel @ n3) * n3) * dt
@@ -606,7 +615,7 @@ def run(sc: Scenario, progress=None) -> Run:
             try:
                 terms = nom.terms(d.qpos[h.hand_qpos], x_meas, contacts)
             except ValueError:
-                dog._stop("singular")
+                dog.stop("singular")
                 break
         F = ctrl.step(t, Measurement(t, x_meas, d.qpos[h.hand_qpos].copy(), contacts, xd_meas), terms)
         if not dog.commanded(F, terms):

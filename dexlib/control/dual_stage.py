@@ -100,13 +100,14 @@ class DualStage:
         return terms.M @ self.u + terms.N
 
 
-def _factory(variant: str = ""):
+def design_factory(variant: str = ""):
+    """The registry's factory of a dual-stage controller on the design ``K_<2d|3d>[_variant].npz``."""
     return lambda b: DualStage(b.design(variant), b.reference, b.dt)
 
 
-registry.register("dual_stage", _factory(), family="dual_stage", label="dual-stage")
-registry.register("dual_stage_dksyn", _factory("dksyn"), family="dual_stage", label="dual-stage, dksyn-defaults K",
+registry.register("dual_stage", design_factory(), family="dual_stage", label="dual-stage")
+registry.register("dual_stage_dksyn", design_factory("dksyn"), family="dual_stage", label="dual-stage, dksyn-defaults K",
                   change="the dksyn-defaults design instead of K_2d")
-registry.register("dual_stage_printed", _factory("printed"), family="dual_stage",
+registry.register("dual_stage_printed", design_factory("printed"), family="dual_stage",
                   label="dual-stage, K on the weights as printed",
                   change="D-K on the weights as printed (not normalized by the nominal floor)", paper=False)

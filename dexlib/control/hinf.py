@@ -6,8 +6,8 @@ paper's weights: no D-scales, no mu (:func:`dexlib.design.design_hinf`, ``K_2d_h
 It is the ablation the paper never ran: does the structured-uncertainty design matter?
 """
 from . import registry
-from .dual_stage import DualStage
+from .dual_stage import design_factory
 
-registry.register("dual_stage_hinf", lambda b: DualStage(b.design("hinf"), b.reference, b.dt),
+registry.register("dual_stage_hinf", design_factory("hinf"),
                   family="dual_stage", label="dual-stage, plain H-inf K",
                   change="nominal H-infinity K on the same weights (no D-scales, no mu)", paper=False)

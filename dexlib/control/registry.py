@@ -136,6 +136,13 @@ def searched_gains(name: str):
     return gains
 
 
+def gains_for(name: str) -> tuple:
+    """The gains a scenario of controller ``name`` gets when it names none: the searched ones
+    of a controller that takes gains (``Spec.default_gains``), else none."""
+    spec = get(name)
+    return spec.default_gains() if spec.gain_groups and spec.default_gains else ()
+
+
 def build(name: str, b: Build) -> Controller:
     """The controller ``name`` for one run."""
     return get(name).factory(b)

@@ -191,7 +191,7 @@ def certify_box(f: Fit, lo, hi, signs, max_boxes: int = 2000, rel_tol: float = 1
         corners = [b[tuple(c)] for c in product(*[(0, -1)] * b.ndim)]
         if min(signs[worst_g] * v for v in corners) <= 0:
             return False, used
-        ax = int(np.argmax([s - 1 for s in b.shape]))     # split the axis of highest degree
+        # split the axis along which the failing guardian's coefficients vary most
         ax = int(np.argmax([np.ptp(signs[worst_g] * b, axis=i).max() for i in range(b.ndim)])) if b.ndim > 1 else 0
         halves = [_split(c, ax) for c in cs]
         for side in (0, 1):

@@ -49,10 +49,6 @@ class Atom:
         """(lowest, highest) value of a real parameter."""
         return (self.nominal - self.half_width, self.nominal + self.half_width)
 
-    def value(self, delta):
-        """The parameter (or the LTI gain) for a normalized delta."""
-        return self.nominal + self.half_width * delta if self.kind == "real" else self.bound * np.asarray(delta)
-
 
 class UncertainSystem:
     """F_u(P, Delta): ``P`` (StateSpace) with inputs [w; u] and outputs [z; y]; ``atoms`` lists,
@@ -676,8 +672,7 @@ def _reduce(M: ct.StateSpace, atoms, nws, nzs, sweeps: int = 6):
                     break
         if not changed:
             break
-    keep = [k for k, a in enumerate(atoms)]
-    return ct.ss(A, B, C, D), [nws[k] for k in keep]
+    return ct.ss(A, B, C, D), nws
 
 
 def _delta_matrix(s: UncertainSystem, values: dict) -> np.ndarray:
