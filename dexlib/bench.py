@@ -162,11 +162,12 @@ def main():
     targets = dict(qp_fast_planar=1e-4, control_step_planar=2e-4, closed_loop_run_5s_planar=2.0,
                    nominal_design_planar=1.0)
     targets["closed_loop_run_6s_planar"] = 0.5
+    from .atlas import plan
+    sections = plan()
+    n_planar = len(sections["main"]) + len(sections["slices"])
     for name, med, n in closed_loop_benchmarks() + tuning_benchmarks() + atlas_benchmarks():
         tgt = f"   target < {targets[name] * 1e3:g} ms" if name in targets else ""
         if name.startswith("atlas_runs_per_min"):
-            from .atlas import plan
-            n_planar = len(plan()["main"]) + len(plan()["slices"])
             print(f"{name}: {60 / med:.1f} runs/min of 6 s runs ({n} runs); the planar atlas ({n_planar} runs) "
                   f"would take at most {n_planar * med / 60:.0f} min at this rate (failing runs end early)"
                   + ("   target < 20 min" if name.endswith("pool2") else ""))
