@@ -276,10 +276,11 @@ def main(argv=None) -> None:
     ap.add_argument("--scheduler", default=None, help="a Dask scheduler address (default: a local process pool)")
     ap.add_argument("--workers", type=int, default=2, help="local processes without a scheduler")
     ap.add_argument("--section", action="append", choices=list(plan()), help="only these sections")
+    ap.add_argument("--store", default=str(ATLAS_DIR), help="the Parquet store (default: figures/data/atlas)")
     a = ap.parse_args(argv)
     sections = plan()
     for name in a.section or list(sections):
-        rows = sweep(sections[name], name, client=a.scheduler, workers=a.workers)
+        rows = sweep(sections[name], name, store=a.store, client=a.scheduler, workers=a.workers)
         n_err = int((rows["status"] == "error").sum())
         print(f"{name}: {len(rows)} runs, {int(cmp.settled(rows).sum())} settled, {n_err} errors")
 

@@ -137,7 +137,8 @@ def grasp_jacobians(hand: Hand, d: mujoco.MjData, anchors):
     geometry = []
     for k, (p_tip, p_obj, F_obj) in enumerate(anchors):
         b = hand.tip_bodies[k]
-        geometry.append((d.xpos[b] + d.xmat[b].reshape(3, 3) @ p_tip, R_o @ F_obj, R_o @ p_obj))
+        F = R_o @ F_obj
+        geometry.append((d.xpos[b] + d.xmat[b].reshape(3, 3) @ p_tip, F[:2, :2] if hand.planar else F, R_o @ p_obj))
     return _jacobians(hand, d, geometry)
 
 
@@ -145,36 +146,33 @@ def grasp_jacobians_at(hand: Hand, d: mujoco.MjData, contacts):
     """:func:`grasp_jacobians` for the contacts as they are in ``d`` (no anchoring: the
     contact points and frames are used where they are; the lean path of the control loop)."""
     p_o = d.xpos[hand.object_body]
-    geometry = []
-    for c in contacts:
-        F = c.frame
-        if hand.planar:
-            F = np.array([[F[0, 0], F[0, 1], 0.0], [F[1, 0], F[1, 1], 0.0], [0.0, 0.0, 1.0]])
-        geometry.append((c.pos, F, c.pos - p_o))
-    return _jacobians(hand, d, geometry)
+    return _jacobians(hand, d, [(c.pos, c.frame, c.pos - p_o) for c in contacts])
 
 
 def _jacobians(hand: Hand, d: mujoco.MjData, geometry):
     """J_h, G from (contact point, contact frame, lever from the object's centre) per
-    contact, all in world coordinates."""
+    contact, all in world coordinates (the frame in the plane, 2x2, on a planar hand)."""
     m = hand.model
     dc, nx = hand.d_c, hand.n_x
-    J = np.zeros((dc * len(geometry), hand.n_q))
-    GT = np.zeros((dc * len(geometry), nx))
+    J = np.empty((dc * len(geometry), hand.n_q))
+    GT = np.empty((dc * len(geometry), nx))
     jacp = np.zeros((3, m.nv))
-    if not hand.planar:
+    if hand.planar:
+        cols = hand.hand_dofs
+        lever = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    else:
+        cols = hand.hand_dofs
         E = hand.object_pose(d)[3:]
         RQ = euler_zyx_to_R(E) @ Q_euler(E)
     for k, (p_c, F, r) in enumerate(geometry):
         mujoco.mj_jac(m, d, jacp, None, p_c, hand.tip_bodies[k])
-        Jk = jacp[:, hand.hand_dofs]
         rows = slice(dc * k, dc * (k + 1))
         if hand.planar:
-            Fp = F[:2, :2]
-            J[rows] = Fp.T @ Jk[:2]
-            GT[rows] = Fp.T @ np.array([[1.0, 0.0, -r[1]], [0.0, 1.0, r[0]]])
+            lever[0, 2], lever[1, 2] = -r[1], r[0]
+            J[rows] = F.T @ jacp[:2, cols]
+            GT[rows] = F.T @ lever
         else:
-            J[rows] = F.T @ Jk
+            J[rows] = F.T @ jacp[:, cols]
             GT[rows] = F.T @ np.hstack([np.eye(3), -skew(r) @ RQ])
     return J, GT.T
 

@@ -160,6 +160,7 @@ class ForceOptimizer:
         self.B = pyramid(self.d_c, n_c, self.mu)
         self._faces = pyramid_faces(self.d_c, n_c, self.mu)
         nk = len(self._faces)
+        self._nk = nk
         self._A = np.zeros((nk + n_q, self.n_f))
         self._A[:nk] = self._faces
         self._bu = np.concatenate([np.zeros(nk), self.tau_max])
@@ -198,19 +199,26 @@ class ForceOptimizer:
         ValueError
             When F, G, J_h or f_prev has the wrong shape or a non-finite entry.
         """
-        import daqp
         F, G, J_h, f_prev = self._args(F, G, J_h, f_prev)
-        a1, a2, a3 = self.alpha
+        f, _, status = self.solve_checked_inputs(F, G, J_h, f_prev)
+        return self._result(f, F, G, J_h, f_prev, status)
+
+    def solve_checked_inputs(self, F, G, J_h, f_prev):
+        """:meth:`solve` for inputs already known to be float arrays of the right shapes and
+        finite (the control loop's path: it skips the checks and the cost).  Returns
+        ``(f, tau, status)``."""
+        import daqp
         GW = G.T * self.W
-        H = 2.0 * (self._I + a3 * (GW @ G))
-        q = -2.0 * (a2 * f_prev + a3 * (GW @ F))
-        self._A[len(self._faces):] = J_h.T
+        H = 2.0 * (self._I + self.alpha[2] * (GW @ G))
+        q = -2.0 * (self.alpha[1] * f_prev + self.alpha[2] * (GW @ F))
+        self._A[self._nk:] = J_h.T
         x, _, flag, _ = daqp.solve(H, q, self._A, self._bu, self._bl, self._sense,
                                    primal_tol=1e-9, iter_limit=1000)
         status = _DAQP_STATUS.get(int(flag), f"daqp_exitflag_{int(flag)}")
         if status == "optimal" and not np.isfinite(x).all():
             status = "nonfinite_solution"
-        return self._result(np.asarray(x, float), F, G, J_h, f_prev, status)
+        x = np.asarray(x, float)
+        return x, J_h.T @ x, status
 
     def solve_reference(self, F, G, J_h, f_prev=None) -> ForceOptResult:
         """QP (19) as printed, in beta with the pyramid's edges, by cvxpy + Clarabel."""

@@ -7,6 +7,7 @@ Euler angles, n_x = 6, d_c = 3).  Every other joint is a hand joint.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -53,6 +54,7 @@ class Hand:
     hand_qpos: np.ndarray
     path: Path | None = None
     _scratch: mujoco.MjData = field(default=None, repr=False)
+    _geom_lookup: tuple = field(default=None, repr=False)
 
     @property
     def n_x(self) -> int:
@@ -68,6 +70,12 @@ class Hand:
     def n_q(self) -> int:
         """Number of hand joints."""
         return len(self.hand_dofs)
+
+    def _lookup(self):
+        """(object geoms as a set, tip geom -> finger index), made once."""
+        if self._geom_lookup is None:
+            self._geom_lookup = (set(self.object_geoms), {g: k for k, g in enumerate(self.tip_geoms)})
+        return self._geom_lookup
 
     def scratch(self) -> mujoco.MjData:
         """An MjData for internal evaluations that must not disturb :attr:`data`."""
@@ -124,28 +132,36 @@ class Hand:
         """
         d = self.data if data is None else data
         found: dict[int, Contact] = {}
-        obj = set(self.object_geoms)
-        tip_of = {g: k for k, g in enumerate(self.tip_geoms)}
-        for i in range(d.ncon):
-            c = d.contact[i]
-            g1, g2 = int(c.geom1), int(c.geom2)
-            if g1 in tip_of and g2 in obj:
-                k, sign = tip_of[g1], 1.0
-            elif g2 in tip_of and g1 in obj:
-                k, sign = tip_of[g2], -1.0
-            else:
-                continue
-            # MuJoCo's normal points from geom1 to geom2; ours from the tip into the object.
-            R = c.frame.reshape(3, 3).T.copy()  # columns: normal, tangent1, tangent2
-            n = sign * R[:, 0]
-            if self.planar:
-                n2 = n[:2] / np.linalg.norm(n[:2])
-                frame = np.column_stack([n2, [-n2[1], n2[0]]])
-            else:
-                t1 = sign * R[:, 1]
-                frame = np.column_stack([n, t1, cross3(n, t1)])
-            if k not in found or c.dist < found[k].dist:
-                found[k] = Contact(self.fingers[k], c.pos.copy(), frame, float(c.dist), i)
+        if d.ncon:
+            obj, tip_of = self._lookup()
+            con = d.contact             # read MuJoCo's contact arrays once, not row by row
+            g1s, g2s, dists = con.geom1.tolist(), con.geom2.tolist(), con.dist.tolist()
+            frames = None
+            for i, (g1, g2) in enumerate(zip(g1s, g2s)):
+                if g1 in tip_of and g2 in obj:
+                    k, sign = tip_of[g1], 1.0
+                elif g2 in tip_of and g1 in obj:
+                    k, sign = tip_of[g2], -1.0
+                else:
+                    continue
+                if k in found and not dists[i] < found[k].dist:
+                    continue
+                if frames is None:
+                    frames = con.frame.tolist()
+                # MuJoCo's frame rows are the normal (from geom1 to geom2), then the tangents;
+                # ours points from the tip into the object.  In Python floats (numpy's per-call
+                # cost dominates on 3-vectors); the same numbers as numpy's, bit for bit.
+                r = frames[i]
+                n = [sign * r[0], sign * r[1], sign * r[2]]
+                if self.planar:
+                    nn = math.sqrt(n[0] * n[0] + n[1] * n[1])
+                    a, b = n[0] / nn, n[1] / nn
+                    frame = np.array([[a, -b], [b, a]])
+                else:
+                    t1 = [sign * r[3], sign * r[4], sign * r[5]]
+                    c = [n[1] * t1[2] - n[2] * t1[1], n[2] * t1[0] - n[0] * t1[2], n[0] * t1[1] - n[1] * t1[0]]
+                    frame = np.array([[n[0], t1[0], c[0]], [n[1], t1[1], c[1]], [n[2], t1[2], c[2]]])
+                found[k] = Contact(self.fingers[k], con.pos[i].copy(), frame, dists[i], i)
         if require_all and len(found) < len(self.fingers):
             missing = [self.fingers[k] for k in range(len(self.fingers)) if k not in found]
             raise ValueError(

@@ -19,6 +19,7 @@ data up to that point.
 from __future__ import annotations
 
 import itertools
+import math
 from collections import deque
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
@@ -28,7 +29,6 @@ import numpy as np
 import pandas as pd
 
 from . import MODELS, hand as hand_mod
-from .hand import cross3
 from .control import Measurement, StepReference, registry
 from .dynamics import NominalModel
 from .forceopt import ForceOptimizer, per_channel_weight
@@ -314,44 +314,51 @@ def make_controller(sc: Scenario, nominal: NominalModel, terms0, dt: float):
     return registry.build(sc.controller, b)
 
 
-def _twist(m, d, body) -> np.ndarray:
-    """The body's angular then linear velocity (world frame, at its origin), as MuJoCo gives it."""
+def _twist(m, d, body):
+    """The body's angular and linear velocity (world frame, at its origin), as MuJoCo gives it,
+    as two lists of floats."""
     v = np.zeros(6)
     mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, body, v, 0)
-    return v
-
-
-def _point_velocity(v: np.ndarray, origin, p) -> np.ndarray:
-    """World velocity of the material point at ``p`` of a body with twist ``v`` at ``origin``."""
-    return v[3:] + cross3(v[:3], p - origin)
+    v = v.tolist()
+    return v[:3], v[3:]
 
 
 def object_wrench(h: hand_mod.Hand, d: mujoco.MjData):
     """Net contact force (N) and moment about the object's centre of mass (N m) on the object,
     world frame, from MuJoCo's contact forces (for analysis only, like Fig. 6c's sensor)."""
     m = h.model
-    F, T = np.zeros(3), np.zeros(3)
-    c6 = np.zeros(6)
-    com = d.xipos[h.object_body]
-    obj = h.object_geoms
-    for i in range(d.ncon):
-        c = d.contact[i]
-        s = 1.0 if c.geom2 in obj else (-1.0 if c.geom1 in obj else 0.0)
-        if s == 0.0:
-            continue
-        mujoco.mj_contactForce(m, d, i, c6)
-        f = s * (c.frame.reshape(3, 3).T @ c6[:3])     # the force that acts on geom2
-        F += f
-        T += cross3(c.pos - com, f)
-    return F, T
+    Fx = Fy = Fz = Tx = Ty = Tz = 0.0
+    if d.ncon:
+        c6 = np.zeros(6)
+        cx, cy, cz = d.xipos[h.object_body].tolist()
+        obj, _ = h._lookup()
+        con = d.contact
+        frames, poss = con.frame.tolist(), con.pos.tolist()
+        # in Python floats: numpy's per-call cost dominates on 3-vectors
+        for i, (g1, g2) in enumerate(zip(con.geom1.tolist(), con.geom2.tolist())):
+            s = 1.0 if g2 in obj else (-1.0 if g1 in obj else 0.0)
+            if s == 0.0:
+                continue
+            mujoco.mj_contactForce(m, d, i, c6)
+            a, b, c = c6[:3].tolist()
+            r = frames[i]           # rows: normal, tangent 1, tangent 2
+            fx = s * (r[0] * a + r[3] * b + r[6] * c)       # the force that acts on geom2
+            fy = s * (r[1] * a + r[4] * b + r[7] * c)
+            fz = s * (r[2] * a + r[5] * b + r[8] * c)
+            px, py, pz = poss[i][0] - cx, poss[i][1] - cy, poss[i][2] - cz
+            Fx, Fy, Fz = Fx + fx, Fy + fy, Fz + fz
+            Tx, Ty, Tz = Tx + (py * fz - pz * fy), Ty + (pz * fx - px * fz), Tz + (px * fy - py * fx)
+    return np.array([Fx, Fy, Fz]), np.array([Tx, Ty, Tz])
 
 
 def _palm_contact(h, d, palm_geom) -> bool:
-    obj = h.object_geoms
-    for i in range(d.ncon):
-        c = d.contact[i]
-        if (c.geom1 == palm_geom and c.geom2 in obj) or (c.geom2 == palm_geom and c.geom1 in obj):
-            if c.dist < 0:
+    if not d.ncon:
+        return False
+    obj, _ = h._lookup()
+    con = d.contact
+    for g1, g2, dist in zip(con.geom1.tolist(), con.geom2.tolist(), con.dist.tolist()):
+        if (g1 == palm_geom and g2 in obj) or (g2 == palm_geom and g1 in obj):
+            if dist < 0:
                 return True
     return False
 
@@ -422,6 +429,7 @@ class Actuation:
         m = h.model
         W = per_channel_weight(h.n_x) if sc.qp_weight == "per_channel" else None
         self.tau_lim = m.actuator_ctrlrange[:, 1].copy()
+        self._at_limit = (self.tau_lim - 1e-9).tolist()
         self.opt = ForceOptimizer(h.n_x, len(h.fingers), h.n_q, tau_min=-self.tau_lim, tau_max=self.tau_lim, W=W)
         self.f_prev = np.linalg.solve(terms0.J_h.T, h.data.ctrl)
         self.wrench = sc.wrench
@@ -436,11 +444,12 @@ class Actuation:
     def torques(self, F, terms, d: mujoco.MjData):
         """Solve QP (19); on success write the torques (else the last ones stay: the QP's status
         says why).  Returns (QP status, whether a torque is at its limit)."""
-        res = self.opt.solve(F, terms.G, terms.J_h, self.f_prev)
-        if res.status == "optimal":
-            self.f_prev = res.f
-            d.ctrl[:] = res.tau
-        return res.status, bool((np.abs(d.ctrl) >= self.tau_lim - 1e-9).any())
+        # the watchdog has checked F and the grasp terms (finite, the hand's shapes)
+        f, tau, status = self.opt.solve_checked_inputs(np.asarray(F, float), terms.G, terms.J_h, self.f_prev)
+        if status == "optimal":
+            self.f_prev = f
+            d.ctrl[:] = tau
+        return status, any(abs(v) >= lim for v, lim in zip(d.ctrl.tolist(), self._at_limit))
 
     def external(self, t: float, h: hand_mod.Hand, d: mujoco.MjData) -> None:
         """The external wrench over the step from t to t + dt."""
@@ -471,14 +480,14 @@ class Watchdog:
                 return self.stop("dropped")
         else:
             self.lost = 0
-        if np.linalg.norm((x_true - r)[:self.nt]) > DROP_DISTANCE:
+        e = (x_true[:self.nt] - r[:self.nt]).tolist()
+        if math.sqrt(sum(v * v for v in e)) > DROP_DISTANCE:      # numpy's norm, bit for bit in 2D
             return self.stop("dropped")
         return self.stop("hit_palm") if palm_hit else True
 
     def commanded(self, F, terms) -> bool:
         """A wrench or grasp terms that are not finite."""
-        ok = np.isfinite(F).all() and np.isfinite(terms.G).all() and np.isfinite(terms.J_h).all()
-        return True if ok else self.stop("nan")
+        return True if _all_finite(F, terms.G, terms.J_h) else self.stop("nan")
 
     def actuated(self, qp_status: str, saturated: bool) -> bool:
         """After the step is logged: too many failed QPs in a row, or a torque held at its limit."""
@@ -490,7 +499,13 @@ class Watchdog:
 
     def stepped(self, qpos) -> bool:
         """After MuJoCo's step: a state that is not finite."""
-        return True if np.isfinite(qpos).all() else self.stop("nan")
+        return True if _all_finite(qpos) else self.stop("nan")
+
+
+def _all_finite(*arrays) -> bool:
+    """Whether every entry is finite: one sum per array (a NaN or an infinity makes it
+    non-finite; so would finite entries near 1e308, far beyond any state of these hands)."""
+    return all(math.isfinite(a.sum()) for a in arrays)
 
 
 class Recorder:
@@ -531,18 +546,32 @@ def contact_readings(h: hand_mod.Hand, d: mujoco.MjData, contacts, slip: np.ndar
     n_c = len(h.fingers)
     fn, cone = np.zeros(n_c), np.zeros(n_c)
     c6 = np.zeros(6)
-    v_o, p_o = _twist(m, d, h.object_body), d.xpos[h.object_body]     # the same for every contact
+    # in Python floats: numpy's per-call cost dominates on 3-vectors
+    wo, vo = _twist(m, d, h.object_body)       # the same for every contact
+    po = d.xpos[h.object_body].tolist()
     for c in contacts:
         kk = h.fingers.index(c.finger)
         mujoco.mj_contactForce(m, d, c.index, c6)      # contacts were read this step
-        fn[kk] = c6[0]
-        cone[kk] = np.hypot(c6[1], c6[2]) / c6[0] if c6[0] > 0 else 0.0
+        f0, f1, f2 = c6[:3].tolist()
+        fn[kk] = f0
+        cone[kk] = math.hypot(f1, f2) / f0 if f0 > 0 else 0.0
         tip = h.tip_bodies[kk]
-        v_rel = _point_velocity(_twist(m, d, tip), d.xpos[tip], c.pos) - _point_velocity(v_o, p_o, c.pos)
-        n = c.frame[:, 0]
-        n3 = np.array([n[0], n[1], 0.0]) if h.planar else n
-        slip[kk] += np.linalg.norm(v_rel - (v_rel @ n3) * n3) * dt
+        wt, vt = _twist(m, d, tip)
+        p = c.pos.tolist()
+        v_rel = [a - b for a, b in zip(_point_velocity(wt, vt, d.xpos[tip].tolist(), p),
+                                       _point_velocity(wo, vo, po, p))]
+        n = c.frame[:, 0].tolist()
+        n3 = (n[0], n[1], 0.0) if h.planar else n
+        vn = v_rel[0] * n3[0] + v_rel[1] * n3[1] + v_rel[2] * n3[2]
+        slip[kk] += math.sqrt(sum((v - vn * u) ** 2 for v, u in zip(v_rel, n3))) * dt
     return fn, cone
+
+
+def _point_velocity(w, v, origin, p):
+    """World velocity (a tuple) of the material point at ``p`` of a body turning at ``w`` and moving
+    at ``v`` at ``origin`` (lists of floats): v + w x (p - origin)."""
+    rx, ry, rz = p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]
+    return (v[0] + w[1] * rz - w[2] * ry, v[1] + w[2] * rx - w[0] * rz, v[2] + w[0] * ry - w[1] * rx)
 
 
 def run(sc: Scenario, progress=None) -> Run:

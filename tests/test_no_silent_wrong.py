@@ -303,16 +303,16 @@ def test_run_refuses_an_unreachable_goal():
 def test_failed_qp_logs_the_torque_actually_applied(monkeypatch):
     """After the QP fails, the last good torques stay on the motors, and the log shows them
     (it used to log the failed solution, 3.6e21 N m, as the command)."""
-    real = forceopt.ForceOptimizer.solve
+    real = forceopt.ForceOptimizer.solve_checked_inputs      # the control loop's path
     count = {"n": 0}
 
-    def failing(self, F, G, J_h, f_prev=None):
+    def failing(self, F, G, J_h, f_prev):
         count["n"] += 1
-        r = real(self, F, G, J_h, f_prev)
+        f, tau, status = real(self, F, G, J_h, f_prev)
         if count["n"] > 20:
-            r.f, r.tau, r.status = r.f * 1e22, r.tau * 1e22, "iteration_limit"
-        return r
-    monkeypatch.setattr(forceopt.ForceOptimizer, "solve", failing)
+            f, tau, status = f * 1e22, tau * 1e22, "iteration_limit"
+        return f, tau, status
+    monkeypatch.setattr(forceopt.ForceOptimizer, "solve_checked_inputs", failing)
     r = sim.run(sim.Scenario(duration=0.2))
     assert r.status == "qp_failed"
     tau = r.df[[c for c in r.df.columns if c.startswith("tau_")]].to_numpy()
