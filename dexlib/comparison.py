@@ -3,13 +3,14 @@ the table of each claim beside our number.  Runs come from :mod:`dexlib.sim`, me
 :mod:`dexlib.metrics`; this module only composes them."""
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from . import metrics, sim
+from . import MODELS, hand as hand_mod, metrics, sim
 from .control import registry
 from .reference import HAND3D_GOAL, HAND3D_START
 from .robust.atomic import atomic_write
@@ -168,6 +169,53 @@ def beyond_box_scenarios(rows=("dual_stage", "dual_stage+psi")) -> list:
     return [scenario(k, m, i, ramp=ramp) for k in rows for ramp in (0.0, 0.5) for m, i in pts]
 
 
+#: The paper's cases and the nominal object for D-K on the weights as printed (the paper's
+#: configuration of the dual-stage controller; its K is K_2d_printed.npz): (mass, MoI) scales.
+PRINTED_CASES = ((0.8, 1.5), (0.6, 1.5), (1.0, 1.0))
+
+
+def printed_weights_scenarios() -> list:
+    """The dual-stage loop with K_2d_printed.npz on :data:`PRINTED_CASES`, the paper's step."""
+    return [scenario("dual_stage_printed", m, i) for m, i in PRINTED_CASES]
+
+
+#: What causes the slip (issue 15): MuJoCo's soft friction made stiffer and softer than the
+#: models' (impratio 20, solref time constant 4 ms; 0 below keeps the model's value), on the
+#: paper's planar case and on Fig. 12's 3D task.  Soft-contact creep shrinks as impratio grows
+#: and grows with the time constant; a slide of the tip over the surface would not care.
+SLIP_IMPRATIO = (1.0, 5.0, 0.0, 100.0)
+SLIP_TIMECONST = (0.02,)
+#: the hold: the slip after this time is accumulated with the object (nearly) at rest
+SLIP_HOLD_FROM_S = 2.0
+
+
+def slip_scenarios() -> list:
+    """The dual-stage row on the paper's case (planar) and on Fig. 12's task (3D), at each
+    impratio of :data:`SLIP_IMPRATIO` and each softer contact of :data:`SLIP_TIMECONST`."""
+    out = []
+    for base in (scenario("dual_stage"), SCENARIO_3D):
+        out += [replace(base, impratio=ir) for ir in SLIP_IMPRATIO]
+        out += [replace(base, contact_timeconst=tc) for tc in SLIP_TIMECONST]
+    return out
+
+
+def slip_summary(r: sim.Run) -> dict:
+    """One row of ``slip.csv``: the soft-contact parameters in effect, the end status, the
+    largest friction use, and the largest accumulated slip per fingertip over the run, before
+    :data:`SLIP_HOLD_FROM_S` (the motion) and after it (the hold), m."""
+    sc, df = r.scenario, r.df
+    S = df[[c for c in df.columns if c.startswith("slip_")]].to_numpy()
+    k = int(np.searchsorted(df["t"].to_numpy(), SLIP_HOLD_FROM_S))
+    k = min(k, len(df) - 1)
+    m = hand_mod.load(MODELS / sc.model).model       # the model's own values, where the scenario keeps them
+    model = "planar" if sc.model == sim.DEFAULTS["model"] else Path(sc.model).stem
+    return dict(run_id=sc.run_id, hand=model, status=r.status, impratio=sc.impratio or float(m.opt.impratio),
+                contact_timeconst_s=sc.contact_timeconst or float(m.pair_solref[0, 0]),
+                cone_max=float(df[[c for c in df.columns if c.startswith("cone_")]].max().max()),
+                slip_max_m=float(S[-1].max()), slip_motion_m=float(S[k].max()),
+                slip_hold_m=float((S[-1] - S[k]).max()), hold_s=float(df["t"].iloc[-1] - df["t"].iloc[k]))
+
+
 def summarize(r: sim.Run) -> dict:
     """One row of ``settling_times.csv``: the scenario, the status and the run's metrics."""
     sc = r.scenario
@@ -180,17 +228,18 @@ def summarize(r: sim.Run) -> dict:
     return row
 
 
-def _run_one(sc: sim.Scenario, save) -> dict:
+def _run_one(sc: sim.Scenario, save, summary=None) -> dict:
     r = sim.run(sc)
     if save:
         sim.save_run(r)
-    return summarize(r)
+    return (summary or summarize)(r)
 
 
 def run_many(scenarios, save_runs: bool = True, progress: bool = True,
-             cache: str | Path | None = None, rerun: bool = True, workers: int = 1) -> pd.DataFrame:
+             cache: str | Path | None = None, rerun: bool = True, workers: int = 1, summary=None) -> pd.DataFrame:
     """Run each scenario (tqdm progress), save each run's CSV when ``save_runs``, and return
-    one :func:`summarize` row per run, in the order of ``scenarios``.
+    one ``summary(run)`` row per run (:func:`summarize` by default), in the order of
+    ``scenarios``.
 
     With a ``cache`` (a CSV of earlier summaries) and ``rerun`` False, scenarios whose run_id
     is in the cache are taken from it instead of being simulated; with ``rerun`` True every
@@ -217,13 +266,13 @@ def run_many(scenarios, save_runs: bool = True, progress: bool = True,
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor
         with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as ex:
-            futs = {k: ex.submit(_run_one, scenarios[k], keep(scenarios[k])) for k in todo}
+            futs = {k: ex.submit(_run_one, scenarios[k], keep(scenarios[k]), summary) for k in todo}
             for k, f in futs.items():
                 rows[k] = f.result()
                 bar.update(1)
     else:
         for k in todo:
-            rows[k] = _run_one(scenarios[k], keep(scenarios[k]))
+            rows[k] = _run_one(scenarios[k], keep(scenarios[k]), summary)
             bar.update(1)
     bar.close()
     out = pd.DataFrame(rows)

@@ -76,6 +76,21 @@ def scale_performance(P: ct.StateSpace, alpha: float) -> ct.StateSpace:
                  inputs=P.input_labels, outputs=P.output_labels)
 
 
+def dk_fixed(P: ct.StateSpace, blk, fit_order: int = 2, max_iter: int = 4, lower: bool = False,
+             progress: bool = False, verbose: bool = False):
+    """D-K iteration with K_2d's fixed settings on a generalized plant P (:func:`design`'s
+    iteration, without the reduction and the certificates).
+
+    The paper's design as it was tuned: a fixed fit order on the grid from P's poles (K_2d.npz,
+    and every closed-loop number downstream, come from it); dksyn's own defaults choose the
+    grid and the fit orders themselves (compared in notebook 03).
+    """
+    s = pl.sizes(P)
+    return dksyn(P, s["ny"], s["nu"], np.asarray(blk), omega=default_omega(P, 120), max_iter=max_iter,
+                 fit_order=fit_order, auto_order=False, tol=0.005, window=1, lower=lower, legacy=True,
+                 progress=progress, verbose=verbose)
+
+
 def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: int = 4,
            progress: bool = True, verbose: bool = True, weights: dict | None = None,
            normalize: bool = True, certify_full: bool = True,
@@ -108,12 +123,7 @@ def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: in
         P = scale_performance(P, alpha)
     s = pl.sizes(P)
     blk = np.asarray(plant["blk"])
-    # The paper's design as it was tuned: a fixed fit order on the grid from P's poles (K_2d.npz,
-    # and every closed-loop number downstream, come from it); dksyn's own defaults choose the
-    # grid and the fit orders themselves (compared in notebook 03).
-    res = dksyn(P, s["ny"], s["nu"], blk, omega=default_omega(P, 120), max_iter=max_iter,
-                fit_order=fit_order, auto_order=False, tol=0.005, window=1, lower=True, legacy=True, progress=progress,
-                verbose=verbose)
+    res = dk_fixed(P, blk, fit_order, max_iter, lower=True, progress=progress, verbose=verbose)
     m_full = robstab(uncertainty_loop(P, res.K, s), blk, timeout=timeout,
                      certify=certify_full or order is None or order >= res.K.nstates)
     red, K = None, res.K

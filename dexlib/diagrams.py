@@ -15,18 +15,18 @@ from matplotlib.patches import Circle, FancyBboxPatch
 
 FIG1 = dict(
     title="Fig. 1: the dual-stage grasp controller",
-    size=(12, 3.6),
+    size=(7.0, 2.4),
     blocks={
         "K": (2.6, 1.5, 1.6, 0.9, "robust\ncontroller K"),
-        "FL": (5.0, 1.5, 1.9, 0.9, "feedback\nlinearization (13)\nF = M̄u + N̄"),
-        "MC": (7.8, 1.5, 2.2, 0.9, "manipulation controller\nQP (19) + τ = J_hᵀ f*"),
-        "H": (10.8, 1.5, 1.8, 0.9, "hand + object\n(MuJoCo, 2 ms)"),
+        "FL": (5.0, 1.5, 2.2, 0.9, "feedback\nlinearization (13)\nF = M̄u + N̄"),
+        "MC": (7.9, 1.5, 2.4, 0.9, "manipulation\ncontroller: QP (19)\n+ τ = J_hᵀ f*"),
+        "H": (10.8, 1.5, 2.0, 0.9, "hand + object\n(MuJoCo, 2 ms)"),
     },
     sums={"s_e": (1.2, 1.5, "r: +, y + n: -"), "s_n": (10.8, 0.2, "++"), "s_d": (10.8, 2.7, "++")},
     wires=[((0.0, 1.5), "s_e", "r", None), ("s_e", "K", "e", None), ("K", "FL", "u", None),
            ("FL", "MC", "F", None), ("MC", "H", "τ", None),
            ((12.3, 2.7), "s_d", "u_dis", None), ("s_d", "H", "", None),
-           ("H", "s_n", "y", [(11.9, 1.5), (11.9, 0.2)]),
+           ("H", "s_n", "y", [(12.05, 1.5), (12.05, 0.2)]),
            ((12.3, -0.5), "s_n", "n", [(10.8, -0.5)]),
            ("s_n", "s_e", "y + n", [(1.2, 0.2)])],
     inputs=["r", "u_dis", "n"], outputs=["y"],
@@ -34,10 +34,10 @@ FIG1 = dict(
 
 FIG2 = dict(
     title="Fig. 2: the generalized plant P_general with weighting functions",
-    size=(12, 5.0),
+    size=(7.0, 3.3),
     blocks={
         "D": (6.0, 4.3, 1.4, 0.7, "Δ"),
-        "G": (6.0, 2.5, 3.2, 1.4, "G_NL with FL (Eq. 15)\nẋ = Ax + L₁w + B_F(u + d)\nz = R₁Ax + R₁L₁w + R₁B_F(u + d)"),
+        "G": (6.0, 2.5, 3.6, 1.4, "G_NL with FL (Eq. 15)\nẋ = Ax + L₁w + B_F(u + d)\nz = R₁Ax + R₁L₁w\n    + R₁B_F(u + d)"),
         "Wd": (2.0, 3.4, 1.3, 0.7, "W_dis"),
         "Wu": (2.2, 0.9, 1.2, 0.7, "W_u"),
         "Wn": (10.9, 0.6, 1.2, 0.7, "W_n"),
@@ -60,7 +60,7 @@ FIG2 = dict(
 
 FIG3 = dict(
     title="Fig. 3: the closed loop as a lower LFT, F_l(P_general, K), with Δ on top",
-    size=(8, 4.6),
+    size=(5.5, 3.2),
     blocks={
         "D": (4.0, 3.6, 1.4, 0.7, "Δ"),
         "P": (4.0, 2.0, 2.6, 1.2, "P_general"),
@@ -105,15 +105,17 @@ def draw(spec: dict, ax=None):
     """Draw a diagram described as :data:`FIG1`-:data:`FIG3` are."""
     if ax is None:
         _, ax = plt.subplots(figsize=spec["size"])
+        ax.set_position((0.01, 0.01, 0.98, 0.88))      # the whole width: the text is sized for it
     for x, y, w, h, label in spec["blocks"].values():
         ax.add_patch(FancyBboxPatch((x - w / 2, y - h / 2), w, h, boxstyle="round,pad=0.02",
                                     fc="#eef3fb", ec="k", lw=1.0))
-        ax.text(x, y, label, ha="center", va="center", fontsize=9)
+        ax.text(x, y, label, ha="center", va="center", fontsize=8)
     for x, y, signs in spec["sums"].values():
         ax.add_patch(Circle((x, y), 0.15, fc="w", ec="k", lw=1.0))
         ax.text(x, y, "Σ", ha="center", va="center", fontsize=8)
         if len(signs) > 2 and ":" in signs:
-            ax.text(x + 0.2, y - 0.25, signs, ha="left", va="top", fontsize=7, color="0.35")
+            # under the sum and the block it feeds, clear of the wire that comes up into it
+            ax.text(x + 0.12, y - 0.5, signs, ha="left", va="top", fontsize=8, color="0.35")
     for src, dst, label, route in spec["wires"]:
         pts_mid = list(route or [])
         first_target = pts_mid[0] if pts_mid else _center(spec, dst)
@@ -126,7 +128,7 @@ def draw(spec: dict, ax=None):
         if label:
             a, b = pts[0], pts[1]
             ax.text((a[0] + b[0]) / 2, (a[1] + b[1]) / 2 + 0.12, label, ha="center", va="bottom",
-                    fontsize=9, color="#1f3b73")
+                    fontsize=8, color="#1f3b73")
     ax.set_aspect("equal")
     ax.autoscale_view()
     ax.margins(0.03)

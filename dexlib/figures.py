@@ -22,8 +22,53 @@ CHANNELS_2D = ("X", "Y", "RZ")
 CHANNELS_3D = ("X", "Y", "Z", "RX", "RY", "RZ")
 
 
+#: A figure is read printed at most this wide (in: a page's text width), where its smallest
+#: text must still be ``MIN_PRINT_PT`` (issue 15: "text >= 8 pt at print size"); a narrower
+#: figure prints at its own size.  :func:`save` refuses a figure that breaks the rule.
+PRINT_WIDTH_IN = 7.0
+MIN_PRINT_PT = 8.0
+#: The package's text sizes (pt), set when this module is imported: figures are drawn at
+#: print width with these.
+STYLE = {"font.size": 8.0, "axes.titlesize": 8.5, "axes.labelsize": 8.0, "xtick.labelsize": 8.0,
+         "ytick.labelsize": 8.0, "legend.fontsize": 8.0, "figure.titlesize": 9.0}
+plt.rcParams.update(STYLE)
+
+
+def print_text_sizes(fig) -> list[tuple[float, str]]:
+    """Every visible, non-empty text of ``fig`` with its size (pt) when the figure (its saved,
+    tight extent) is printed :data:`PRINT_WIDTH_IN` wide, or at its own width if narrower;
+    smallest first."""
+    from matplotlib.text import Text
+    fig.canvas.draw()
+    width = fig.get_tightbbox(fig.canvas.get_renderer()).width       # inches
+    scale = min(1.0, PRINT_WIDTH_IN / width)
+    hidden = {id(t) for ax in fig.axes if not ax.axison
+              for axis in (ax.xaxis, ax.yaxis) for t in axis.get_ticklabels(which="both")}
+    out = [(t.get_fontsize() * scale, t.get_text()) for t in fig.findobj(Text)
+           if t.get_visible() and t.get_text().strip() and id(t) not in hidden]
+    return sorted(out)
+
+
+def check_print_size(fig, stem: str = "figure") -> None:
+    """Raise ``ValueError`` when some text of ``fig`` prints below :data:`MIN_PRINT_PT`
+    (:func:`print_text_sizes`), naming the text and its size."""
+    small = [(pt, txt) for pt, txt in print_text_sizes(fig) if pt < MIN_PRINT_PT - 1e-9]
+    if small:
+        pt, txt = small[0]
+        raise ValueError(f"{stem}: {len(small)} text(s) print below {MIN_PRINT_PT:g} pt at "
+                         f"{PRINT_WIDTH_IN:g} in wide, the smallest {txt!r} at {pt:.1f} pt; draw it narrower "
+                         f"or its text larger")
+
+
 def save(fig, stem: str) -> Path:
-    """Write ``figures/<stem>.png`` and ``.pdf``; returns the PNG path."""
+    """Write ``figures/<stem>.png`` and ``.pdf``; returns the PNG path.
+
+    Raises
+    ------
+    ValueError
+        When some text would print below 8 pt (:func:`check_print_size`); nothing is written.
+    """
+    check_print_size(fig, stem)
     png = FIGURES / f"{stem}.png"
     atomic_write(png, lambda p: fig.savefig(p, dpi=150, bbox_inches="tight"))
     atomic_write(FIGURES / f"{stem}.pdf",
@@ -43,7 +88,7 @@ def fig08_d_lti(csv: str | Path = DATA / "fig08_d_lti.csv"):
     cols = [c for c in df.columns if c.startswith("d_LTI[")]
     labels = [("F_x", "N"), ("F_y", "N"), ("M_z", "N m")] if len(cols) == 3 else \
         [(c, "") for c in cols]
-    fig, ax = plt.subplots(1, 2, figsize=(10, 3.6))
+    fig, ax = plt.subplots(1, 2, figsize=(PRINT_WIDTH_IN, 2.9))
     for c, (lab, unit) in zip(cols, labels):
         ax[0].plot(df["t"], df[c], label=f"{lab} [{unit}]")
     ax[0].set_xlabel("time [s]")
@@ -67,8 +112,10 @@ def plot_weights(W: dict, ax=None, omega=None):
     """Magnitude of each channel of each weighting function (Eq. 18) against frequency."""
     omega = np.logspace(-4, 5, 400) if omega is None else omega
     if ax is None:
-        _, ax = plt.subplots(1, len(W), figsize=(4 * len(W), 3.2), squeeze=False)
-        ax = ax[0]
+        ncols = min(len(W), 2)
+        _, ax = plt.subplots(-(-len(W) // ncols), ncols, figsize=(PRINT_WIDTH_IN, 2.3 * -(-len(W) // ncols)),
+                             squeeze=False)
+        ax = ax.ravel()
     for a, (name, Wk) in zip(ax, W.items()):
         H = np.array([np.abs(np.diag(np.atleast_2d(Wk(1j * w)))) for w in omega])
         for i in range(H.shape[1]):
@@ -85,7 +132,7 @@ def plot_pose_response(t, y, ref, ax=None, title: str = "", channels=CHANNELS_2D
     """Pose response: translations in mm, rotations in degrees."""
     y, ref = np.asarray(y), np.broadcast_to(np.asarray(ref), np.shape(y))
     if ax is None:
-        _, ax = plt.subplots(1, len(channels), figsize=(3.4 * len(channels), 2.8))
+        _, ax = plt.subplots(1, len(channels), figsize=(PRINT_WIDTH_IN, 2.3))
     for k, (a, ch) in enumerate(zip(ax, channels)):
         rot = ch.startswith("R")
         s = np.rad2deg(1.0) if rot else 1e3
@@ -137,6 +184,26 @@ def plot_dscales(omega, dscales, fits, names, ax=None, title: str = ""):
     return ax
 
 
+def fig_tuning_sweeps(designs: dict):
+    """Notebook 02's sweeps (:func:`dexlib.tuning.sweep_table`'s designs): per swept parameter
+    a row, the X channel of the nominal step response (mm) and the control signal u_X."""
+    fig, ax = plt.subplots(len(designs), 2, figsize=(PRINT_WIDTH_IN, 1.75 * len(designs) + 0.3), squeeze=False,
+                           sharex=True)
+    for k, ((wname, field), pairs) in enumerate(designs.items()):
+        for v, des in pairs:
+            ax[k, 0].plot(des.t, des.y[:, 0] * 1e3)
+            ax[k, 1].plot(des.t, des.u[:, 0], label=f"{field} = {v:.3g}")
+        ax[k, 0].set_ylabel("X [mm]")
+        ax[k, 1].set_ylabel("u_X [m/s^2]")
+        ax[k, 0].set_title(f"{wname}, {field}: X response", loc="left")
+        ax[k, 1].set_title(f"{wname}, {field}: control signal", loc="left")
+        ax[k, 1].legend(loc="center left", bbox_to_anchor=(1.02, 0.5), frameon=False)    # off the data
+    for a in ax[-1]:
+        a.set_xlabel("time [s]")
+    fig.tight_layout()
+    return fig
+
+
 def load_run(run_id: str) -> pd.DataFrame:
     """A run's CSV from ``figures/data/runs``."""
     return pd.read_csv(DATA / "runs" / f"{run_id}.csv")
@@ -160,7 +227,8 @@ def align_zeros(a, b) -> None:
 
 def legend_below(a, handles, labels, ncol: int = 3) -> None:
     """A legend under the axes, off the data."""
-    a.legend(handles, labels, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=ncol, frameon=False)
+    a.legend(handles, labels, fontsize=MIN_PRINT_PT, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=ncol,
+             frameon=False, handlelength=1.5, columnspacing=0.8)
 
 
 def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
@@ -176,7 +244,7 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
     moments = ["M_z"] if planar else ["M_x", "M_y", "M_z"]
     g = "y" if planar else "z"
     t = df["t"].to_numpy()
-    fig, ax = plt.subplots(1, 3, figsize=(13, 4.4))
+    fig, ax = plt.subplots(1, 3, figsize=(PRINT_WIDTH_IN, 3.1))
     ax0r = ax[0].twinx()
     ax[0].set_zorder(ax0r.get_zorder() + 1)      # the translations over the rotations
     ax[0].patch.set_visible(False)
@@ -186,11 +254,11 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
         name = "RZ" if p == "theta" else p.upper()
         ax0r.plot(t, np.rad2deg(df[p] - df[f"{p}_ref"]), ls="--", color=f"C{i + 3}", label=f"{name} [deg]")
     ax[0].set_ylabel("position error [mm]")
-    ax0r.set_ylabel("orientation error [deg] (dashed)")
+    ax0r.set_ylabel("orientation error [deg], dashed")
     ax[0].set_title("(a) pose error")
     h1, l1 = ax[0].get_legend_handles_labels()
     h2, l2 = ax0r.get_legend_handles_labels()
-    legend_below(ax[0], h1 + h2, l1 + l2)
+    legend_below(ax[0], h1 + h2, l1 + l2, ncol=2)
     twins = [(ax[0], ax0r)]
     for a, measured, name in ((ax[1], False, "(b) desired wrench"), (ax[2], True, "(c) measured wrench")):
         ar = a.twinx()
@@ -203,12 +271,12 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
         for i, c in enumerate(moments):
             ar.plot(t, 1e3 * df[c.replace("_", "m_", 1) if measured else c], ls="--", lw=0.7, alpha=0.7,
                     color=f"C{i + 3}", label=c)
-        ar.set_ylabel("moment [N mm] (dashed)")
+        ar.set_ylabel("moment [N mm], dashed")
         a.set_ylabel("force [N]")
         a.set_title(name)
         h1, l1 = a.get_legend_handles_labels()
         h2, l2 = ar.get_legend_handles_labels()
-        legend_below(a, h1 + h2, l1 + l2)
+        legend_below(a, h1 + h2, l1 + l2, ncol=2)
         twins.append((a, ar))
     for a in ax:
         a.set_xlabel("time [s]")
@@ -273,10 +341,12 @@ def render_frames(df: pd.DataFrame, times, model: str = "planar_hand.xml", camer
 
 def fig_strip(frames, times, title: str = ""):
     """A strip of rendered frames, each labelled with its time (Fig. 5)."""
-    fig, ax = plt.subplots(1, len(frames), figsize=(2.6 * len(frames), 2.4))
+    w = min(PRINT_WIDTH_IN, 1.6 * len(frames))
+    h0, w0 = frames[0].shape[:2]
+    fig, ax = plt.subplots(1, len(frames), figsize=(w, w / len(frames) * h0 / w0 + 0.6))
     for a, img, t in zip(np.atleast_1d(ax), frames, times):
         a.imshow(img)
-        a.set_title(f"t = {t:g} s", fontsize=9)
+        a.set_title(f"t = {t:g} s", fontsize=MIN_PRINT_PT)
         a.axis("off")
     if title:
         fig.suptitle(title)
@@ -298,11 +368,11 @@ def fig04_hands():
         r.update_scene(d, camera=cam)
         imgs.append(_crop(r.render(), crop))
         r.close()
-    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
-    for a, img, title in zip(ax, imgs, ("(a) 3D hand: 4 fingers, 12 DOF (J1, J2, J3 each)",
-                                        "(b) planar hand: 2 fingers, 4 DOF (J1, J2 each)")):
+    fig, ax = plt.subplots(1, 2, figsize=(PRINT_WIDTH_IN, 2.9))
+    for a, img, title in zip(ax, imgs, ("(a) 3D hand: 4 fingers, 12 DOF\n(J1, J2, J3 each)",
+                                        "(b) planar hand: 2 fingers, 4 DOF\n(J1, J2 each)")):
         a.imshow(img)
-        a.set_title(title, fontsize=10)
+        a.set_title(title)
         a.axis("off")
     fig.suptitle("Fig. 4: the two hand models (MuJoCo), holding the 0.5 kg object")
     fig.tight_layout()
@@ -336,6 +406,12 @@ if __name__ == "__main__":
     main()
 
 
+def _wrap(title: str, width: int = 30) -> str:
+    """A panel title in lines that fit a third of the print width at 8 pt."""
+    import textwrap
+    return "\n".join(textwrap.wrap(title, width))
+
+
 #: colours of the failure statuses in the heat maps (settled runs: the viridis scale)
 STATUS_STYLE = {"not settled": ("0.85", ""), "hit_palm": ("#d62728", "//"), "dropped": ("#ff7f0e", "\\\\"),
                 "saturated": ("#9467bd", "xx"), "qp_failed": ("#8c564b", ".."), "nan": ("k", ""),
@@ -352,7 +428,7 @@ def fig_robustness(grids: dict, column: str = "settling_time_s", vmax: float = 6
     from .comparison import ROWS
     rows = [k for k in ROWS if any(k in set(g["row"]) for g in grids.values())]
     per = -(-len(rows) // ncols)
-    fig, axes = plt.subplots(per * len(grids), ncols, figsize=(2.6 * ncols + 1.0, 2.0 * per * len(grids) + 1.4),
+    fig, axes = plt.subplots(per * len(grids), ncols, figsize=(PRINT_WIDTH_IN, 1.9 * per * len(grids) + 1.4),
                              squeeze=False)
     im, seen = None, set()
     for gi, (title, g) in enumerate(grids.items()):
@@ -373,7 +449,7 @@ def fig_robustness(grids: dict, column: str = "settling_time_s", vmax: float = 6
                     st = r["status"] if r["status"] != "ok" else ("ok" if np.isfinite(r[column]) else "not settled")
                     if st == "ok":
                         Z[b, a] = r[column]
-                        ax.text(a, b, f"{r[column]:.2f}", ha="center", va="center", fontsize=7,
+                        ax.text(a, b, f"{r[column]:.2f}", ha="center", va="center", fontsize=MIN_PRINT_PT,
                                 color="k" if r[column] > 0.5 * vmax else "w")
                     else:
                         seen.add(st)
@@ -382,7 +458,7 @@ def fig_robustness(grids: dict, column: str = "settling_time_s", vmax: float = 6
             im = ax.imshow(Z, cmap="viridis", vmin=0, vmax=vmax, origin="lower", aspect="auto")
             ax.set_xticks(range(len(masses)), [f"{100 * (m - 1):+.0f}" for m in masses], fontsize=8)
             ax.set_yticks(range(len(mois)), [f"{100 * (i - 1):+.0f}" for i in mois], fontsize=8)
-            ax.set_title(ROWS[k][0], fontsize=8)
+            ax.set_title(_wrap(ROWS[k][0]), fontsize=8)
             ax.set_xlabel("mass change [%]", fontsize=8)
             if ri % ncols == 0:
                 ax.set_ylabel(f"{title}\nMoI change [%]", fontsize=8)
@@ -401,7 +477,7 @@ def fig_robustness(grids: dict, column: str = "settling_time_s", vmax: float = 6
 def fig_disturbance(runs: dict, title: str = ""):
     """Deviation of the held object from its pose under the external wrench: y (mm) and theta
     (deg) against time, one line per run (``runs``: label -> run DataFrame)."""
-    fig, ax = plt.subplots(1, 2, figsize=(11, 3.8))
+    fig, ax = plt.subplots(1, 2, figsize=(PRINT_WIDTH_IN, 3.0))
     styles = ["-", "--", "-.", ":"]
     for j, (label, df) in enumerate(runs.items()):
         kw = dict(color=f"C{j}", ls=styles[j % len(styles)], lw=1.6 if j == 0 else 1.2, label=label)
@@ -428,7 +504,7 @@ ATLAS_COLUMNS = {"settling_time_s": ("maximum settling time over the channels", 
 
 
 def fig_atlas(rows: pd.DataFrame, column: str = "settling_time_s", title: str = "", boxes: dict | None = None,
-              ncols: int = 4, vmax: float | None = None):
+              ncols: int = 3, vmax: float | None = None):
     """The atlas's mass x MoI heat maps, one panel per controller (its registry label), the axes
     read from the data.  ``column`` of :data:`ATLAS_COLUMNS` colours the runs that finished
     (settling times: those that settled; finished runs that never settle light grey), or
@@ -442,7 +518,7 @@ def fig_atlas(rows: pd.DataFrame, column: str = "settling_time_s", title: str = 
     from .control import registry
     ctrls = [c for c in registry.names() if c in set(rows["controller"])]
     nrows = -(-len(ctrls) // ncols)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(2.7 * ncols + 1.2, 2.4 * nrows + 1.2), squeeze=False)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(PRINT_WIDTH_IN, 2.0 * nrows + 1.0), squeeze=False)
     masses, mois = sorted(set(rows["mass_scale"])), sorted(set(rows["moi_scale"]))
     xs, ys = 100 * (np.array(masses) - 1), 100 * (np.array(mois) - 1)
     dx = np.diff(xs).min() if len(xs) > 1 else 10.0
@@ -486,19 +562,18 @@ def fig_atlas(rows: pd.DataFrame, column: str = "settling_time_s", title: str = 
                                    ls="-" if j == 0 else "--", lw=1.2))
         ax.set_xlim(xs[0] - dx / 2, xs[-1] + dx / 2)
         ax.set_ylim(ys[0] - dy / 2, ys[-1] + dy / 2)
-        ax.set_title(registry.get(c).label, fontsize=8)
+        ax.set_title(_wrap(registry.get(c).label), fontsize=8)
         ax.set_xlabel("mass change [%]", fontsize=8)
-        ax.tick_params(labelsize=7)
         if k % ncols == 0:
             ax.set_ylabel("MoI change [%]", fontsize=8)
     handles = [Patch(facecolor=style[s], edgecolor="0.5", label=s.replace("_", " "))
                for s in ["settled", *STATUS_STYLE] if s in seen]
     handles += [Patch(facecolor="none", edgecolor="0.3" if j == 0 else "k", ls="-" if j == 0 else "--", label=b)
                 for j, b in enumerate(boxes or {})]
-    fig.legend(handles=handles, loc="lower center", ncol=max(1, min(len(handles), 6)), fontsize=8, frameon=False)
+    fig.legend(handles=handles, loc="lower center", ncol=max(1, min(len(handles), 3)), fontsize=8, frameon=False)
     fig.suptitle(title or f"Robustness atlas: {name}", fontsize=10)
-    fig.tight_layout(rect=(0, 0.06, 0.9 if column != "status" else 1.0, 0.97))
-    if column != "status":
-        cax = fig.add_axes((0.92, 0.25, 0.012, 0.5))
+    fig.tight_layout(rect=(0, 0.06, 0.86 if column != "status" else 1.0, 0.97))
+    if column != "status":     # inside the print width, with its label
+        cax = fig.add_axes((0.87, 0.25, 0.012, 0.5))
         fig.colorbar(ScalarMappable(norm, cmap), cax=cax).set_label(f"{name} [{unit}]", fontsize=8)
     return fig

@@ -108,6 +108,19 @@ def tracking_loop(plant: dict, K: ct.StateSpace) -> ct.StateSpace:
                                  inputs=ins, outputs=outs, name="tracking"))
 
 
+def tracking_step(plant: dict, K: ct.StateSpace, step, T: float = 3.0, dt: float = 0.002):
+    """The response of the nominal loop (:func:`tracking_loop`) to a reference step ``step``
+    (m, rad per pose coordinate): ``(t, y, u)``, y the pose (len(t), n_x), u the control
+    signal (acceleration command)."""
+    loop = tracking_loop(plant, K)
+    nx = plant["C2"].shape[0]
+    t = np.arange(0.0, T, dt)
+    U = np.zeros((2 * nx, len(t)))
+    U[:nx] = np.asarray(step, float)[:, None]
+    out = ct.forced_response(loop, t, U).outputs
+    return t, out[:nx].T, out[nx:].T
+
+
 def disturbance_response(plant: dict, K: ct.StateSpace, t, d_force) -> np.ndarray:
     """The pose error of the nominal loop of Fig. 1 (:func:`tracking_loop`, r = 0) driven by a
     disturbance force ``d_force`` (N, N m; shape (len(t), n_x)), e.g. d_LTI of Eq. (20): it

@@ -84,6 +84,10 @@ class Scenario:
     delay : measurement delay in control steps: the controller sees the object pose (and,
         for the full-state baselines, velocity) of ``delay`` steps before; joint encoders and
         the tactile contacts are read without delay
+    impratio, contact_timeconst : MuJoCo's soft-contact model of the true world (0: the
+        model's own, impratio 20 and a 4 ms time constant in ``solref`` of every contact pair
+        with the object): how much the frictional directions give under a tangential load
+        (the creep that :func:`contact_readings` counts as slip), for testing what causes slip
     """
 
     controller: str = "dual_stage"
@@ -102,11 +106,16 @@ class Scenario:
     wrench: tuple = ()
     friction: float = 1.0
     delay: int = 0
+    impratio: float = 0.0
+    contact_timeconst: float = 0.0
 
     def __post_init__(self):
         # canonical values (floats, tuples), so that equal scenarios are equal and get one run_id
-        for name in ("mass_scale", "moi_scale", "duration", "ramp", "friction"):
+        for name in ("mass_scale", "moi_scale", "duration", "ramp", "friction", "impratio", "contact_timeconst"):
             setattr(self, name, _finite(name, getattr(self, name)))
+        for name in ("impratio", "contact_timeconst"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"Scenario.{name} must be 0 (the model's) or positive, got {getattr(self, name)!r}")
         for name in ("mass_scale", "moi_scale", "duration", "friction"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"Scenario.{name} must be positive, got {getattr(self, name)!r}")
@@ -205,9 +214,11 @@ ID_TAGS = {
     "tag": lambda sc: sc.tag,
     "friction": lambda sc: f"mu{sc.friction:g}",
     "delay": lambda sc: f"delay{sc.delay}",
+    "impratio": lambda sc: f"impratio{sc.impratio:g}",
+    "contact_timeconst": lambda sc: f"tc{1e3 * sc.contact_timeconst:g}ms",
 }
 #: fields added after the first saved runs: hashed only where they differ from the default
-LATER_FIELDS = ("friction", "delay")
+LATER_FIELDS = ("friction", "delay", "impratio", "contact_timeconst")
 
 
 def controller_names() -> tuple:
@@ -302,6 +313,28 @@ def set_true_friction(h: hand_mod.Hand, mu: float) -> None:
     for i in range(m.npair):
         if m.pair_geom1[i] in obj or m.pair_geom2[i] in obj:
             m.pair_friction[i, :2] = mu
+
+
+def set_contact_softness(h: hand_mod.Hand, impratio: float = 0.0, timeconst: float = 0.0) -> None:
+    """The true world's soft contacts: MuJoCo's ``impratio`` and the time constant of ``solref``
+    of every contact pair with the object (0 keeps the model's value).
+
+    Raises
+    ------
+    ValueError
+        For a time constant below two time steps (MuJoCo would silently raise it to that).
+    """
+    m = h.model
+    if timeconst and timeconst < 2 * m.opt.timestep:
+        raise ValueError(f"contact time constant {timeconst:g} s is below two time steps ({2 * m.opt.timestep:g} s), "
+                         f"where MuJoCo clamps it")
+    if impratio:
+        m.opt.impratio = impratio
+    if timeconst:
+        obj = set(h.object_geoms)
+        for i in range(m.npair):
+            if m.pair_geom1[i] in obj or m.pair_geom2[i] in obj:
+                m.pair_solref[i, 0] = timeconst
 
 
 def make_controller(sc: Scenario, nominal: NominalModel, terms0, dt: float):
@@ -603,6 +636,7 @@ def run(sc: Scenario, progress=None) -> Run:
     set_true_object(h, sc.mass_scale, sc.moi_scale)
     if sc.friction != DEFAULTS["friction"]:
         set_true_friction(h, sc.friction)
+    set_contact_softness(h, sc.impratio, sc.contact_timeconst)
     m, d = h.model, h.reset()
     dt = m.opt.timestep
     n_x, n_c, n_q = h.n_x, len(h.fingers), h.n_q

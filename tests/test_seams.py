@@ -113,3 +113,32 @@ def test_ids_saved_before_the_new_fields_name_the_same_runs():
         sim.Scenario(delay=1.5)
     with pytest.raises(ValueError, match="unknown controller|must be one of"):
         sim.Scenario("nope")
+
+
+def test_a_temporary_controller_is_gone_after_its_block():
+    factory = lambda b: DualStage(b.design(), b.reference, b.dt)     # noqa: E731
+    with registry.temporary("probe_test", factory, family="dual_stage", label="probe") as spec:
+        assert spec.name in registry.names()
+        with pytest.raises(ValueError, match="already registered"):
+            with registry.temporary("probe_test", factory, family="dual_stage", label="again"):
+                pass
+        assert registry.get("probe_test").label == "probe"           # the refusal replaced nothing
+    assert "probe_test" not in registry.names()
+    with pytest.raises(ValueError, match="already registered"):
+        with registry.temporary("dual_stage", factory, family="dual_stage", label="x"):
+            pass
+    assert registry.get("dual_stage").label == "dual-stage"
+
+
+def test_soft_contact_fields_reach_mujoco():
+    """impratio and the contact time constant are the true world's: a softer friction
+    (impratio 1) creeps more than a stiffer one (100) on the same hold; a time constant MuJoCo
+    would clamp is refused by name."""
+    hold = dict(goal=tuple(sim.Scenario().start), duration=0.4, mass_scale=1.0, moi_scale=1.0)
+    soft, stiff = (sim.run(sim.Scenario(impratio=ir, **hold)) for ir in (1.0, 100.0))
+    slip = lambda r: r.df.filter(like="slip_").iloc[-1].max()      # noqa: E731
+    assert soft.status == stiff.status == "ok"
+    assert slip(soft) > 3 * slip(stiff)
+    assert sim.Scenario(impratio=1.0).run_id != sim.Scenario().run_id
+    with pytest.raises(ValueError, match="two time steps"):
+        sim.run(sim.Scenario(contact_timeconst=0.001, duration=0.01))

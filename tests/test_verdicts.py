@@ -133,6 +133,12 @@ def test_tuning_rules_fail_on_a_contradicting_sweep():
     v = rule_verdicts(sweep(flipped)).set_index(["weight", "parameter", "measured"]).verdict
     assert v[("W_perf", "omega_c", "settling [s]")] == "contradicted"
     assert v[("W_perf", "G_l", "settling [s]")] == "no effect"
+    failed = sweep(as_paper)
+    failed = failed[failed["weight"] == "W_dis"].drop(columns="max |u_X| [m/s^2]")
+    failed.loc[failed.index[1], "settling [s]"] = np.inf        # a MuJoCo run that hit the palm
+    v = rule_verdicts(failed)
+    assert list(v["measured"]) == ["settling [s]"]              # only the rule it measures
+    assert list(v["verdict"]) == ["not testable"]
     assert vd.rule_directions(["held", "contradicted"]).verdict == vd.PARTLY
     assert vd.rule_directions(["contradicted", "no effect"]).verdict == vd.NOT
 

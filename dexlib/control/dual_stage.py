@@ -2,6 +2,7 @@
 and feedback linearization (13)."""
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 
 import control as ct
@@ -45,6 +46,23 @@ def check_controller_size(K: ct.StateSpace, reference: Reference, who: str) -> N
                          f"pose has {n} coordinates: a controller designed for the other hand?")
 
 
+@lru_cache(maxsize=32)
+def _sampled_design(path: str, mtime_ns: int, size: int, dt: float, method: str):
+    """(K, K sampled) of a design file, read and sampled once per version of the file (its
+    time stamp and size key it): an atlas runs thousands of runs on the same few files."""
+    K = load_controller(path)["K"]
+    Kd = discretize(K, dt, method)
+    for M in (Kd.A, Kd.B, Kd.C, Kd.D):        # shared by every run that asks: read-only
+        np.asarray(M).setflags(write=False)
+    return K, Kd
+
+
+def sampled_design(path: str | Path, dt: float, method: str = "tustin"):
+    """The controller ``K`` of a design file and :func:`discretize`'s K sampled at ``dt``."""
+    st = Path(path).stat()
+    return _sampled_design(str(path), st.st_mtime_ns, st.st_size, float(dt), method)
+
+
 class LinearController:
     """u = K e, K discrete-time, state kept between calls."""
 
@@ -84,10 +102,12 @@ class DualStage:
 
     def __init__(self, K, reference: Reference, dt: float = 0.002, method: str = "tustin"):
         if isinstance(K, (str, Path)):
-            K = load_controller(K)["K"]
+            K, Kd = sampled_design(K, dt, method)
+        else:
+            Kd = discretize(K, dt, method)
         check_controller_size(K, reference, self.name)
         self.K_c = K
-        self.K = LinearController(discretize(K, dt, method))
+        self.K = LinearController(Kd)
         self.reference = reference
         self.u = np.zeros(K.noutputs)
 

@@ -11,6 +11,7 @@ one new file that calls :func:`register` (and an import line in ``dexlib/control
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Protocol
@@ -106,6 +107,25 @@ def register(name: str, factory, *, family: str, label: str, change: str = "", g
 def unregister(name: str) -> None:
     """Remove a controller (tests register and remove their own)."""
     _REGISTRY.pop(name, None)
+
+
+@contextmanager
+def temporary(name: str, factory, **spec):
+    """A controller registered only inside a ``with`` block (an experiment's own design that is
+    not saved to a file); ``spec`` as :func:`register`'s keywords.
+
+    Raises
+    ------
+    ValueError
+        When ``name`` is already registered (it would be replaced, then removed).
+    """
+    if name in _REGISTRY:
+        raise ValueError(f"a controller named {name!r} is already registered")
+    register(name, factory, **spec)
+    try:
+        yield _REGISTRY[name]
+    finally:
+        unregister(name)
 
 
 def names(paper_only: bool = False) -> tuple:

@@ -5,10 +5,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..robust import load_controller
 from . import registry
 from .base import Measurement, Reference
-from .dual_stage import LinearController, check_controller_size, discretize
+from .dual_stage import LinearController, check_controller_size, discretize, sampled_design
 
 
 class RobustNoFL:
@@ -26,9 +25,11 @@ class RobustNoFL:
 
     def __init__(self, K, reference: Reference, u_0, dt: float = 0.002, method: str = "tustin"):
         if isinstance(K, (str, Path)):
-            K = load_controller(K)["K"]
+            K, Kd = sampled_design(K, dt, method)
+        else:
+            Kd = discretize(K, dt, method)
         check_controller_size(K, reference, self.name)
-        self.K = LinearController(discretize(K, dt, method))
+        self.K = LinearController(Kd)
         self.reference = reference
         self.u_0 = np.asarray(u_0, float)
 
