@@ -227,7 +227,7 @@ def align_zeros(a, b) -> None:
 
 def legend_below(a, handles, labels, ncol: int = 3) -> None:
     """A legend under the axes, off the data."""
-    a.legend(handles, labels, fontsize=MIN_PRINT_PT, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=ncol,
+    a.legend(handles, labels, fontsize=MIN_PRINT_PT, loc="upper center", bbox_to_anchor=(0.5, -0.34), ncol=ncol,
              frameon=False, handlelength=1.5, columnspacing=0.8)
 
 
@@ -244,7 +244,7 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
     moments = ["M_z"] if planar else ["M_x", "M_y", "M_z"]
     g = "y" if planar else "z"
     t = df["t"].to_numpy()
-    fig, ax = plt.subplots(1, 3, figsize=(PRINT_WIDTH_IN, 3.1))
+    fig, ax = plt.subplots(1, 3, figsize=(PRINT_WIDTH_IN, 3.4))
     ax0r = ax[0].twinx()
     ax[0].set_zorder(ax0r.get_zorder() + 1)      # the translations over the rotations
     ax[0].patch.set_visible(False)

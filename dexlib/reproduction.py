@@ -10,7 +10,7 @@ is its own labelled column.  The verdicts come from the rules of :mod:`dexlib.ve
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
@@ -353,18 +353,44 @@ def claims(data: dict | None = None) -> list[Claim]:
     v = vd.rule_directions(tr.verdict)
     mj = D["weights_tuning_rules_mujoco"]
     tm = rule_verdicts(mj)
-    lost = int((mj["status"] != "ok").sum())
+    # the paper's weights are in both sweeps: one design, two rows
+    distinct = mj.drop_duplicates([c for c in mj.columns if c.startswith("linear overshoot")] + ["status"])
+    lost = int((distinct["status"] != "ok").sum())
     out.append(Claim("the tuning rules of Sec. IV-B (nominal designs, notebook 02)", "7 rules",
                      "; ".join(f"{w} {p} ({m.split(' [')[0]}): {x}" for w, p, m, x in
                                zip(tr.weight, tr.parameter, tr.measured, tr.verdict)),
                      "in MuJoCo, D-K designs on the paper's case: " +
                      "; ".join(f"{w} {p} (settling): {x}" for w, p, x in zip(tm.weight, tm.parameter, tm.verdict)) +
-                     f" ({lost} of {len(mj)} designs lose the object, the paper's weights included)",
+                     f" ({lost} of the {len(distinct)} designs fail (dropped or hit the palm), the paper's weights "
+                     "included)",
                      v, ["weights_tuning_rules"],
                      "While the nominal norm sits at its floor (16.3), a parameter that does not move the floor cannot "
                      "change gamma; it can still change the controller. The D-K designs of this machine do not give "
                      "K_2d.npz back: the closed-loop rows rest on that one saved D-K outcome."))
-    return out
+    return [_with_normalization(c) for c in out]
+
+
+#: The claims whose dual-stage evidence runs K_2d / K_3d, both designed on our normalized
+#: performance outputs (the paper's configuration, D-K on the weights as printed, loses the
+#: object: the two planar settling rows): claim prefix -> the designs.  A verdict that holds
+#: there holds only with that change, and says so.
+ON_NORMALIZED_K = {
+    "3D manipulation": "K_3d", "the robust controller without feedback linearization": "K_2d",
+    "the dual-stage controller converges faster": "K_2d", "the desired force in y converges": "K_2d",
+    "withstands 40% mass": "K_2d", "robust to 50% MoI": "K_2d", "the margin 1.62: withstands": "K_2d",
+    "no slip": "K_2d, K_3d", "d_LTI lies mainly below 12 Hz": "K_2d", "rejects external disturbances": "K_2d",
+}
+
+
+def _with_normalization(c: Claim) -> Claim:
+    """``held`` becomes ``held only with our change (the normalization)`` on a claim of
+    :data:`ON_NORMALIZED_K`, and a change it already needs gets the normalization in front."""
+    designs = next((k for p, k in ON_NORMALIZED_K.items() if c.claim.startswith(p)), None)
+    if designs is None or c.verdict.verdict not in (vd.HELD, vd.ONLY):
+        return c
+    norm = NORMALIZED.replace("(K_2d)", f"({designs})")
+    change = norm if c.verdict.verdict == vd.HELD else f"{norm}; {c.verdict.change}"
+    return replace(c, verdict=vd.Verdict(vd.ONLY, c.verdict.rule, change))
 
 
 def _slip_cause(sl: pd.DataFrame) -> str:
@@ -373,9 +399,13 @@ def _slip_cause(sl: pd.DataFrame) -> str:
     p, h = stock[stock["hand"] == "planar"], stock[stock["hand"] == "hand3d"]
     ir = ", ".join(f"{v:g}" for v in p["impratio"])
     mm = lambda x: ", ".join(f"{1e3 * v:.2f}" for v in x)     # noqa: E731
+    soft = sl[sl["contact_timeconst_s"] > sl["contact_timeconst_s"].min()]
+    soft3 = soft[soft["hand"] == "hand3d"]
     return (f"Soft friction made softer and stiffer (impratio {ir}; notebook 04): planar slip {mm(p['slip_max_m'])} "
-            f"mm, MuJoCo's creep; 3D slip during the motion {mm(h['slip_motion_m'])} mm, a slide (the hold's creep "
-            f"{mm(h['slip_hold_m'])} mm).")
+            f"mm, MuJoCo's creep; 3D slip during the motion {mm(h['slip_motion_m'])} mm, flat from impratio 5 up (not the "
+            f"frictional creep impratio sets), "
+            f"but {mm(soft3['slip_motion_m'])} mm with a softer contact ({1e3 * soft3['contact_timeconst_s'].iloc[0]:g} "
+            f"ms): its cause is open (the hold's creep {mm(h['slip_hold_m'])} mm).")
 
 
 def _gap(r) -> float:
@@ -406,8 +436,9 @@ def render(rows=None) -> str:
              "two planar settling-time rows (it loses the object) and is mapped in the atlas (notebook 06). "
              "Every other dual-stage entry runs `K_2d.npz` / `K_3d.npz`, whose design has two choices of ours "
              "the paper does not print (performance outputs normalized by the nominal floor, fixed D-K "
-             "settings): there, \"paper configuration\" means the paper's setup around our K, and a \"held\" "
-             "holds with that K. **Ours, with changes** lists each change of ours as its own labelled "
+             "settings): there, \"paper configuration\" means the paper's setup around our K, and a verdict "
+             "that holds names that normalization as a change of ours. **Ours, with changes** lists each change "
+             "of ours as its own labelled "
              "entry. A verdict is computed by a stated rule (`dexlib.verdicts`); a claim that holds only with a "
              "change of ours says which. Our hands are our own MuJoCo models, so absolute settling times carry "
              "a tolerance: the difference in hands, measured on MIC as printed.", "",

@@ -1,6 +1,8 @@
 """Every verdict rule gets `not held` (or the weaker verdict its claim calls for) on data where
 its claim is false, `held` where it is true in the paper's configuration, and `held only with
 our change` where only a labelled change makes it true."""
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -148,3 +150,19 @@ def test_worst_of_the_parts():
     assert vd.worst([a, b]).verdict == vd.PARTLY
     assert vd.worst([a, vd.no_slip(1.1, 0.0, 0.01)]).verdict == vd.NOT
     assert vd.worst([a, a]).verdict == vd.HELD
+
+
+def test_a_claim_on_the_normalized_k_names_the_normalization():
+    """Where the dual-stage evidence runs K_2d (designed on our normalized outputs; the
+    paper's weights as printed lose the object), "held" is not the paper's configuration."""
+    from dexlib.reproduction import NORMALIZED, Claim, _with_normalization
+    held = Claim("withstands 40% mass and 50% MoI uncertainty, more than DOB and MIC", "yes", "9/15", "",
+                 vd.Verdict(vd.HELD, "rule"))
+    v = _with_normalization(held).verdict
+    assert v.verdict == vd.ONLY and v.change == NORMALIZED
+    only = Claim("rejects external disturbances u_dis", "yes", "", "", vd.Verdict(vd.ONLY, "rule", "psi"))
+    assert _with_normalization(only).verdict.change == f"{NORMALIZED}; psi"
+    other = Claim("DOB converges slightly faster than MIC", "yes", "", "", vd.Verdict(vd.HELD, "rule"))
+    assert _with_normalization(other).verdict.verdict == vd.HELD
+    failed = replace(held, verdict=vd.Verdict(vd.NOT, "rule"))
+    assert _with_normalization(failed).verdict.verdict == vd.NOT

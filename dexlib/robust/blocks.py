@@ -18,6 +18,15 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Block:
+    """One block of the structure: its kind and its size.
+
+    Examples
+    --------
+    >>> b = Block("real", 2, 2)
+    >>> b.scalar, b.rows, Block("full", 2, 3).scalar
+    (True, 2, False)
+    """
+
     kind: str   #: 'real' (repeated real scalar), 'complex' (repeated complex scalar), 'full'
     rows: int   #: rows of Delta_i (its output, an input of M)
     cols: int   #: columns of Delta_i (its input, an output of M)

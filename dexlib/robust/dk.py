@@ -32,6 +32,18 @@ from .mu import default_omega, freqresp, mussv
 
 @dataclass
 class DKResult:
+    """What :func:`dksyn` returns: the best controller, its peak mu and the iteration table.
+
+    Examples
+    --------
+    The distillation column (S&P, Table 8.2), the first K-step only:
+
+    >>> from dexlib.robust.examples import distillation_column
+    >>> r = dksyn(distillation_column(), 2, 2, [[1, 0], [1, 0]], max_iter=0, progress=False, verbose=False)
+    >>> r.best_iteration, r.K.nstates, round(r.mu_peak, 2), list(r.history.columns)[:3]
+    (1, 6, 1.18, ['iteration', 'gamma', 'mu_upper'])
+    """
+
     K: ct.StateSpace               #: the controller with the smallest peak mu
     mu_peak: float                 #: its peak mu upper bound (robust performance, complex D-scales)
     history: pd.DataFrame          #: iteration, gamma, mu_upper, mu_lower, fit_order, K_order, best
@@ -484,7 +496,21 @@ def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk, om
     are (mixed mu, what D-G-K minimizes: upper and lower bound on the grid), and with
     ``certify`` the mixed-mu level proven over the whole frequency axis
     (:func:`dexlib.robust.certify.certified_upper`; NaN where its count budget ended it;
-    ``timeout`` is a hang guard that raises; ``perf_block`` as in :func:`dksyn`)."""
+    ``timeout`` is a hang guard that raises; ``perf_block`` as in :func:`dksyn`).
+
+    Examples
+    --------
+    The distillation column's first H-infinity controller (S&P, Table 8.2: peak mu 1.18),
+    on a coarse grid:
+
+    >>> import numpy as np
+    >>> from dexlib.robust.examples import distillation_column
+    >>> P = distillation_column()
+    >>> t = rp_table(P, {"H-infinity": hinfsyn(P, 2, 2).K}, 2, 2, [[1, 0], [1, 0]], omega=np.logspace(-2, 1, 13))
+    >>> row = t.iloc[0]
+    >>> row["controller"], round(float(row["RP mu, complex"]), 2), round(float(row["RP mixed mu, upper"]), 2), int(row["K order"])
+    ('H-infinity', 1.18, 1.18, 6)
+    """
     from .certify import certified_upper
     unc, nd, ne = _channels(P, blk, nmeas, ncon, perf_block)
     rows_c, rows_m = analysis_blk(unc, nd, ne), analysis_blk(unc, nd, ne, mixed=True)

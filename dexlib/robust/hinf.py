@@ -15,7 +15,20 @@ from .interconnect import as_statespace
 
 
 class AssumptionError(ValueError):
-    """A generalized plant violates a standard H-infinity assumption."""
+    """A generalized plant violates a standard H-infinity assumption.
+
+    Examples
+    --------
+    z = x does not see the control (D12 = 0): assumption (A2) fails, by name.
+
+    >>> import control as ct
+    >>> P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[0.0, 0.0], [1.0, 0.0]])
+    >>> try:
+    ...     hinfsyn(P, 1, 1)
+    ... except AssumptionError as e:
+    ...     print(str(e)[:37])
+    (A2) D12 (1x1) does not have full col
+    """
 
 
 def _partition(P: ct.StateSpace, nmeas: int, ncon: int):
@@ -121,6 +134,17 @@ def check_assumptions(P: ct.StateSpace, nmeas: int, ncon: int, tol: float = 1e-1
 
 @dataclass
 class HinfResult:
+    """What :func:`hinfsyn` returns; it unpacks as ``control.hinfsyn``'s tuple.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]], [[0.0, 0.0], [0.0, 0.1], [1.0, 0.0]])
+    >>> r = hinfsyn(P, 1, 1)
+    >>> round(r.gamma, 3), (r.CL.ninputs, r.CL.noutputs), r.K.nstates
+    (0.1, (1, 2), 1)
+    """
+
     K: ct.StateSpace        #: the controller, u = K e
     CL: ct.StateSpace       #: the closed loop F_l(P, K)
     gamma: float            #: the closed loop's H-infinity norm (SB10AD's gamma with verify=False)

@@ -491,7 +491,15 @@ def _lower(M, pert, rng, x_warm=None, mu_up=None, starts: int = 2):
 # --------------------------------------------------------------------------------------
 @dataclass
 class MuResult:
-    """Bounds of mu on a frequency grid (or for one matrix, then ``omega`` is None)."""
+    """Bounds of mu on a frequency grid (or for one matrix, then ``omega`` is None).
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> r = mussv(ct.tf([2.0], [1.0, 1.0]), [[-1, 0]], [0.0, 1.0, 10.0])
+    >>> r.upper.round(3).tolist(), r.peak_omega, r.delta_omega
+    ([2.0, 0.0, 0.0], 0.0, 0.0)
+    """
 
     omega: np.ndarray | None
     upper: np.ndarray

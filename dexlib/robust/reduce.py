@@ -15,6 +15,17 @@ import scipy.linalg as sla
 
 @dataclass
 class Reduction:
+    """What :func:`balred` returns: the reduced system, the Hankel singular values and the
+    error bound.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> r = balred(ct.tf([1.0], [1, 3, 3, 1]), 1)
+    >>> r.K.nstates, r.n_unstable, len(r.hsv), bool(r.bound >= 2 * r.hsv[1:].sum() - 1e-12)
+    (1, 0, 3, True)
+    """
+
     K: ct.StateSpace           #: the reduced system
     hsv: np.ndarray            #: Hankel singular values of the stable part
     n_unstable: int            #: states kept whole (poles with Re >= -stab_tol)

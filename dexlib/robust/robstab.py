@@ -24,6 +24,16 @@ from .mu import FrequencyResponse, MuResult, _lower, _Perturbation, mussv
 
 @dataclass
 class RobstabResult:
+    """What :func:`robstab` returns: the certified bracket of the margin and its witness.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> r = robstab(ct.tf([2.0], [1.0, 1.0]), [[-1, 0]])
+    >>> r.certified, bool(r.gap < 1.01), float(abs(r.delta).max().round(4))
+    (True, True, 0.5)
+    """
+
     lower: float                  #: certified margin lower bound (0 when no certificate was reached)
     upper: float                  #: margin upper bound: a Delta of that size destabilizes
     critical_frequency: float     #: rad/s where ``delta`` destabilizes (inf: loss of well-posedness)

@@ -54,7 +54,18 @@ class UncertainSystem:
     """F_u(P, Delta): ``P`` (StateSpace) with inputs [w; u] and outputs [z; y]; ``atoms`` lists,
     in channel order, the atom each (w, z) pair group belongs to (one entry per occurrence;
     ``occ`` the width of each occurrence in w and in z).  Build it with :func:`ureal`,
-    :func:`ultidyn`, :func:`uss` and arithmetic, not by hand."""
+    :func:`ultidyn`, :func:`uss` and arithmetic, not by hand.
+
+    Examples
+    --------
+    A mass of 1 +- 20% in 1 / (m s^2): one real atom, repeated where it enters.
+
+    >>> import control as ct
+    >>> m = ureal("m", 1.0, percentage=20)
+    >>> G = uss(ct.tf([1.0], [1.0, 0.0, 0.0])) / m
+    >>> type(G).__name__, [a.name for a in G.atoms], G.nominal.nstates
+    ('UncertainSystem', ['m'], 2)
+    """
 
     #: numpy arrays on the left defer to this class (``M_nom + dM``, ``Q.T @ D``)
     __array_ufunc__ = None
