@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +23,7 @@ import pandas as pd
 
 from . import comparison as cmp, metrics, sim
 from .figures import DATA
+from .robust.atomic import atomic_write
 
 ATLAS_DIR = DATA / "atlas"
 
@@ -140,7 +140,6 @@ def load(store: str | Path = ATLAS_DIR) -> pd.DataFrame:
 
 
 def _append(row: dict, store: Path) -> None:
-    from .robust.atomic import atomic_write
     parts = store / "parts"
     parts.mkdir(parents=True, exist_ok=True)
     atomic_write(parts / f"{row['run_id']}.parquet", lambda p: pd.DataFrame([row]).to_parquet(p, index=False))
@@ -148,7 +147,6 @@ def _append(row: dict, store: Path) -> None:
 
 def _compact(section: str, run_ids: list, store: Path) -> None:
     """Fold this sweep's rows into ``<section>.parquet`` (atomically) and drop their parts."""
-    from .robust.atomic import atomic_write
     rows = load(store).set_index("run_id", drop=False)
     keep = [r for r in run_ids if r in rows.index]
     out = rows.loc[keep].reset_index(drop=True)

@@ -157,11 +157,10 @@ def _jacobians(hand: Hand, d: mujoco.MjData, geometry):
     J = np.empty((dc * len(geometry), hand.n_q))
     GT = np.empty((dc * len(geometry), nx))
     jacp = np.zeros((3, m.nv))
+    cols = hand.hand_dofs
     if hand.planar:
-        cols = hand.hand_dofs
         lever = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     else:
-        cols = hand.hand_dofs
         E = hand.object_pose(d)[3:]
         RQ = euler_zyx_to_R(E) @ Q_euler(E)
     for k, (p_c, F, r) in enumerate(geometry):

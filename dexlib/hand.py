@@ -71,7 +71,7 @@ class Hand:
         """Number of hand joints."""
         return len(self.hand_dofs)
 
-    def _lookup(self):
+    def geom_lookup(self):
         """(object geoms as a set, tip geom -> finger index), made once."""
         if self._geom_lookup is None:
             self._geom_lookup = (set(self.object_geoms), {g: k for k, g in enumerate(self.tip_geoms)})
@@ -133,7 +133,7 @@ class Hand:
         d = self.data if data is None else data
         found: dict[int, Contact] = {}
         if d.ncon:
-            obj, tip_of = self._lookup()
+            obj, tip_of = self.geom_lookup()
             con = d.contact             # read MuJoCo's contact arrays once, not row by row
             g1s, g2s, dists = con.geom1.tolist(), con.geom2.tolist(), con.dist.tolist()
             frames = None
@@ -159,7 +159,7 @@ class Hand:
                     frame = np.array([[a, -b], [b, a]])
                 else:
                     t1 = [sign * r[3], sign * r[4], sign * r[5]]
-                    c = [n[1] * t1[2] - n[2] * t1[1], n[2] * t1[0] - n[0] * t1[2], n[0] * t1[1] - n[1] * t1[0]]
+                    c = cross3(n, t1)
                     frame = np.array([[n[0], t1[0], c[0]], [n[1], t1[1], c[1]], [n[2], t1[2], c[2]]])
                 found[k] = Contact(self.fingers[k], con.pos[i].copy(), frame, dists[i], i)
         if require_all and len(found) < len(self.fingers):

@@ -143,10 +143,8 @@ def uncertain_model(M_nom: np.ndarray, unc: Uncertainty, E_eq=None):
     dm = m - unc.m_nom
     diag = [dm] * nt + [I - float(I0) for I, I0 in zip(Is, np.atleast_1d(unc.I_nom))]
     D_unc = U.block([[diag[i] if i == j else 0.0 for j in range(nx)] for i in range(nx)])
-    if unc.planar:
-        Qf = np.eye(nx)
-    else:
-        Qf = np.eye(nx)
+    Qf = np.eye(nx)
+    if not unc.planar:
         Qf[3:, 3:] = Q_euler(np.zeros(3) if E_eq is None else E_eq)
     M_true = M_nom + Qf.T @ D_unc @ Qf
     G_acc = U.inv(M_true) @ M_nom

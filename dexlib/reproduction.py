@@ -37,6 +37,9 @@ class Claim:
     figures: list = field(default_factory=list)   #: figure stems (files under figures/)
     note: str = ""             #: where ours differs, why, in a sentence
     headline: bool = False     #: also in README's headline table
+    #: the designs its dual-stage evidence runs ("K_2d", "K_3d"), both on our normalized
+    #: performance outputs: a verdict that holds names that change (:func:`_with_normalization`)
+    on_k: str = ""
 
 
 def _run(key: str, mass_scale: float = 0.8) -> str:
@@ -160,7 +163,7 @@ def claims(data: dict | None = None) -> list[Claim]:
                      "(Fig. 12)", "1.1064 s", f"{_t(r3)}; overshoot {ov}; smallest normal force {r3['fn_min_N']:.2f} N "
                      f"({int(r3['contact_lost_steps'])} steps with a fingertip off the object)",
                      f"per-channel Psi: {_t(r3p)}", v, ["fig12_3d_dual_stage", "fig12_3d_frames"], tol_txt,
-                     headline=True))
+                     headline=True, on_k="K_3d"))
 
     # -- the comparison with the other methods ----------------------------------------------
     nom = {k: st.loc[cmp.scenario(k, 1.0, 1.0).run_id] for k in cmp.ROWS}
@@ -172,7 +175,7 @@ def claims(data: dict | None = None) -> list[Claim]:
                      f"{_t(nofl)} (at the nominal object: {_t(nom['robust_no_fl'])})",
                      f"per-channel Psi: {_t(noflp)} against dual-stage {_t(dsp)}", v, ["fig07_robust_no_fl"],
                      "Our controller without FL is designed by us on Eq. (12) with the dual-stage weights carried over "
-                     "to force units (the paper's are not printed).", headline=True))
+                     "to force units (the paper's are not printed).", headline=True, on_k="K_2d"))
 
     fam = {"DOB": [k for k in cmp.ROWS if cmp.FAMILY[k] == "dob"], "MIC": [k for k in cmp.ROWS if cmp.FAMILY[k] == "mic"]}
     best = {f: min(ks, key=lambda k: _ts(case(k)) if nominal_ok[k] else np.inf) for f, ks in fam.items()}
@@ -197,7 +200,7 @@ def claims(data: dict | None = None) -> list[Claim]:
                      f"{_t(case(best['DOB']))}; best MIC row {cmp.ROWS[best['MIC']][0]} {_t(case(best['MIC']))}", v,
                      ["fig06_dual_stage", "fig09_dob_retuned", "fig10_mic"],
                      "The retuned rows come from one stated search per method (dexlib.baselines): same budget, the "
-                     "nominal object only.", headline=True))
+                     "nominal object only.", headline=True, on_k="K_2d"))
     # pairs of equal effort: a DOB read differently against MIC as printed, retuned against retuned
     pair = {k: "mic_retuned" if k == "dob_retuned" else "mic" for k in fam["DOB"]}
     ch = {k: cmp.ROWS[k][1] for k in fam["DOB"]}
@@ -215,7 +218,7 @@ def claims(data: dict | None = None) -> list[Claim]:
     v = vd.converges({"": max(_gap(ds), _gap(ds40)), psi: max(_gap(dsp), _gap(dsp40))}, mismatch, "dual-stage")
     out.append(Claim("the desired force in y converges to the true composite gravity (Fig. 6b)", "yes",
                      f"final gap {ds.gravity_gap_pct:.2f}% (-20% mass), {ds40.gravity_gap_pct:.2f}% (-40%)",
-                     f"per-channel Psi: {dsp.gravity_gap_pct:.2f}%, {dsp40.gravity_gap_pct:.2f}%", v, ["fig06_dual_stage"]))
+                     f"per-channel Psi: {dsp.gravity_gap_pct:.2f}%, {dsp40.gravity_gap_pct:.2f}%", v, ["fig06_dual_stage"], on_k="K_2d"))
     gaps = {"": max(_gap(case("dob")), _gap(mic)),
             **{f"DOB: {cmp.ROWS[k][1]}": max(_gap(case(k)), _gap(mic)) for k in fam["DOB"][1:]}}
     out.append(Claim("DOB and MIC also make F_y converge to the true gravity (Sec. VI-D)", "yes",
@@ -245,7 +248,7 @@ def claims(data: dict | None = None) -> list[Claim]:
                      "; ".join(f"{k}: {counts[k]}/{n} (DOB {others['DOB'][k]}, MIC {others['MIC'][k]})"
                                for k in list(configs)[1:]), v, ["robustness_grid"],
                      "With the paper's step a heavier object is lost: the step saturates the torques (holding takes "
-                     "half the 0.5 N m limit).", headline=True))
+                     "half the 0.5 N m limit).", headline=True, on_k="K_2d"))
     # the MoI on the channel it acts on
     tt = D["theta_task"]
     tds = tt[tt["row"] == "dual_stage"]
@@ -262,7 +265,7 @@ def claims(data: dict | None = None) -> list[Claim]:
                                                       zip(ttp.settling_theta_s, ttp.status)), v, ["robustness_grid"],
                      f"On the paper's task (paper's step), theta's settling time changes by at most "
                      f"{np.nanmax(spread.to_numpy(float)):.3f} s along the MoI axis of the grid, at every mass where "
-                     f"the object is held."))
+                     f"the object is held.", on_k="K_2d"))
     # beyond the box
     bb = D["beyond_box"]
 
@@ -277,7 +280,7 @@ def claims(data: dict | None = None) -> list[Claim]:
                      "corners and edges)", "yes", f"{b[''][0]}/{nb} settle",
                      "; ".join(f"{k}: {c}/{m}" for k, (c, m) in list(b.items())[1:]), v, ["robustness_grid"],
                      "The margin is a statement about the continuous-time linear loop; the 2 ms loop keeps about 1.4 "
-                     "of it (notebook 04)."))
+                     "of it (notebook 04).", on_k="K_2d"))
 
     # -- the design ------------------------------------------------------------------------------
     dg = D["designs_2d"].set_index("design")
@@ -321,7 +324,7 @@ def claims(data: dict | None = None) -> list[Claim]:
                      f"{1e3 * path2:.1f} mm path); 3D: {r3.cone_max:.2f}, {1e3 * r3.slip_max_m:.2f} mm "
                      f"({100 * r3.slip_max_m / path3:.0f}% of {1e3 * path3:.1f} mm)",
                      f"per-channel Psi, 3D: {r3p.cone_max:.2f}, {1e3 * r3p.slip_max_m:.2f} mm", v,
-                     ["fig06_dual_stage", "fig12_3d_dual_stage"], _slip_cause(D["slip"])))
+                     ["fig06_dual_stage", "fig12_3d_dual_stage"], _slip_cause(D["slip"]), on_k="K_2d, K_3d"))
     out.append(Claim("no velocity measurement needed", "yes",
                      "the dual-stage runs get no velocity (DualStage.needs_velocity is False)", "",
                      vd.structural(DualStage.needs_velocity), ["fig06_dual_stage"],
@@ -334,7 +337,7 @@ def claims(data: dict | None = None) -> list[Claim]:
                      "< 12 Hz", f"energy below 12 Hz {', '.join(f'{s:.3f}' for s in share)}; pose error it causes "
                      f"with K_2d: " + ", ".join(f"{c} {e:.2g} (band {b:.2g})" for c, e, b in
                                                 zip(de.channel, de.peak_error, de.band)), "", v, ["fig08_d_lti"],
-                     "Pose errors in m and rad, from the nominal linear loop driven by d_LTI along the paper's motion."))
+                     "Pose errors in m and rad, from the nominal linear loop driven by d_LTI along the paper's motion.", on_k="K_2d"))
     dist = D["disturbance"].set_index(["row", "disturbance"])
 
     def dres(k):
@@ -348,7 +351,7 @@ def claims(data: dict | None = None) -> list[Claim]:
                      "; ".join(f"{cmp.ROWS[k][0]}: {dtxt(k)}" for k in ("dual_stage+psi", "dob_retuned", "mic",
                                                                         "mic_retuned")), v, ["disturbance"],
                      "Recovery: time after the wrench ends (pulse) or starts (push) until the pose stays within the "
-                     "5% band of the paper's step.", headline=True))
+                     "5% band of the paper's step.", headline=True, on_k="K_2d"))
     tr = rule_verdicts(D["weights_tuning_rules"])
     v = vd.rule_directions(tr.verdict)
     mj = D["weights_tuning_rules_mujoco"]
@@ -370,25 +373,14 @@ def claims(data: dict | None = None) -> list[Claim]:
     return [_with_normalization(c) for c in out]
 
 
-#: The claims whose dual-stage evidence runs K_2d / K_3d, both designed on our normalized
-#: performance outputs (the paper's configuration, D-K on the weights as printed, loses the
-#: object: the two planar settling rows): claim prefix -> the designs.  A verdict that holds
-#: there holds only with that change, and says so.
-ON_NORMALIZED_K = {
-    "3D manipulation": "K_3d", "the robust controller without feedback linearization": "K_2d",
-    "the dual-stage controller converges faster": "K_2d", "the desired force in y converges": "K_2d",
-    "withstands 40% mass": "K_2d", "robust to 50% MoI": "K_2d", "the margin 1.62: withstands": "K_2d",
-    "no slip": "K_2d, K_3d", "d_LTI lies mainly below 12 Hz": "K_2d", "rejects external disturbances": "K_2d",
-}
-
-
 def _with_normalization(c: Claim) -> Claim:
-    """``held`` becomes ``held only with our change (the normalization)`` on a claim of
-    :data:`ON_NORMALIZED_K`, and a change it already needs gets the normalization in front."""
-    designs = next((k for p, k in ON_NORMALIZED_K.items() if c.claim.startswith(p)), None)
-    if designs is None or c.verdict.verdict not in (vd.HELD, vd.ONLY):
+    """``held`` becomes ``held only with our change (the normalization)`` on a claim whose
+    dual-stage evidence runs K_2d / K_3d (``Claim.on_k``; the paper's configuration, D-K on the
+    weights as printed, loses the object: the two planar settling rows), and a change it
+    already needs gets the normalization in front."""
+    if not c.on_k or c.verdict.verdict not in (vd.HELD, vd.ONLY):
         return c
-    norm = NORMALIZED.replace("(K_2d)", f"({designs})")
+    norm = NORMALIZED.replace("(K_2d)", f"({c.on_k})")
     change = norm if c.verdict.verdict == vd.HELD else f"{norm}; {c.verdict.change}"
     return replace(c, verdict=vd.Verdict(vd.ONLY, c.verdict.rule, change))
 

@@ -308,11 +308,14 @@ def set_true_friction(h: hand_mod.Hand, mu: float) -> None:
     the force optimizer keeps its design value)."""
     if not mu > 0:
         raise ValueError(f"friction coefficient must be positive, got {mu}")
-    m = h.model
-    obj = set(h.object_geoms)
-    for i in range(m.npair):
-        if m.pair_geom1[i] in obj or m.pair_geom2[i] in obj:
-            m.pair_friction[i, :2] = mu
+    for i in _object_pairs(h):
+        h.model.pair_friction[i, :2] = mu
+
+
+def _object_pairs(h: hand_mod.Hand) -> list:
+    """The contact pairs (indices into MuJoCo's ``pair_*``) with the object on one side."""
+    m, (obj, _) = h.model, h.geom_lookup()
+    return [i for i in range(m.npair) if m.pair_geom1[i] in obj or m.pair_geom2[i] in obj]
 
 
 def set_contact_softness(h: hand_mod.Hand, impratio: float = 0.0, timeconst: float = 0.0) -> None:
@@ -331,10 +334,8 @@ def set_contact_softness(h: hand_mod.Hand, impratio: float = 0.0, timeconst: flo
     if impratio:
         m.opt.impratio = impratio
     if timeconst:
-        obj = set(h.object_geoms)
-        for i in range(m.npair):
-            if m.pair_geom1[i] in obj or m.pair_geom2[i] in obj:
-                m.pair_solref[i, 0] = timeconst
+        for i in _object_pairs(h):
+            m.pair_solref[i, 0] = timeconst
 
 
 def make_controller(sc: Scenario, nominal: NominalModel, terms0, dt: float):
@@ -364,7 +365,7 @@ def object_wrench(h: hand_mod.Hand, d: mujoco.MjData):
     if d.ncon:
         c6 = np.zeros(6)
         cx, cy, cz = d.xipos[h.object_body].tolist()
-        obj, _ = h._lookup()
+        obj, _ = h.geom_lookup()
         con = d.contact
         frames, poss = con.frame.tolist(), con.pos.tolist()
         # in Python floats: numpy's per-call cost dominates on 3-vectors
@@ -387,7 +388,7 @@ def object_wrench(h: hand_mod.Hand, d: mujoco.MjData):
 def _palm_contact(h, d, palm_geom) -> bool:
     if not d.ncon:
         return False
-    obj, _ = h._lookup()
+    obj, _ = h.geom_lookup()
     con = d.contact
     for g1, g2, dist in zip(con.geom1.tolist(), con.geom2.tolist(), con.dist.tolist()):
         if (g1 == palm_geom and g2 in obj) or (g2 == palm_geom and g1 in obj):

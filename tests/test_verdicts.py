@@ -157,10 +157,10 @@ def test_a_claim_on_the_normalized_k_names_the_normalization():
     paper's weights as printed lose the object), "held" is not the paper's configuration."""
     from dexlib.reproduction import NORMALIZED, Claim, _with_normalization
     held = Claim("withstands 40% mass and 50% MoI uncertainty, more than DOB and MIC", "yes", "9/15", "",
-                 vd.Verdict(vd.HELD, "rule"))
+                 vd.Verdict(vd.HELD, "rule"), on_k="K_2d")
     v = _with_normalization(held).verdict
     assert v.verdict == vd.ONLY and v.change == NORMALIZED
-    only = Claim("rejects external disturbances u_dis", "yes", "", "", vd.Verdict(vd.ONLY, "rule", "psi"))
+    only = Claim("rejects external disturbances u_dis", "yes", "", "", vd.Verdict(vd.ONLY, "rule", "psi"), on_k="K_2d")
     assert _with_normalization(only).verdict.change == f"{NORMALIZED}; psi"
     other = Claim("DOB converges slightly faster than MIC", "yes", "", "", vd.Verdict(vd.HELD, "rule"))
     assert _with_normalization(other).verdict.verdict == vd.HELD
