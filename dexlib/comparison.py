@@ -182,7 +182,8 @@ def printed_weights_scenarios() -> list:
 #: What causes the slip (issue 15): MuJoCo's soft friction made stiffer and softer than the
 #: models' (impratio 20, solref time constant 4 ms; 0 below keeps the model's value), on the
 #: paper's planar case and on Fig. 12's 3D task.  Soft-contact creep shrinks as impratio grows
-#: and grows with the time constant; a slide of the tip over the surface would not care.
+#: and grows with the time constant; a slide of the tip at the friction cone would not depend
+#: on impratio.
 SLIP_IMPRATIO = (1.0, 5.0, 0.0, 100.0)
 SLIP_TIMECONST = (0.02,)
 #: the hold: the slip after this time is accumulated with the object (nearly) at rest
