@@ -17,8 +17,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import mujoco
 import numpy as np
+from numpy.linalg import _umath_linalg      # np.linalg.solve's own gufunc (numpy is pinned)
 
 from .hand import Hand, Q_euler, euler_zyx_to_R
 
@@ -157,23 +160,39 @@ def _jacobians(hand: Hand, d: mujoco.MjData, geometry):
     J = np.empty((dc * len(geometry), hand.n_q))
     GT = np.empty((dc * len(geometry), nx))
     jacp = np.zeros((3, m.nv))
-    cols = hand.hand_dofs
-    if hand.planar:
-        lever = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
-    else:
+    cols = hand.hand_dofs_ix
+    if not hand.planar:
         E = hand.object_pose(d)[3:]
         RQ = euler_zyx_to_R(E) @ Q_euler(E)
     for k, (p_c, F, r) in enumerate(geometry):
         mujoco.mj_jac(m, d, jacp, None, p_c, hand.tip_bodies[k])
         rows = slice(dc * k, dc * (k + 1))
+        # matmul straight into J and G's rows: the same BLAS products, no temporaries
         if hand.planar:
-            lever[0, 2], lever[1, 2] = -r[1], r[0]
-            J[rows] = F.T @ jacp[:2, cols]
-            GT[rows] = F.T @ lever
+            np.matmul(F.T, jacp[:2, cols], out=J[rows])
+            np.matmul(F.T, np.array([[1.0, 0.0, -r[1]], [0.0, 1.0, r[0]]]), out=GT[rows])
         else:
             J[rows] = F.T @ jacp[:, cols]
             GT[rows] = F.T @ np.hstack([np.eye(3), -skew(r) @ RQ])
     return J, GT.T
+
+
+def fast_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.linalg.solve(a, b)`` for float arrays ``a`` (n x n) and ``b`` (n x k), bit for bit
+    (the same LAPACK gufunc), without its per-call checks, which cost more than the solve
+    on the control loop's 4x4 systems.  A result that is not finite (``a`` singular, or an
+    overflow) is computed again by ``np.linalg.solve``, which raises or warns as it does.
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        When ``a`` is singular.
+    """
+    with np.errstate(all="ignore"):
+        x = _umath_linalg.solve(a, b, signature="dd->d")
+    if not math.isfinite(x.sum()):
+        return np.linalg.solve(a, b)
+    return x
 
 
 def hand_spring_torque(hand: Hand, d: mujoco.MjData) -> np.ndarray:
@@ -297,7 +316,13 @@ class NominalModel:
                                                self.m_o, self.I_b)
         self._Mfull = np.zeros((hand.model.nv, hand.model.nv))
         self._grav = np.zeros(hand.model.nv)
-        self._ix = np.ix_(hand.hand_dofs, hand.hand_dofs)
+        self._qpos, self._qvel = self.data.qpos, self.data.qvel    # views on MjData's buffers
+        hd = hand.hand_dofs_ix
+        # M_h and N_h as views on what mj_fullM and mj_rne write, where the hand's dofs are
+        # contiguous (else copies, each step)
+        self._hand_block = (hd, hd) if isinstance(hd, slice) else np.ix_(hand.hand_dofs, hand.hand_dofs)
+        self._M_h = self._Mfull[self._hand_block] if isinstance(hd, slice) else None
+        self._N_h = self._grav[hd] if isinstance(hd, slice) else None
         self._springs = bool(np.any(hand.model.jnt_stiffness[hand.model.dof_jntid[hand.hand_dofs]]))
 
     def object_terms(self, x_o):
@@ -317,23 +342,26 @@ class NominalModel:
             When J_h is singular (a finger at a kinematic singularity).
         """
         h, m, d = self.hand, self.hand.model, self.data
-        d.qpos[h.hand_qpos] = q
-        h.set_object_pose(x_o, d)
-        d.qvel[:] = 0.0
+        self._qpos[h.hand_qpos_ix] = q
+        if h.planar:
+            self._qpos[h.object_qpos_ix] = x_o
+        else:
+            h.set_object_pose(x_o, d)
+        self._qvel[:] = 0.0
         _kinematics(m, d)
         mujoco.mj_crb(m, d)
         J_h, G = grasp_jacobians_at(h, d, contacts)
         try:
-            JinvGT = np.linalg.solve(J_h, G.T)
+            JinvGT = fast_solve(J_h, G.T)
         except np.linalg.LinAlgError:
             raise ValueError("J_h is singular at this state (a finger at a kinematic singularity)")
         mujoco.mj_fullM(m, d, self._Mfull)
         mujoco.mj_rne(m, d, 0, self._grav)
-        M_h = self._Mfull[self._ix]
-        N_h = self._grav[h.hand_dofs]
+        M_h = self._Mfull[self._hand_block] if self._M_h is None else self._M_h
+        N_h = self._grav[h.hand_dofs] if self._N_h is None else self._N_h
         if self._springs:
             N_h = N_h - hand_spring_torque(h, d)
         M_o, N_o = self.object_terms(x_o)
-        M = M_o + JinvGT.T @ M_h @ JinvGT
-        return GraspTerms(J_h=J_h, G=G, M=0.5 * (M + M.T), N=N_o + JinvGT.T @ N_h,
-                          x_o=np.asarray(x_o, float))
+        X_T = JinvGT.T
+        M = M_o + X_T @ M_h @ JinvGT
+        return GraspTerms(J_h=J_h, G=G, M=0.5 * (M + M.T), N=N_o + X_T @ N_h, x_o=np.asarray(x_o, float))

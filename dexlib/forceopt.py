@@ -31,8 +31,10 @@ The tests check that both give the same f.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+import daqp
 import numpy as np
 
 #: Sec. VI-C: the conservative friction coefficient of the manipulation controller.
@@ -167,6 +169,7 @@ class ForceOptimizer:
         self._bl = np.concatenate([np.full(nk, -1e30), self.tau_min])
         self._sense = np.zeros(nk + n_q, dtype=np.int32)
         self._I = (alpha[0] + alpha[1]) * np.eye(self.n_f)
+        self._GWG_scratch = np.empty((self.n_f, self.n_f))
 
     def _args(self, F, G, J_h, f_prev):
         F, G, J_h = (np.asarray(a, float) for a in (F, G, J_h))
@@ -207,17 +210,20 @@ class ForceOptimizer:
         """:meth:`solve` for inputs already known to be float arrays of the right shapes and
         finite (the control loop's path: it skips the checks and the cost).  Returns
         ``(f, tau, status)``."""
-        import daqp
         GW = G.T * self.W
-        H = 2.0 * (self._I + self.alpha[2] * (GW @ G))
+        H = self._GWG_scratch
+        np.matmul(GW, G, out=H)
+        # in place, the same operations as 2 (I (alpha_1 + alpha_2) + alpha_3 G^T W G)
+        np.multiply(self.alpha[2], H, out=H)
+        np.add(self._I, H, out=H)
+        np.multiply(2.0, H, out=H)
         q = -2.0 * (self.alpha[1] * f_prev + self.alpha[2] * (GW @ F))
         self._A[self._nk:] = J_h.T
         x, _, flag, _ = daqp.solve(H, q, self._A, self._bu, self._bl, self._sense,
                                    primal_tol=1e-9, iter_limit=1000)
-        status = _DAQP_STATUS.get(int(flag), f"daqp_exitflag_{int(flag)}")
-        if status == "optimal" and not np.isfinite(x).all():
+        status = _DAQP_STATUS.get(flag) or f"daqp_exitflag_{int(flag)}"
+        if status == "optimal" and not math.isfinite(x.sum()):
             status = "nonfinite_solution"
-        x = np.asarray(x, float)
         return x, J_h.T @ x, status
 
     def solve_reference(self, F, G, J_h, f_prev=None) -> ForceOptResult:

@@ -36,6 +36,15 @@ class Contact:
     index: int = -1      #: its row in ``data.contact`` when it was read (-1: not from MuJoCo)
 
 
+def contiguous(index: np.ndarray):
+    """``slice(a, b)`` when ``index`` is a run a, a + 1, ..., b - 1, else ``index`` itself: the
+    same entries, a view (no copy) where it can be."""
+    index = np.asarray(index, int)
+    if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):
+        return slice(int(index[0]), int(index[0]) + index.size)
+    return index
+
+
 @dataclass
 class Hand:
     """A hand-object MuJoCo model with the named handles the rest of dexlib needs."""
@@ -55,6 +64,12 @@ class Hand:
     path: Path | None = None
     _scratch: mujoco.MjData = field(default=None, repr=False)
     _geom_lookup: tuple = field(default=None, repr=False)
+
+    def __post_init__(self):
+        # The same entries as the index arrays, as slices where they are contiguous: a view
+        # instead of numpy's fancy-indexing copy, on the control loop's path.
+        self.hand_dofs_ix, self.hand_qpos_ix = contiguous(self.hand_dofs), contiguous(self.hand_qpos)
+        self.object_dofs_ix, self.object_qpos_ix = contiguous(self.object_dofs), contiguous(self.object_qpos)
 
     @property
     def n_x(self) -> int:
@@ -97,7 +112,7 @@ class Hand:
     def object_pose(self, data: mujoco.MjData | None = None) -> np.ndarray:
         """Object pose x_o: (x, y, theta) in 2D; (p, E) with Z-Y-X Euler angles E in 3D."""
         d = self.data if data is None else data
-        q = d.qpos[self.object_qpos]
+        q = d.qpos[self.object_qpos_ix]
         if self.planar:
             return q.copy()
         return np.concatenate([q[:3], quat_to_euler_zyx(q[3:7])])
@@ -105,7 +120,7 @@ class Hand:
     def object_velocity(self, data: mujoco.MjData | None = None) -> np.ndarray:
         """Object velocity x_o_dot in the pose parameterization (Euler rates in 3D)."""
         d = self.data if data is None else data
-        v = d.qvel[self.object_dofs]
+        v = d.qvel[self.object_dofs_ix]
         if self.planar:
             return v.copy()
         E = quat_to_euler_zyx(d.qpos[self.object_qpos][3:7])
@@ -117,7 +132,7 @@ class Hand:
         d = self.data if data is None else data
         x_o = np.asarray(x_o, float)
         if self.planar:
-            d.qpos[self.object_qpos] = x_o
+            d.qpos[self.object_qpos_ix] = x_o
         else:
             d.qpos[self.object_qpos] = np.concatenate([x_o[:3], euler_zyx_to_quat(x_o[3:6])])
 

@@ -357,24 +357,35 @@ def _twist(m, d, body):
     return v[:3], v[3:]
 
 
-def object_wrench(h: hand_mod.Hand, d: mujoco.MjData):
-    """Net contact force (N) and moment about the object's centre of mass (N m) on the object,
-    world frame, from MuJoCo's contact forces (for analysis only, like Fig. 6c's sensor)."""
-    m = h.model
-    Fx = Fy = Fz = Tx = Ty = Tz = 0.0
+def object_contact_forces(h: hand_mod.Hand, d: mujoco.MjData) -> dict:
+    """Every contact with the object, read once a step: {its row in ``data.contact``: (sign,
+    normal force, tangential force 1, tangential force 2)} in MuJoCo's contact frame (N), the
+    sign +1 where the object is geom2 (the force acts on it), -1 where it is geom1."""
+    out = {}
     if d.ncon:
-        c6 = np.zeros(6)
-        cx, cy, cz = d.xipos[h.object_body].tolist()
+        m, c6 = h.model, np.zeros(6)
         obj, _ = h.geom_lookup()
+        con = d.contact
+        for i, (g1, g2) in enumerate(zip(con.geom1.tolist(), con.geom2.tolist())):
+            s = 1.0 if g2 in obj else (-1.0 if g1 in obj else 0.0)
+            if s != 0.0:
+                mujoco.mj_contactForce(m, d, i, c6)
+                out[i] = (s, *c6[:3].tolist())
+    return out
+
+
+def object_wrench(h: hand_mod.Hand, d: mujoco.MjData, forces: dict | None = None):
+    """Net contact force (N) and moment about the object's centre of mass (N m) on the object,
+    world frame, from MuJoCo's contact forces (``forces``: :func:`object_contact_forces`, read
+    now if not given; for analysis only, like Fig. 6c's sensor)."""
+    forces = object_contact_forces(h, d) if forces is None else forces
+    Fx = Fy = Fz = Tx = Ty = Tz = 0.0
+    if forces:
+        cx, cy, cz = d.xipos[h.object_body].tolist()
         con = d.contact
         frames, poss = con.frame.tolist(), con.pos.tolist()
         # in Python floats: numpy's per-call cost dominates on 3-vectors
-        for i, (g1, g2) in enumerate(zip(con.geom1.tolist(), con.geom2.tolist())):
-            s = 1.0 if g2 in obj else (-1.0 if g1 in obj else 0.0)
-            if s == 0.0:
-                continue
-            mujoco.mj_contactForce(m, d, i, c6)
-            a, b, c = c6[:3].tolist()
+        for i, (s, a, b, c) in forces.items():
             r = frames[i]           # rows: normal, tangent 1, tangent 2
             fx = s * (r[0] * a + r[3] * b + r[6] * c)       # the force that acts on geom2
             fy = s * (r[1] * a + r[4] * b + r[7] * c)
@@ -519,9 +530,10 @@ class Watchdog:
             return self.stop("dropped")
         return self.stop("hit_palm") if palm_hit else True
 
-    def commanded(self, F, terms) -> bool:
-        """A wrench or grasp terms that are not finite."""
-        return True if _all_finite(F, terms.G, terms.J_h) else self.stop("nan")
+    def commanded(self, F, terms_finite: bool) -> bool:
+        """A wrench or grasp terms that are not finite (``terms_finite``: whether the grasp
+        terms are, checked once when they were computed)."""
+        return True if terms_finite and _all_finite(F) else self.stop("nan")
 
     def actuated(self, qp_status: str, saturated: bool) -> bool:
         """After the step is logged: too many failed QPs in a row, or a torque held at its limit."""
@@ -538,8 +550,9 @@ class Watchdog:
 
 def _all_finite(*arrays) -> bool:
     """Whether every entry is finite: one sum per array (a NaN or an infinity makes it
-    non-finite; so would finite entries near 1e308, far beyond any state of these hands)."""
-    return all(math.isfinite(a.sum()) for a in arrays)
+    non-finite; so would finite entries near 1e308, far beyond any state of these hands),
+    in Python floats (numpy's sum costs more than the few entries)."""
+    return all(math.isfinite(sum(a.ravel().tolist())) for a in arrays)
 
 
 class Recorder:
@@ -572,21 +585,22 @@ class Recorder:
         return pd.DataFrame(self.log[:self.n] if self.log is not None else np.zeros((0, 0)), columns=cols)
 
 
-def contact_readings(h: hand_mod.Hand, d: mujoco.MjData, contacts, slip: np.ndarray, dt: float):
+def contact_readings(h: hand_mod.Hand, d: mujoco.MjData, contacts, slip: np.ndarray, dt: float,
+                     forces: dict | None = None):
     """Per fingertip: normal force (N), friction use |f_t| / f_n, and ``slip`` (m) advanced by
     this step's tangential velocity of the tip's material point relative to the object's at
-    the contact (so rolling is not slip).  For analysis only, like Fig. 6c's sensor."""
+    the contact (so rolling is not slip).  ``forces``: :func:`object_contact_forces`, read now
+    if not given.  For analysis only, like Fig. 6c's sensor."""
     m = h.model
+    forces = object_contact_forces(h, d) if forces is None else forces
     n_c = len(h.fingers)
     fn, cone = np.zeros(n_c), np.zeros(n_c)
-    c6 = np.zeros(6)
     # in Python floats: numpy's per-call cost dominates on 3-vectors
     wo, vo = _twist(m, d, h.object_body)       # the same for every contact
     po = d.xpos[h.object_body].tolist()
     for c in contacts:
         kk = h.fingers.index(c.finger)
-        mujoco.mj_contactForce(m, d, c.index, c6)      # contacts were read this step
-        f0, f1, f2 = c6[:3].tolist()
+        _, f0, f1, f2 = forces[c.index]            # contacts were read this step
         fn[kk] = f0
         cone[kk] = math.hypot(f1, f2) / f0 if f0 > 0 else 0.0
         tip = h.tip_bodies[kk]
@@ -652,7 +666,9 @@ def run(sc: Scenario, progress=None) -> Run:
     C_SLIP, C_END = tuple(f"slip_{k + 1}" for k in range(n_c)), ("palm_gap", "saturated")
 
     contacts = h.contacts(d)
-    terms = nom.terms(d.qpos[h.hand_qpos], h.object_pose(d), contacts)
+    hq = h.hand_qpos_ix
+    terms = nom.terms(d.qpos[hq], h.object_pose(d), contacts)
+    terms_finite = _all_finite(terms.G, terms.J_h)
     ctrl = make_controller(sc, nom, terms, dt)
     ctrl.reset(h.object_pose(d))
     sensing, act = Sensing(sc, h), Actuation(sc, h, terms)
@@ -677,22 +693,24 @@ def run(sc: Scenario, progress=None) -> Run:
         # tactile sensor: the controller keeps the last grasp terms until it touches again.
         if len(contacts) == n_c:
             try:
-                terms = nom.terms(d.qpos[h.hand_qpos], x_meas, contacts)
+                terms = nom.terms(d.qpos[hq], x_meas, contacts)
             except ValueError:
                 dog.stop("singular")
                 break
-        F = ctrl.step(t, Measurement(t, x_meas, d.qpos[h.hand_qpos].copy(), contacts, xd_meas), terms)
-        if not dog.commanded(F, terms):
+            terms_finite = _all_finite(terms.G, terms.J_h)
+        F = ctrl.step(t, Measurement(t, x_meas, d.qpos[hq].copy(), contacts, xd_meas), terms)
+        if not dog.commanded(F, terms_finite):
             break
         status, is_sat = act.torques(F, terms, d)
         qp_status.append(status)
 
         # -- log (the measured quantities are the simulator's, for analysis only) --------
-        Fw, Tw = object_wrench(h, d)
+        forces = object_contact_forces(h, d)
+        Fw, Tw = object_wrench(h, d, forces)
         Fm = np.concatenate([Fw[:2], Tw[2:]]) if h.planar else np.concatenate([Fw, Tw])
-        fn, cone = contact_readings(h, d, contacts, slip, dt)
+        fn, cone = contact_readings(h, d, contacts, slip, dt, forces)
         rec.record(k, [(C_T, t), (pose, x_true), (C_REF, r), (wrench, F), (C_FM, Fm), (C_NT, terms.N + dN),
-                       (C_NB, terms.N), (C_TAU, d.ctrl), (C_Q, d.qpos[h.hand_qpos]), (C_FN, fn), (C_CONE, cone),
+                       (C_NB, terms.N), (C_TAU, d.ctrl), (C_Q, d.qpos[hq]), (C_FN, fn), (C_CONE, cone),
                        (C_SLIP, slip),
                        (C_END, (mujoco.mj_geomDistance(m, d, palm, h.object_geoms[0], 0.1, fromto), is_sat))])
         if not dog.actuated(status, is_sat):

@@ -160,3 +160,24 @@ def test_nominal_model_agrees_with_composite_dynamics(any_hand):
     g = NominalModel(h).terms(d.qpos[h.hand_qpos], h.object_pose(d), h.contacts(d))
     for a, b in ((g.J_h, c.J_h), (g.G, c.G), (g.M, c.M), (g.N, c.N)):
         assert np.allclose(a, b, rtol=1e-10, atol=1e-12)
+
+
+def test_fast_solve_is_numpys_solve_bit_for_bit(rng):
+    """The control loop's solve is np.linalg.solve's own LAPACK gufunc without the checks:
+    the same bits on the loop's 4x4 systems, and the same error on a singular one."""
+    from dexlib.dynamics import fast_solve
+    for _ in range(200):
+        a, b = rng.normal(size=(4, 4)), rng.normal(size=(3, 4)).T     # b as the loop's G.T
+        assert np.array_equal(fast_solve(a, b), np.linalg.solve(a, b))
+    a[:, 3] = a[:, 0]
+    with pytest.raises(np.linalg.LinAlgError):
+        fast_solve(a, b)
+
+
+def test_contiguous_index_is_the_same_entries():
+    from dexlib.hand import contiguous
+    x = np.arange(10.0) ** 2
+    for ix in ([3, 4, 5], [0], [2, 4, 5], [5, 4]):
+        sl = contiguous(np.array(ix))
+        assert isinstance(sl, slice) == (ix in ([3, 4, 5], [0]))
+        assert np.array_equal(x[sl], x[np.array(ix)])
