@@ -161,7 +161,9 @@ def _jacobians(hand: Hand, d: mujoco.MjData, geometry):
     GT = np.empty((dc * len(geometry), nx))
     jacp = np.zeros((3, m.nv))
     cols = hand.hand_dofs_ix
-    if not hand.planar:
+    if hand.planar:
+        lever = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    else:
         E = hand.object_pose(d)[3:]
         RQ = euler_zyx_to_R(E) @ Q_euler(E)
     for k, (p_c, F, r) in enumerate(geometry):
@@ -169,8 +171,9 @@ def _jacobians(hand: Hand, d: mujoco.MjData, geometry):
         rows = slice(dc * k, dc * (k + 1))
         # matmul straight into J and G's rows: the same BLAS products, no temporaries
         if hand.planar:
+            lever[0, 2], lever[1, 2] = -r[1], r[0]
             np.matmul(F.T, jacp[:2, cols], out=J[rows])
-            np.matmul(F.T, np.array([[1.0, 0.0, -r[1]], [0.0, 1.0, r[0]]]), out=GT[rows])
+            np.matmul(F.T, lever, out=GT[rows])
         else:
             J[rows] = F.T @ jacp[:, cols]
             GT[rows] = F.T @ np.hstack([np.eye(3), -skew(r) @ RQ])

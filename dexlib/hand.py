@@ -36,6 +36,26 @@ class Contact:
     index: int = -1      #: its row in ``data.contact`` when it was read (-1: not from MuJoCo)
 
 
+@dataclass
+class ContactTable:
+    """MuJoCo's contact arrays of one state (``data.contact``), read once, as lists of Python
+    numbers: what the control loop's readers of one step share (numpy's per-call cost
+    dominates on these few rows)."""
+
+    geom1: list
+    geom2: list
+    dist: list
+    frame: list      #: per row, the 9 entries of the frame (rows: normal, tangent 1, tangent 2)
+    pos: list        #: per row, the contact point (world, m)
+
+
+def contact_table(d: mujoco.MjData) -> ContactTable:
+    """:class:`ContactTable` of the state in ``d``."""
+    con = d.contact
+    return ContactTable(con.geom1.tolist(), con.geom2.tolist(), con.dist.tolist(),
+                        con.frame.tolist(), con.pos.tolist())
+
+
 def contiguous(index: np.ndarray):
     """``slice(a, b)`` when ``index`` is a run a, a + 1, ..., b - 1, else ``index`` itself: the
     same entries, a view (no copy) where it can be."""
@@ -137,8 +157,10 @@ class Hand:
             d.qpos[self.object_qpos] = np.concatenate([x_o[:3], euler_zyx_to_quat(x_o[3:6])])
 
     # -- contacts -----------------------------------------------------------------------
-    def contacts(self, data: mujoco.MjData | None = None, require_all: bool = True) -> list[Contact]:
-        """Fingertip-object contacts of the current state, one per finger, in finger order.
+    def contacts(self, data: mujoco.MjData | None = None, require_all: bool = True,
+                 table: ContactTable | None = None) -> list[Contact]:
+        """Fingertip-object contacts of the current state, one per finger, in finger order
+        (``table``: :func:`contact_table` of ``data``, read now if not given).
 
         Raises
         ------
@@ -149,10 +171,9 @@ class Hand:
         found: dict[int, Contact] = {}
         if d.ncon:
             obj, tip_of = self.geom_lookup()
-            con = d.contact             # read MuJoCo's contact arrays once, not row by row
-            g1s, g2s, dists = con.geom1.tolist(), con.geom2.tolist(), con.dist.tolist()
-            frames = None
-            for i, (g1, g2) in enumerate(zip(g1s, g2s)):
+            tab = contact_table(d) if table is None else table
+            dists, frames = tab.dist, tab.frame
+            for i, (g1, g2) in enumerate(zip(tab.geom1, tab.geom2)):
                 if g1 in tip_of and g2 in obj:
                     k, sign = tip_of[g1], 1.0
                 elif g2 in tip_of and g1 in obj:
@@ -161,8 +182,6 @@ class Hand:
                     continue
                 if k in found and not dists[i] < found[k].dist:
                     continue
-                if frames is None:
-                    frames = con.frame.tolist()
                 # MuJoCo's frame rows are the normal (from geom1 to geom2), then the tangents;
                 # ours points from the tip into the object.  In Python floats (numpy's per-call
                 # cost dominates on 3-vectors); the same numbers as numpy's, bit for bit.
@@ -176,7 +195,7 @@ class Hand:
                     t1 = [sign * r[3], sign * r[4], sign * r[5]]
                     c = cross3(n, t1)
                     frame = np.array([[n[0], t1[0], c[0]], [n[1], t1[1], c[1]], [n[2], t1[2], c[2]]])
-                found[k] = Contact(self.fingers[k], con.pos[i].copy(), frame, dists[i], i)
+                found[k] = Contact(self.fingers[k], np.array(tab.pos[i]), frame, dists[i], i)
         if require_all and len(found) < len(self.fingers):
             missing = [self.fingers[k] for k in range(len(self.fingers)) if k not in found]
             raise ValueError(

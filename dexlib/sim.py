@@ -348,25 +348,25 @@ def make_controller(sc: Scenario, nominal: NominalModel, terms0, dt: float):
     return registry.build(sc.controller, b)
 
 
-def _twist(m, d, body):
-    """The body's angular and linear velocity (world frame, at its origin), as MuJoCo gives it,
-    as two lists of floats."""
-    v = np.zeros(6)
+def _twist(m, d, body, v: np.ndarray):
+    """The body's angular and linear velocity (world frame, at its origin), as MuJoCo gives it
+    (into the 6-vector ``v``), as two lists of floats."""
     mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, body, v, 0)
     v = v.tolist()
     return v[:3], v[3:]
 
 
-def object_contact_forces(h: hand_mod.Hand, d: mujoco.MjData) -> dict:
+def object_contact_forces(h: hand_mod.Hand, d: mujoco.MjData, table: hand_mod.ContactTable | None = None) -> dict:
     """Every contact with the object, read once a step: {its row in ``data.contact``: (sign,
     normal force, tangential force 1, tangential force 2)} in MuJoCo's contact frame (N), the
-    sign +1 where the object is geom2 (the force acts on it), -1 where it is geom1."""
+    sign +1 where the object is geom2 (the force acts on it), -1 where it is geom1.  ``table``:
+    :func:`dexlib.hand.contact_table` of ``d``, read now if not given."""
     out = {}
     if d.ncon:
         m, c6 = h.model, np.zeros(6)
         obj, _ = h.geom_lookup()
-        con = d.contact
-        for i, (g1, g2) in enumerate(zip(con.geom1.tolist(), con.geom2.tolist())):
+        tab = hand_mod.contact_table(d) if table is None else table
+        for i, (g1, g2) in enumerate(zip(tab.geom1, tab.geom2)):
             s = 1.0 if g2 in obj else (-1.0 if g1 in obj else 0.0)
             if s != 0.0:
                 mujoco.mj_contactForce(m, d, i, c6)
@@ -374,16 +374,17 @@ def object_contact_forces(h: hand_mod.Hand, d: mujoco.MjData) -> dict:
     return out
 
 
-def object_wrench(h: hand_mod.Hand, d: mujoco.MjData, forces: dict | None = None):
+def object_wrench(h: hand_mod.Hand, d: mujoco.MjData, forces: dict | None = None,
+                  table: hand_mod.ContactTable | None = None):
     """Net contact force (N) and moment about the object's centre of mass (N m) on the object,
-    world frame, from MuJoCo's contact forces (``forces``: :func:`object_contact_forces`, read
-    now if not given; for analysis only, like Fig. 6c's sensor)."""
-    forces = object_contact_forces(h, d) if forces is None else forces
+    world frame, from MuJoCo's contact forces (``forces``: :func:`object_contact_forces`, and
+    ``table``, read now if not given; for analysis only, like Fig. 6c's sensor)."""
+    tab = hand_mod.contact_table(d) if table is None and d.ncon else table
+    forces = object_contact_forces(h, d, tab) if forces is None else forces
     Fx = Fy = Fz = Tx = Ty = Tz = 0.0
     if forces:
         cx, cy, cz = d.xipos[h.object_body].tolist()
-        con = d.contact
-        frames, poss = con.frame.tolist(), con.pos.tolist()
+        frames, poss = tab.frame, tab.pos
         # in Python floats: numpy's per-call cost dominates on 3-vectors
         for i, (s, a, b, c) in forces.items():
             r = frames[i]           # rows: normal, tangent 1, tangent 2
@@ -396,12 +397,12 @@ def object_wrench(h: hand_mod.Hand, d: mujoco.MjData, forces: dict | None = None
     return np.array([Fx, Fy, Fz]), np.array([Tx, Ty, Tz])
 
 
-def _palm_contact(h, d, palm_geom) -> bool:
+def _palm_contact(h, d, palm_geom, table: hand_mod.ContactTable | None = None) -> bool:
     if not d.ncon:
         return False
     obj, _ = h.geom_lookup()
-    con = d.contact
-    for g1, g2, dist in zip(con.geom1.tolist(), con.geom2.tolist(), con.dist.tolist()):
+    tab = hand_mod.contact_table(d) if table is None else table
+    for g1, g2, dist in zip(tab.geom1, tab.geom2, tab.dist):
         if (g1 == palm_geom and g2 in obj) or (g2 == palm_geom and g1 in obj):
             if dist < 0:
                 return True
@@ -573,10 +574,12 @@ class Recorder:
             edges = np.concatenate([[0], np.cumsum(widths)])
             self.slices = [slice(a, b) for a, b in zip(edges[:-1], edges[1:])]
             self.log = np.full((self.n_steps, edges[-1]), np.nan)
-        elif len(groups) != len(self.names) or any(g[0] is not n and g[0] != n for g, n in zip(groups, self.names)):
+        if len(groups) != len(self.names):
             raise ValueError("Recorder.record: the columns differ from the first step's")
         row = self.log[k]
-        for (_, v), sl in zip(groups, self.slices):
+        for (names, v), expected, sl in zip(groups, self.names, self.slices):
+            if names is not expected and names != expected:
+                raise ValueError("Recorder.record: the columns differ from the first step's")
             row[sl] = v
         self.n = k + 1
 
@@ -596,17 +599,19 @@ def contact_readings(h: hand_mod.Hand, d: mujoco.MjData, contacts, slip: np.ndar
     n_c = len(h.fingers)
     fn, cone = np.zeros(n_c), np.zeros(n_c)
     # in Python floats: numpy's per-call cost dominates on 3-vectors
-    wo, vo = _twist(m, d, h.object_body)       # the same for every contact
-    po = d.xpos[h.object_body].tolist()
+    v6 = np.zeros(6)
+    wo, vo = _twist(m, d, h.object_body, v6)       # the same for every contact
+    xpos = d.xpos.tolist()
+    po = xpos[h.object_body]
     for c in contacts:
         kk = h.fingers.index(c.finger)
         _, f0, f1, f2 = forces[c.index]            # contacts were read this step
         fn[kk] = f0
         cone[kk] = math.hypot(f1, f2) / f0 if f0 > 0 else 0.0
         tip = h.tip_bodies[kk]
-        wt, vt = _twist(m, d, tip)
+        wt, vt = _twist(m, d, tip, v6)
         p = c.pos.tolist()
-        v_rel = [a - b for a, b in zip(_point_velocity(wt, vt, d.xpos[tip].tolist(), p),
+        v_rel = [a - b for a, b in zip(_point_velocity(wt, vt, xpos[tip], p),
                                        _point_velocity(wo, vo, po, p))]
         n = c.frame[:, 0].tolist()
         n3 = (n[0], n[1], 0.0) if h.planar else n
@@ -684,9 +689,10 @@ def run(sc: Scenario, progress=None) -> Run:
     for k in range(n_steps):
         t = k * dt
         x_true = h.object_pose(d)
-        contacts = h.contacts(d, require_all=False)
+        table = hand_mod.contact_table(d) if d.ncon else None      # read once, shared this step
+        contacts = h.contacts(d, require_all=False, table=table)
         r, _, _ = ctrl.reference(t)
-        if not dog.sensed(len(contacts), x_true, r, _palm_contact(h, d, palm)):
+        if not dog.sensed(len(contacts), x_true, r, _palm_contact(h, d, palm, table)):
             break
         x_meas, xd_meas = sensing.object_state(x_true, h.object_velocity(d) if ctrl.needs_velocity else None)
         # A fingertip briefly off the object (for less than LOST_CONTACT_S) reads nothing on its
@@ -705,8 +711,8 @@ def run(sc: Scenario, progress=None) -> Run:
         qp_status.append(status)
 
         # -- log (the measured quantities are the simulator's, for analysis only) --------
-        forces = object_contact_forces(h, d)
-        Fw, Tw = object_wrench(h, d, forces)
+        forces = object_contact_forces(h, d, table)
+        Fw, Tw = object_wrench(h, d, forces, table)
         Fm = np.concatenate([Fw[:2], Tw[2:]]) if h.planar else np.concatenate([Fw, Tw])
         fn, cone = contact_readings(h, d, contacts, slip, dt, forces)
         rec.record(k, [(C_T, t), (pose, x_true), (C_REF, r), (wrench, F), (C_FM, Fm), (C_NT, terms.N + dN),

@@ -93,3 +93,24 @@ def test_dual_stage_gets_no_velocity(monkeypatch):
     sim.run(sim.Scenario("dual_stage", duration=0.02))
     sim.run(sim.Scenario("mic", duration=0.02))
     assert seen == {"DualStage": {True}, "MIC": {False}}
+
+
+def test_one_contact_table_a_step_reads_what_each_reader_reads_alone():
+    """The loop reads MuJoCo's contact arrays once a step and shares them; each reader given
+    that table returns exactly what it returns reading the arrays itself (3D hand: more
+    contacts, and a frame with two tangents)."""
+    import mujoco
+    from dexlib import hand as hand_mod
+    for path in (hand_mod.PLANAR_HAND, hand_mod.HAND_3D):
+        h = hand_mod.load(path)
+        d = h.reset()
+        for _ in range(20):
+            mujoco.mj_step(h.model, d)
+        tab = hand_mod.contact_table(d)
+        a, b = h.contacts(d), h.contacts(d, table=tab)
+        assert [(c.finger, c.index, c.dist) for c in a] == [(c.finger, c.index, c.dist) for c in b]
+        assert all(np.array_equal(x.pos, y.pos) and np.array_equal(x.frame, y.frame) for x, y in zip(a, b))
+        forces = sim.object_contact_forces(h, d, tab)
+        assert forces == sim.object_contact_forces(h, d) and len(forces) >= len(a)
+        for w, v in zip(sim.object_wrench(h, d), sim.object_wrench(h, d, forces, tab)):
+            assert np.array_equal(w, v) and np.any(w != 0)
