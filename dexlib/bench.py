@@ -37,6 +37,29 @@ def _median(f, n: int):
     return float(np.median(ts))
 
 
+def machine_reference() -> float:
+    """Seconds, best of 3, of a fixed workload of the closed loop's kind: 3000 steps, each one
+    MuJoCo step of the planar hand holding the object and numpy's per-call work on 2x2..4x4
+    arrays (a solve, four products, a ``tolist``).  Not a target: it says how fast this
+    machine is now, for reading the wall-clock rows, which move with it when the host is
+    loaded (``make bench`` measures it first and last)."""
+    import mujoco
+    from . import hand
+    h = hand.load(hand.PLANAR_HAND)
+    rng = np.random.default_rng(0)
+    A, B, F = rng.normal(size=(4, 4)) + 4 * np.eye(4), rng.normal(size=(4, 3)), rng.normal(size=(2, 2))
+
+    def work():
+        d = h.reset()
+        for _ in range(3000):
+            mujoco.mj_step(h.model, d)
+            X = np.linalg.solve(A, B)
+            M = X.T @ A @ X
+            (F.T @ B[:2]).tolist()
+            (M @ B[0]).tolist()
+    return _timed(work, repeat=3)[0]
+
+
 def closed_loop_benchmarks() -> list[tuple[str, float, int]]:
     """QP (19) (fast and reference), one control step, and a 5 s run, on the planar hand."""
     from . import hand, sim
@@ -100,6 +123,8 @@ def main():
 
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"python {platform.python_version()}")
+    ref_start = machine_reference()
+    print(f"machine reference (a fixed workload of the closed loop's kind, not a target): {ref_start * 1e3:.1f} ms")
     G = lft.load_plant(MODELS / "controllers" / "plant_2d.npz")
     P = pl.generalized_plant(G)
     P = scale_performance(P, 1.0 / nominal_floor(P))   # as dexlib.design.design does
@@ -116,7 +141,7 @@ def main():
     gap = (r.peak_upper - r.peak_lower) / r.peak_upper
     print(f"mussv, planar closed loop, {len(om)} frequencies: {t_mu:.2f} s; peak upper {r.peak_upper:.4f}, "
           f"lower {r.peak_lower:.4f} (gap {100 * gap:.2f}%) on the grid and at w = inf   targets < 5 s, gap < 5%")
-    rows = [("dk_iteration_planar", t_dk, 1), ("mussv_planar_200_freq", t_mu, 2)]
+    rows = [("machine_reference_start", ref_start, 3), ("dk_iteration_planar", t_dk, 1), ("mussv_planar_200_freq", t_mu, 2)]
     t_mu_u, ru = _timed(lambda: mussv(M, f["blk"], om, lower=False), repeat=2)
     print(f"mussv, planar closed loop, {len(om)} frequencies, upper bound only: {t_mu_u:.2f} s "
           f"(peak {ru.peak_upper:.4f})")
@@ -174,6 +199,11 @@ def main():
         else:
             print(f"{name}: median {med * 1e3:.3f} ms over {n}{tgt}")
         rows.append((name, med, n))
+    ref_end = machine_reference()
+    rows.append(("machine_reference_end", ref_end, 3))
+    six = dict((r[0], r[1]) for r in rows)["closed_loop_run_6s_planar"]
+    print(f"machine reference, again: {ref_end * 1e3:.1f} ms (first {ref_start * 1e3:.1f} ms); a 6 s planar run is "
+          f"{six / (0.5 * (ref_start + ref_end)):.2f} machine references")
     import pandas as pd
     from .figures import save_data
     path = save_data(pd.DataFrame(rows, columns=["name", "median_s", "n"]), "bench")
