@@ -7,7 +7,9 @@ certified robstab of K_2d.npz and K_3d.npz under 30 s each; the fast QP
 (19) under 0.1 ms per planar solve; one full control step (nominal terms, K, feedback
 linearization, QP, torque) under 0.2 ms; a 5 s planar closed-loop run, simulation and logging
 included, under 2 s; a 6 s one under 0.5 s, and the planar atlas under 20 min on 2 cores
-(:func:`atlas_benchmarks`; rows ``atlas_runs_per_min_*`` hold seconds per run).
+(:func:`atlas_benchmarks`; rows ``atlas_runs_per_min_*`` hold seconds per run).  Rows
+``machine_reference_start`` and ``_end`` time a fixed workload (:func:`machine_reference`) at
+both ends: the host is shared, and every wall-clock row moves with its load.
 """
 from __future__ import annotations
 
