@@ -21,7 +21,10 @@ import math
 
 import mujoco
 import numpy as np
-from numpy.linalg import _umath_linalg      # np.linalg.solve's own gufunc (numpy is pinned)
+try:        # np.linalg.solve's own gufunc, a private module (numpy is pinned in environment.txt)
+    from numpy.linalg import _umath_linalg
+except ImportError:        # another numpy: fast_solve falls back to np.linalg.solve
+    _umath_linalg = None
 
 from .hand import Hand, Q_euler, euler_zyx_to_R
 
@@ -191,6 +194,8 @@ def fast_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     numpy.linalg.LinAlgError
         When ``a`` is singular.
     """
+    if _umath_linalg is None:
+        return np.linalg.solve(a, b)
     with np.errstate(all="ignore"):
         x = _umath_linalg.solve(a, b, signature="dd->d")
     if not math.isfinite(x.sum()):

@@ -378,7 +378,8 @@ def object_wrench(h: hand_mod.Hand, d: mujoco.MjData, forces: dict | None = None
                   table: hand_mod.ContactTable | None = None):
     """Net contact force (N) and moment about the object's centre of mass (N m) on the object,
     world frame, from MuJoCo's contact forces (``forces``: :func:`object_contact_forces`, and
-    ``table``, read now if not given; for analysis only, like Fig. 6c's sensor)."""
+    ``table``, both of the state now in ``d``, read now if not given; for analysis only, like
+    Fig. 6c's sensor)."""
     tab = hand_mod.contact_table(d) if table is None and d.ncon else table
     forces = object_contact_forces(h, d, tab) if forces is None else forces
     Fx = Fy = Fz = Tx = Ty = Tz = 0.0
@@ -533,8 +534,8 @@ class Watchdog:
 
     def commanded(self, F, terms_finite: bool) -> bool:
         """A wrench or grasp terms that are not finite (``terms_finite``: whether the grasp
-        terms are, checked once when they were computed)."""
-        return True if terms_finite and _all_finite(F) else self.stop("nan")
+        terms are, checked once when they were computed; anything but ``True`` stops)."""
+        return True if terms_finite is True and _all_finite(F) else self.stop("nan")
 
     def actuated(self, qp_status: str, saturated: bool) -> bool:
         """After the step is logged: too many failed QPs in a row, or a torque held at its limit."""
@@ -592,8 +593,8 @@ def contact_readings(h: hand_mod.Hand, d: mujoco.MjData, contacts, slip: np.ndar
                      forces: dict | None = None):
     """Per fingertip: normal force (N), friction use |f_t| / f_n, and ``slip`` (m) advanced by
     this step's tangential velocity of the tip's material point relative to the object's at
-    the contact (so rolling is not slip).  ``forces``: :func:`object_contact_forces`, read now
-    if not given.  For analysis only, like Fig. 6c's sensor."""
+    the contact (so rolling is not slip).  ``forces``: :func:`object_contact_forces` of the
+    state now in ``d``, read now if not given.  For analysis only, like Fig. 6c's sensor."""
     m = h.model
     forces = object_contact_forces(h, d) if forces is None else forces
     n_c = len(h.fingers)

@@ -169,9 +169,28 @@ def test_fast_solve_is_numpys_solve_bit_for_bit(rng):
     for _ in range(200):
         a, b = rng.normal(size=(4, 4)), rng.normal(size=(3, 4)).T     # b as the loop's G.T
         assert np.array_equal(fast_solve(a, b), np.linalg.solve(a, b))
-    a[:, 3] = a[:, 0]
+    a[:, 3] = 0.0          # exactly singular (a copied column need not be, in floating point)
     with pytest.raises(np.linalg.LinAlgError):
         fast_solve(a, b)
+
+
+def test_nominal_terms_with_index_arrays_match_the_slices(any_hand):
+    """Both shipped hands have contiguous dofs (the views); a hand whose indices are arrays
+    (numpy's fancy-index copies) gets the same terms, bit for bit."""
+    from dexlib.dynamics import NominalModel
+    h = any_hand
+    d = h.reset()
+    q, x, contacts = d.qpos[h.hand_qpos].copy(), h.object_pose(d), h.contacts(d)
+    fast = NominalModel(h).terms(q, x, contacts)
+    import copy
+    g = copy.copy(h)
+    g.hand_dofs_ix, g.hand_qpos_ix = g.hand_dofs, g.hand_qpos
+    g.object_dofs_ix, g.object_qpos_ix = g.object_dofs, g.object_qpos
+    nom = NominalModel(g)
+    assert nom._M_h is None and nom._N_h is None
+    slow = nom.terms(q, x, contacts)
+    for name in ("J_h", "G", "M", "N"):
+        assert np.array_equal(getattr(fast, name), getattr(slow, name)), name
 
 
 def test_contiguous_index_is_the_same_entries():

@@ -114,3 +114,9 @@ def test_one_contact_table_a_step_reads_what_each_reader_reads_alone():
         assert forces == sim.object_contact_forces(h, d) and len(forces) >= len(a)
         for w, v in zip(sim.object_wrench(h, d), sim.object_wrench(h, d, forces, tab)):
             assert np.array_equal(w, v) and np.any(w != 0)
+        s1, s2 = np.zeros(len(h.fingers)), np.zeros(len(h.fingers))
+        r1 = sim.contact_readings(h, d, a, s1, 0.002)
+        r2 = sim.contact_readings(h, d, b, s2, 0.002, forces)
+        assert all(np.array_equal(u, v) for u, v in zip(r1 + (s1,), r2 + (s2,))) and np.all(r1[0] > 0)
+        palm = mujoco.mj_name2id(h.model, mujoco.mjtObj.mjOBJ_GEOM, "palm")
+        assert sim._palm_contact(h, d, palm) == sim._palm_contact(h, d, palm, tab)
