@@ -326,11 +326,8 @@ class NominalModel:
         self._grav = np.zeros(hand.model.nv)
         self._qpos, self._qvel = self.data.qpos, self.data.qvel    # views on MjData's buffers
         hd = hand.hand_dofs_ix
-        # M_h and N_h as views on what mj_fullM and mj_rne write, where the hand's dofs are
-        # contiguous (else copies, each step)
+        # M_h as a view on what mj_fullM writes where the hand's dofs are contiguous (else a copy)
         self._hand_block = (hd, hd) if isinstance(hd, slice) else np.ix_(hand.hand_dofs, hand.hand_dofs)
-        self._M_h = self._Mfull[self._hand_block] if isinstance(hd, slice) else None
-        self._N_h = self._grav[hd] if isinstance(hd, slice) else None
         self._springs = bool(np.any(hand.model.jnt_stiffness[hand.model.dof_jntid[hand.hand_dofs]]))
 
     def object_terms(self, x_o):
@@ -365,8 +362,8 @@ class NominalModel:
             raise ValueError("J_h is singular at this state (a finger at a kinematic singularity)")
         mujoco.mj_fullM(m, d, self._Mfull)
         mujoco.mj_rne(m, d, 0, self._grav)
-        M_h = self._Mfull[self._hand_block] if self._M_h is None else self._M_h
-        N_h = self._grav[h.hand_dofs] if self._N_h is None else self._N_h
+        M_h = self._Mfull[self._hand_block]
+        N_h = self._grav[h.hand_dofs_ix]
         if self._springs:
             N_h = N_h - hand_spring_torque(h, d)
         M_o, N_o = self.object_terms(x_o)

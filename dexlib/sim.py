@@ -513,6 +513,7 @@ class Watchdog:
         self.dt, self.n_c, self.nt = dt, n_c, nt
         self.lost = self.sat = self.qp_bad = 0
         self.status = "ok"
+        self._terms, self._terms_finite = None, False     # the last grasp terms checked
 
     def stop(self, status: str) -> bool:
         """End the run with ``status``; returns False (the run does not go on)."""
@@ -532,10 +533,12 @@ class Watchdog:
             return self.stop("dropped")
         return self.stop("hit_palm") if palm_hit else True
 
-    def commanded(self, F, terms_finite: bool) -> bool:
-        """A wrench or grasp terms that are not finite (``terms_finite``: whether the grasp
-        terms are, checked once when they were computed; anything but ``True`` stops)."""
-        return True if terms_finite is True and _all_finite(F) else self.stop("nan")
+    def commanded(self, F, terms) -> bool:
+        """A wrench or grasp terms that are not finite (the terms checked once, when they are
+        new: the loop keeps them while a fingertip is off the object)."""
+        if terms is not self._terms:
+            self._terms, self._terms_finite = terms, _all_finite(terms.G, terms.J_h)
+        return True if self._terms_finite and _all_finite(F) else self.stop("nan")
 
     def actuated(self, qp_status: str, saturated: bool) -> bool:
         """After the step is logged: too many failed QPs in a row, or a torque held at its limit."""
@@ -674,7 +677,6 @@ def run(sc: Scenario, progress=None) -> Run:
     contacts = h.contacts(d)
     hq = h.hand_qpos_ix
     terms = nom.terms(d.qpos[hq], h.object_pose(d), contacts)
-    terms_finite = _all_finite(terms.G, terms.J_h)
     ctrl = make_controller(sc, nom, terms, dt)
     ctrl.reset(h.object_pose(d))
     sensing, act = Sensing(sc, h), Actuation(sc, h, terms)
@@ -704,9 +706,8 @@ def run(sc: Scenario, progress=None) -> Run:
             except ValueError:
                 dog.stop("singular")
                 break
-            terms_finite = _all_finite(terms.G, terms.J_h)
         F = ctrl.step(t, Measurement(t, x_meas, d.qpos[hq].copy(), contacts, xd_meas), terms)
-        if not dog.commanded(F, terms_finite):
+        if not dog.commanded(F, terms):
             break
         status, is_sat = act.torques(F, terms, d)
         qp_status.append(status)

@@ -187,7 +187,7 @@ def test_nominal_terms_with_index_arrays_match_the_slices(any_hand):
     g.hand_dofs_ix, g.hand_qpos_ix = g.hand_dofs, g.hand_qpos
     g.object_dofs_ix, g.object_qpos_ix = g.object_dofs, g.object_qpos
     nom = NominalModel(g)
-    assert nom._M_h is None and nom._N_h is None
+    assert not any(isinstance(ix, slice) for ix in nom._hand_block + (g.hand_dofs_ix, g.object_qpos_ix))
     slow = nom.terms(q, x, contacts)
     for name in ("J_h", "G", "M", "N"):
         assert np.array_equal(getattr(fast, name), getattr(slow, name)), name
