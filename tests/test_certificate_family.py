@@ -102,7 +102,7 @@ def test_guardian_certificate_never_claims_an_unstable_box():
         assert hurwitz.applicable(M, blocks)
         f = hurwitz.fit(M, blocks, centre - radius, centre + radius)
         signs = np.sign(hurwitz.guardians(M, blocks, centre))
-        ok, _ = hurwitz.certify_box(f, centre - radius, centre + radius, signs, max_boxes=200)
+        ok = hurwitz.certify_box(f, centre - radius, centre + radius, signs, max_boxes=200).proved
         truth = parabola_box_stable(c, t0, centre, radius, decoy)
         stable += truth
         if ok and not truth:
@@ -124,4 +124,6 @@ def test_window_strictly_inside_the_box_is_certified_within_5_percent(case):
                                   window_margin((0.45, -0.3, 0.2), (0.05, 0.1, 0.1)))}[case]
     r = robstab(loop())
     assert r.certified and 0.95 * truth <= r.lower <= truth <= r.upper * (1 + 1e-9), str(r)
-    assert r.upper == pytest.approx(truth, rel=1e-6)
+    # the guardians close the bracket to robstab's tol (1 %) without the direction search's
+    # local refinement, so the upper bound is an actual Delta within 1 % of the truth
+    assert r.upper <= truth * 1.01 and r.gap <= 1.01 + 1e-9, str(r)

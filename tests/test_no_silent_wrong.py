@@ -43,7 +43,14 @@ def test_robstab_same_answer_on_a_ten_times_slower_clock(name, monkeypatch):
 def test_hang_guard_raises_instead_of_weakening():
     """A hang guard that runs out raises a named TimeoutError, never returns a weaker
     answer; and it is honoured within 10% of its limit."""
-    M, blk, _ = CASES["sliver"]()
+    # the saved planar design's loop: 50 states, too many for the guardians, so the cover and
+    # the branch and bound run (about 15 s)
+    from dexlib import MODELS
+    from dexlib.design import uncertainty_loop
+    from dexlib.robust import load_controller
+    f = load_controller(MODELS / "controllers" / "K_2d.npz")
+    M = uncertainty_loop(f["P"], f["K"], {k: f[k] for k in ("nw", "nd", "nu", "nz", "ne", "ny")})
+    blk = f["blk"]
     limit = 5.0
     t0 = time.perf_counter()
     with pytest.raises(ComputationTimeout, match="robstab did not finish within its 5 s"):

@@ -16,13 +16,18 @@ every w, so the loop w = Delta z is stable for every Delta in the structure with
 ||Delta|| <= 1 / beta (M stable, small-mu theorem).
 
 What is certified, and what is not: the bound is proven in floating point, not in interval
-arithmetic.  An eigenvalue of the Hamiltonian within 1e-8 (relative) of the imaginary axis
-is a crossing; one between 1e-8 and 1e-5 of it is a crossing unless its distance exceeds 10
+arithmetic.  Each Hamiltonian is built for the congruent, D-normalized problem (so that a D_i
+near 0 does not make Phi(inf) nearly singular), and its computed spectrum must be symmetric
+about the imaginary axis, as the true one is; a spectrum that is not (a scaling with G / D of
+1e12 gives one) proves no interval.  An eigenvalue within 1e-8 (relative) of the axis, or
+within the rounding split of a double eigenvalue (10 sqrt(eps ||H|| |lambda|)), is a
+crossing; one between 1e-8 and 1e-5 of it is a crossing unless its distance exceeds 10
 times its first-order error bound (condition number x eps x ||H||, see :func:`crossings`);
 one farther away is not.  A false crossing only shortens an interval.  Each interval ends
 that error bound (at least ``POSITION_RTOL``) before its crossing and is also sampled at
-interior points.  First-order perturbation bounds are estimates, not proofs; the safety
-factor (``crossings(safety=10)``) is what stands between them and a missed crossing.
+interior points.  First-order perturbation bounds and the symmetry check are estimates, not
+proofs; the safety factor (``crossings(safety=10)``) is what stands between them and a
+missed crossing.
 
 Every budget is a count (intervals, scaling optimizations per interval), so the answer does
 not depend on the machine's speed; a ``timeout`` only guards against a hang, and raises.
@@ -59,16 +64,29 @@ def crossings(sys: ct.StateSpace, Dz, Dw, G, beta, safety: float = 10.0, with_er
 
     With Psi's realization (A, B; Q, S, R), its zeros are the eigenvalues of
     H = [[A - B R^-1 S^H, -B R^-1 B^H], [-Q + S R^-1 S^H, -(A - B R^-1 S^H)^H]].
-    An eigenvalue within 1e-8 (relative, beyond a floor of 1e-12 ||H||) of the imaginary axis
-    is a crossing.  One between 1e-8 and 1e-5 of it is a crossing unless it lies provably off
-    the axis: its real part must exceed ``safety`` times its first-order error bound, kappa
-    eps ||H|| (kappa its condition number, from the left and right eigenvectors).  A thin
-    window where Phi turns indefinite has two crossings close together: rounding makes them
-    a complex pair a little off the axis, but then kappa is large (a nearly defective pair),
-    and the pair is kept.  A well-conditioned eigenvalue off the axis (a lightly damped mode
-    of M puts them there) is dropped.  Eigenvalues farther than 1e-5 from the axis are not
-    crossings (first-order bounds there are too pessimistic to use: on the paper's plants
-    they exceed the slow weight poles themselves).
+    The Hamiltonian is built for the congruent problem D_w^-1/2 Phi D_w^-1/2 (the system
+    D_z^1/2 M D_w^-1/2, D = I and G' = D_w^-1/2 G D_z^-1/2: the same crossings), so that a
+    scaling with a D_i near 0 does not make R nearly singular.
+
+    Before any eigenvalue is read, the computed spectrum must be symmetric about the
+    imaginary axis, as the eigenvalues of H are (lambda, -conj(lambda) in pairs): each needs a
+    mirror image within 1e-5 of its modulus plus 100 eps ||H||.  When it has none, the
+    eigenvalues are not accurate enough to locate crossings (a scaling with G / D of 1e12
+    gives such an H: its norm 6e12, its small eigenvalues, the crossings among them, lost in
+    rounding), and a ValueError says so: the caller then proves no interval with this
+    scaling.  The check is a posteriori, not a proof; it is what catches a Hamiltonian too
+    badly scaled for its eigenvalues to mean anything.
+
+    Then an eigenvalue within 1e-8 (relative, beyond a floor of 1e-12 ||H||) of the imaginary
+    axis is a crossing; so is one within 10 sqrt(eps ||H|| |lambda|) of it (the split of a
+    double eigenvalue on the axis by rounding: a thin window where Phi turns indefinite has
+    two crossings close together, which rounding turns into a complex pair a little off the
+    axis); and so is one between 1e-8 and 1e-5 of it unless its real part exceeds ``safety``
+    times its first-order error bound, kappa eps ||H|| (kappa its condition number, from the
+    left and right eigenvectors).  A well-conditioned eigenvalue off the axis (a lightly
+    damped mode of M puts them there) is not a crossing, nor is one farther than 1e-5 from it
+    (a cluster of repeated weight poles has a huge kappa, and first-order bounds there say
+    nothing).
 
     Returns
     -------
@@ -79,16 +97,23 @@ def crossings(sys: ct.StateSpace, Dz, Dw, G, beta, safety: float = 10.0, with_er
     Raises
     ------
     ValueError
-        When R = Phi(inf) is singular (then no Hamiltonian exists).
+        When R = Phi(inf) is singular (then no Hamiltonian exists), or when the computed
+        spectrum of H is not symmetric about the imaginary axis.
     """
     A, B, C, D = (np.asarray(X, float) for X in (sys.A, sys.B, sys.C, sys.D))
-    Gh = G.conj().T
-    R = D.T @ Dz @ D + 1j * (G @ D - D.T @ Gh) - beta ** 2 * Dw
-    R = 0.5 * (R + R.conj().T)
     if A.shape[0] == 0:
         return (np.zeros(0), np.zeros(0)) if with_error else np.zeros(0)
-    S = C.T @ (Dz @ D - 1j * Gh)
-    Q = C.T @ Dz @ C
+    dz, dw = np.real(np.diag(Dz)), np.real(np.diag(Dw))
+    if not (np.allclose(Dz, np.diag(dz)) and np.allclose(Dw, np.diag(dw))):
+        raise ValueError("crossings: D_z and D_w must be diagonal (scalar D scalings)")
+    sz, sw = np.sqrt(dz), 1.0 / np.sqrt(dw)
+    B, C, D = B * sw[None, :], C * sz[:, None], D * sz[:, None] * sw[None, :]
+    G = np.asarray(G, complex) * sw[:, None] / sz[None, :]
+    Gh = G.conj().T
+    R = D.T @ D + 1j * (G @ D - D.T @ Gh) - beta ** 2 * np.eye(D.shape[1])
+    R = 0.5 * (R + R.conj().T)
+    S = C.T @ (D - 1j * Gh)
+    Q = C.T @ C
     try:
         RiSh = np.linalg.solve(R, S.conj().T)
         RiBh = np.linalg.solve(R, B.T)
@@ -105,19 +130,33 @@ def crossings(sys: ct.StateSpace, Dz, Dw, G, beta, safety: float = 10.0, with_er
     yx = np.abs(np.einsum("ij,ij->j", yl.conj(), xr))
     yx /= np.linalg.norm(yl, axis=0) * np.linalg.norm(xr, axis=0)
     kappa = 1.0 / np.maximum(yx, np.finfo(float).tiny)
-    err = safety * kappa * np.finfo(float).eps * nH
+    eps = np.finfo(float).eps
+    err = safety * kappa * eps * nH
+    _check_symmetric(ev, nH)
     floor = 1e-12 * nH
     dist = np.abs(ev.real) - floor
-    # on the axis to rounding: a crossing.  Near it (up to 1e-5 relative): a crossing unless
-    # provably off the axis by its error bound.  Farther: not a crossing.
-    keep = (dist <= 1e-8 * np.abs(ev)) | ((dist <= 1e-5 * np.abs(ev)) & (np.abs(ev.real) <= err))
+    split = safety * np.sqrt(eps * nH * np.abs(ev))
+    keep = ((dist <= 1e-8 * np.abs(ev)) | (np.abs(ev.real) <= split)
+            | ((dist <= 1e-5 * np.abs(ev)) & (np.abs(ev.real) <= err)))
     # position error of a crossing: its first-order bound, at most the 1e-5 that admitted it
     # (the absolute floor, eps ||H||, is dominated by H's huge eigenvalues where Phi(inf) is
-    # nearly singular and says little about the small ones)
-    err = np.minimum(err, 1e-5 * np.abs(ev))
+    # nearly singular and says little about the small ones), and at least its distance to
+    # the axis (where on the axis it really lies is known no better than that)
+    err = np.maximum(np.minimum(err, 1e-5 * np.abs(ev)), np.abs(ev.real))
     order = np.argsort(ev.imag[keep])
     w, e = ev.imag[keep][order], err[keep][order]
     return (w, e) if with_error else w
+
+
+def _check_symmetric(ev, nH):
+    """Refuse a computed Hamiltonian spectrum that is not symmetric about the imaginary axis:
+    each eigenvalue needs a mirror image -conj(lambda) among the computed ones within 1e-5 of
+    its modulus (the accuracy :func:`crossings` needs: it reads no eigenvalue farther than
+    that from the axis) plus 100 eps ||H||."""
+    gap = np.abs(ev[:, None] + ev.conj()[None, :]).min(axis=1)
+    if np.any(gap > 1e-5 * np.abs(ev) + 100 * np.finfo(float).eps * nH):
+        raise ValueError("the Hamiltonian's computed spectrum is not symmetric about the imaginary "
+                         "axis: its eigenvalues are too inaccurate to locate crossings")
 
 
 def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: float | None = None,

@@ -189,3 +189,76 @@ def window_margin(centre, semi_axes) -> float:
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if meets(mid) else (mid, hi)
     return hi
+
+
+def companion_sliver(c: float = 1000.0, t0: float = 0.35, zeta: float = 1e-3, w0: float = 10.0,
+                     k_decoy: float | None = 1.1):
+    """The structure of ``robstab_sliver_decoy.npz``: four non-repeated real scalars, each
+    entering the last row of a companion form once (rank one, affine), whose thin sliver of
+    instability comes from the Hurwitz determinant, not from a square in the LFT.
+
+    Block 1 (d1, d2): (s + 1)(s^2 + 2 zeta w0 s + w0^2) with its coefficients a_0, a_1, a_2
+    moved affinely by d1 and d2 so that the Hurwitz determinant a_2 a_1 - a_0 is
+    g1 (1 + c (d2 - t0)^2 - d1): unstable beyond a parabola of curvature ``c`` whose apex
+    (1, t0) lies inside the face d1 = +k.  Block 2 (d3, d4), with ``k_decoy``: the
+    well-damped (s + 1)(s^2 + 1.2 s + 4), d3 on a_2 and d4 on a_1, whose Hurwitz
+    determinant (2.2 + d3)(5.2 + gamma d4) - 4 vanishes first at the vertex
+    d3 = d4 = -k_decoy.  With the defaults this is the shared case itself.
+
+    Returns
+    -------
+    M : control.StateSpace
+    blk : list
+        [[-1, 0]] per scalar: 2 without the decoy, 4 with it.
+    margin : float
+        The exact margin, from the Hurwitz conditions (cubics: a_0, a_1, a_2 > 0 and
+        a_2 a_1 > a_0): the smallest of 1 (the apex, for |t0| < 1), each coefficient's zero
+        over the box, and ``k_decoy``.
+    witness : ndarray
+        A point at 1.001 ``margin`` (the apex, a coefficient's zero or the decoy's vertex)
+        where the loop is unstable.
+
+    Examples
+    --------
+    >>> from dexlib.robust import spectral_abscissa
+    >>> M, blk, k, w = companion_sliver(k_decoy=None)
+    >>> round(k, 6), spectral_abscissa(M, np.diag(w)) > 0
+    (1.0, True)
+    """
+    if abs(t0) >= 1:
+        raise ValueError(f"companion_sliver: the apex t0 = {t0} must lie inside the face (|t0| < 1)")
+    a2, a1, a0 = 1 + 2 * zeta * w0, w0 ** 2 + 2 * zeta * w0, w0 ** 2
+    g1 = (a2 * a1 - a0) / (1 + c * t0 ** 2)
+    # a = a_nom + d1 (g1, 0, 0) + d2 (v0, v1, v2): v1 v2 = g1 c gives the square, v0 the apex
+    v2 = np.sqrt(g1 * c * a2 / a1)
+    v1 = v2 * a1 / a2
+    v0 = a2 * v1 + a1 * v2 + 2 * g1 * c * t0
+    A = np.zeros((3, 3))
+    A[0, 1] = A[1, 2] = 1.0
+    A[2] = [-a0, -a1, -a2]
+    B = np.zeros((3, 2))
+    B[2] = 1.0
+    C = -np.array([[g1, 0.0, 0.0], [v0, v1, v2]])
+    zeros = [a0 / (g1 + abs(v0)), a1 / v1, a2 / v2]
+    margin = min([1.0] + zeros)
+    i = int(np.argmin(zeros))
+    if margin == 1.0:
+        witness = [1.001, t0]
+    elif i == 0:
+        witness = list(-1.001 * margin * np.sign([g1, v0]))
+    else:
+        witness = [0.0, -1.001 * margin]
+    M = ct.ss(A, B, C, np.zeros((2, 2)))
+    if k_decoy is not None:
+        gamma = (5.2 - 4 / (2.2 - k_decoy)) / k_decoy
+        Ad = np.zeros((3, 3))
+        Ad[0, 1] = Ad[1, 2] = 1.0
+        Ad[2] = [-4.0, -5.2, -2.2]
+        Cd = np.zeros((2, 3))
+        Cd[0, 2], Cd[1, 1] = -1.0, -gamma
+        M = ct.append(M, ct.ss(Ad, B.copy(), Cd, np.zeros((2, 2))))
+        if k_decoy < margin:
+            witness = [0.0, 0.0]
+        margin = min(margin, k_decoy)
+        witness = witness + ([-1.001 * k_decoy] * 2 if margin == k_decoy else [0.0, 0.0])
+    return M, [[-1, 0]] * len(witness), float(margin), np.array(witness, float)

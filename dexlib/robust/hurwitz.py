@@ -25,6 +25,7 @@ from math import comb
 import numpy as np
 
 from . import blocks as bl
+from .interconnect import spectral_abscissa
 
 
 def hurwitz_determinant(a: np.ndarray) -> float:
@@ -162,22 +163,34 @@ def _restrict(b: np.ndarray, t0, t1) -> np.ndarray:
     return b
 
 
-def certify_box(f: Fit, lo, hi, signs, max_boxes: int = 2000, rel_tol: float = 1e-9) -> tuple:
+@dataclass
+class BoxVerdict:
+    """What :func:`certify_box` returns."""
+
+    proved: bool                  #: every guardian keeps its sign on the whole box
+    boxes: int                    #: sub-boxes examined
+    corner: np.ndarray | None = None   #: a point of the box where a guardian has the wrong sign
+
+
+def certify_box(f: Fit, lo, hi, signs, max_boxes: int = 2000, rel_tol: float = 1e-9) -> BoxVerdict:
     """Prove that every guardian keeps the sign ``signs`` (its sign at a stable point) on the
-    box lo..hi inside the fit's box, subdividing at most ``max_boxes`` times.  Returns
-    (proved: bool, boxes used)."""
+    box lo..hi inside the fit's box, subdividing at most ``max_boxes`` times.
+
+    A corner coefficient of a sub-box is the guardian's value at that corner: when one has the
+    wrong sign, no proof is possible, and that corner (in delta coordinates) is returned, a
+    candidate destabilizing point for the caller to confirm by eigenvalues."""
     span = f.hi - f.lo
     t0, t1 = (np.asarray(lo) - f.lo) / span, (np.asarray(hi) - f.lo) / span
     if np.any(t0 < -1e-12) or np.any(t1 > 1 + 1e-12):
         raise ValueError("certify_box: the box is not inside the fitted box")
     t0, t1 = np.clip(t0, 0, 1), np.clip(t1, 0, 1)
     margin = rel_tol * f.scale + 10 * f.residual * f.scale
-    heap = [(0.0, 0, [_restrict(b, t0, t1) for b in f.coeffs])]
+    heap = [(0.0, 0, [_restrict(b, t0, t1) for b in f.coeffs], t0, t1)]
     used = 0
     while heap:
         if used >= max_boxes:
-            return False, used
-        _, _, cs = heapq.heappop(heap)
+            return BoxVerdict(False, used)
+        _, _, cs, u0, u1 = heapq.heappop(heap)
         used += 1
         worst, worst_g = np.inf, None
         for g, b in enumerate(cs):
@@ -186,17 +199,23 @@ def certify_box(f: Fit, lo, hi, signs, max_boxes: int = 2000, rel_tol: float = 1
                 worst, worst_g = m, g
         if worst > 0:
             continue
-        # a corner coefficient of the wrong sign is a value of the polynomial: no proof possible
         b = cs[worst_g]
-        corners = [b[tuple(c)] for c in product(*[(0, -1)] * b.ndim)]
-        if min(signs[worst_g] * v for v in corners) <= 0:
-            return False, used
+        for c in product(*[(0, -1)] * b.ndim):
+            if signs[worst_g] * b[tuple(c)] <= 0:
+                t = np.where(np.array(c) == 0, u0, u1)
+                return BoxVerdict(False, used, f.lo + t * span)
         # split the axis along which the failing guardian's coefficients vary most
         ax = int(np.argmax([np.ptp(signs[worst_g] * b, axis=i).max() for i in range(b.ndim)])) if b.ndim > 1 else 0
         halves = [_split(c, ax) for c in cs]
+        mid = 0.5 * (u0[ax] + u1[ax])
         for side in (0, 1):
-            heapq.heappush(heap, (worst, used * 2 + side, [h[side] for h in halves]))
-    return True, used
+            v0, v1 = u0.copy(), u1.copy()
+            if side == 0:
+                v1[ax] = mid
+            else:
+                v0[ax] = mid
+            heapq.heappush(heap, (worst, used * 2 + side, [h[side] for h in halves], v0, v1))
+    return BoxVerdict(True, used)
 
 
 def applicable(M, blocks, max_points: int = 4000) -> bool:
@@ -208,25 +227,51 @@ def applicable(M, blocks, max_points: int = 4000) -> bool:
     return max(deg) <= 24 and int(np.prod([d + 1 for d in deg])) <= max_points
 
 
+@dataclass
+class HurwitzMargin:
+    """What :func:`margin_lower` returns."""
+
+    lower: float                  #: the box lower [-1, 1]^n is proven stable
+    boxes: int                    #: sub-boxes examined, all levels together
+    residual: float               #: the guardians' fit residual (relative)
+    witness: np.ndarray | None = None   #: an unstable point (eigenvalues confirm it), or None
+
+    @property
+    def witness_norm(self) -> float:
+        """||witness||_inf (inf without one): an upper bound on the margin."""
+        return float(np.abs(self.witness).max()) if self.witness is not None else np.inf
+
+
 def margin_lower(M, blocks, k_lo: float, k_hi: float, tol: float = 0.01, max_boxes: int = 4000,
-                 guard=None) -> tuple:
+                 guard=None) -> HurwitzMargin:
     """The largest k in [k_lo, k_hi] (to a factor 1 + tol) with the box k [-1, 1]^n proven
-    stable by the guardians; k_lo itself is returned when nothing above it is proven.  Returns
-    (k, boxes used, fit residual)."""
+    stable by the guardians; k_lo itself is returned when nothing above it is proven.
+
+    A box that fails at a corner where a guardian has the wrong sign gives a candidate
+    destabilizing point; one that eigenvalues confirm unstable (or ill-posed) is kept as
+    ``witness``, and the search continues below its norm, which bounds the margin above."""
     nb = len(blocks)
     f = fit(M, blocks, -np.full(nb, k_hi), np.full(nb, k_hi))
     if f.residual > 1e-7:
-        return k_lo, 0, f.residual
+        return HurwitzMargin(k_lo, 0, f.residual)
     g0 = guardians(M, blocks, np.zeros(nb))
     signs = np.sign(g0)
     if np.any(signs == 0):
-        return k_lo, 0, f.residual
-    lo, hi, used = k_lo, k_hi, 0
+        return HurwitzMargin(k_lo, 0, f.residual)
+    lo, hi, used, witness = k_lo, k_hi, 0, None
     while (lo <= 0 or hi / lo > 1 + tol) and used < max_boxes:
         if guard is not None:
             guard.check()
         k = np.sqrt(lo * hi) if lo > 0 else hi / 2
-        ok, n = certify_box(f, -np.full(nb, k), np.full(nb, k), signs, max_boxes=max_boxes - used)
-        used += n
-        lo, hi = (k, hi) if ok else (lo, k)
-    return lo, used, f.residual
+        v = certify_box(f, -np.full(nb, k), np.full(nb, k), signs, max_boxes=max_boxes - used)
+        used += v.boxes
+        if v.proved:
+            lo = k
+            continue
+        hi = k
+        if v.corner is not None and spectral_abscissa(M, bl.assemble(blocks, v.corner).real) >= 0:
+            norm = float(np.abs(v.corner).max())
+            if witness is None or norm < np.abs(witness).max():
+                witness = v.corner
+            hi = max(min(hi, norm), lo)
+    return HurwitzMargin(lo, used, f.residual, witness)

@@ -53,3 +53,38 @@ def lft_lower(P: ct.StateSpace, K: ct.StateSpace, ny: int, nu: int) -> ct.StateS
     Ccl = np.hstack([C1 + D12 @ Dk @ Xi @ C2, D12 @ Yi @ Ck])
     Dcl = D11 + D12 @ Dk @ Xi @ D21
     return ct.ss(Acl, Bcl, Ccl, Dcl)
+
+
+def close_upper(M: ct.StateSpace, Delta) -> ct.StateSpace:
+    """The state matrix of F_u(M, Delta) as a system with no inputs or outputs: the loop
+    w = Delta z closed around z = M w (for stability checks).
+
+    Raises
+    ------
+    ValueError
+        When I - D Delta is singular (the loop is ill-posed).
+    """
+    Delta = np.asarray(Delta)
+    A, B, C, D = (np.asarray(X, float) for X in (M.A, M.B, M.C, M.D))
+    X = np.eye(D.shape[0]) - D @ Delta
+    if np.linalg.cond(X) > 1e12:
+        raise ValueError("I - D Delta is singular: the loop is ill-posed for this Delta")
+    Acl = A + B @ Delta @ np.linalg.solve(X, C)
+    return Acl
+
+
+def spectral_abscissa(M: ct.StateSpace, Delta) -> float:
+    """Largest real part of the closed loop's poles for a constant Delta (inf if ill-posed;
+    -inf for a well-posed loop without states, which has no poles).
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> spectral_abscissa(ct.ss(ct.tf([2.0], [1.0, 1.0])), [[0.25]])
+    -0.5
+    """
+    try:
+        Acl = close_upper(M, Delta)
+    except ValueError:
+        return np.inf
+    return float(np.linalg.eigvals(Acl).real.max()) if Acl.size else -np.inf

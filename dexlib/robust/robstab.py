@@ -18,7 +18,7 @@ import numpy as np
 from . import blocks as bl, hurwitz
 from .budget import as_deadline, require_count
 from .certify import certified_upper
-from .interconnect import as_statespace
+from .interconnect import as_statespace, close_upper, spectral_abscissa
 from .mu import FrequencyResponse, MuResult, _lower, _Perturbation, mussv
 
 
@@ -38,7 +38,7 @@ class RobstabResult:
     upper: float                  #: margin upper bound: a Delta of that size destabilizes
     critical_frequency: float     #: rad/s where ``delta`` destabilizes (inf: loss of well-posedness)
     delta: np.ndarray | None      #: the destabilizing perturbation (||delta|| = upper)
-    mu: MuResult                  #: the grid mu bounds the search started from
+    mu: MuResult | None           #: the grid mu bounds the search started from (None: no grid was needed)
     certified: bool = False       #: ``lower`` is proven over all frequencies (and every sub-box)
     boxes: int = 1                #: parameter boxes the branch and bound certified or split
     intervals: int = 0            #: frequency intervals of the whole-box certificate
@@ -71,6 +71,11 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
       lower.  For real structures a branch and bound raises it: the box lower * [-1, 1]^n is
       split until each sub-box, recentred, is proven stable the same way.  Without a
       certificate within ``max_intervals``, ``lower`` is 0 and ``certified`` False.
+    - For a few real parameters and states (:func:`dexlib.robust.hurwitz.applicable`), the
+      guardians of the characteristic polynomial (:mod:`dexlib.robust.hurwitz`) come first,
+      without a frequency grid: they prove boxes stable, and a box they refuse at a corner
+      where a guardian has the wrong sign is a destabilizing point, which lowers ``upper``.
+      Their bracket is returned as it is, closed to ``tol`` or not (``mu`` is then None).
     - ``upper`` is found: an actual Delta (``delta``) with ||Delta|| = upper that puts a
       closed-loop pole on the imaginary axis (or makes the loop ill-posed), from the mu lower
       bound on the grid and, for real structures, a search along directions of the box (every
@@ -136,6 +141,21 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
         raise ValueError("M is unstable: the nominal loop must be stable before its margin means anything")
     blocks = bl.parse_blk(blk)
     real = all(b.kind == "real" for b in blocks)
+    g = None
+    if real and certify and hurwitz.applicable(M, blocks):
+        # few parameters and states: the guardians of the characteristic polynomial certify
+        # without a frequency axis (a jump of real mu in frequency does not weaken them), and
+        # their failed boxes point at destabilizing Deltas, so no grid is needed first
+        k, theta, w_c = _parametric_margin(M, blocks, 100.0, directions, seed, guard, refine=False)
+        found = np.isfinite(k)
+        g = _guardian_bounds(M, blocks, k if found else 100.0, tol, max_boxes, guard,
+                             bl.assemble(blocks, k * theta).real if found else None, w_c)
+        # a bracket the guardians could not close within their box budget is returned as it
+        # is: the frequency cover is slower on such systems and, where real mu jumps in
+        # frequency, weaker, so it is tried only where the guardians proved nothing
+        if g.lower > 0 and np.isfinite(g.upper):
+            return RobstabResult(g.lower, g.upper, g.omega, g.delta, None, certified=True, boxes=g.boxes,
+                                 seconds=time.perf_counter() - t0)
     # for real structures the direct search below finds the destabilizing Delta; the grid's
     # lower bounds are then needed only near its peaks
     kw.setdefault("lower", "peak" if real else True)
@@ -150,18 +170,14 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
             w_crit = w_c
             peak_lo = 1.0 / k
     upper = 1.0 / peak_lo if peak_lo > 0 else np.inf
+    if g is not None and g.upper < upper:
+        upper, delta, w_crit = g.upper, g.delta, g.omega
+        peak_lo = 1.0 / upper
     if w_crit is None:
         w_crit = np.nan
     if not certify:
         return RobstabResult(0.0, upper, w_crit, delta, res, seconds=time.perf_counter() - t0)
-    k_h = 0.0
-    if real and np.isfinite(upper) and hurwitz.applicable(M, blocks):
-        # few parameters and states: the guardians of the characteristic polynomial certify
-        # without a frequency axis, so a jump of real mu in frequency does not weaken them
-        k_h, n_h, _ = hurwitz.margin_lower(M, blocks, 0.0, upper, tol=tol, max_boxes=20 * max_boxes, guard=guard)
-        if k_h > 0 and upper / k_h <= 1 + tol * 1.0001:
-            return RobstabResult(k_h, upper, w_crit, delta, res, certified=True, boxes=n_h, intervals=0,
-                                 seconds=time.perf_counter() - t0)
+    k_h = g.lower if g is not None else 0.0
     # start the cover at the level the destabilizing Delta proves: mu's peak is at least that
     cov = certified_upper(M, blk, beta0=max(peak_lo, 1e-12), slack=slack,
                           max_intervals=max_intervals, timeout=guard)
@@ -176,6 +192,29 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
     return RobstabResult(lower, upper, w_crit, delta, res,
                          certified=cov.certified or k_h > 0, boxes=boxes, intervals=len(cov.intervals),
                          seconds=time.perf_counter() - t0)
+
+
+@dataclass
+class _GuardianBounds:
+    lower: float                  #: proven by the guardians (0: nothing proven)
+    upper: float                  #: an actual destabilizing Delta's norm (inf: none found)
+    delta: np.ndarray | None
+    omega: float
+    boxes: int
+
+
+def _guardian_bounds(M, blocks, k_hi, tol, max_boxes, guard, delta, omega) -> _GuardianBounds:
+    """The guardians' lower bound on the box k_hi [-1, 1]^n, and the upper bound: ``delta``
+    (norm at most k_hi, or None) or the first crossing on the ray of the unstable point the
+    guardians met, whichever is smaller."""
+    hm = hurwitz.margin_lower(M, blocks, 0.0, k_hi, tol=tol, max_boxes=20 * max_boxes, guard=guard)
+    upper = float(np.abs(delta).max()) if delta is not None else np.inf
+    if hm.witness is not None:
+        theta = hm.witness / hm.witness_norm
+        k, w = _first_crossing(M, blocks, theta, hm.witness_norm)
+        if k < upper:
+            upper, delta, omega = k, bl.assemble(blocks, k * theta).real, w
+    return _GuardianBounds(min(hm.lower, upper), upper, delta, omega, hm.boxes)
 
 
 def recentre(M: ct.StateSpace, Cc, R) -> ct.StateSpace:
@@ -299,8 +338,9 @@ def _first_crossing(M, blocks, theta, k_max, n_scan: int = 24, iters: int = 40):
     return np.inf, np.nan
 
 
-def _parametric_margin(M, blocks, k_max, directions, seed, guard):
-    """Smallest destabilizing scale over directions of the box boundary: (k, theta, w)."""
+def _parametric_margin(M, blocks, k_max, directions, seed, guard, refine: bool = True):
+    """Smallest destabilizing scale over directions of the box boundary: (k, theta, w); with
+    ``refine``, the best direction is refined locally (Nelder-Mead)."""
     from itertools import product
     import scipy.optimize as so
     nb = len(blocks)
@@ -314,7 +354,7 @@ def _parametric_margin(M, blocks, k_max, directions, seed, guard):
         k, w = _first_crossing(M, blocks, th, min(k_max, best[0]) if np.isfinite(best[0]) else k_max)
         if k < best[0]:
             best = (k, th, w)
-    if best[1] is None:
+    if best[1] is None or not refine:
         return best
     # local refinement of the direction (Nelder-Mead on the boundary parameterization)
     k_hi = best[0] * 1.5
@@ -330,38 +370,3 @@ def _parametric_margin(M, blocks, k_max, directions, seed, guard):
         if k < best[0]:
             best = (k, th, w)
     return best
-
-
-def close_upper(M: ct.StateSpace, Delta) -> ct.StateSpace:
-    """The state matrix of F_u(M, Delta) as a system with no inputs or outputs: the loop
-    w = Delta z closed around z = M w (for stability checks).
-
-    Raises
-    ------
-    ValueError
-        When I - D Delta is singular (the loop is ill-posed).
-    """
-    Delta = np.asarray(Delta)
-    A, B, C, D = (np.asarray(X, float) for X in (M.A, M.B, M.C, M.D))
-    X = np.eye(D.shape[0]) - D @ Delta
-    if np.linalg.cond(X) > 1e12:
-        raise ValueError("I - D Delta is singular: the loop is ill-posed for this Delta")
-    Acl = A + B @ Delta @ np.linalg.solve(X, C)
-    return Acl
-
-
-def spectral_abscissa(M: ct.StateSpace, Delta) -> float:
-    """Largest real part of the closed loop's poles for a constant Delta (inf if ill-posed;
-    -inf for a well-posed loop without states, which has no poles).
-
-    Examples
-    --------
-    >>> import control as ct
-    >>> spectral_abscissa(ct.ss(ct.tf([2.0], [1.0, 1.0])), [[0.25]])
-    -0.5
-    """
-    try:
-        Acl = close_upper(M, Delta)
-    except ValueError:
-        return np.inf
-    return float(np.linalg.eigvals(Acl).real.max()) if Acl.size else -np.inf
