@@ -3,8 +3,9 @@ PY      := .venv/bin/python
 STAMP   := .venv/.stamp-env
 NB      := $(sort $(wildcard notebooks/*.ipynb))
 export MUJOCO_GL ?= egl
+ENSEMBLE := figures/data/ensemble_2d.csv
 
-.PHONY: env test figures pipeline check-outputs notebooks bench clean keyframes redesign atlas
+.PHONY: env test figures pipeline check-outputs notebooks bench clean keyframes redesign atlas ensemble
 
 env: $(STAMP)
 
@@ -45,13 +46,22 @@ figures: check-outputs
 check-outputs: $(STAMP)
 	$(PY) -m dexlib.outputs
 
-pipeline: $(DONE)01 $(DONE)02 $(DONE)03 $(DONE)04 $(DONE)05 $(DONE)06 $(CODE_FIGS) REPRODUCTION.md
+pipeline: $(DONE)01 $(DONE)02 $(DONE)03 $(DONE)04 $(DONE)05 $(DONE)06 $(CODE_FIGS) $(ENSEMBLE) REPRODUCTION.md
 
 # Figs. 1-3 (block diagrams) and 4 (renders of the hands): drawn from code and models alone.
 $(CODE_FIGS) &: dexlib/diagrams.py dexlib/figures.py models/planar_hand.xml models/hand3d.xml | $(STAMP)
 	$(PY) -m dexlib.figures
 
-REPRODUCTION.md: dexlib/reproduction.py $(DONE)01 $(DONE)03 $(DONE)04 $(DONE)05 $(CODE_FIGS)
+# The planar design ensemble (dexlib.ensemble.PLANAR): 12 D-K designs regenerated from the
+# settings the paper leaves open, each certified and run in MuJoCo (about 20 minutes on 2 cores);
+# the report's ensemble rows read its table.
+$(ENSEMBLE): models/controllers/plant_2d.npz $(SRC) | $(STAMP)
+	$(PY) -m dexlib.ensemble
+
+ensemble: $(STAMP)
+	$(PY) -m dexlib.ensemble
+
+REPRODUCTION.md: dexlib/reproduction.py $(DONE)01 $(DONE)03 $(DONE)04 $(DONE)05 $(CODE_FIGS) $(ENSEMBLE)
 	$(PY) -m dexlib.reproduction
 
 $(DONE)01: notebooks/01_lft_model.ipynb models/planar_hand.xml models/hand3d.xml $(SRC) | $(STAMP)

@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from . import MODELS, ROOT
+from . import ensemble as en
 from . import verdicts as vd
 from .figures import DATA
 from .robust.atomic import atomic_write
@@ -111,8 +112,22 @@ def load() -> dict:
     """
     names = ["settling_times", "settling_times_3d", "robustness", "robustness_ramp", "disturbance",
              "beyond_box", "theta_task", "designs_2d", "orders_2d", "d_lti_effect",
-             "weights_tuning_rules", "weights_tuning_rules_mujoco", "fig08_d_lti", "printed_weights", "slip"]
+             "weights_tuning_rules", "weights_tuning_rules_mujoco", "fig08_d_lti", "printed_weights", "slip",
+             "ensemble_2d"]
     return {n: pd.read_csv(DATA / f"{n}.csv") for n in names}
+
+
+def settling_tolerance(data: dict) -> float:
+    """The tolerance of every absolute settling-time claim: the difference in hands, measured
+    on MIC as printed at the paper's case (:func:`dexlib.verdicts.hand_tolerance`)."""
+    from .comparison import scenario
+    st = data["settling_times"].set_index("run_id")
+    return vd.hand_tolerance(_ts(st.loc[scenario("mic", 0.8, 1.5).run_id]), 3.6097)
+
+
+def settling_limit(data: dict, paper_s: float) -> float:
+    """The largest settling time that :func:`dexlib.verdicts.within` counts as ``paper_s``."""
+    return paper_s * (1 + settling_tolerance(data)) + vd.RESOLUTION_S
 
 
 def claims(data: dict | None = None) -> list[Claim]:
@@ -129,7 +144,7 @@ def claims(data: dict | None = None) -> list[Claim]:
     ds, dsp, dsk = case("dual_stage"), case("dual_stage+psi"), case("dual_stage_dksyn")
     ds40, dsp40, dsk40 = case("dual_stage", 0.6), case("dual_stage+psi", 0.6), case("dual_stage_dksyn", 0.6)
     mic = case("mic")
-    tol = vd.hand_tolerance(_ts(mic), 3.6097)
+    tol = settling_tolerance(D)
     tol_txt = f"hand tolerance {100 * tol:.1f}% (MIC as printed: {_s(_ts(mic))} here, 3.61 s in the paper)"
     psi, dks = cmp.ROWS["dual_stage+psi"][1], cmp.ROWS["dual_stage_dksyn"][1]
     pw = D["printed_weights"].set_index("run_id")
@@ -371,7 +386,82 @@ def claims(data: dict | None = None) -> list[Claim]:
                      "While the nominal norm sits at its floor (16.3), a parameter that does not move the floor cannot "
                      "change gamma; it can still change the controller. The D-K designs of this machine do not give "
                      "K_2d.npz back: the closed-loop rows rest on that one saved D-K outcome."))
+    for title, paper, row in (("Fig. 6", 0.91, ds), ("Fig. 11", 1.6804, ds40)):
+        out.append(ensemble_claim(D["ensemble_2d"], title, paper, tol, row))
     return [_with_normalization(c) for c in out]
+
+
+#: The ensemble's MuJoCo case of each settling claim, and its mass change.
+ENSEMBLE_CASES = {"Fig. 6": ("fig06", "-20% mass"), "Fig. 11": ("fig11", "-40% mass")}
+
+
+def _spread(v) -> str:
+    """min / median / max of settling times (``never`` for a run that failed or never settled)."""
+    v = np.asarray(v, float)
+    return " / ".join(_s(x) for x in (v.min(), np.median(v), v.max()))
+
+
+def ensemble_claim(ens: pd.DataFrame, title: str, paper: float, tol: float, saved) -> Claim:
+    """A settling claim over the planar design ensemble (:mod:`dexlib.ensemble`): held when at
+    least 90% of the designs settle within the rule of :func:`dexlib.verdicts.within`; the
+    prefilter of :data:`dexlib.ensemble.PREFILTER_T` is a labelled change of ours."""
+    case, mass = ENSEMBLE_CASES[title]
+    lim = paper * (1 + tol) + vd.RESOLUTION_S
+    plain, pre = en.settles(ens, case, lim), en.settles(ens, f"{case}+prefilter", lim)
+    what = f"settling time <= {lim:.3f} s (the rule of the {title} row)"
+    v_plain, v_pre = en.ensemble_verdict(plain, what), en.ensemble_verdict(pre, what + ", with the prefilter")
+    change = (f"reference prefilter: a minimum-jerk move over the shortest of {', '.join(f'{t:g}' for t in en.PREFILTER_T)} s "
+              f"whose linear overshoot is <= {100 * en.PREFILTER_OVERSHOOT:.0f}%")
+    if v_plain.verdict == vd.HELD:
+        v = v_plain
+    elif v_pre.verdict == vd.HELD:
+        v = vd.Verdict(vd.ONLY, f"{v_plain.rule}; {v_pre.rule}", change)
+    else:
+        v = vd.Verdict(vd.NOT, f"{v_plain.rule}; {v_pre.rule}")
+    head = en.headline(ens)
+    sel = ens.index.get_loc(head.name)
+    st = lambda r, c: _s(r[f"{c} settling_s"]) if r[f"{c} status"] == "ok" else r[f"{c} status"]   # noqa: E731
+    outside = ens.loc[~plain]
+    lost = outside[outside[f"{case} status"] != "ok"][f"{case} status"].value_counts()
+    slow = outside.loc[outside[f"{case} status"] == "ok", f"{case} settling_s"].to_numpy(float)
+    why = [f"{n} {k.replace('_', ' ')}" for k, n in lost.items()]
+    late, never = slow[np.isfinite(slow)], int((~np.isfinite(slow)).sum())
+    if late.size:
+        why.append(f"{late.size} settle{'s' if late.size == 1 else ''} too late ({_spread(late)})")
+    if never:
+        why.append(f"{never} stay{'s' if never == 1 else ''} on the hand but never settle{'s' if never == 1 else ''} in the 5% band")
+    base = ens["rp_mu"].iloc[0]
+    same = int((ens["rp_mu"] == base).sum())
+    return Claim(f"dual-stage, {mass}, +50% MoI, over the planar design ensemble: settles ({title})", f"{paper:g} s",
+                 f"{int(plain.sum())} of {len(ens)} designs (min / median / max {_spread(ens[f'{case} settling_s'])}); "
+                 f"the design chosen by {en.SELECTION_RULE} ({head['name']}): {st(head, case)}; "
+                 f"K_2d.npz, a saved design from an earlier run: {_tc(saved)}",
+                 f"with the prefilter: {int(pre.sum())} of {len(ens)} designs "
+                 f"({_spread(ens[f'{case}+prefilter settling_s'])}); the chosen design: {st(ens.iloc[sel], case + '+prefilter')}",
+                 v, [], "Outside the rule without the prefilter: " + ", ".join(why) + f". {same} of the {len(ens)} "
+                 f"settings end at the same D-K iterate as {ens['name'].iloc[0]} (RP mu {base:.3f}) and differ only "
+                 "in the reduction. The designs are "
+                 "regenerated by `make ensemble` (dexlib.ensemble.PLANAR); the table below lists them.",
+                 headline=True, on_k="the ensemble's designs")
+
+
+def ensemble_table(ens: pd.DataFrame) -> list[str]:
+    """REPRODUCTION.md's table of the design ensemble, one row per design."""
+    lines = ["## The planar design ensemble", "",
+             "Each design is regenerated by the pipeline (`make ensemble`, `dexlib.ensemble.PLANAR`): K_2d's fixed "
+             "D-K settings with one thing changed. RP mu is D-K's peak upper bound (real blocks as complex); the "
+             "margin is certified by `robstab` on the controller that runs; the nominal norm uses the paper's "
+             "weights; overshoot and prefilter come from the nominal linear loop on the paper's step; the MuJoCo "
+             "columns are the paper's step at -20% mass, +50% MoI (Fig. 6), without and with the prefilter.", "",
+             "| design | RP mu | margin | nominal norm | linear overshoot x / y / theta | prefilter | Fig. 6 | "
+             "Fig. 6, prefilter | Fig. 11 | Fig. 11, prefilter |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for _, r in ens.iterrows():
+        ov = " / ".join(f"{r[f'linear overshoot {p} [%]']:.0f}%" for p in ("x", "y", "theta"))
+        res = [(_s(r[f"{c} settling_s"]) if r[f"{c} status"] == "ok" else r[f"{c} status"])
+               for c in ("fig06", "fig06+prefilter", "fig11", "fig11+prefilter")]
+        lines.append(f"| {r['name']} | {r['rp_mu']:.3f} | {r['margin_lower']:.3f} .. {r['margin_upper']:.3f} | "
+                     f"{r['nominal_perf']:.2f} | {ov} | {r['prefilter_s']:g} s | " + " | ".join(res) + " |")
+    return lines + [""]
 
 
 def _with_normalization(c: Claim) -> Claim:
@@ -414,8 +504,8 @@ def _cell(text: str) -> str:
     return str(text).replace("|", "\\|")
 
 
-def render(rows=None) -> str:
-    """The text of REPRODUCTION.md."""
+def render(rows=None, ensemble: pd.DataFrame | None = None) -> str:
+    """The text of REPRODUCTION.md (with the design ensemble's table when given)."""
     rows = claims() if rows is None else rows
     lines = ["# Reproduction report", "",
              "*Robust Dexterous Manipulation under Object Dynamics Uncertainties* (Fan, Sun, Zheng, Gao, "
@@ -445,6 +535,8 @@ def render(rows=None) -> str:
     k = {v: sum(c.verdict.verdict == v for c in rows) for v in vd.VERDICTS}
     lines += ["", f"Of {len(rows)} claims: {k[vd.HELD]} held, {k[vd.ONLY]} held only with a change of ours, "
               f"{k[vd.PARTLY]} partly, {k[vd.NOT]} not held, {k[vd.UNTESTABLE]} not testable as posed.", ""]
+    if ensemble is not None:
+        lines += ensemble_table(ensemble)
     return "\n".join(lines)
 
 
@@ -460,8 +552,9 @@ def headline(rows) -> str:
 
 
 def main() -> None:
-    rows = claims()
-    text = render(rows)
+    data = load()
+    rows = claims(data)
+    text = render(rows, data["ensemble_2d"])
     atomic_write(REPORT, lambda p: p.write_text(text))
     readme = README.read_text()
     pat = re.compile(re.escape(HEADLINE[0]) + ".*?" + re.escape(HEADLINE[1]), re.S)

@@ -23,8 +23,9 @@ def test_fig2_shows_what_dexlib_plant_wires():
 def test_report_is_generated_from_the_data():
     """REPRODUCTION.md and README's headline table are exactly what dexlib.reproduction renders
     from figures/data."""
-    rows = reproduction.claims()
-    assert (ROOT / "REPRODUCTION.md").read_text() == reproduction.render(rows)
+    data = reproduction.load()
+    rows = reproduction.claims(data)
+    assert (ROOT / "REPRODUCTION.md").read_text() == reproduction.render(rows, data["ensemble_2d"])
     assert reproduction.headline(rows) in (ROOT / "README.md").read_text()
 
 

@@ -17,11 +17,12 @@ every w, so the loop w = Delta z is stable for every Delta in the structure with
 
 What is certified, and what is not: the bound is proven in floating point, not in interval
 arithmetic.  Each Hamiltonian is built for the congruent, D-normalized problem (so that a D_i
-near 0 does not make Phi(inf) nearly singular), and its computed spectrum must be symmetric
-about the imaginary axis, as the true one is; a spectrum that is not (a scaling with G / D of
-1e12 gives one) proves no interval.  An eigenvalue within 1e-8 (relative) of the axis, or
-within the rounding split of a double eigenvalue (10 sqrt(eps ||H|| |lambda|)), is a
-crossing; one between 1e-8 and 1e-5 of it is a crossing unless its distance exceeds 10
+near 0 does not make Phi(inf) nearly singular), and its computed spectrum must be roughly
+symmetric about the imaginary axis, as the true one is; a spectrum that is not (a scaling
+with G / D of 1e12 gives one) proves no interval, and each eigenvalue's distance to its
+mirror image is its uncertainty.  An eigenvalue within 1e-8 (relative) of the axis, or within
+10 times that uncertainty or the rounding split of a double eigenvalue
+(sqrt(eps ||H|| |lambda|)), is a crossing; one between 1e-8 and 1e-5 of it is a crossing unless its distance exceeds 10
 times its first-order error bound (condition number x eps x ||H||, see :func:`crossings`);
 one farther away is not.  A false crossing only shortens an interval.  Each interval ends
 that error bound (at least ``POSITION_RTOL``) before its crossing and is also sampled at
@@ -68,21 +69,21 @@ def crossings(sys: ct.StateSpace, Dz, Dw, G, beta, safety: float = 10.0, with_er
     D_z^1/2 M D_w^-1/2, D = I and G' = D_w^-1/2 G D_z^-1/2: the same crossings), so that a
     scaling with a D_i near 0 does not make R nearly singular.
 
-    Before any eigenvalue is read, the computed spectrum must be symmetric about the
-    imaginary axis, as the eigenvalues of H are (lambda, -conj(lambda) in pairs): each needs a
-    mirror image within 1e-5 of its modulus plus 100 eps ||H||.  When it has none, the
-    eigenvalues are not accurate enough to locate crossings (a scaling with G / D of 1e12
-    gives such an H: its norm 6e12, its small eigenvalues, the crossings among them, lost in
-    rounding), and a ValueError says so: the caller then proves no interval with this
-    scaling.  The check is a posteriori, not a proof; it is what catches a Hamiltonian too
-    badly scaled for its eigenvalues to mean anything.
+    The eigenvalues of H come in pairs lambda, -conj(lambda); each computed eigenvalue's
+    distance to the nearest computed mirror image is its uncertainty seen a posteriori.  When
+    one is farther than a tenth of its modulus (plus 100 eps ||H||) from any mirror image,
+    the eigenvalues are not known even roughly (a scaling with G / D of 1e12 gives such an H:
+    its norm 6e12, its small eigenvalues, the crossings among them, lost in rounding), and a
+    ValueError says so: the caller then proves no interval with this scaling.  The check is a
+    posteriori, not a proof; it is what catches a Hamiltonian too badly scaled for its
+    eigenvalues to mean anything.
 
     Then an eigenvalue within 1e-8 (relative, beyond a floor of 1e-12 ||H||) of the imaginary
-    axis is a crossing; so is one within 10 sqrt(eps ||H|| |lambda|) of it (the split of a
-    double eigenvalue on the axis by rounding: a thin window where Phi turns indefinite has
-    two crossings close together, which rounding turns into a complex pair a little off the
-    axis); and so is one between 1e-8 and 1e-5 of it unless its real part exceeds ``safety``
-    times its first-order error bound, kappa eps ||H|| (kappa its condition number, from the
+    axis is a crossing; so is one within ``safety`` times its seen uncertainty of it (its
+    mirror gap, and the rounding split sqrt(eps ||H|| |lambda|) of a double eigenvalue on the
+    axis: a thin window where Phi turns indefinite has two crossings close together, which
+    rounding turns into a complex pair a little off the axis); and so is one between 1e-8 and
+    1e-5 of it unless its real part exceeds ``safety`` times its first-order error bound, kappa eps ||H|| (kappa its condition number, from the
     left and right eigenvectors).  A well-conditioned eigenvalue off the axis (a lightly
     damped mode of M puts them there) is not a crossing, nor is one farther than 1e-5 from it
     (a cluster of repeated weight poles has a huge kappa, and first-order bounds there say
@@ -132,31 +133,33 @@ def crossings(sys: ct.StateSpace, Dz, Dw, G, beta, safety: float = 10.0, with_er
     kappa = 1.0 / np.maximum(yx, np.finfo(float).tiny)
     eps = np.finfo(float).eps
     err = safety * kappa * eps * nH
-    _check_symmetric(ev, nH)
+    # the eigenvalue's uncertainty seen a posteriori: its distance to its mirror image, and
+    # the rounding split of a double eigenvalue on the axis
+    seen = safety * np.maximum(_mirror_gap(ev, nH), np.sqrt(eps * nH * np.abs(ev)))
     floor = 1e-12 * nH
     dist = np.abs(ev.real) - floor
-    split = safety * np.sqrt(eps * nH * np.abs(ev))
-    keep = ((dist <= 1e-8 * np.abs(ev)) | (np.abs(ev.real) <= split)
+    keep = ((dist <= 1e-8 * np.abs(ev)) | (np.abs(ev.real) <= seen)
             | ((dist <= 1e-5 * np.abs(ev)) & (np.abs(ev.real) <= err)))
     # position error of a crossing: its first-order bound, at most the 1e-5 that admitted it
     # (the absolute floor, eps ||H||, is dominated by H's huge eigenvalues where Phi(inf) is
     # nearly singular and says little about the small ones), and at least its distance to
     # the axis (where on the axis it really lies is known no better than that)
-    err = np.maximum(np.minimum(err, 1e-5 * np.abs(ev)), np.abs(ev.real))
+    err = np.maximum(np.maximum(np.minimum(err, 1e-5 * np.abs(ev)), np.abs(ev.real)), seen)
     order = np.argsort(ev.imag[keep])
     w, e = ev.imag[keep][order], err[keep][order]
     return (w, e) if with_error else w
 
 
-def _check_symmetric(ev, nH):
-    """Refuse a computed Hamiltonian spectrum that is not symmetric about the imaginary axis:
-    each eigenvalue needs a mirror image -conj(lambda) among the computed ones within 1e-5 of
-    its modulus (the accuracy :func:`crossings` needs: it reads no eigenvalue farther than
-    that from the axis) plus 100 eps ||H||."""
+def _mirror_gap(ev, nH):
+    """Each computed eigenvalue's distance to the nearest mirror image -conj(lambda) among the
+    computed ones: an a-posteriori measure of how well the spectrum is known (the true one is
+    symmetric).  A gap above a tenth of |lambda| (plus 100 eps ||H||) means the eigenvalues
+    are not known even roughly, and the Hamiltonian is refused (ValueError)."""
     gap = np.abs(ev[:, None] + ev.conj()[None, :]).min(axis=1)
-    if np.any(gap > 1e-5 * np.abs(ev) + 100 * np.finfo(float).eps * nH):
+    if np.any(gap > 0.1 * np.abs(ev) + 100 * np.finfo(float).eps * nH):
         raise ValueError("the Hamiltonian's computed spectrum is not symmetric about the imaginary "
                          "axis: its eigenvalues are too inaccurate to locate crossings")
+    return gap
 
 
 def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: float | None = None,
