@@ -452,7 +452,8 @@ def ensemble_table(ens: pd.DataFrame) -> list[str]:
              "D-K settings with one thing changed. RP mu is D-K's peak upper bound (real blocks as complex); the "
              "margin is certified by `robstab` on the controller that runs; the nominal norm uses the paper's "
              "weights; overshoot and prefilter come from the nominal linear loop on the paper's step; the MuJoCo "
-             "columns are the paper's step at -20% mass, +50% MoI (Fig. 6), without and with the prefilter.", "",
+             "columns are the paper's step with QP (19) as printed at -20% mass, +50% MoI (Fig. 6) and -40% mass, "
+             "+50% MoI (Fig. 11), without and with the prefilter: the settling time, or how the run ended.", "",
              "| design | RP mu | margin | nominal norm | linear overshoot x / y / theta | prefilter | Fig. 6 | "
              "Fig. 6, prefilter | Fig. 11 | Fig. 11, prefilter |", "|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in ens.iterrows():
