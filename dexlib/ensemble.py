@@ -26,13 +26,14 @@ from pathlib import Path
 import control as ct
 import numpy as np
 import pandas as pd
+from tqdm.auto import tqdm
 
-from . import metrics, plant as pl, sim
-from .reference import min_jerk
-from . import verdicts as vd
+from . import MODELS, lft, metrics, plant as pl, sim, verdicts as vd
 from .control import DualStage, registry
 from .design import (RobustDesign, nominal_floor, nominal_performance, reduce_controller, save,
                      scale_performance, uncertainty_loop)
+from .figures import DATA
+from .reference import min_jerk
 from .robust import dksyn, robstab
 from .robust.atomic import atomic_write
 from .robust.mu import default_omega
@@ -206,7 +207,6 @@ def build(plant: dict, settings, out_dir: str | Path, table: str | Path, workers
     """Every member of ``settings``: designs saved under ``out_dir``, the table written
     atomically to ``table`` (CSV), in the order of ``settings``.  Each design is
     deterministic on one machine; ``workers`` processes, one BLAS thread each."""
-    from tqdm.auto import tqdm
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     jobs = [(plant, s, str(out_dir)) for s in settings]
@@ -268,8 +268,6 @@ def predictors(table: pd.DataFrame, case: str = "fig06", limit_s: float = np.inf
 def main() -> None:
     """``make ensemble``: the planar ensemble, into models/controllers/ensemble_2d/ and
     figures/data/ensemble_2d.csv."""
-    from . import MODELS, lft
-    from .figures import DATA
     plant = lft.load_plant(MODELS / "controllers" / "plant_2d.npz")
     df = build(plant, PLANAR, MODELS / "controllers" / "ensemble_2d", DATA / "ensemble_2d.csv")
     print(df[["name", "rp_mu", "margin_lower", "nominal_perf", "fig06 status", "fig06 settling_s"]].to_string(index=False))
