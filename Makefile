@@ -54,8 +54,8 @@ $(CODE_FIGS) &: dexlib/diagrams.py dexlib/figures.py models/planar_hand.xml mode
 
 # The planar design ensemble (dexlib.ensemble.PLANAR): 12 D-K designs regenerated from the
 # settings the paper leaves open, each certified and run in MuJoCo (about 20 minutes on 2 cores);
-# the report's ensemble rows read its table.
-$(ENSEMBLE): models/controllers/plant_2d.npz $(SRC) | $(STAMP)
+# the report's ensemble rows read its tables (QP (19) as printed, and per-channel Psi).
+$(ENSEMBLE) figures/data/ensemble_2d_psi.csv &: models/controllers/plant_2d.npz $(SRC) | $(STAMP)
 	$(PY) -m dexlib.ensemble
 
 ensemble: $(STAMP)

@@ -19,6 +19,7 @@ The headline design is chosen by a rule stated before any MuJoCo result is seen
 from __future__ import annotations
 
 import os
+import sys
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -34,7 +35,7 @@ from .design import (RobustDesign, nominal_floor, nominal_performance, reduce_co
                      scale_performance, uncertainty_loop)
 from .figures import DATA
 from .reference import min_jerk
-from .robust import dksyn, robstab
+from .robust import dksyn, load_controller, robstab
 from .robust.atomic import atomic_write
 from .robust.mu import default_omega
 
@@ -158,13 +159,15 @@ def prefilter_ramp(plant: dict, K: ct.StateSpace, step) -> float:
     return PREFILTER_T[-1]
 
 
-def mujoco_metrics(K: ct.StateSpace, mass_scale: float, moi_scale: float, ramp: float = 0.0) -> dict:
+def mujoco_metrics(K: ct.StateSpace, mass_scale: float, moi_scale: float, ramp: float = 0.0,
+                   qp_weight: str = "paper") -> dict:
     """The dual-stage loop with K in MuJoCo on the paper's step (``ramp`` 0; or a minimum-jerk
-    move over ``ramp`` seconds), QP (19) as printed: status, settling time per channel and
-    their maximum, peak joint torque and saturated steps."""
+    move over ``ramp`` seconds), QP (19) as printed (or ``qp_weight="per_channel"``): status,
+    settling time per channel and their maximum, peak joint torque and saturated steps."""
     with registry.temporary("ensemble_member", lambda b: DualStage(K, b.reference, b.dt),
                             family="dual_stage", label="ensemble member", paper=False):
-        sc = sim.Scenario(controller="ensemble_member", mass_scale=mass_scale, moi_scale=moi_scale, ramp=ramp)
+        sc = sim.Scenario(controller="ensemble_member", mass_scale=mass_scale, moi_scale=moi_scale, ramp=ramp,
+                          qp_weight=qp_weight)
         r = sim.run(sc)
     names = sim.pose_names(sc)
     m = metrics.run_metrics(r.df, names, sc.start, sc.goal, ok=r.status == "ok")
@@ -227,6 +230,22 @@ def build(plant: dict, settings, out_dir: str | Path, table: str | Path, workers
     return df
 
 
+def psi_table(table: pd.DataFrame, designs: str | Path, path: str | Path) -> pd.DataFrame:
+    """The saved designs of ``table`` (files under ``designs``) run again in MuJoCo on every
+    case of :data:`CASES` with per-channel Psi in QP (19) (our change, under which K_2d holds
+    Fig. 6), written atomically to ``path``: one row per design, columns ``<case>+psi ...``."""
+    rows = []
+    for name in tqdm(table["name"], desc="per-channel Psi runs"):
+        K = load_controller(Path(designs) / f"{file_stem(name)}.npz")["K"]
+        row = dict(name=name)
+        for case, mass, moi in CASES:
+            row.update({f"{case}+psi {k}": v for k, v in mujoco_metrics(K, mass, moi, qp_weight="per_channel").items()})
+        rows.append(row)
+    df = pd.DataFrame(rows)
+    atomic_write(path, lambda p: df.to_csv(p, index=False))
+    return df
+
+
 def settles(table: pd.DataFrame, case: str, limit_s: float) -> np.ndarray:
     """Per design: whether its MuJoCo run of ``case`` ended ``ok`` and settled within
     ``limit_s`` (the report's rule for that claim)."""
@@ -267,10 +286,17 @@ def predictors(table: pd.DataFrame, case: str = "fig06", limit_s: float = np.inf
 
 def main() -> None:
     """``make ensemble``: the planar ensemble, into models/controllers/ensemble_2d/ and
-    figures/data/ensemble_2d.csv."""
-    plant = lft.load_plant(MODELS / "controllers" / "plant_2d.npz")
-    df = build(plant, PLANAR, MODELS / "controllers" / "ensemble_2d", DATA / "ensemble_2d.csv")
-    print(df[["name", "rp_mu", "margin_lower", "nominal_perf", "fig06 status", "fig06 settling_s"]].to_string(index=False))
+    figures/data/ensemble_2d.csv, and its designs with per-channel Psi into
+    figures/data/ensemble_2d_psi.csv (``--psi-only``: that table alone, from the saved designs)."""
+    designs = MODELS / "controllers" / "ensemble_2d"
+    if "--psi-only" in sys.argv[1:]:
+        df = pd.read_csv(DATA / "ensemble_2d.csv")
+    else:
+        plant = lft.load_plant(MODELS / "controllers" / "plant_2d.npz")
+        df = build(plant, PLANAR, designs, DATA / "ensemble_2d.csv")
+    psi = psi_table(df, designs, DATA / "ensemble_2d_psi.csv")
+    print(df[["name", "rp_mu", "margin_lower", "nominal_perf", "fig06 status", "fig06 settling_s"]]
+          .join(psi[["fig06+psi status", "fig06+psi settling_s"]]).to_string(index=False))
 
 
 if __name__ == "__main__":

@@ -25,7 +25,7 @@ def test_report_is_generated_from_the_data():
     from figures/data."""
     data = reproduction.load()
     rows = reproduction.claims(data)
-    assert (ROOT / "REPRODUCTION.md").read_text() == reproduction.render(rows, data["ensemble_2d"])
+    assert (ROOT / "REPRODUCTION.md").read_text() == reproduction.render(rows, reproduction.ensemble_data(data))
     assert reproduction.headline(rows) in (ROOT / "README.md").read_text()
 
 
