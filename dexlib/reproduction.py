@@ -310,16 +310,21 @@ def claims(data: dict | None = None) -> list[Claim]:
                      f"{raw.margin_lower:.3f} .. {raw.margin_upper:.3f} (D-K on the weights as printed)",
                      f"K_2d.npz: {k2.margin_lower:.3f} .. {k2.margin_upper:.3f}; dksyn defaults (classical): "
                      f"{kd.margin_lower:.3f} .. {kd.margin_upper:.3f}", v, ["robstab_mu_2d"],
-                     "K_2d.npz is one of many D-K outcomes: the iterates depend on the settings (1.39 .. 1.93 across "
-                     "D-fit weightings and orders, an earlier session's sweep) and on floating-point rounding: the same "
-                     f"settings rerun where make figures last ran give {fr.margin_lower:.3f} .. {fr.margin_upper:.3f} "
-                     "(notebook 03).", headline=True))
+                     "K_2d.npz is one of many D-K outcomes: the iterates depend on the settings and on floating-point "
+                     f"rounding: the same settings rerun where make figures last ran give {fr.margin_lower:.3f} .. "
+                     f"{fr.margin_upper:.3f} (notebook 03), and the planar design ensemble's certified margins span "
+                     f"{_ens_margins(D['ensemble_2d'])}.", headline=True))
     v = vd.below(1.0, {"": raw.rp_mu, "K_2d.npz": k2.rp_mu, kd_name: kd.rp_mu},
                  "robust-performance mu (Eq. (17))")
     out.append(Claim("robust performance: ||D F_l D^-1|| < 1 (Eq. (17), the goal of the synthesis)", "goal (value not printed)",
                      f"{raw.rp_mu:.2f} (weights as printed: the nominal floor)",
                      f"K_2d.npz {k2.rp_mu:.2f}, dksyn defaults (classical) {kd.rp_mu:.2f} (outputs normalized)", v,
-                     ["dk_mu_dscales_2d"]))
+                     ["dk_mu_dscales_2d"],
+                     "A floor whatever the wiring: where r reaches W_perf through S, ||W_perf S|| >= |W_perf(j inf)| = "
+                     "a_3 G_h^2 = 2 x 0.9^2 = 1.62 (S(j inf) = 1: K is strictly proper), so Eq. (17) cannot hold with "
+                     "the weights as printed; with the noise path beside it the floor is 1.62 sqrt(1 + 10^2) = 16.28. "
+                     "The paper's margin, 1.62, is the same number (an observation, not an explanation). Our "
+                     "normalization divides the a_i and W_u by 16.28."))
     od = D["orders_2d"]
     full = float(od.loc[od.order == od.order.max(), "margin_lower"].iloc[0])
     keep = od[od.margin_lower >= full / 1.01]
@@ -389,6 +394,12 @@ def claims(data: dict | None = None) -> list[Claim]:
     for title, paper, row in (("Fig. 6", 0.91, ds), ("Fig. 11", 1.6804, ds40)):
         out.append(ensemble_claim(ensemble_data(D), title, paper, tol, row))
     return [_with_normalization(c) for c in out]
+
+
+def _ens_margins(ens: pd.DataFrame) -> str:
+    """min / median / max of the ensemble's certified margins, with the count."""
+    m = ens.loc[ens["certified"].astype(bool), "margin_lower"].to_numpy(float)
+    return f"{m.min():.3f} / {np.median(m):.3f} / {m.max():.3f} (min / median / max of {m.size} designs)"
 
 
 #: The ensemble's MuJoCo case of each settling claim, and its mass change.
