@@ -410,3 +410,9 @@ def test_mussv_fuzz_named_error_or_finite_answer(re, im, blk, as_system):
         return
     assert np.isfinite(r.peak_upper) and np.isfinite(r.peak_lower)
     assert r.peak_lower <= r.peak_upper * (1 + 1e-6) + 1e-12
+
+
+def test_named_error_for_a_1d_mussv_input():
+    """A 1-D array is not a matrix: named, not an IndexError."""
+    with pytest.raises(ValueError, match="2-D matrix"):
+        mussv(np.array([1.0, 2.0]), [[1, 1]])

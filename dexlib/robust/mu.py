@@ -594,6 +594,9 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
     rng = np.random.default_rng(seed)
     if not isinstance(M, ct.StateSpace):
         M = np.asarray(M, complex)
+        if M.ndim != 2:
+            raise ValueError(f"mussv: a constant M must be a 2-D matrix, got an array of shape {M.shape} "
+                             f"(for one frequency response of shape (n, p, m), call mussv on each M[k])")
         bl.check_shape(M, blocks)
         up, x = _upper_fast(M, sc)
         if refine:
