@@ -258,7 +258,7 @@ def margin_lower(M, blocks, k_lo: float, k_hi: float, tol: float = 0.01, max_box
     signs = np.sign(g0)
     if np.any(signs == 0):
         return HurwitzMargin(k_lo, 0, f.residual)
-    lo, hi, used, witness = k_lo, k_hi, 0, None
+    lo, hi, used, best = k_lo, k_hi, 0, HurwitzMargin(k_lo, 0, f.residual)
     while (lo <= 0 or hi / lo > 1 + tol) and used < max_boxes:
         if guard is not None:
             guard.check()
@@ -270,8 +270,8 @@ def margin_lower(M, blocks, k_lo: float, k_hi: float, tol: float = 0.01, max_box
             continue
         hi = k
         if v.corner is not None and spectral_abscissa(M, bl.assemble(blocks, v.corner).real) >= 0:
-            norm = float(np.abs(v.corner).max())
-            if witness is None or norm < np.abs(witness).max():
-                witness = v.corner
-            hi = max(min(hi, norm), lo)
-    return HurwitzMargin(lo, used, f.residual, witness)
+            found = HurwitzMargin(lo, 0, f.residual, v.corner)
+            if found.witness_norm < best.witness_norm:
+                best = found
+            hi = max(min(hi, found.witness_norm), lo)
+    return HurwitzMargin(lo, used, f.residual, best.witness)
