@@ -17,52 +17,54 @@ $(STAMP): environment.txt pyproject.toml
 	touch $(STAMP)
 
 test: $(STAMP)
+	$(PY) -m ruff check dexlib tests
+	.venv/bin/lint-imports
 	$(PY) -m pytest -q tests
 	$(PY) -m pytest -q --doctest-modules dexlib/robust
 	$(PY) -m pytest -q --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
 
-SRC     := $(wildcard dexlib/*.py dexlib/robust/*.py dexlib/control/*.py)
+SRC     := $(shell find dexlib -name "*.py")
 # Execute a notebook, drop its progress-bar widgets (random ids, wall times), so that a rerun
 # without a change in its inputs leaves it byte-identical, and write it back atomically (a
 # killed run leaves the notebook as it was).
-run_nb   = $(PY) -m dexlib.nbclean --execute $(1)
+run_nb   = $(PY) -m dexlib.tools.nbclean --execute $(1)
 DONE     = figures/data/.done-
 CODE_FIGS := figures/fig01_framework.png figures/fig02_generalized_plant.png \
              figures/fig03_closed_loop_lft.png figures/fig04_hands.png
 
 # Execute every notebook in place (outputs stored, as committed), in order.
 notebooks: $(STAMP)
-	for nb in $(NB); do DEXROBUST_FULL=1 $(PY) -m dexlib.nbclean --execute $$nb || exit 1; done
+	for nb in $(NB); do DEXROBUST_FULL=1 $(PY) -m dexlib.tools.nbclean --execute $$nb || exit 1; done
 
 # The main job: the whole pipeline, which writes models/controllers/ and figures/ and then
 # REPRODUCTION.md.  Each step reruns only when it, the library, or what it reads has changed;
 # a second `make figures` runs only the output check.
-# First the damage check (dexlib.outputs): an output that is empty or does not parse is
+# First the damage check (dexlib.tools.outputs): an output that is empty or does not parse is
 # deleted and its notebook's stamp removed, a truncated notebook restored from git, so that the
 # time stamps below never take a damaged file for a finished one.
 figures: check-outputs
 	$(MAKE) --no-print-directory pipeline
 
 check-outputs: $(STAMP)
-	$(PY) -m dexlib.outputs
+	$(PY) -m dexlib.tools.outputs
 
 pipeline: $(DONE)01 $(DONE)02 $(DONE)03 $(DONE)04 $(DONE)05 $(DONE)06 $(CODE_FIGS) $(ENSEMBLE) REPRODUCTION.md
 
 # Figs. 1-3 (block diagrams) and 4 (renders of the hands): drawn from code and models alone.
-$(CODE_FIGS) &: dexlib/diagrams.py dexlib/figures.py models/planar_hand.xml models/hand3d.xml | $(STAMP)
+$(CODE_FIGS) &: $(wildcard dexlib/figures/*.py) models/planar_hand.xml models/hand3d.xml | $(STAMP)
 	$(PY) -m dexlib.figures
 
-# The planar design ensemble (dexlib.ensemble.PLANAR): 12 D-K designs regenerated from the
+# The planar design ensemble (dexlib.experiments.ensemble.PLANAR): 12 D-K designs regenerated from the
 # settings the paper leaves open, each certified and run in MuJoCo (about 20 minutes on 2 cores);
 # the report's ensemble rows read its tables (QP (19) as printed, and per-channel Psi).
 $(ENSEMBLE) figures/data/ensemble_2d_psi.csv &: models/controllers/plant_2d.npz $(SRC) | $(STAMP)
-	$(PY) -m dexlib.ensemble
+	$(PY) -m dexlib.experiments.ensemble
 
 ensemble: $(STAMP)
-	$(PY) -m dexlib.ensemble
+	$(PY) -m dexlib.experiments.ensemble
 
-REPRODUCTION.md: dexlib/reproduction.py $(DONE)01 $(DONE)03 $(DONE)04 $(DONE)05 $(CODE_FIGS) $(ENSEMBLE)
-	$(PY) -m dexlib.reproduction
+REPRODUCTION.md: $(wildcard dexlib/report/*.py) $(DONE)01 $(DONE)03 $(DONE)04 $(DONE)05 $(CODE_FIGS) $(ENSEMBLE)
+	$(PY) -m dexlib.report.reproduction
 
 $(DONE)01: notebooks/01_lft_model.ipynb models/planar_hand.xml models/hand3d.xml $(SRC) | $(STAMP)
 	$(call run_nb,$<)
@@ -99,7 +101,7 @@ $(DONE)06: notebooks/06_robustness_atlas.ipynb $(DONE)03 $(ATLAS_DATA) $(SRC) | 
 # `make atlas SCHEDULER=tcp://host:8786`.
 SCHEDULER ?=
 atlas: $(STAMP)
-	$(PY) -m dexlib.atlas $(if $(SCHEDULER),--scheduler $(SCHEDULER))
+	$(PY) -m dexlib.experiments.atlas $(if $(SCHEDULER),--scheduler $(SCHEDULER))
 	$(call run_nb,notebooks/06_robustness_atlas.ipynb)
 	@mkdir -p figures/data && touch $(DONE)06
 
@@ -111,10 +113,10 @@ redesign: $(STAMP)
 	DEXROBUST_REDESIGN=1 $(MAKE) --no-print-directory figures
 
 bench: $(STAMP)
-	$(PY) -m dexlib.bench
+	$(PY) -m dexlib.tools.bench
 
 keyframes: $(STAMP)
-	$(PY) -m dexlib.keyframes
+	$(PY) -m dexlib.tools.keyframes
 
 clean:
 	rm -rf .venv .pytest_cache

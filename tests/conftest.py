@@ -7,7 +7,14 @@ from hypothesis import settings
 settings.register_profile("dexrobust", derandomize=True)
 settings.load_profile("dexrobust")
 
-from dexlib import hand
+from dexlib.figures import apply_style
+from dexlib.model import hand
+
+
+@pytest.fixture(autouse=True, scope="session")
+def figure_style():
+    """Figures are drawn with the package's text sizes, as the notebooks draw them."""
+    apply_style()
 
 
 @pytest.fixture(params=["planar", "3d"], scope="module")

@@ -4,7 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dexlib import atlas, sim
+from dexlib import sim
+from dexlib.experiments import atlas
 
 
 def _grid():

@@ -1,6 +1,5 @@
 """Issue 16: every file is written atomically, and ``make figures`` notices a damaged output."""
 import json
-import shutil
 import subprocess
 
 import matplotlib
@@ -11,8 +10,8 @@ import pytest
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from dexlib import outputs  # noqa: E402
-from dexlib.robust.atomic import atomic_write  # noqa: E402
+from dexlib.io.atomic import atomic_write  # noqa: E402
+from dexlib.tools import outputs  # noqa: E402
 
 
 class Killed(RuntimeError):
@@ -36,10 +35,9 @@ def test_a_write_killed_half_way_leaves_the_old_file(tmp_path):
 def test_figures_save_is_atomic(tmp_path, monkeypatch):
     """figures.save: a savefig that dies half-way leaves both old files whole."""
     from dexlib import figures
-    monkeypatch.setattr(figures, "FIGURES", tmp_path)
     fig, ax = plt.subplots()
     ax.plot([0, 1], [0, 1])
-    figures.save(fig, "x")
+    figures.save(fig, "x", tmp_path)
     old = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
     assert set(old) == {"x.png", "x.pdf"}
     real = fig.savefig
@@ -51,14 +49,15 @@ def test_figures_save_is_atomic(tmp_path, monkeypatch):
         raise Killed
     monkeypatch.setattr(fig, "savefig", dying)
     with pytest.raises(Killed):
-        figures.save(fig, "x")
+        figures.save(fig, "x", tmp_path)
     assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == old
     plt.close(fig)
 
 
 def test_run_csv_and_controller_files_are_atomic(tmp_path, monkeypatch):
-    from dexlib import sim
     import control as ct
+
+    from dexlib import sim
     from dexlib.robust import save_controller
     r = sim.Run(sim.Scenario(), pd.DataFrame({"t": [0.0, 0.002]}), "ok")
     path = sim.save_run(r, tmp_path)
@@ -114,7 +113,7 @@ def test_damage_check_repairs_and_marks_for_rebuild(tmp_path):
 
 def test_every_committed_output_is_readable():
     """The outputs in the repository parse (the check reports nothing to do)."""
-    from dexlib import ROOT
+    from dexlib.paths import ROOT
     bad = [p for folder, pats in outputs.OUTPUTS for pat in pats for p in (ROOT / folder).glob(pat)
            if not outputs.readable(p)]
     assert bad == []

@@ -4,10 +4,12 @@ answer, and the retuned baselines' gains."""
 import numpy as np
 import pytest
 
-from dexlib import comparison as cmp, metrics, sim
-from dexlib.baselines import PRINTED, gains_of
+from dexlib import sim
 from dexlib.control import DOB, Measurement, StepReference
 from dexlib.control.dob import K1, K2, Q_DOB, channel_loop, pole_table
+from dexlib.experiments import comparison as cmp
+from dexlib.experiments.baselines import PRINTED, gains_of
+from dexlib.sim import metrics
 
 M_DIAG = np.array([0.6008, 0.5209, 2.2137e-4])     # M_bar at the grasp (kg, kg, kg m^2)
 

@@ -11,7 +11,8 @@ eigenvalues."""
 import numpy as np
 import pytest
 
-from dexlib.robust import blocks as bl, robstab, spectral_abscissa
+from dexlib.robust import blocks as bl
+from dexlib.robust import robstab, spectral_abscissa
 from dexlib.robust.certify import certified_upper
 from dexlib.robust.examples import parabola_box_stable, parabola_sliver
 from dexlib.robust.robstab import recentre

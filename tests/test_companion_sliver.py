@@ -14,7 +14,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from dexlib.robust import blocks as bl, robstab, spectral_abscissa
+from dexlib.robust import robstab, spectral_abscissa
 from dexlib.robust.certify import certified_upper, crossings
 from dexlib.robust.examples import companion_sliver
 from dexlib.robust.mu import FrequencyResponse, popov_matrix, scaled_lmax

@@ -2,11 +2,15 @@
 import numpy as np
 import pytest
 
-from dexlib import MODELS, design, lft, metrics
-from dexlib.control import DOB, MIC, Measurement, StepReference, discretize, dob_gains
+from dexlib.control import DOB, MIC, Measurement, StepReference, dob_gains
 from dexlib.control.dob import error_dynamics, solve_nare
-from dexlib.dynamics import GraspTerms
+from dexlib.model import lft
+from dexlib.model.dynamics import GraspTerms
+from dexlib.paths import MODELS
 from dexlib.robust import load_controller
+from dexlib.robust.interconnect import discretize
+from dexlib.sim import metrics
+from dexlib.synthesis import design
 
 
 def test_dob_riccati_solutions_vanish_the_residual():

@@ -3,8 +3,8 @@ problem with a real parameter where D-G-K reaches robust performance and D-K doe
 import numpy as np
 import pytest
 
-from dexlib.robust import blocks as bl, dksyn, freqresp, mussv
-from dexlib.robust import dk, gscale
+from dexlib.robust import blocks as bl
+from dexlib.robust import dk, dksyn, freqresp, gscale, mussv
 from dexlib.robust.certify import certified_upper
 from dexlib.robust.examples import two_mass_spring
 from dexlib.robust.hinf import hinfsyn

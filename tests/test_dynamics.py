@@ -3,8 +3,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from dexlib.dynamics import anchor_contacts, composite_dynamics
-from dexlib.hand import Q_euler
+from dexlib.model.dynamics import anchor_contacts, composite_dynamics
+from dexlib.model.hand import Q_euler
 
 
 def _material_points(h, d, anchors):
@@ -118,7 +118,7 @@ def test_object_mass_shows_up_exactly_in_M_o_and_N_o(any_hand):
 
 def test_coriolis_rate_term_matches_finite_difference(rng):
     """Cxd uses d/dt(J_h^-1 G^T) along the velocity; planar object terms have no Coriolis."""
-    from dexlib import hand
+    from dexlib.model import hand
     h = hand.load(hand.HAND_3D)
     d = h.reset()
     d.qvel[h.object_dofs[3:]] = [0.3, -0.2, 0.5]
@@ -126,7 +126,7 @@ def test_coriolis_rate_term_matches_finite_difference(rng):
     comp = composite_dynamics(h, d)
     # 3D rigid body: E_dot^T C_o E_dot equals E_dot^T (dM_o/dt) E_dot / 2 (skew N - 2C).
     Ed = comp.xd_o[3:]
-    from dexlib.dynamics import object_terms
+    from dexlib.model.dynamics import object_terms
     eps = 1e-6
     Mp = object_terms(h, comp.x_o + eps * comp.xd_o, comp.xd_o)[0]
     Mm = object_terms(h, comp.x_o - eps * comp.xd_o, comp.xd_o)[0]
@@ -147,7 +147,8 @@ def test_nominal_model_agrees_with_composite_dynamics(any_hand):
     """The lean path of the control loop (contacts used where they are) and the anchored
     composite dynamics give the same J_h, G, M_bar, N_bar at a state away from the keyframe."""
     import mujoco
-    from dexlib.dynamics import NominalModel
+
+    from dexlib.model.dynamics import NominalModel
     h = any_hand
     d = mujoco.MjData(h.model)
     h.reset(data=d)
@@ -165,7 +166,7 @@ def test_nominal_model_agrees_with_composite_dynamics(any_hand):
 def test_fast_solve_is_numpys_solve_bit_for_bit(rng):
     """The control loop's solve is np.linalg.solve's own LAPACK gufunc without the checks:
     the same bits on the loop's 4x4 systems, and the same error on a singular one."""
-    from dexlib.dynamics import fast_solve
+    from dexlib.model.dynamics import fast_solve
     for _ in range(200):
         a, b = rng.normal(size=(4, 4)), rng.normal(size=(3, 4)).T     # b as the loop's G.T
         assert np.array_equal(fast_solve(a, b), np.linalg.solve(a, b))
@@ -177,7 +178,7 @@ def test_fast_solve_is_numpys_solve_bit_for_bit(rng):
 def test_nominal_terms_with_index_arrays_match_the_slices(any_hand):
     """Both shipped hands have contiguous dofs (the views); a hand whose indices are arrays
     (numpy's fancy-index copies) gets the same terms, bit for bit."""
-    from dexlib.dynamics import NominalModel
+    from dexlib.model.dynamics import NominalModel
     h = any_hand
     d = h.reset()
     q, x, contacts = d.qpos[h.hand_qpos].copy(), h.object_pose(d), h.contacts(d)
@@ -194,7 +195,7 @@ def test_nominal_terms_with_index_arrays_match_the_slices(any_hand):
 
 
 def test_contiguous_index_is_the_same_entries():
-    from dexlib.hand import contiguous
+    from dexlib.model.hand import contiguous
     x = np.arange(10.0) ** 2
     for ix in ([3, 4, 5], [0], [2, 4, 5], [5, 4]):
         sl = contiguous(np.array(ix))

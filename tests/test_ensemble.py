@@ -1,12 +1,14 @@
-"""The ensemble's rules (dexlib.ensemble, and its claims in dexlib.reproduction): a claim over
+"""The ensemble's rules (dexlib.experiments.ensemble, and its claims in dexlib.report.reproduction): a claim over
 the designs holds only when enough of them hold it, and the headline design is picked by a
 rule that reads no MuJoCo result."""
+import control as ct
 import numpy as np
 import pandas as pd
-import control as ct
 import pytest
 
-from dexlib import ensemble as en, reproduction as rp, verdicts as vd
+from dexlib.experiments import ensemble as en
+from dexlib.report import reproduction as rp
+from dexlib.report import verdicts as vd
 
 
 def _table(fig06, pre, rp_mu=None):
@@ -27,10 +29,10 @@ def _table(fig06, pre, rp_mu=None):
 
 
 def test_the_ensemble_holds_a_claim_only_at_90_percent():
-    assert en.ensemble_verdict([True] * 9 + [False], "x").verdict == vd.HELD
-    v = en.ensemble_verdict([True] * 8 + [False] * 2, "x")
+    assert vd.ensemble_verdict([True] * 9 + [False], "x").verdict == vd.HELD
+    v = vd.ensemble_verdict([True] * 8 + [False] * 2, "x")
     assert v.verdict == vd.NOT and "8 of 10" in v.rule
-    assert en.ensemble_verdict([], "x").verdict == vd.UNTESTABLE
+    assert vd.ensemble_verdict([], "x").verdict == vd.UNTESTABLE
 
 
 def test_settles_needs_an_ok_run_within_the_limit():
@@ -71,7 +73,9 @@ def test_perturbed_plant_is_a_seeded_relative_change():
 def test_prefilter_rule_meets_its_overshoot_limit_on_the_saved_design():
     """The design-time rule on K_2d: the chosen ramp keeps the nominal linear loop's overshoot
     within the limit, and the step before it in the list does not (or it is the first)."""
-    from dexlib import MODELS, lft, sim
+    from dexlib import sim
+    from dexlib.model import lft
+    from dexlib.paths import MODELS
     from dexlib.robust import load_controller
     plant = lft.load_plant(MODELS / "controllers" / "plant_2d.npz")
     K = load_controller(MODELS / "controllers" / "K_2d.npz")["K"]
@@ -92,8 +96,8 @@ def test_psi_table_agrees_with_the_comparison_runs(tmp_path):
     """The ensemble's per-channel Psi run of a saved design is the comparison's run of the same
     design (K_2d, dual_stage+psi at Fig. 6's case in settling_times.csv): two runners, one
     answer; and the table is written where it is told, nowhere else."""
-    from dexlib import MODELS, comparison
-    from dexlib.figures import DATA
+    from dexlib.experiments import comparison
+    from dexlib.paths import DATA, MODELS
     out = tmp_path / "psi.csv"
     t = en.psi_table(pd.DataFrame({"name": ["K_2d"]}), MODELS / "controllers", out)
     st = pd.read_csv(DATA / "settling_times.csv").set_index("run_id")

@@ -5,7 +5,11 @@ import re
 import numpy as np
 import pytest
 
-from dexlib import ROOT, diagrams, lft, MODELS, plant as pl, reproduction
+from dexlib.figures import diagrams
+from dexlib.model import lft
+from dexlib.paths import MODELS, ROOT
+from dexlib.report import reproduction
+from dexlib.synthesis import plant as pl
 
 
 def _prefixes(labels):
@@ -21,7 +25,7 @@ def test_fig2_shows_what_dexlib_plant_wires():
 
 
 def test_report_is_generated_from_the_data():
-    """REPRODUCTION.md and README's headline table are exactly what dexlib.reproduction renders
+    """REPRODUCTION.md and README's headline table are exactly what dexlib.report.reproduction renders
     from figures/data."""
     data = reproduction.load()
     rows = reproduction.claims(data)
@@ -58,7 +62,8 @@ def test_diagram_draws_every_block():
 
 def test_nbclean_strips_widgets_only():
     import nbformat
-    from dexlib.nbclean import WIDGET, clean
+
+    from dexlib.tools.nbclean import WIDGET, clean
     nb = nbformat.v4.new_notebook()
     c = nbformat.v4.new_code_cell("x")
     c.outputs = [nbformat.v4.new_output("display_data", data={WIDGET: {"model_id": "abc"}, "text/plain": "bar"}),
@@ -77,8 +82,8 @@ def test_text_must_print_at_8_pt_or_more(tmp_path, monkeypatch):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     from dexlib import figures
-    monkeypatch.setattr(figures, "FIGURES", tmp_path)
 
     def fig(width, size):
         f, ax = plt.subplots(figsize=(width, 2.5))
@@ -88,10 +93,10 @@ def test_text_must_print_at_8_pt_or_more(tmp_path, monkeypatch):
         return f
     ok = fig(figures.PRINT_WIDTH_IN, 8)
     assert min(pt for pt, _ in figures.print_text_sizes(ok)) >= figures.MIN_PRINT_PT
-    figures.save(ok, "ok")
+    figures.save(ok, "ok", tmp_path)
     for name, f in (("wide", fig(2 * figures.PRINT_WIDTH_IN, 8)), ("small", fig(figures.PRINT_WIDTH_IN, 6))):
         with pytest.raises(ValueError, match="below 8 pt"):
-            figures.save(f, name)
+            figures.save(f, name, tmp_path)
         assert not list(tmp_path.glob(f"{name}.*"))
     wide = fig(2 * figures.PRINT_WIDTH_IN, 8)
     smallest = min(pt for pt, _ in figures.print_text_sizes(wide))

@@ -2,8 +2,9 @@
 import numpy as np
 import pytest
 
-from dexlib import forceopt as fo, hand
-from dexlib.dynamics import composite_dynamics
+from dexlib.control import forceopt as fo
+from dexlib.model import hand
+from dexlib.model.dynamics import composite_dynamics
 
 
 @pytest.fixture(scope="module", params=["planar", "3d"])

@@ -3,8 +3,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from dexlib import hand
-from dexlib.hand import Q_euler, euler_zyx_to_R, euler_zyx_to_quat, quat_to_euler_zyx
+from dexlib.model import hand
+from dexlib.model.hand import Q_euler, euler_zyx_to_quat, euler_zyx_to_R, quat_to_euler_zyx
 
 
 def test_model_structure(any_hand):
@@ -95,7 +95,7 @@ def test_missing_contact_is_named(any_hand):
 
 
 def test_settling_time_metric():
-    from dexlib.metrics import settling_time
+    from dexlib.sim.metrics import settling_time
     t = np.linspace(0, 10, 10001)
     y = 1 - np.exp(-t)             # first order: enters the 5% band at t = ln 20
     assert settling_time(t, y, y_final=1.0, y_start=0.0) == pytest.approx(np.log(20), abs=2e-3)

@@ -3,9 +3,12 @@ import control as ct
 import numpy as np
 import pytest
 
-from dexlib import hand, lft, plant as pl, weights as wt
-from dexlib.dynamics import composite_dynamics
+from dexlib.model import hand, lft
+from dexlib.model.dynamics import composite_dynamics
 from dexlib.robust import hinf
+from dexlib.synthesis import plant as pl
+from dexlib.synthesis import weights as wt
+from dexlib.ui.panel import weight_panel
 
 
 def _model(path):
@@ -162,16 +165,15 @@ def test_tuning_panel_builds_and_redraws(model2d):
     """The ipywidgets panel of notebook 02 renders and survives a slider move."""
     import matplotlib
     matplotlib.use("Agg")
-    from dexlib import tuning
     _, _, _, G = model2d
-    panel = tuning.weight_panel(G, step=np.array([0.011, -0.01, 0.087]))
+    panel = weight_panel(G, step=np.array([0.011, -0.01, 0.087]))
     sliders = panel.children[0].children[0].children      # W_perf's column
     sliders[0].value = sliders[0].value * 2               # move omega_c of W_perf
     assert len(panel.children) == 2
 
 
 def test_nominal_design_step_settles(model2d):
-    from dexlib import tuning
+    from dexlib.experiments import tuning
     _, _, _, G = model2d
     des = tuning.nominal_design(G, step=np.array([0.011, -0.01, 0.087]))
     assert des.gamma == pytest.approx(16.28, rel=1e-2)

@@ -7,15 +7,18 @@ import time
 import control as ct
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from test_robstab_certified import CASES
 
-from dexlib import MODELS, forceopt, sim
+from dexlib import sim
+from dexlib.control import forceopt
+from dexlib.model import reference
+from dexlib.paths import MODELS
 from dexlib.robust import budget, dksyn, hinfsyn, mussv, robstab
 from dexlib.robust.budget import ComputationTimeout
 from dexlib.robust.certify import certified_upper
 from dexlib.robust.hinf import AssumptionError
-
-from test_robstab_certified import CASES
 
 
 # -- budgets in work, not seconds ---------------------------------------------------------
@@ -45,9 +48,9 @@ def test_hang_guard_raises_instead_of_weakening():
     answer; and it is honoured within 10% of its limit."""
     # the saved planar design's loop: 50 states, too many for the guardians, so the cover and
     # the branch and bound run (about 15 s)
-    from dexlib import MODELS
-    from dexlib.design import uncertainty_loop
+    from dexlib.paths import MODELS
     from dexlib.robust import load_controller
+    from dexlib.synthesis.design import uncertainty_loop
     f = load_controller(MODELS / "controllers" / "K_2d.npz")
     M = uncertainty_loop(f["P"], f["K"], {k: f[k] for k in ("nw", "nd", "nu", "nz", "ne", "ny")})
     blk = f["blk"]
@@ -89,7 +92,7 @@ _scenarios = st.builds(
     duration=st.sampled_from([6.0, 3.0, 6]),
     ramp=st.sampled_from([0.0, 0.5]),
     qp_weight=st.sampled_from(["per_channel", "paper"]),
-    goal=st.sampled_from([tuple(sim.PLANAR_GOAL), (0.150, -0.010, 0.0), (0.149, -0.010, 0.0873)]),
+    goal=st.sampled_from([tuple(reference.PLANAR_GOAL), (0.150, -0.010, 0.0), (0.149, -0.010, 0.0873)]),
     tag=st.sampled_from(["", "a"]))
 
 
@@ -329,7 +332,7 @@ def test_failed_qp_logs_the_torque_actually_applied(monkeypatch):
 
 def test_summarize_reads_the_pose_from_the_run(tmp_path):
     """Another planar model file (any name) is summarized by its own columns."""
-    from dexlib import comparison
+    from dexlib.experiments import comparison
     xml = tmp_path / "my_planar.xml"
     xml.write_text((MODELS / "planar_hand.xml").read_text())
     r = sim.run(sim.Scenario(model=str(xml), duration=0.02))
@@ -349,13 +352,13 @@ def test_controller_file_missing_a_key(tmp_path):
 
 def test_controller_of_the_other_hand_is_refused():
     from dexlib.control import DualStage, StepReference
-    ref = StepReference(sim.PLANAR_START, sim.PLANAR_GOAL, 0.0)
+    ref = StepReference(reference.PLANAR_START, reference.PLANAR_GOAL, 0.0)
     with pytest.raises(ValueError, match="designed for the other hand"):
         DualStage(MODELS / "controllers" / "K_3d.npz", ref)
 
 
 def test_hand_with_one_fingertip_is_refused(tmp_path):
-    from dexlib import hand
+    from dexlib.model import hand
     xml = (MODELS / "planar_hand.xml").read_text().replace('<geom name="tip_f2"', '<geom name="pad_f2"')
     xml = xml.replace('geom1="tip_f2"', 'geom1="pad_f2"')
     (tmp_path / "one_tip.xml").write_text(xml)

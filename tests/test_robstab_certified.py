@@ -5,10 +5,10 @@ import control as ct
 import numpy as np
 import pytest
 
+from dexlib.robust import blocks as bl
 from dexlib.robust import robstab, spectral_abscissa
 from dexlib.robust.certify import certified_upper, crossings
 from dexlib.robust.mu import FrequencyResponse, _Scaling, _upper_fast, popov_matrix
-from dexlib.robust import blocks as bl
 
 
 def _window():

@@ -3,13 +3,26 @@ import control as ct
 import numpy as np
 import pytest
 
-from dexlib.robust.examples import distillation_column
-from dexlib.robust import (AssumptionError, balred, check_assumptions, dksyn, freqresp, hinfsyn,
-                           load_controller, mussv, parse_blk, robstab, save_controller,
-                           spectral_abscissa, uncertain_closed_loop, closed_loop)
+from dexlib.robust import (
+    AssumptionError,
+    balred,
+    check_assumptions,
+    closed_loop,
+    dksyn,
+    freqresp,
+    hinfsyn,
+    load_controller,
+    mussv,
+    parse_blk,
+    robstab,
+    save_controller,
+    spectral_abscissa,
+    uncertain_closed_loop,
+)
 from dexlib.robust import blocks as bl
-from dexlib.robust.dscale import fit_magnitude
 from dexlib.robust.dk import scaled_plant, search_gain, split_blk
+from dexlib.robust.dscale import fit_magnitude
+from dexlib.robust.examples import distillation_column
 from dexlib.robust.hinf import HinfResult, hinfnorm
 from dexlib.robust.interconnect import lft_lower
 
@@ -190,8 +203,8 @@ def test_magfit_lp_fit_where_the_lp_crosses_zero():
     """Data the order-2 LP first fits with a |D|^2 that crosses zero between grid points (a
     positive real root in omega^2): points are added there and the fit that comes back is a
     stable minimum-phase D inside the band it reports on the data."""
-    from dexlib.robust.dscale import fit_magnitude_lp
     import dexlib.robust.dscale as ds
+    from dexlib.robust.dscale import fit_magnitude_lp
     om = np.logspace(-2, 2, 60)
     mag = np.abs(1 / (1j * om + 1)) ** 5 + 1e-4
     calls = []
@@ -341,8 +354,8 @@ def test_controller_file_rebuilds_the_loop(tmp_path):
 def test_paper_controller_file_is_robustly_stable():
     """K_2d.npz (notebook 03) rebuilds the loop from the file alone and is robustly stable
     for the full 40% / 50% box: margin >= 1, by a fresh analysis and at the box's vertices."""
-    from dexlib import MODELS
-    from dexlib.design import brute_force, uncertainty_loop
+    from dexlib.paths import MODELS
+    from dexlib.synthesis.design import brute_force, uncertainty_loop
     f = load_controller(MODELS / "controllers" / "K_2d.npz")
     sizes = {k: f[k] for k in ("nw", "nd", "nu", "nz", "ne", "ny")}
     M = uncertainty_loop(f["P"], f["K"], sizes)
@@ -358,6 +371,7 @@ def test_paper_controller_file_is_robustly_stable():
 def test_hinfsyn_is_time_bounded(monkeypatch):
     """A SLICOT call that spins (simulated: it sleeps) is killed and reported."""
     import time
+
     import slycot
     monkeypatch.setattr(slycot, "sb10ad", lambda *a, **k: time.sleep(30))
     P = ct.ss([[-1.0]], [[0.0, 1.0]], [[-1.0], [0.0], [-1.0]], [[1.0, 0.0], [0.0, 0.1], [1.0, 0.0]])

@@ -6,9 +6,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dexlib import comparison, sim
+from dexlib import sim
 from dexlib.control import DualStage, registry
-from dexlib.figures import DATA
+from dexlib.experiments import comparison
+from dexlib.paths import DATA, MODELS
 
 
 @pytest.mark.parametrize("run_id", ["dual_stage_m-20_I+50_b7390164",
@@ -54,7 +55,7 @@ def test_registry_is_the_only_list_of_controllers(recording):
     assert len({s.run_id for s in scs}) == 4 and all(s.run_id.startswith(s.controller) for s in scs)
     rows = comparison.run_many(scs, save_runs=False, progress=False)
     assert len(recording.seen) == 2 * 11          # 11 steps of 0.02 s, two runs
-    from dexlib import atlas
+    from dexlib.experiments import atlas
     tab = atlas.share_table(rows, boxes={"all": (0.0, 10.0, 0.0, 10.0)})
     assert "recording_test" in tab.index
 
@@ -70,9 +71,9 @@ def test_measurement_delay_is_whole_control_steps(recording):
 
 
 def test_true_friction_lives_only_in_mujoco():
-    from dexlib import hand
-    from dexlib.forceopt import MU_DESIGN
-    h = hand.load(sim.MODELS / "planar_hand.xml")
+    from dexlib.control.forceopt import MU_DESIGN
+    from dexlib.model import hand
+    h = hand.load(MODELS / "planar_hand.xml")
     sim.set_true_friction(h, 0.3)
     obj = set(h.object_geoms)
     rows = [i for i in range(h.model.npair) if h.model.pair_geom1[i] in obj or h.model.pair_geom2[i] in obj]
@@ -94,7 +95,7 @@ def test_grid_over_any_field_with_no_other_edit():
     assert all(f"_{s.tag}" in s.run_id for s in scs)
     assert all(("_delay2" in s.run_id) == (s.delay == 2) for s in scs)
     rows = pd.DataFrame({"seed": [s.seed for s in scs], "delay": [s.delay for s in scs], "v": range(8)})
-    from dexlib import atlas
+    from dexlib.experiments import atlas
     t = atlas.pivot(rows, "seed", "delay", "v")
     assert list(t.index) == [1, 2] and list(t.columns) == [0, 2]
     with pytest.raises(ValueError, match="not a field of Scenario"):

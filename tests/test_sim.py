@@ -2,7 +2,9 @@
 import numpy as np
 import pytest
 
-from dexlib import comparison, metrics, sim
+from dexlib import sim
+from dexlib.experiments import comparison
+from dexlib.sim import metrics, sensing
 
 
 @pytest.fixture(scope="module")
@@ -63,8 +65,8 @@ def test_heavy_object_fails_cleanly():
 def test_true_object_lives_only_in_the_simulation():
     """The controller's N_bar is the nominal one (the keyframe's composite gravity, 0.5 kg);
     the simulated object is 40% lighter, which the logged true gravity shows."""
-    from dexlib import hand
-    from dexlib.dynamics import composite_dynamics
+    from dexlib.model import hand
+    from dexlib.model.dynamics import composite_dynamics
     h = hand.load(hand.PLANAR_HAND)
     N_nom = composite_dynamics(h, h.reset()).N
     r = sim.run(sim.Scenario("mic", 0.6, 1.5, duration=0.01))
@@ -81,7 +83,7 @@ def test_same_scenario_same_numbers():
 def test_dual_stage_gets_no_velocity(monkeypatch):
     """The paper's claim, enforced: the simulation hands the dual-stage controller no object
     velocity (Measurement.xd_o is None), and the baselines get it."""
-    from dexlib.control import DualStage, MIC
+    from dexlib.control import MIC, DualStage
     seen = {}
     for cls in (DualStage, MIC):
         orig = cls.step
@@ -100,7 +102,8 @@ def test_one_contact_table_a_step_reads_what_each_reader_reads_alone():
     that table returns exactly what it returns reading the arrays itself (3D hand: more
     contacts, and a frame with two tangents)."""
     import mujoco
-    from dexlib import hand as hand_mod
+
+    from dexlib.model import hand as hand_mod
     for path in (hand_mod.PLANAR_HAND, hand_mod.HAND_3D):
         h = hand_mod.load(path)
         d = h.reset()
@@ -119,4 +122,4 @@ def test_one_contact_table_a_step_reads_what_each_reader_reads_alone():
         r2 = sim.contact_readings(h, d, b, s2, 0.002, forces)
         assert all(np.array_equal(u, v) for u, v in zip(r1 + (s1,), r2 + (s2,))) and np.all(r1[0] > 0)
         palm = mujoco.mj_name2id(h.model, mujoco.mjtObj.mjOBJ_GEOM, "palm")
-        assert sim._palm_contact(h, d, palm) == sim._palm_contact(h, d, palm, tab)
+        assert sensing._palm_contact(h, d, palm) == sensing._palm_contact(h, d, palm, tab)

@@ -4,7 +4,8 @@ import control as ct
 import numpy as np
 import pytest
 
-from dexlib import MODELS, lft
+from dexlib.model import lft
+from dexlib.paths import MODELS
 from dexlib.robust import dksyn, mussv, robstab
 from dexlib.robust import uncertain as U
 
@@ -127,8 +128,21 @@ def test_the_layer_is_exported_and_the_readme_example_runs():
     """README's example, imported from dexlib.robust itself: k in [1, 3] puts the pole of
     1 + k / (s + 1) at -(1 + k), so the margin is exactly 3 (k = -1 at 3x the range)."""
     import control as ct
-    from dexlib.robust import feedback, robstab, ureal
-    from dexlib.robust import append, block, connect, hstack, inv, parallel, series, state_space, vstack  # noqa: F401
+
+    from dexlib.robust import (  # noqa: F401
+        append,
+        block,
+        connect,
+        feedback,
+        hstack,
+        inv,
+        parallel,
+        robstab,
+        series,
+        state_space,
+        ureal,
+        vstack,
+    )
     k = ureal("k", 2.0, percentage=50)
     r = robstab(feedback(k * ct.tf([1.0], [1.0, 1.0]), 1))
     assert r.certified and 0.99 * 3 <= r.lower <= 3.0 <= r.upper <= 3.0 * (1 + 1e-9)

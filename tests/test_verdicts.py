@@ -7,8 +7,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dexlib import verdicts as vd
-from dexlib.tuning import rule_verdicts
+from dexlib.experiments.tuning import rule_verdicts
+from dexlib.report import verdicts as vd
 
 INF = np.inf
 
@@ -155,7 +155,7 @@ def test_worst_of_the_parts():
 def test_a_claim_on_the_normalized_k_names_the_normalization():
     """Where the dual-stage evidence runs K_2d (designed on our normalized outputs; the
     paper's weights as printed lose the object), "held" is not the paper's configuration."""
-    from dexlib.reproduction import NORMALIZED, Claim, _with_normalization
+    from dexlib.report.reproduction import NORMALIZED, Claim, _with_normalization
     held = Claim("withstands 40% mass and 50% MoI uncertainty, more than DOB and MIC", "yes", "9/15", "",
                  vd.Verdict(vd.HELD, "rule"), on_k="K_2d")
     v = _with_normalization(held).verdict

@@ -1,9 +1,9 @@
 """The controllers of the comparison (Sec. VI-B), one file each, one interface.
 
 Each is a small object with ``reset(x_o0)`` and ``step(t, meas, terms) -> F``: from a
-:class:`Measurement` and the nominal grasp terms (:class:`dexlib.dynamics.GraspTerms`, which
+:class:`Measurement` and the nominal grasp terms (:class:`dexlib.model.dynamics.GraspTerms`, which
 the manipulation controller shares) it returns the desired object wrench F.  The
-manipulation controller (QP (19) + tau = J_h^T f, :mod:`dexlib.forceopt`) and the simulation
+manipulation controller (QP (19) + tau = J_h^T f, :mod:`dexlib.control.forceopt`) and the simulation
 (:mod:`dexlib.sim`) are the same for all of them.
 
 - :class:`DualStage`   K (mu-synthesis) + feedback linearization (13): the paper's controller
@@ -19,7 +19,7 @@ controllers.
 from . import registry
 from .base import Measurement, Reference, StepReference
 # registration order is the order of the rows in every table: the paper's controller first
-from .dual_stage import DualStage, discretize
+from .dual_stage import DualStage
 from .robust_no_fl import RobustNoFL
 from .dob import DOB, dob_gains
 from .mic import MIC
@@ -27,4 +27,4 @@ from . import hinf  # noqa: F401  (registers dual_stage_hinf)
 from .registry import Controller, register
 
 __all__ = ["Measurement", "Reference", "StepReference", "DOB", "dob_gains", "DualStage",
-           "discretize", "MIC", "RobustNoFL", "Controller", "register", "registry"]
+           "MIC", "RobustNoFL", "Controller", "register", "registry"]

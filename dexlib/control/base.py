@@ -5,6 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dexlib.model.reference import min_jerk
+
 
 @dataclass
 class Measurement:
@@ -47,7 +49,6 @@ class StepReference(Reference):
     def __call__(self, t: float):
         if self.T <= 0 or t >= self.T:
             return self._goal, self._zero, self._zero
-        from ..reference import min_jerk
         p, v, a = min_jerk(self.start, self._goal, self.T, np.array([t]))
         return p[0], v[0], a[0]
 

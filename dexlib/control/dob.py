@@ -213,5 +213,5 @@ registry.register("dob_stable", lambda b: DOB(b.reference, law="stable", dt=b.dt
                   family="dob", label="DOB, standard observer law",
                   change="standard observer law, acceleration units")
 registry.register("dob_retuned", lambda b: DOB(b.reference, *b.gains[:2], b.gains[2:].ravel(), dt=b.dt),
-                  family="dob", label="DOB retuned", change="k1, k2, Q retuned for this hand (dexlib.baselines)",
+                  family="dob", label="DOB retuned", change="k1, k2, Q retuned for this hand (dexlib.experiments.baselines)",
                   gain_groups=4, default_gains=registry.searched_gains("dob_retuned"))

@@ -8,27 +8,11 @@ from pathlib import Path
 import control as ct
 import numpy as np
 
-from ..robust import load_controller
+from dexlib.robust import load_controller
+from dexlib.robust.interconnect import discretize
+
 from . import registry
 from .base import Measurement, Reference
-
-
-def discretize(K: ct.StateSpace, dt: float, method: str = "tustin") -> ct.StateSpace:
-    """K sampled at ``dt`` (Tustin by default: K's poles reach 6.3e3 rad/s, above the 1.6e3
-    rad/s Nyquist rate of a 2 ms loop; Tustin maps them inside the unit circle, ZOH too).
-
-    Raises
-    ------
-    ValueError
-        When the sampled K has a pole outside the unit circle that K does not have in the
-        right half plane.
-    """
-    Kd = ct.sample_system(K, dt, method)
-    n_unst_c = int(np.sum(np.linalg.eigvals(K.A).real > 0)) if K.nstates else 0
-    n_unst_d = int(np.sum(np.abs(np.linalg.eigvals(Kd.A)) > 1)) if K.nstates else 0
-    if n_unst_d > n_unst_c:
-        raise ValueError(f"sampling K at {dt} s with {method!r} creates unstable poles")
-    return Kd
 
 
 def check_controller_size(K: ct.StateSpace, reference: Reference, who: str) -> None:

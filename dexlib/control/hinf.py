@@ -2,7 +2,7 @@
 
 The same two stages as :class:`~dexlib.control.DualStage` (K, then feedback linearization (13)
 and QP (19)), but K is the nominal H-infinity controller of P_general with Delta = 0 on the
-paper's weights: no D-scales, no mu (:func:`dexlib.design.design_hinf`, ``K_2d_hinf.npz``).
+paper's weights: no D-scales, no mu (:func:`dexlib.synthesis.design.design_hinf`, ``K_2d_hinf.npz``).
 It is the ablation the paper never ran: does the structured-uncertainty design matter?
 """
 from . import registry

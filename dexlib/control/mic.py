@@ -46,5 +46,5 @@ class MIC:
 
 registry.register("mic", lambda b: MIC(b.reference, dt=b.dt), family="mic", label="MIC as printed")
 registry.register("mic_retuned", lambda b: MIC(b.reference, *b.gains, dt=b.dt), family="mic", label="MIC retuned",
-                  change="K^d, B^d, I^d retuned for this hand (dexlib.baselines)", gain_groups=3,
+                  change="K^d, B^d, I^d retuned for this hand (dexlib.experiments.baselines)", gain_groups=3,
                   default_gains=registry.searched_gains("mic_retuned"))

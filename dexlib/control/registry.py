@@ -18,10 +18,10 @@ from typing import Callable, Protocol
 
 import numpy as np
 
-from .. import MODELS
-from .base import Measurement, Reference
+from dexlib.io.artifacts import retuned_gains
+from dexlib.paths import CONTROLLERS
 
-CONTROLLERS_DIR = MODELS / "controllers"
+from .base import Measurement, Reference
 
 
 class Controller(Protocol):
@@ -53,7 +53,7 @@ class Build:
     def design(self, variant: str = "") -> Path:
         """The design file ``models/controllers/K_<suffix>[_<variant>].npz``: ``design()`` is
         K_2d.npz on the planar hand, ``design("nofl")`` K_2d_nofl.npz."""
-        return CONTROLLERS_DIR / f"K_{self.suffix}{'_' + variant if variant else ''}.npz"
+        return CONTROLLERS / f"K_{self.suffix}{'_' + variant if variant else ''}.npz"
 
 
 @dataclass(frozen=True)
@@ -66,7 +66,7 @@ class Spec:
     label, change : the name in tables, and its change from the paper's configuration as
         printed ("" for none)
     gain_groups : how many gains per pose coordinate ``Scenario.gains`` must hold (0: none;
-        the retuned baselines take theirs from the search of :mod:`dexlib.baselines`)
+        the retuned baselines take theirs from the search of :mod:`dexlib.experiments.baselines`)
     paper : whether the row belongs to the comparison of Sec. VI (False: beyond the paper)
     default_gains : for a controller with gains, ``default_gains() -> tuple``: the gains a
         scenario gets when it names none (the retuned baselines: the stated search's choice)
@@ -149,9 +149,8 @@ def get(name: str) -> Spec:
 
 def searched_gains(name: str):
     """``default_gains`` of a retuned baseline: the gains the stated search chose
-    (:func:`dexlib.comparison.retuned_gains`, read when first asked)."""
+    (:func:`dexlib.io.artifacts.retuned_gains`, read when first asked)."""
     def gains():
-        from ..comparison import retuned_gains
         return retuned_gains(name)
     return gains
 

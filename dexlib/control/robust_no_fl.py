@@ -5,9 +5,11 @@ from pathlib import Path
 
 import numpy as np
 
+from dexlib.robust.interconnect import discretize
+
 from . import registry
 from .base import Measurement, Reference
-from .dual_stage import LinearController, check_controller_size, discretize, sampled_design
+from .dual_stage import LinearController, check_controller_size, sampled_design
 
 
 class RobustNoFL:

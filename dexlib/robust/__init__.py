@@ -24,8 +24,25 @@ from .io import closed_loop, load_controller, save_controller, uncertain_closed_
 from .mu import MuResult, freqresp, mussv
 from .reduce import Reduction, balred
 from .robstab import RobstabResult, robstab, spectral_abscissa
-from .uncertain import (UncertainSystem, append, block, connect, feedback, hstack, inv, lftdata, parallel, series,
-                        state_space, ultidyn, ureal, usample, uss, usubs, vstack)
+from .uncertain import (
+                        UncertainSystem,
+                        append,
+                        block,
+                        connect,
+                        feedback,
+                        hstack,
+                        inv,
+                        lftdata,
+                        parallel,
+                        series,
+                        state_space,
+                        ultidyn,
+                        ureal,
+                        usample,
+                        uss,
+                        usubs,
+                        vstack,
+)
 
 __all__ = ["Block", "parse_blk", "DKResult", "dksyn", "musyn", "rp_table", "AssumptionError", "HinfResult",
            "check_assumptions", "hinfnorm", "hinfsyn", "closed_loop", "load_controller",

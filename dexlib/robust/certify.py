@@ -40,10 +40,11 @@ from dataclasses import dataclass, field
 import control as ct
 import numpy as np
 import scipy.linalg as sla
+import scipy.optimize as so
 
 from . import blocks as bl
-from .interconnect import as_statespace
 from .budget import Deadline, as_deadline
+from .interconnect import as_statespace
 from .mu import FrequencyResponse, _Scaling, _upper_fast, popov_matrix, scaled_lmax
 
 
@@ -322,7 +323,6 @@ def _common_upper(sc: _Scaling, Ms, x0, target: float, guard=None):
             return b, x
     if sc.nx == 0:
         return float(np.sqrt(max(max(sc.value_grad(x0, Mi)[0] for Mi in Ms), 0.0))), x0
-    import scipy.optimize as so
 
     last = {}
 
@@ -357,7 +357,6 @@ def _common_upper(sc: _Scaling, Ms, x0, target: float, guard=None):
 def _satisfice(M, sc: _Scaling, x0, t2: float, guard=None):
     """Scalar D-G scalings with bound below sqrt(t2), stopping as soon as there (L-BFGS on
     max(beta^2, t2)): fewer iterations, and no G driven to extremes."""
-    import scipy.optimize as so
     if sc.nx == 0:
         return float(np.sqrt(max(sc.value_grad(x0, M)[0], 0.0))), x0
 

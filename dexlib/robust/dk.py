@@ -25,13 +25,17 @@ import control as ct
 import numpy as np
 import pandas as pd
 import scipy.optimize as so
+from tqdm.auto import tqdm
 
 from . import blocks as bl
 from . import gscale as gs
+from .budget import require_count
+from .certify import certified_upper
 from .dscale import fit_magnitude, fit_magnitude_lp, scaling_system
 from .hinf import AssumptionError, hinfnorm, hinfsyn
 from .interconnect import as_statespace, lft_lower
 from .mu import default_omega, freqresp, mussv
+from .uncertain import UncertainSystem, lftdata
 
 
 @dataclass
@@ -523,7 +527,6 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_ite
     >>> r.history["mu_upper"].round(3).tolist()
     [1.179, 1.058]
     """
-    from .uncertain import UncertainSystem, lftdata
     if isinstance(P, UncertainSystem):
         if blk is not None:
             raise ValueError("dksyn: an uncertain P carries its block structure; do not pass blk")
@@ -531,7 +534,6 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_ite
     if blk is None:
         raise ValueError("dksyn: give the block structure blk (or an uncertain P, which carries it)")
     P = as_statespace(P, "dksyn")
-    from .budget import require_count
     for name, v, lo in (("max_iter", max_iter, 0), ("fit_order", fit_order, 0), ("window", window, 1),
                         ("g_order", g_order, 0)):
         require_count("dksyn", name, v, lo)
@@ -543,7 +545,6 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_ite
     blk_an = analysis_blk(unc, nd, ne, mixed)
     omega = None if omega is None else np.asarray(omega, float)
     try:
-        from tqdm.auto import tqdm
         bar = tqdm(total=max_iter + 1, desc="D-K iteration", disable=not progress)
     except ImportError:  # pragma: no cover
         bar = None
@@ -642,7 +643,6 @@ def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk, om
     >>> row["controller"], round(float(row["RP mu, complex"]), 2), round(float(row["RP mixed mu, upper"]), 2), int(row["K order"])
     ('H-infinity', 1.18, 1.18, 6)
     """
-    from .certify import certified_upper
     unc, nd, ne = _channels(P, blk, nmeas, ncon, perf_block)
     rows_c, rows_m = analysis_blk(unc, nd, ne), analysis_blk(unc, nd, ne, mixed=True)
     out = []

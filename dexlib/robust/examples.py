@@ -5,6 +5,8 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
+from . import uncertain as U
+
 
 def distillation_column() -> ct.StateSpace:
     """Skogestad & Postlethwaite (2005), Sec. 8.12.4: the distillation column with input
@@ -138,7 +140,6 @@ def mathworks_robstab_loop(open_loop: bool = False):
     >>> lftdata(mathworks_robstab_loop())[1].tolist()
     [[-1, 0], [-2, 0]]
     """
-    from . import uncertain as U
     q1 = U.ureal("q1", 1.4, range=(0.3, 2.5))
     q2 = U.ureal("q2", 0.85, range=(0.0, 1.7))
     r = 0.1
@@ -163,7 +164,6 @@ def window_loop(centre=(0.5, -0.3), semi_axes=(0.1, 0.1), a1: float = 2.0):
     >>> lftdata(window_loop())[1].tolist()
     [[-2, 0], [-2, 0]]
     """
-    from . import uncertain as U
     k = window_margin(centre, semi_axes)
     widest = sum(((k + abs(float(m))) / float(sd)) ** 2 for m, sd in zip(centre, semi_axes))
     c = 0.5 * a1 / (widest - 1.0)

@@ -3,6 +3,7 @@ SB10AD from a finite gamma (python-control's ``hinfsyn`` starts it at gamma = 1e
 bisection-then-scan search that was seen to spin for minutes on this package's plants)."""
 from __future__ import annotations
 
+import multiprocessing as mp
 from dataclasses import dataclass, replace
 
 import control as ct
@@ -159,7 +160,6 @@ def _sb10ad_bounded(guard, n, m, p, ncon, nmeas, g, A, B, C, D, gtol, job: int =
     """SB10AD (bisection, job 1, or one gamma, job 4) in a forked child that is killed when
     the call's hang guard ``guard`` runs out: SLICOT cannot be interrupted from Python, and a
     call must not hang."""
-    import multiprocessing as mp
     guard.check()
     timeout = guard.left()
     try:

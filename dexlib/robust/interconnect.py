@@ -88,3 +88,37 @@ def spectral_abscissa(M: ct.StateSpace, Delta) -> float:
     except ValueError:
         return np.inf
     return float(np.linalg.eigvals(Acl).real.max()) if Acl.size else -np.inf
+
+
+def discretize(K: ct.StateSpace, dt: float, method: str = "tustin") -> ct.StateSpace:
+    """K sampled at ``dt``, refused if sampling makes it unstable.
+
+    Tustin by default: a controller's poles may lie above the Nyquist rate (the dual-stage K's
+    reach 6.3e3 rad/s against 1.6e3 rad/s at 2 ms); Tustin maps them inside the unit circle.
+
+    Parameters
+    ----------
+    K : control.StateSpace
+        Continuous-time controller.
+    dt : float
+        Sampling period, s.
+    method : str
+        ``control.sample_system``'s method.
+
+    Returns
+    -------
+    control.StateSpace
+        The sampled controller.
+
+    Raises
+    ------
+    ValueError
+        When the sampled K has a pole outside the unit circle that K does not have in the
+        right half plane.
+    """
+    Kd = ct.sample_system(K, dt, method)
+    n_unst_c = int(np.sum(np.linalg.eigvals(K.A).real > 0)) if K.nstates else 0
+    n_unst_d = int(np.sum(np.abs(np.linalg.eigvals(Kd.A)) > 1)) if K.nstates else 0
+    if n_unst_d > n_unst_c:
+        raise ValueError(f"sampling K at {dt} s with {method!r} creates unstable poles")
+    return Kd

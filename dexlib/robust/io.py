@@ -9,7 +9,9 @@ import control as ct
 import numpy as np
 import scipy.io
 
-from .atomic import atomic_write
+from dexlib.io.atomic import atomic_write
+
+from .interconnect import lft_lower
 
 #: The channel sizes of P every controller file records: nw (= nz), nd, nu, ne, ny.
 SIZE_KEYS = ("nw", "nd", "nu", "nz", "ne", "ny")
@@ -107,7 +109,6 @@ def closed_loop(d: dict) -> ct.StateSpace:
     >>> CL.ninputs, CL.noutputs, bool(np.linalg.eigvals(CL.A).real.max() < 0)
     (12, 9, True)
     """
-    from .interconnect import lft_lower
     return lft_lower(d["P"], d["K"], d["ny"], d["nu"])
 
 

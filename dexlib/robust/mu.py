@@ -23,10 +23,13 @@ from dataclasses import dataclass, field
 
 import control as ct
 import numpy as np
+import scipy.linalg as sla
 import scipy.optimize as so
 
 from . import blocks as bl
+from .budget import as_deadline
 from .interconnect import as_statespace
+from .uncertain import as_m_delta
 
 
 # --------------------------------------------------------------------------------------
@@ -36,7 +39,6 @@ class FrequencyResponse:
     Hessenberg form computed once, so that each evaluation costs O(n^2)."""
 
     def __init__(self, sys: ct.StateSpace):
-        import scipy.linalg as sla
         A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
         self.D = D.astype(complex)
         self.n = A.shape[0]
@@ -188,7 +190,7 @@ def upper_lmi(M, blocks, beta_hi: float | None = None, rtol: float = 1e-3, max_i
     float
         An upper bound of mu (at most ``beta_hi``).
     """
-    import cvxpy as cp
+    import cvxpy as cp  # here, not at the top: only the LMI upper bound needs cvxpy
     M = np.asarray(M, complex)
     scale = np.linalg.norm(M, 2)
     if scale == 0:
@@ -288,7 +290,6 @@ def popov_matrix(Mw, Dz, Dw, G, beta) -> np.ndarray:
 def scaled_lmax(Phi, Dw) -> float:
     """Largest eigenvalue of D_w^-1/2 Phi D_w^-1/2 (its sign is the sign of Phi's largest);
     with beta = 0 in Phi, the square of the bound the scalings give."""
-    import scipy.linalg as sla
     return float(sla.eigh(Phi, Dw, eigvals_only=True)[-1])
 
 
@@ -573,9 +574,7 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
     >>> print(mussv(ct.tf([2.0], [1.0, 1.0]), [[-1, 0]], [0.0, 1.0]))
     mu <= 2 at 0 rad/s; mu >= 2: a Delta of norm 0.5 makes I - M Delta singular at 0 rad/s
     """
-    from .budget import as_deadline
     guard = as_deadline(timeout, "mussv")
-    from .uncertain import as_m_delta
     M, blk = as_m_delta(M, blk, "mussv")
     if blk is None:
         raise ValueError("mussv: give the block structure blk (or an UncertainSystem, which carries it)")

@@ -12,6 +12,8 @@ import control as ct
 import numpy as np
 import scipy.linalg as sla
 
+from .interconnect import as_statespace
+
 
 @dataclass
 class Reduction:
@@ -66,7 +68,6 @@ def balred(sys: ct.StateSpace, order: int, stab_tol: float = 0.0) -> Reduction:
     >>> balred(ct.tf([1.0], [1, 3, 3, 1]), 2).K.nstates              # a TransferFunction as well
     2
     """
-    from .interconnect import as_statespace
     sys = as_statespace(sys, "balred")
     Gs, Gu = stable_unstable(sys, stab_tol)
     nu = 0 if Gu is None else Gu.nstates

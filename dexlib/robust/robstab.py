@@ -11,15 +11,19 @@ from __future__ import annotations
 import heapq
 import time
 from dataclasses import dataclass
+from itertools import product
 
 import control as ct
 import numpy as np
+import scipy.optimize as so
 
-from . import blocks as bl, hurwitz
+from . import blocks as bl
+from . import hurwitz
 from .budget import as_deadline, require_count
 from .certify import certified_upper
 from .interconnect import as_statespace, close_upper, spectral_abscissa
 from .mu import FrequencyResponse, MuResult, _lower, _Perturbation, mussv
+from .uncertain import as_m_delta
 
 
 @dataclass
@@ -129,7 +133,6 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
     """
     t0 = time.perf_counter()
     guard = as_deadline(timeout, "robstab")
-    from .uncertain import as_m_delta
     M, blk = as_m_delta(M, blk, "robstab")
     if blk is None:
         raise ValueError("robstab: give the block structure blk (or an UncertainSystem, which carries it)")
@@ -341,8 +344,6 @@ def _first_crossing(M, blocks, theta, k_max, n_scan: int = 24, iters: int = 40):
 def _parametric_margin(M, blocks, k_max, directions, seed, guard, refine: bool = True):
     """Smallest destabilizing scale over directions of the box boundary: (k, theta, w); with
     ``refine``, the best direction is refined locally (Nelder-Mead)."""
-    from itertools import product
-    import scipy.optimize as so
     nb = len(blocks)
     rng = np.random.default_rng(seed)
     cands = [np.array(v, float) for v in product((-1.0, 1.0), repeat=nb)]

@@ -27,6 +27,8 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from .blocks import dims, parse_blk
+
 
 @dataclass(frozen=True)
 class Atom:
@@ -795,6 +797,5 @@ def as_m_delta(M, blk, who: str):
     if blk is not None and not np.array_equal(np.asarray(blk), b):
         raise ValueError(f"{who}: the uncertain system has the structure {b.tolist()}; do not pass another blk")
     # stability is the loop seen by Delta (w -> z); the certain channels take no part in it
-    from .blocks import dims, parse_blk
     nw, nz = dims(parse_blk(b))
     return _sub(P, range(nz), range(nw)), b
