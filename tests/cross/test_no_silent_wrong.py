@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_robstab_certified import CASES
+from known_margins import CASES
 
 from dexlib import sim
 from dexlib.control import forceopt
@@ -396,6 +396,7 @@ _entries = st.one_of(st.floats(-10, 10, allow_nan=False), st.sampled_from([np.na
 
 
 @settings(max_examples=60, deadline=None)
+@pytest.mark.slow
 @given(st.lists(_entries, min_size=4, max_size=4), st.lists(_entries, min_size=4, max_size=4),
        st.sampled_from([[[1, 0], [1, 0]], [[-1, 0], [-1, 0]], [[2, 0]], [[-2, 0]], [[2, 2]], [[1, 1], [-1, 0]]]),
        st.booleans())

@@ -57,6 +57,7 @@ def test_truth_agrees_with_eigenvalues():
             assert all(spectral_abscissa(M, bl.assemble(blocks, q).real) < 0 for q in pts)
 
 
+@pytest.mark.slow
 def test_no_sub_box_certificate_claims_an_unstable_box():
     """200 members: every box that holds a destabilizing point is refused.  (Most boxes
     here hold one; the stable ones this close to the apex are not proven either, old code
@@ -90,6 +91,7 @@ def test_robstab_lower_bound_never_exceeds_the_true_margin(seed):
     assert r.lower <= 1.0 <= r.upper * (1 + 1e-6), str(r)
 
 
+@pytest.mark.slow
 def test_guardian_certificate_never_claims_an_unstable_box():
     """The second certificate (:mod:`dexlib.robust.hurwitz`, the guardians of the characteristic
     polynomial in the Bernstein basis) on the same 200 boxes: none that holds a destabilizing

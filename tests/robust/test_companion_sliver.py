@@ -19,7 +19,7 @@ from dexlib.robust.certify import certified_upper, crossings
 from dexlib.robust.examples import companion_sliver
 from dexlib.robust.mu import FrequencyResponse, popov_matrix, scaled_lmax
 
-CASE = Path(__file__).parent / "data" / "robstab_sliver_decoy.npz"
+CASE = Path(__file__).parent.parent / "data" / "robstab_sliver_decoy.npz"
 N_MEMBERS = 200
 
 
@@ -78,6 +78,7 @@ def _member(rng):
     return companion_sliver(c=c, t0=t0, zeta=zeta, k_decoy=k_decoy)
 
 
+@pytest.mark.slow
 def test_robstab_brackets_the_exact_margin_on_200_members():
     """Apex |t0| <= 0.85, curvature 1e2..1e4, damping 1e-4..1e-2, half with a decoy of vertex
     margin 1.05..1.3.  The exact margin is the Hurwitz conditions'; its witness at 1.001
@@ -101,6 +102,7 @@ def test_robstab_brackets_the_exact_margin_on_200_members():
     assert sliver >= 80          # the apex is the margin on many members (the rest: a coefficient's zero)
 
 
+@pytest.mark.slow
 def test_cover_never_proves_a_level_the_exact_margin_rules_out():
     """The frequency cover alone (the certificate of systems too large for the guardians),
     asked to prove mu < 1 / (1.01 k) on the first 5 members whose margin k is the sliver's

@@ -44,6 +44,7 @@ def test_level_scalings_are_young_form():
         assert (S <= 1.0) == (bound[0] <= beta)
 
 
+@pytest.mark.slow
 def test_mixed_upper_bound_never_above_the_complex_one():
     """The D-G bound includes G = 0, so for real blocks it can only be lower than the
     complex-mu bound; a warm start with a large G once left it 3% above at 17 rad/s."""
@@ -72,6 +73,7 @@ def test_dg_scaled_plant_matches_the_fitted_bound():
     assert S == pytest.approx(fitted, rel=1e-6)
 
 
+@pytest.mark.slow
 def test_dgk_reaches_robust_performance_where_dk_does_not():
     """Two masses, real uncertain stiffness (+-60%): D-G-K's controller is certified
     (whole frequency axis) to mixed-mu robust performance below 1; D-K's best controller has a

@@ -66,6 +66,7 @@ def test_diagonal_D_gives_spectral_radius():
     assert r.peak_lower == pytest.approx(2.0, rel=1e-6)
 
 
+@pytest.mark.slow
 def test_lower_never_above_upper_and_delta_is_singular(rng):
     for blk in ([[-2, 0], [-1, 0]], [[-1, 0], [1, 0], [1, 1]], [[2, 0], [1, 2]]):
         nr, nc = bl.dims(parse_blk(blk))
@@ -155,6 +156,7 @@ SP_TABLE_8_2 = (1.1818, 1.0238, 1.0189)
 SP_GAMMA_1 = 1.1823
 
 
+@pytest.mark.slow
 def test_dk_iteration_skogestaddistillation_column():
     """Table 8.2 with the book's settings, to 0.5% at every K-step: 4th-order D-scale fits on
     61 frequencies, the classical iteration (no gain search), the D-scales fitted as the mu
@@ -244,6 +246,7 @@ def test_table_8_2_first_k_step_is_the_central_controller_at_the_printed_gamma()
         hinfsyn(P, 2, 2, gamma_try=1.1)
 
 
+@pytest.mark.slow
 def test_gain_search_never_worsens_the_k_step():
     """The D-scales' common gain is searched before each K-step (dksyn's default): c = 1, the
     classical iteration's K-step, is one of the candidates and wins ties, so the K-step's gamma
@@ -270,6 +273,7 @@ def test_gain_search_never_worsens_the_k_step():
     assert all(np.array_equal(a.D, b.D) for a, b in zip(fits1, off.fits))
 
 
+@pytest.mark.slow
 def test_dk_defaultsdistillation_column():
     """At its defaults (grid from the closed loop, fit orders chosen per block and checked off
     the grid, the D-scales' gain searched before each K-step, a relative stopping tolerance over
@@ -295,6 +299,7 @@ def test_hinfsyn_gamma_is_the_closed_loop_norm():
     assert r.gamma == pytest.approx(1.18, rel=0.01)       # Table 8.2, first K-step
 
 
+@pytest.mark.slow
 def test_dk_accepts_the_performance_block_last():
     """dkpy / mu-toolbox users write blk with the performance block last; the sizes tell, and
     the result is the same as with the uncertainty blocks alone.  A blk that fits neither
@@ -351,6 +356,7 @@ def test_controller_file_rebuilds_the_loop(tmp_path):
     assert np.allclose(freqresp(uncertain_closed_loop(f, np.zeros((1, 1))), om), freqresp(CL[1:, 1:], om))
 
 
+@pytest.mark.slow
 def test_paper_controller_file_is_robustly_stable():
     """K_2d.npz (notebook 03) rebuilds the loop from the file alone and is robustly stable
     for the full 40% / 50% box: margin >= 1, by a fresh analysis and at the box's vertices."""

@@ -23,6 +23,7 @@ def _mathworks_loop():
     return mathworks_robstab_loop(open_loop=True), mathworks_robstab_loop()
 
 
+@pytest.mark.slow
 def test_mathworks_example_structure_values_and_margin():
     G, loop = _mathworks_loop()
     M, blk, atoms = U.lftdata(loop)
