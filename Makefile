@@ -3,6 +3,9 @@ PY      := .venv/bin/python
 STAMP   := .venv/.stamp-env
 NB      := $(sort $(wildcard notebooks/*.ipynb))
 export MUJOCO_GL ?= egl
+# The library writes only where it is told (dexlib.paths.output): the pipeline writes into
+# this checkout's figures/, make test into a fresh temporary folder.
+export DEXROBUST_DATA := $(CURDIR)/figures
 ENSEMBLE := figures/data/ensemble_2d.csv
 
 .PHONY: env test figures pipeline check-outputs notebooks bench clean keyframes redesign atlas ensemble
@@ -19,8 +22,9 @@ $(STAMP): environment.txt pyproject.toml
 test: $(STAMP)
 	$(PY) -m ruff check dexlib tests
 	.venv/bin/lint-imports
-	$(PY) -m pytest -q tests
-	$(PY) -m pytest -q --doctest-modules dexlib/robust
+	d=$$(mktemp -d) && trap 'rm -rf "$$d"' EXIT && export DEXROBUST_DATA=$$d && \
+	$(PY) -m pytest -q tests && \
+	$(PY) -m pytest -q --doctest-modules dexlib/robust && \
 	$(PY) -m pytest -q --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
 
 SRC     := $(shell find dexlib -name "*.py")
@@ -57,14 +61,15 @@ $(CODE_FIGS) &: $(wildcard dexlib/figures/*.py) models/planar_hand.xml models/ha
 # The planar design ensemble (dexlib.experiments.ensemble.PLANAR): 12 D-K designs regenerated from the
 # settings the paper leaves open, each certified and run in MuJoCo (about 20 minutes on 2 cores);
 # the report's ensemble rows read its tables (QP (19) as printed, and per-channel Psi).
+ENSEMBLE_ARGS := --designs models/controllers/ensemble_2d --data figures/data
 $(ENSEMBLE) figures/data/ensemble_2d_psi.csv &: models/controllers/plant_2d.npz $(SRC) | $(STAMP)
-	$(PY) -m dexlib.experiments.ensemble
+	$(PY) -m dexlib.experiments.ensemble $(ENSEMBLE_ARGS)
 
 ensemble: $(STAMP)
-	$(PY) -m dexlib.experiments.ensemble
+	$(PY) -m dexlib.experiments.ensemble $(ENSEMBLE_ARGS)
 
 REPRODUCTION.md: $(wildcard dexlib/report/*.py) $(DONE)01 $(DONE)03 $(DONE)04 $(DONE)05 $(CODE_FIGS) $(ENSEMBLE)
-	$(PY) -m dexlib.report.reproduction
+	$(PY) -m dexlib.report.reproduction --report REPRODUCTION.md --readme README.md
 
 $(DONE)01: notebooks/01_lft_model.ipynb models/planar_hand.xml models/hand3d.xml $(SRC) | $(STAMP)
 	$(call run_nb,$<)
@@ -101,7 +106,7 @@ $(DONE)06: notebooks/06_robustness_atlas.ipynb $(DONE)03 $(ATLAS_DATA) $(SRC) | 
 # `make atlas SCHEDULER=tcp://host:8786`.
 SCHEDULER ?=
 atlas: $(STAMP)
-	$(PY) -m dexlib.experiments.atlas $(if $(SCHEDULER),--scheduler $(SCHEDULER))
+	$(PY) -m dexlib.experiments.atlas --store figures/data/atlas $(if $(SCHEDULER),--scheduler $(SCHEDULER))
 	$(call run_nb,notebooks/06_robustness_atlas.ipynb)
 	@mkdir -p figures/data && touch $(DONE)06
 

@@ -26,7 +26,7 @@ from tqdm.auto import tqdm
 
 from dexlib import sim
 from dexlib.io.atomic import atomic_write
-from dexlib.paths import ATLAS
+from dexlib.paths import ATLAS, output
 from dexlib.sim import metrics
 
 from . import comparison as cmp
@@ -175,7 +175,7 @@ def _tasks(todo, client, workers):
             yield summary_row(sc)
 
 
-def sweep(scenarios, section: str = "sweep", store: str | Path = ATLAS, client=None, workers: int = 2,
+def sweep(scenarios, section: str = "sweep", store: str | Path | None = None, client=None, workers: int = 2,
           progress: bool = True, retry_errors: bool = False, limit: int | None = None) -> pd.DataFrame:
     """Run the scenarios not yet in ``store`` and return every one's row, in their order.
 
@@ -190,7 +190,7 @@ def sweep(scenarios, section: str = "sweep", store: str | Path = ATLAS, client=N
     limit : run at most this many new runs and return without compacting (for a partial
         sweep; the next call resumes)
     """
-    store = Path(store)
+    store = output("data", "atlas") if store is None else Path(store)
     scenarios = list({sc.run_id: sc for sc in scenarios}.values())
     done = load(store)
     have = set(done["run_id"]) if not retry_errors else set(done.loc[done["status"] != "error", "run_id"])
@@ -285,7 +285,8 @@ def main(argv=None) -> None:
     ap.add_argument("--scheduler", default=None, help="a Dask scheduler address (default: a local process pool)")
     ap.add_argument("--workers", type=int, default=2, help="local processes without a scheduler")
     ap.add_argument("--section", action="append", choices=list(plan()), help="only these sections")
-    ap.add_argument("--store", default=str(ATLAS), help="the Parquet store (default: figures/data/atlas)")
+    ap.add_argument("--store", default=None, help="the Parquet store (default: paths.output('data', 'atlas'); "
+                    "make passes figures/data/atlas)")
     a = ap.parse_args(argv)
     sections = plan()
     for name in a.section or list(sections):

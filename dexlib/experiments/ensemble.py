@@ -18,8 +18,8 @@ The headline design is chosen by a rule stated before any MuJoCo result is seen
 """
 from __future__ import annotations
 
+import argparse
 import os
-import sys
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -34,7 +34,7 @@ from dexlib.control import DualStage, registry
 from dexlib.io.atomic import atomic_write
 from dexlib.model import lft
 from dexlib.model.reference import min_jerk
-from dexlib.paths import DATA, MODELS
+from dexlib.paths import CONTROLLERS, output
 from dexlib.robust import dksyn, load_controller, robstab
 from dexlib.robust.mu import default_omega
 from dexlib.sim import metrics
@@ -280,17 +280,24 @@ def predictors(table: pd.DataFrame, case: str = "fig06", limit_s: float = np.inf
     return pd.DataFrame(rows)
 
 
-def main() -> None:
-    """``make ensemble``: the planar ensemble, into models/controllers/ensemble_2d/ and
-    figures/data/ensemble_2d.csv, and its designs with per-channel Psi into
-    figures/data/ensemble_2d_psi.csv (``--psi-only``: that table alone, from the saved designs)."""
-    designs = MODELS / "controllers" / "ensemble_2d"
-    if "--psi-only" in sys.argv[1:]:
-        df = pd.read_csv(DATA / "ensemble_2d.csv")
+def main(argv=None) -> None:
+    """``python -m dexlib.experiments.ensemble``: the planar ensemble's designs into ``--designs``
+    and its table, ``ensemble_2d.csv``, into ``--data``; then every design with per-channel Psi
+    into ``ensemble_2d_psi.csv`` (``--psi-only``: that table alone, from the saved designs).
+    ``make ensemble`` passes ``models/controllers/ensemble_2d`` and ``figures/data``."""
+    ap = argparse.ArgumentParser(prog="python -m dexlib.experiments.ensemble", description=main.__doc__.split(":")[0])
+    ap.add_argument("--designs", default=None, help="the designs' folder (default: paths.output('ensemble_2d'))")
+    ap.add_argument("--data", default=None, help="the tables' folder (default: paths.output('data'))")
+    ap.add_argument("--psi-only", action="store_true", help="only the per-channel Psi table, from the saved designs")
+    a = ap.parse_args(argv)
+    designs = Path(a.designs) if a.designs else output("ensemble_2d")
+    data = Path(a.data) if a.data else output("data")
+    if a.psi_only:
+        df = pd.read_csv(data / "ensemble_2d.csv")
     else:
-        plant = lft.load_plant(MODELS / "controllers" / "plant_2d.npz")
-        df = build(plant, PLANAR, designs, DATA / "ensemble_2d.csv")
-    psi = psi_table(df, designs, DATA / "ensemble_2d_psi.csv")
+        plant = lft.load_plant(CONTROLLERS / "plant_2d.npz")
+        df = build(plant, PLANAR, designs, data / "ensemble_2d.csv")
+    psi = psi_table(df, designs, data / "ensemble_2d_psi.csv")
     print(df[["name", "rp_mu", "margin_lower", "nominal_perf", "fig06 status", "fig06 settling_s"]]
           .join(psi[["fig06+psi status", "fig06+psi settling_s"]]).to_string(index=False))
 

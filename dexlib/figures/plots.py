@@ -23,7 +23,7 @@ from dexlib.experiments.comparison import ROWS, row_order
 from dexlib.io.atomic import atomic_write
 from dexlib.model import hand as hand_mod
 from dexlib.model.trajectory import spectrum
-from dexlib.paths import DATA, FIGURES, MODELS, ROOT
+from dexlib.paths import DATA, MODELS, ROOT, output
 from dexlib.robust import freqresp
 from dexlib.sim import POSE_2D, POSE_3D
 
@@ -34,8 +34,22 @@ CHANNELS_2D = ("X", "Y", "RZ")
 CHANNELS_3D = ("X", "Y", "Z", "RX", "RY", "RZ")
 
 
-def save(fig, stem: str, directory: str | Path = FIGURES) -> Path:
-    """Write ``<directory>/<stem>.png`` and ``.pdf`` (``figures/`` by default); returns the PNG path.
+def save(fig, stem: str, directory: str | Path | None = None) -> Path:
+    """Write ``<directory>/<stem>.png`` and ``.pdf``; returns the PNG path.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    stem : str
+        The file name without suffix, ``figNN_<what>`` for a paper figure.
+    directory : str or Path, optional
+        Where it goes; by default ``paths.output()`` (``figures/`` under ``make``).
+
+    Returns
+    -------
+    Path
+        The PNG.
 
     Raises
     ------
@@ -43,9 +57,10 @@ def save(fig, stem: str, directory: str | Path = FIGURES) -> Path:
         When some text would print below 8 pt (:func:`check_print_size`); nothing is written.
     """
     check_print_size(fig, stem)
-    png = Path(directory) / f"{stem}.png"
+    directory = output() if directory is None else Path(directory)
+    png = directory / f"{stem}.png"
     atomic_write(png, lambda p: fig.savefig(p, dpi=150, bbox_inches="tight"))
-    atomic_write(Path(directory) / f"{stem}.pdf",
+    atomic_write(directory / f"{stem}.pdf",
                  lambda p: fig.savefig(p, bbox_inches="tight", metadata={"CreationDate": None}))
     return png
 
@@ -338,13 +353,14 @@ def fig04_hands():
 
 def save_animation(df: pd.DataFrame, stem: str, model: str = "planar_hand.xml",
                    camera: str = "front", t_end: float = 2.0, fps: int = 20,
-                   size=(240, 320), crop=(0.28, 0.78, 0.22, 0.78), directory: str | Path = FIGURES) -> Path:
-    """A GIF of a run (``<directory>/<stem>.gif``, ``figures/`` by default) from its logged configurations, rendered
+                   size=(240, 320), crop=(0.28, 0.78, 0.22, 0.78), directory: str | Path | None = None) -> Path:
+    """A GIF of a run (``<directory>/<stem>.gif``, ``paths.output()`` by default) from its logged configurations, rendered
     offscreen at ``fps`` frames per second of simulated time up to ``t_end``, looping."""
     import imageio.v3 as iio  # optional: only animations need imageio
     times = np.arange(0.0, t_end + 1e-9, 1.0 / fps)
     frames = render_frames(df, times, model=model, camera=camera, size=size, crop=crop)
-    return atomic_write(Path(directory) / f"{stem}.gif",
+    directory = output() if directory is None else Path(directory)
+    return atomic_write(directory / f"{stem}.gif",
                         lambda p: iio.imwrite(p, np.stack(frames), duration=1000.0 / fps, loop=0))
 
 
@@ -354,8 +370,13 @@ def main():
     apply_style()
     for spec, stem in ((diagrams.FIG1, "fig01_framework"), (diagrams.FIG2, "fig02_generalized_plant"),
                        (diagrams.FIG3, "fig03_closed_loop_lft")):
-        print(save(diagrams.draw(spec), stem).relative_to(ROOT))
-    print(save(fig04_hands(), "fig04_hands").relative_to(ROOT))
+        print(_shown(save(diagrams.draw(spec), stem)))
+    print(_shown(save(fig04_hands(), "fig04_hands")))
+
+
+def _shown(path: Path) -> Path:
+    """A written file as printed: relative to the checkout when inside it."""
+    return path.relative_to(ROOT) if path.is_relative_to(ROOT) else path
 
 
 def _wrap(title: str, width: int = 30) -> str:

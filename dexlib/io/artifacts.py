@@ -9,14 +9,14 @@ import numpy as np
 import pandas as pd
 
 from dexlib.io.atomic import atomic_write
-from dexlib.paths import DATA, RUNS
+from dexlib.paths import DATA, RUNS, output
 
 #: The baselines' gain search (notebook 04): one row per candidate, the chosen one ``best``.
 SEARCH_CSV = "baseline_search.csv"
 
 
-def save_data(df: pd.DataFrame, name: str, directory: str | Path = DATA) -> Path:
-    """Write ``<directory>/<name>.csv`` atomically (``figures/data`` by default).
+def save_data(df: pd.DataFrame, name: str, directory: str | Path | None = None) -> Path:
+    """Write ``<directory>/<name>.csv`` atomically.
 
     Parameters
     ----------
@@ -24,15 +24,16 @@ def save_data(df: pd.DataFrame, name: str, directory: str | Path = DATA) -> Path
         The table; written without its index.
     name : str
         The file's stem.
-    directory : str or Path
-        Where it goes.
+    directory : str or Path, optional
+        Where it goes; by default ``paths.output("data")`` (``figures/data`` under ``make``).
 
     Returns
     -------
     Path
         The written file.
     """
-    return atomic_write(Path(directory) / f"{name}.csv", lambda p: df.to_csv(p, index=False))
+    directory = output("data") if directory is None else Path(directory)
+    return atomic_write(directory / f"{name}.csv", lambda p: df.to_csv(p, index=False))
 
 
 def load_run(run_id: str, directory: str | Path = RUNS) -> pd.DataFrame:

@@ -9,8 +9,10 @@ is its own labelled column.  The verdicts come from the rules of :mod:`dexlib.re
 """
 from __future__ import annotations
 
+import argparse
 import re
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -23,7 +25,7 @@ from dexlib.experiments.tuning import rule_verdicts
 from dexlib.io.atomic import atomic_write
 from dexlib.model.reference import HAND3D_GOAL, HAND3D_START, PLANAR_GOAL, PLANAR_START
 from dexlib.model.trajectory import spectrum_share_below
-from dexlib.paths import DATA, README, REPORT, ROOT
+from dexlib.paths import DATA, output
 
 from . import verdicts as vd
 
@@ -573,18 +575,29 @@ def headline(rows) -> str:
     return "\n".join(lines + ["", HEADLINE[1]])
 
 
-def main() -> None:
+def main(argv=None) -> None:
+    """``python -m dexlib.report.reproduction --report R --readme M``: write the report to R and
+    the headline table into M's headline block (``make`` passes the checkout's
+    REPRODUCTION.md and README.md; without ``--report`` the report goes to
+    ``paths.output()``, without ``--readme`` no README is touched)."""
+    ap = argparse.ArgumentParser(prog="python -m dexlib.report.reproduction", description="REPRODUCTION.md from figures/data")
+    ap.add_argument("--report", default=None, help="the report's path (default: paths.output('REPRODUCTION.md'))")
+    ap.add_argument("--readme", default=None, help="a README whose headline block is brought up to date")
+    a = ap.parse_args(argv)
+    report = Path(a.report) if a.report else output("REPRODUCTION.md")
     data = load()
     rows = claims(data)
     text = render(rows, ensemble_data(data))
-    atomic_write(REPORT, lambda p: p.write_text(text))
-    readme = README.read_text()
-    pat = re.compile(re.escape(HEADLINE[0]) + ".*?" + re.escape(HEADLINE[1]), re.S)
-    if pat.search(readme):
-        new = pat.sub(lambda _: headline(rows), readme)
-        if new != readme:
-            atomic_write(README, lambda p: p.write_text(new))
-    print(f"{REPORT.relative_to(ROOT)}: {len(rows)} claims")
+    atomic_write(report, lambda p: p.write_text(text))
+    if a.readme:
+        readme_path = Path(a.readme)
+        readme = readme_path.read_text()
+        pat = re.compile(re.escape(HEADLINE[0]) + ".*?" + re.escape(HEADLINE[1]), re.S)
+        if pat.search(readme):
+            new = pat.sub(lambda _: headline(rows), readme)
+            if new != readme:
+                atomic_write(readme_path, lambda p: p.write_text(new))
+    print(f"{report}: {len(rows)} claims")
 
 
 if __name__ == "__main__":

@@ -32,7 +32,7 @@ from dexlib.io.atomic import atomic_write
 from dexlib.model import hand as hand_mod
 from dexlib.model.dynamics import NominalModel, anchor_contacts
 from dexlib.model.trajectory import track_anchors
-from dexlib.paths import MODELS, RUNS
+from dexlib.paths import MODELS, output
 
 from .scenario import DEFAULTS, POSE_2D, POSE_3D, WRENCH_2D, WRENCH_3D, Scenario
 from .sensing import Sensing, _palm_contact, contact_readings, object_contact_forces, object_wrench
@@ -340,7 +340,22 @@ def run(sc: Scenario, progress=None) -> Run:
     return Run(sc, df, dog.status)
 
 
-def save_run(r: Run, directory: str | Path = RUNS) -> Path:
-    """``figures/data/runs/<run_id>.csv`` (atomically)."""
-    return atomic_write(Path(directory) / f"{r.scenario.run_id}.csv",
+def save_run(r: Run, directory: str | Path | None = None) -> Path:
+    """Write a run's CSV, ``<directory>/<run_id>.csv``, atomically.
+
+    Parameters
+    ----------
+    r : Run
+        The run.
+    directory : str or Path, optional
+        Where it goes; by default ``paths.output("data", "runs")`` (``figures/data/runs``
+        under ``make``).
+
+    Returns
+    -------
+    Path
+        The CSV.
+    """
+    directory = output("data", "runs") if directory is None else Path(directory)
+    return atomic_write(directory / f"{r.scenario.run_id}.csv",
                         lambda p: r.df.to_csv(p, index=False, float_format="%.7g"))

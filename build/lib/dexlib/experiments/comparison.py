@@ -1,0 +1,336 @@
+"""The comparison of Sec. VI on the planar hand: the paper's cases, the robustness grid, and
+the table of each claim beside our number.  Runs come from :mod:`dexlib.sim`, metrics from
+:mod:`dexlib.sim.metrics`; this module only composes them."""
+from __future__ import annotations
+
+import multiprocessing as mp
+from collections.abc import Mapping
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from tqdm.auto import tqdm
+
+from dexlib import sim
+from dexlib.control import registry
+from dexlib.io.atomic import atomic_write
+from dexlib.model import hand as hand_mod
+from dexlib.model.reference import HAND3D_GOAL, HAND3D_START
+from dexlib.paths import MODELS
+from dexlib.sim import metrics
+from dexlib.sim.metrics import summarize
+from dexlib.sim.scenario import row_key
+
+#: the controllers whose rows come twice: as printed, and with QP (19) weighing Psi per channel
+PSI_ROWS = ("dual_stage", "robust_no_fl")
+PSI_CHANGE = "per-channel Psi weighting in QP (19)"
+
+
+def _rows() -> dict:
+    out = {}
+    for k in registry.names(paper_only=True):
+        spec = registry.get(k)
+        out[k] = (spec.label, spec.change)
+        if k in PSI_ROWS:
+            out[k + "+psi"] = (f"{spec.label}, per-channel Psi", PSI_CHANGE)
+    return out
+
+
+class _Live(Mapping):
+    """A mapping recomputed from the registry on every access, so that a controller
+    registered after import (``registry.temporary``) is in it."""
+
+    def __init__(self, build):
+        self._build = build
+
+    def __getitem__(self, key):
+        return self._build()[key]
+
+    def __iter__(self):
+        return iter(self._build())
+
+    def __len__(self):
+        return len(self._build())
+
+    def __repr__(self):
+        return repr(self._build())
+
+
+#: The controller rows of the comparison of Sec. VI: key -> (label, the change from the
+#: paper's configuration as printed, "" for none), in the registry's order
+#: (:mod:`dexlib.control.registry`).  The key is the scenario's controller, with "+psi" where
+#: QP (19) weighs Psi per channel instead of uniformly (:func:`dexlib.sim.scenario.row_key`).
+ROWS = _Live(_rows)
+#: The family each row belongs to (the claims compare against the best row of each).
+FAMILY = _Live(lambda: {k: registry.get(k.removesuffix("+psi")).family for k in _rows()})
+
+
+def row_order(present) -> list:
+    """The rows of ``present`` in table order: :data:`ROWS`' order, then any other controller
+    (one outside the paper's comparison) in the order first seen."""
+    present = list(dict.fromkeys(present))
+    return [c for c in ROWS if c in present] + [c for c in present if c not in ROWS]
+def scenario(key: str, mass_scale: float = 0.8, moi_scale: float = 1.5, **kw) -> sim.Scenario:
+    """The scenario of a :data:`ROWS` row on a true object (the paper's -20% mass, +50% MoI by
+    default); keyword arguments go to :class:`dexlib.sim.Scenario`."""
+    if key not in ROWS and key not in registry.names():
+        raise ValueError(f"unknown row {key!r}; the rows are {tuple(ROWS)}, the other controllers "
+                         f"{tuple(k for k in registry.names() if k not in ROWS)}")
+    controller = key.removesuffix("+psi")
+    qp = "per_channel" if key.endswith("+psi") else "paper"
+    if "gains" not in kw and registry.get(controller).gain_groups:
+        kw["gains"] = registry.gains_for(controller)
+    return sim.Scenario(controller, mass_scale, moi_scale, qp_weight=qp, **kw)
+
+
+#: (case, row, true mass scale, the paper's settling time in s, figure): the paper's cases
+PAPER_CASES = [
+    ("dual-stage, -20% mass, +50% MoI", "dual_stage", 0.8, 0.91, "Figs. 5, 6"),
+    ("robust without FL, -20% mass, +50% MoI", "robust_no_fl", 0.8, 1.6836, "Fig. 7"),
+    ("DOB, -20% mass, +50% MoI", "dob", 0.8, 3.3321, "Fig. 9"),
+    ("MIC, -20% mass, +50% MoI", "mic", 0.8, 3.6097, "Fig. 10"),
+    ("dual-stage, -40% mass, +50% MoI", "dual_stage", 0.6, 1.6804, "Fig. 11"),
+]
+
+#: Fig. 12: the 3D task, -20% mass, +50% MoI (the paper: max settling 1.1064 s).
+SCENARIO_3D = sim.Scenario("dual_stage", 0.8, 1.5, model="hand3d.xml",
+                           start=tuple(HAND3D_START), goal=tuple(HAND3D_GOAL), duration=3.0)
+
+#: the rows run on the robustness grid (the DOB variants that fail at the nominal object are
+#: reported in the paper's cases only)
+GRID_ROWS = ("dual_stage", "dual_stage+psi", "dual_stage_dksyn", "robust_no_fl", "robust_no_fl+psi",
+             "dob", "dob_retuned", "mic", "mic_retuned")
+GRID_MASS = (0.6, 0.8, 1.0, 1.2, 1.4)
+GRID_MOI = (0.5, 1.0, 1.5)
+
+#: External wrench during a hold of the nominal object at the start pose (issue: disturbance
+#: rejection, design goal 2 of Sec. IV): 1 N down and 20 N mm about z, from t = 0.5 s, for
+#: 0.1 s (pulse) or to the end (push).
+WRENCH = (0.0, -1.0, 0.02)
+DISTURBANCES = {"pulse": (0.5, 0.1), "push": (0.5, 5.5)}
+DISTURBANCE_DURATION = 6.0
+
+#: The 1.62x box (issue: beyond the box): mass +-65%, MoI +-81% (1.62 x 40% and 50%).
+BEYOND_MASS = (0.35, 1.0, 1.65)
+BEYOND_MOI = (0.19, 1.0, 1.81)
+
+#: A task where theta is the binding channel: a 15 deg turn in place (x and y stay).
+THETA_TASK_DEG = 15.0
+THETA_MOI = (0.5, 0.75, 1.0, 1.25, 1.5)
+
+
+def settling_band(start, goal) -> np.ndarray:
+    """Per channel, the 5% band (footnote 1) of the paper's step from ``start`` to ``goal``."""
+    return metrics.SETTLING_THRESHOLD * np.abs(np.asarray(goal, float) - np.asarray(start, float))
+
+
+def disturbance_scenarios(rows=None) -> list:
+    """Every row holding the nominal object at the start pose under each disturbance."""
+    start = tuple(sim.Scenario().start)
+    return [scenario(k, 1.0, 1.0, goal=start, duration=DISTURBANCE_DURATION, wrench=(t0, dur) + WRENCH)
+            for k in (rows or [r for r in ROWS]) for t0, dur in DISTURBANCES.values()]
+
+
+def disturbance_kind(sc: sim.Scenario) -> str:
+    """The :data:`DISTURBANCES` profile of the scenario's wrench ("wrench" for another one)."""
+    return next((k for k, v in DISTURBANCES.items() if v == tuple(sc.wrench[:2])), "wrench")
+
+
+def disturbance_response(r: sim.Run) -> dict:
+    """:func:`dexlib.sim.metrics.disturbance_metrics` of a run under an external wrench, with the
+    bands of the paper's task (5% of its step per channel)."""
+    sc = r.scenario
+    t0, dur = sc.wrench[0], sc.wrench[1]
+    band = settling_band(sim.Scenario().start, sim.Scenario().goal)
+    # a pulse is recovered from once it has ended, a push (to the end of the record) while it acts
+    t_from = t0 + dur if disturbance_kind(sc) == "pulse" else t0
+    return metrics.disturbance_metrics(r.df, sim.pose_names(sc), sc.goal, t0, t_from, band, ok=r.status == "ok")
+
+
+def disturbance_summary(r: sim.Run) -> dict:
+    """One row of ``disturbance.csv``: the run's status and :func:`disturbance_response`."""
+    sc = r.scenario
+    row = dict(run_id=sc.run_id, row=row_key(sc), disturbance=disturbance_kind(sc), status=r.status,
+               t_end_s=float(r.df["t"].iloc[-1]) if len(r.df) else 0.0)
+    row.update(disturbance_response(r))
+    return row
+
+
+def theta_task_scenarios(rows=("dual_stage", "dual_stage+psi", "dob_retuned", "mic", "mic_retuned")) -> list:
+    """The 15 deg turn in place on the nominal mass, along the MoI axis."""
+    start = np.array(sim.Scenario().start)
+    goal = start + np.array([0.0, 0.0, np.deg2rad(THETA_TASK_DEG)])
+    return [scenario(k, 1.0, i, goal=tuple(goal)) for k in rows for i in THETA_MOI]
+
+
+def beyond_box_scenarios(rows=("dual_stage", "dual_stage+psi")) -> list:
+    """The corners and edge midpoints of the 1.62x box, with the paper's step and with the
+    0.5 s smoothed step."""
+    pts = [(m, i) for m in BEYOND_MASS for i in BEYOND_MOI if (m, i) != (1.0, 1.0)]
+    return [scenario(k, m, i, ramp=ramp) for k in rows for ramp in (0.0, 0.5) for m, i in pts]
+
+
+#: The paper's cases and the nominal object for D-K on the weights as printed (the paper's
+#: configuration of the dual-stage controller; its K is K_2d_printed.npz): (mass, MoI) scales.
+PRINTED_CASES = ((0.8, 1.5), (0.6, 1.5), (1.0, 1.0))
+
+
+def printed_weights_scenarios() -> list:
+    """The dual-stage loop with K_2d_printed.npz on :data:`PRINTED_CASES`, the paper's step."""
+    return [scenario("dual_stage_printed", m, i) for m, i in PRINTED_CASES]
+
+
+#: What causes the slip (issue 15): MuJoCo's soft friction made stiffer and softer than the
+#: models' (impratio 20, solref time constant 4 ms; 0 below keeps the model's value), on the
+#: paper's planar case and on Fig. 12's 3D task.  Soft-contact creep shrinks as impratio grows
+#: and grows with the time constant; a slide of the tip at the friction cone would not depend
+#: on impratio.
+SLIP_IMPRATIO = (1.0, 5.0, 0.0, 100.0)
+SLIP_TIMECONST = (0.02,)
+#: the hold: the slip after this time is accumulated with the object (nearly) at rest
+SLIP_HOLD_FROM_S = 2.0
+
+
+def slip_scenarios() -> list:
+    """The dual-stage row on the paper's case (planar) and on Fig. 12's task (3D), at each
+    impratio of :data:`SLIP_IMPRATIO` and each softer contact of :data:`SLIP_TIMECONST`."""
+    out = []
+    for base in (scenario("dual_stage"), SCENARIO_3D):
+        out += [replace(base, impratio=ir) for ir in SLIP_IMPRATIO]
+        out += [replace(base, contact_timeconst=tc) for tc in SLIP_TIMECONST]
+    return out
+
+
+def slip_summary(r: sim.Run) -> dict:
+    """One row of ``slip.csv``: the soft-contact parameters in effect, the end status, the
+    largest friction use, and the largest accumulated slip per fingertip over the run, before
+    :data:`SLIP_HOLD_FROM_S` (the motion) and after it (the hold), m."""
+    sc, df = r.scenario, r.df
+    S = df[[c for c in df.columns if c.startswith("slip_")]].to_numpy()
+    k = int(np.searchsorted(df["t"].to_numpy(), SLIP_HOLD_FROM_S))
+    k = min(k, len(df) - 1)
+    m = hand_mod.load(MODELS / sc.model).model       # the model's own values, where the scenario keeps them
+    model = "planar" if sc.model == sim.DEFAULTS["model"] else Path(sc.model).stem
+    return dict(run_id=sc.run_id, hand=model, status=r.status, impratio=sc.impratio or float(m.opt.impratio),
+                contact_timeconst_s=sc.contact_timeconst or float(m.pair_solref[0, 0]),
+                cone_max=float(df[[c for c in df.columns if c.startswith("cone_")]].max().max()),
+                slip_max_m=float(S[-1].max()), slip_motion_m=float(S[k].max()),
+                slip_hold_m=float((S[-1] - S[k]).max()), hold_s=float(df["t"].iloc[-1] - df["t"].iloc[k]))
+
+
+def _run_one(sc: sim.Scenario, save, summary=None) -> dict:
+    r = sim.run(sc)
+    if save:
+        sim.save_run(r)
+    return (summary or summarize)(r)
+
+
+def run_many(scenarios, save_runs: bool = True, progress: bool = True,
+             cache: str | Path | None = None, rerun: bool = True, workers: int = 1, summary=None) -> pd.DataFrame:
+    """Run each scenario (tqdm progress), save each run's CSV when ``save_runs``, and return
+    one ``summary(run)`` row per run (:func:`summarize` by default), in the order of
+    ``scenarios``.
+
+    With a ``cache`` (a CSV of earlier summaries) and ``rerun`` False, scenarios whose run_id
+    is in the cache are taken from it instead of being simulated; with ``rerun`` True every
+    scenario is simulated and the cache is rewritten.  ``workers`` > 1 simulates in that many
+    processes; every run is independent and seeded by its scenario, so the rows are the same.
+    """
+    scenarios = list(scenarios)
+
+    def keep(sc):
+        return save_runs if isinstance(save_runs, bool) else sc.run_id in save_runs
+    cached = None
+    if cache is not None and not rerun and Path(cache).exists():
+        cached = pd.read_csv(cache).set_index("run_id", drop=False)
+    rows = [None] * len(scenarios)
+    todo = []
+    for k, sc in enumerate(scenarios):
+        if cached is not None and sc.run_id in cached.index:
+            rows[k] = cached.loc[sc.run_id].to_dict()
+        else:
+            todo.append(k)
+    bar = tqdm(total=len(todo), disable=not progress or not todo, desc="runs")
+    if workers > 1 and len(todo) > 1:
+        with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as ex:
+            futs = {k: ex.submit(_run_one, scenarios[k], keep(scenarios[k]), summary) for k in todo}
+            for k, f in futs.items():
+                rows[k] = f.result()
+                bar.update(1)
+    else:
+        for k in todo:
+            rows[k] = _run_one(scenarios[k], keep(scenarios[k]), summary)
+            bar.update(1)
+    bar.close()
+    out = pd.DataFrame(rows)
+    if cache is not None and (rerun or cached is None or len(cached) != len(out)):
+        atomic_write(cache, lambda p: out.to_csv(p, index=False))
+    return out
+
+
+def grid_scenarios(rows=GRID_ROWS, masses=GRID_MASS, mois=GRID_MOI, **kw):
+    """The robustness grid: every row on every mass x MoI change."""
+    return [scenario(k, m, i, **kw) for k in rows for m in masses for i in mois]
+
+
+def _case(m, i) -> str:
+    return f"m {100 * (m - 1):+.0f}%, I {100 * (i - 1):+.0f}%"
+
+
+def settled(g: pd.DataFrame, column: str = "settling_time_s") -> pd.Series:
+    """Whether each run finished and settled within its record."""
+    return (g["status"] == "ok") & np.isfinite(g[column].astype(float))
+
+
+def robustness_table(grid: pd.DataFrame, column: str = "settling_time_s") -> pd.DataFrame:
+    """Settling time (s; ``column``: the maximum over the channels, or one channel's) per row
+    of :data:`ROWS` and mass / MoI change; a failed run shows its status, one that does not
+    settle within the record '> T'."""
+    def cell(r):
+        if r["status"] != "ok":
+            return r["status"]
+        ts = r[column]
+        return f"{ts:.2f}" if np.isfinite(ts) else f"> {r['duration_s']:g}"
+    g = grid.copy()
+    g["case"] = [_case(m, i) for m, i in zip(g["mass_scale"], g["moi_scale"])]
+    g["cell"] = g.apply(cell, axis=1)
+    t = g.pivot(index="row", columns="case", values="cell")
+    order = row_order(t.index)
+    cols = [_case(m, i) for m in sorted(set(g["mass_scale"])) for i in sorted(set(g["moi_scale"]))]
+    return t.loc[order, [c for c in cols if c in t.columns]]
+
+
+def robustness_counts(grid: pd.DataFrame) -> pd.DataFrame:
+    """Per row: how many grid cases it finished, and how many it settled within the record."""
+    g = grid.assign(ok=grid["status"] == "ok", settled=settled(grid))
+    out = g.groupby("row")[["ok", "settled"]].sum().astype(int)
+    out["cases"] = g.groupby("row").size()
+    return out.loc[row_order(out.index)]
+
+
+def case_scenarios(rows=None) -> list:
+    """Every row of :data:`ROWS` on the nominal object and on the paper's cases (-20% and
+    -40% mass, +50% MoI)."""
+    return [scenario(k, m, i) for k in (rows or list(ROWS)) for m, i in ((1.0, 1.0), (0.8, 1.5), (0.6, 1.5))]
+
+
+def paper_table(summary: pd.DataFrame) -> pd.DataFrame:
+    """Each case of :data:`PAPER_CASES`: the paper's settling time, then every row of the same
+    family (the paper's configuration first, then each labelled change) with its status and
+    per-channel settling times."""
+    out = []
+    by = summary.set_index("run_id")
+    for case, key, m, paper, fig in PAPER_CASES:
+        for k in ROWS:
+            if FAMILY[k] != FAMILY[key]:
+                continue
+            try:
+                r = by.loc[scenario(k, m, 1.5).run_id]
+            except (KeyError, FileNotFoundError):
+                continue
+            out.append(dict(case=case, figure=fig, paper_s=paper, row=ROWS[k][0], change=ROWS[k][1] or "(as printed)",
+                            status=r["status"], **{p: round(float(r[f"settling_{p}_s"]), 3) for p in sim.POSE_2D},
+                            max_s=round(float(r["settling_time_s"]), 3)))
+    return pd.DataFrame(out)

@@ -1,0 +1,1 @@
+"""Files: atomic writes (:mod:`.atomic`) and the package's artifacts (:mod:`.artifacts`)."""

@@ -1,0 +1,219 @@
+"""The uncertain model of Sec. III: nominal/uncertain split (5), feedback linearization (13),
+the LFT of the mass / moment-of-inertia uncertainty (9)-(12), (14)-(15), and d_LTI (20).
+
+State x = [x_o; x_o_dot] (2 n_x), Delta = diag(delta_m I, delta_I1, ...) with real
+delta in [-1, 1].  After feedback linearization with the nominal model,
+
+    x_dot = A x + L_1 w + B_F (u + d)
+    z     = R_1 A x + R_1 L_1 w + R_1 B_F (u + d)                   (15)
+    y     = [I, 0] x,        w = Delta z
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import product
+from pathlib import Path
+
+import control as ct
+import numpy as np
+
+from dexlib.io.atomic import atomic_write
+from dexlib.robust import uncertain as U
+
+from .dynamics import Composite, object_inertia
+from .hand import Q_euler
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """Nominal object parameters and their maximal uncertainties (Eq. 5, Sec. VI-A)."""
+
+    m_nom: float            #: nominal mass, kg
+    I_nom: np.ndarray       #: nominal principal moments (I_zz alone in 2D), kg m^2
+    frac_m: float = 0.4     #: Delta m / m_nom (paper: 40%)
+    frac_I: float = 0.5     #: Delta I / I_nom (paper: 50%)
+
+    def __post_init__(self):
+        if not self.m_nom > 0:
+            raise ValueError(f"nominal mass must be positive, got {self.m_nom}")
+        if np.any(np.asarray(self.I_nom) <= 0):
+            raise ValueError(f"nominal moments of inertia must be positive, got {self.I_nom}")
+        if not (0 <= self.frac_m < 1 and 0 <= self.frac_I < 1):
+            raise ValueError("relative uncertainties must lie in [0, 1): beyond 100% the mass or "
+                             f"MoI could vanish (frac_m = {self.frac_m}, frac_I = {self.frac_I})")
+
+    @property
+    def planar(self) -> bool:
+        return np.size(self.I_nom) == 1
+
+    @property
+    def delta_m_max(self) -> float:
+        """Delta m, kg."""
+        return self.frac_m * self.m_nom
+
+    @property
+    def delta_I_max(self) -> np.ndarray:
+        """Delta I (per principal axis), kg m^2."""
+        return self.frac_I * np.atleast_1d(np.asarray(self.I_nom, float))
+
+    @property
+    def dM(self) -> np.ndarray:
+        """Maximal uncertainty of each diagonal entry of Delta, in blk order."""
+        nt = 2 if self.planar else 3
+        return np.concatenate([np.full(nt, self.delta_m_max), self.delta_I_max])
+
+    @property
+    def blk(self) -> np.ndarray:
+        """MATLAB-style block structure: delta_m repeated (2x in 2D, 3x in 3D), then each
+        delta_I, all real."""
+        nt = 2 if self.planar else 3
+        return np.array([[-nt, 0]] + [[-1, 0]] * np.size(self.I_nom))
+
+    def Delta(self, delta_m: float, delta_I) -> np.ndarray:
+        """Delta = diag(delta_m I, delta_I...) for normalized real delta in [-1, 1]."""
+        nt = 2 if self.planar else 3
+        return np.diag(np.concatenate([np.full(nt, delta_m), np.atleast_1d(delta_I)]))
+
+    def M_tilde_o(self, delta_m: float, delta_I, E=None) -> np.ndarray:
+        """Object inertia uncertainty M~_o for a given delta (Euler parameterization in 3D)."""
+        D = self.Delta(delta_m, delta_I) @ np.diag(self.dM)
+        if self.planar:
+            return D
+        Q = np.eye(6)
+        Q[3:, 3:] = Q_euler(np.zeros(3) if E is None else E)
+        return Q.T @ D @ Q
+
+
+def uncertainty_of(hand, frac_m: float = 0.4, frac_I: float = 0.5) -> Uncertainty:
+    """Nominal parameters taken from the hand's model (its object is the nominal object)."""
+    m_o, I_b = object_inertia(hand)
+    I_nom = np.array([I_b[2, 2]]) if hand.planar else np.diag(I_b).copy()
+    return Uncertainty(m_o, I_nom, frac_m, frac_I)
+
+
+def feedback_linearize(comp: Composite, u) -> np.ndarray:
+    """Eq. (13): F = (M_aug^-1 B_F)^+ [M_aug^-1 C_aug x + M_aug^-1 N_aug + B_F u].
+
+    With M_aug = diag(I, M_bar) the pseudo-inverse is [0, M_bar], so F = M_bar u + C_bar x_dot
+    + N_bar, with ``comp`` the *nominal* composite terms (object terms from the nominal mass
+    and MoI).
+    """
+    return comp.M @ np.asarray(u, float) + comp.Cxd + comp.N
+
+
+def uncertain_plant(M_nom: np.ndarray, unc: Uncertainty, E_eq=None) -> dict:
+    """Matrices of Eq. (15) at the equilibrium, with L_1, R_1 of Eq. (11) (2D) or (9) (3D).
+
+    Returns
+    -------
+    dict
+        ``A, B1, B2, C1, D11, D12, C2`` with B1 = L_1, B2 = B_F, C1 = R_1 A, D11 = R_1 L_1,
+        D12 = R_1 B_F.
+    """
+    nx = M_nom.shape[0]
+    if nx != (3 if unc.planar else 6):
+        raise ValueError(f"M_nom is {M_nom.shape} but the uncertainty is for "
+                         f"{'2D' if unc.planar else '3D'} (n_x = {3 if unc.planar else 6})")
+    Z, I = np.zeros((nx, nx)), np.eye(nx)
+    A = np.block([[Z, I], [Z, Z]])
+    B_F = np.vstack([Z, I])
+    Minv = np.linalg.inv(M_nom)
+    if unc.planar:
+        QL = QR = I
+    else:
+        Q = Q_euler(np.zeros(3) if E_eq is None else E_eq)
+        QL = np.block([[np.eye(3), np.zeros((3, 3))], [np.zeros((3, 3)), Q.T]])
+        QR = QL.T
+    L1 = np.vstack([Z, Minv @ QL])
+    R1 = -np.diag(unc.dM) @ np.hstack([Z, QR])
+    return dict(A=A, B1=L1, B2=B_F, C1=R1 @ A, D11=R1 @ L1, D12=R1 @ B_F, C2=np.hstack([I, Z]))
+
+
+def uncertain_model(M_nom: np.ndarray, unc: Uncertainty, E_eq=None):
+    """Eq. (15) built from the physics with the uncertain-model layer
+    (:mod:`dexlib.robust.uncertain`), not by hand: the true mass and moments are ``ureal``
+    parameters (nominal, +-40% / +-50%), M = M_nom + M~_o(delta) (Eq. 5, Euler-rate
+    coordinates in 3D), and after feedback linearization x_ddot = M^-1 M_nom (u + d) drives the
+    double integrator x = [x_o; x_o_dot].  Its :func:`~dexlib.robust.uncertain.lftdata` is the
+    LFT of :func:`uncertain_plant` up to the scaling of w and z (the same closed loop for every
+    Delta, the same block structure)."""
+    nx = M_nom.shape[0]
+    nt = 2 if unc.planar else 3
+    m = U.ureal("mass", unc.m_nom, percentage=100 * unc.frac_m)
+    names = ["I_zz"] if unc.planar else ["I_xx", "I_yy", "I_zz"]
+    Is = [U.ureal(n, float(I0), percentage=100 * unc.frac_I) for n, I0 in zip(names, np.atleast_1d(unc.I_nom))]
+    dm = m - unc.m_nom
+    diag = [dm] * nt + [I - float(I0) for I, I0 in zip(Is, np.atleast_1d(unc.I_nom))]
+    D_unc = U.block([[diag[i] if i == j else 0.0 for j in range(nx)] for i in range(nx)])
+    Qf = np.eye(nx)
+    if not unc.planar:
+        Qf[3:, 3:] = Q_euler(np.zeros(3) if E_eq is None else E_eq)
+    M_true = M_nom + Qf.T @ D_unc @ Qf
+    G_acc = U.inv(M_true) @ M_nom
+    Z, I = np.zeros((nx, nx)), np.eye(nx)
+    integrators = ct.ss(np.block([[Z, I], [Z, Z]]), np.vstack([Z, I]), np.eye(2 * nx), np.zeros((2 * nx, nx)))
+    return integrators @ G_acc
+
+
+def lft_agreement(plant: dict, model, n: int = 20, seed: int = 0) -> float:
+    """Largest entry-wise difference between the closed systems (A, B of x_dot = A x + B u) of
+    :func:`uncertain_plant`'s ``plant`` and of the uncertain ``model`` over ``n`` random Deltas
+    of the box and its vertices (mass first, then each moment)."""
+    atoms = U.lftdata(model)[2]
+    rng = np.random.default_rng(seed)
+    k = len(atoms)
+    samples = [np.array(v, float) for v in product((-1.0, 1.0), repeat=k)] + list(rng.uniform(-1, 1, (n, k)))
+    nt = -int(plant["blk"][0][0])                    # delta_m's repetitions: 2 in 2D, 3 in 3D
+    worst = 0.0
+    for d in samples:
+        A0, B0 = close_upper(plant, np.diag(np.concatenate([np.full(nt, d[0]), d[1:]])))
+        S = U.close(model, {a.name: v for a, v in zip(atoms, d)})
+        worst = max(worst, float(np.abs(np.asarray(S.A) - A0).max()), float(np.abs(np.asarray(S.B) - B0).max()))
+    return worst
+
+
+def close_upper(plant: dict, Delta: np.ndarray):
+    """F_u(G, Delta): the plant of Eq. (15) with w = Delta z closed, as (A, B) of
+    x_dot = A x + B u.
+
+    Raises
+    ------
+    ValueError
+        When I - Delta D11 is singular (the LFT is ill-posed for this Delta).
+    """
+    A, B1, B2, C1, D11, D12 = (plant[k] for k in ("A", "B1", "B2", "C1", "D11", "D12"))
+    X = np.eye(D11.shape[0]) - Delta @ D11
+    if np.linalg.cond(X) > 1e12:
+        raise ValueError("I - Delta D11 is singular: the LFT is ill-posed for this Delta")
+    K = B1 @ np.linalg.solve(X, Delta)
+    return A + K @ C1, B2 + K @ D12
+
+
+def d_LTI(M_bar: np.ndarray, M_eq: np.ndarray, xdd_o: np.ndarray, M_tilde_o: np.ndarray,
+          N_tilde_o: np.ndarray, C_tilde_o_xd: np.ndarray | None = None) -> np.ndarray:
+    """Disturbance of the LTI approximation, Eq. (20), at one instant (force units).
+
+    d_LTI = (I - M_eq M_bar^-1)(M~_o x_ddot + N~_o) - M_eq M_bar^-1 C~_o x_dot
+
+    The paper prints M_bar_o x_ddot in the first term; we use the uncertainty M~_o, the only
+    reading under which d_LTI vanishes when the object is known exactly (with M_bar_o it would
+    not).  The equilibrium part of N~_o is the constant disturbance u_dis of Eq. (12).
+    """
+    X = M_eq @ np.linalg.inv(M_bar)
+    d = (np.eye(len(M_eq)) - X) @ (M_tilde_o @ xdd_o + N_tilde_o)
+    if C_tilde_o_xd is not None:
+        d = d - X @ C_tilde_o_xd
+    return d
+
+
+def save_plant(path: str | Path, plant: dict, unc: Uncertainty, M_nom, q_eq, x_eq) -> None:
+    """Write Eq. (15) and its context to an .npz (atomically: a temporary file, then rename)."""
+    atomic_write(path, lambda p: np.savez(p, **plant, M_nom=M_nom, dM=unc.dM, blk=unc.blk, q_eq=q_eq,
+                                          x_eq=x_eq, m_nom=unc.m_nom, I_nom=unc.I_nom,
+                                          frac_m=unc.frac_m, frac_I=unc.frac_I))
+
+
+def load_plant(path: str | Path) -> dict:
+    """Read what :func:`save_plant` wrote."""
+    with np.load(path) as f:
+        return {k: f[k] for k in f.files}

@@ -1,0 +1,28 @@
+"""Reference motions of the object (Sec. VI-D)."""
+from __future__ import annotations
+
+import numpy as np
+
+#: Sec. VI-D: from (139 mm, 0 mm, 0 deg) to (150 mm, -10 mm, 5 deg) in the planar hand.
+PLANAR_START = np.array([0.139, 0.0, 0.0])
+PLANAR_GOAL = np.array([0.150, -0.010, np.deg2rad(5.0)])
+
+
+def min_jerk(x0, x1, T: float, t):
+    """Minimum-jerk motion from x0 to x1 in T seconds: position, velocity, acceleration at the
+    times ``t`` (held at x1 after T).  Shapes (len(t), len(x0))."""
+    x0, x1 = np.asarray(x0, float), np.asarray(x1, float)
+    if not T > 0:
+        raise ValueError(f"duration T must be positive, got {T}")
+    s = np.clip(np.asarray(t, float) / T, 0.0, 1.0)[:, None]
+    inside = ((np.asarray(t) >= 0) & (np.asarray(t) <= T))[:, None]
+    dx = x1 - x0
+    pos = x0 + dx * (10 * s**3 - 15 * s**4 + 6 * s**5)
+    vel = dx * (30 * s**2 - 60 * s**3 + 30 * s**4) / T * inside
+    acc = dx * (60 * s - 180 * s**2 + 120 * s**3) / T**2 * inside
+    return pos, vel, acc
+
+#: Sec. VI-D, Fig. 12: the 3D hand displaces the object by 4 mm in X, 10 mm in Z and 0.5 rad
+#: about Z from the grasp (object centre 100 mm above the hand's base, E = 0).
+HAND3D_START = np.array([0.0, 0.0, 0.1, 0.0, 0.0, 0.0])
+HAND3D_GOAL = HAND3D_START + np.array([0.004, 0.0, 0.010, 0.0, 0.0, 0.5])

@@ -1,0 +1,246 @@
+"""The rules that turn measured numbers into a verdict on a claim of the paper (one home; used
+by :mod:`dexlib.report.reproduction`, tested in ``tests/test_verdicts.py`` on data where each claim is
+false).
+
+Vocabulary (:data:`VERDICTS`): ``held``; ``held only with our change (<which>)``; ``partly``;
+``not held``; ``not testable as posed``.  Every rule takes plain numbers and returns a
+:class:`Verdict`, whose ``rule`` says what was tested with which tolerance and why.
+
+The paper's configuration as printed is always tested first; a labelled change of ours can
+only ever give ``held only with our change``, never ``held``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from dexlib.sim.metrics import SETTLING_THRESHOLD
+
+HELD, ONLY, PARTLY, NOT, UNTESTABLE = ("held", "held only with our change", "partly", "not held",
+                                       "not testable as posed")
+VERDICTS = (HELD, ONLY, PARTLY, NOT, UNTESTABLE)
+#: resolution of every settling time: the 2 ms control step
+RESOLUTION_S = 0.002
+
+
+@dataclass
+class Verdict:
+    verdict: str         #: one of VERDICTS
+    rule: str            #: what was tested, with its tolerance and why
+    change: str = ""     #: the change of ours that the verdict needs (for ONLY)
+
+    def __post_init__(self):
+        if self.verdict not in VERDICTS:
+            raise ValueError(f"verdict must be one of {VERDICTS}, got {self.verdict!r}")
+        if (self.verdict == ONLY) != bool(self.change):
+            raise ValueError("'held only with our change' names the change, and only it does")
+
+    @property
+    def text(self) -> str:
+        return f"{ONLY} ({self.change})" if self.verdict == ONLY else self.verdict
+
+
+def _finite(v) -> bool:
+    return v is not None and bool(np.isfinite(float(v)))
+
+
+def first_that_holds(test, paper, changed: dict, rule: str, otherwise: str = NOT) -> Verdict:
+    """``test(value) -> bool`` on the paper's configuration, then on each labelled change in
+    order (``changed``: change -> value); ``otherwise`` when none passes."""
+    if test(paper):
+        return Verdict(HELD, rule)
+    for change, v in changed.items():
+        if test(v):
+            return Verdict(ONLY, rule, change)
+    return Verdict(otherwise, rule)
+
+
+def by_config(test, values: dict, rule: str) -> Verdict:
+    """:func:`first_that_holds` on one dict of values per configuration, the paper's first."""
+    (_, paper), *changed = values.items()
+    return first_that_holds(test, paper, dict(changed), rule)
+
+
+def hand_tolerance(ours_s: float, paper_s: float) -> float:
+    """The relative difference between our hand and the paper's, measured on a controller whose
+    every gain is printed and none designed by us (MIC as printed, the paper's case): the
+    tolerance of an absolute settling-time claim.
+
+    Raises
+    ------
+    ValueError
+        When that controller does not settle here (no measure of the difference in hands).
+    """
+    if not (_finite(ours_s) and paper_s > 0):
+        raise ValueError("the reference controller does not settle: the difference in hands cannot be measured")
+    return abs(ours_s / paper_s - 1.0)
+
+
+def within(paper_s: float, tol: float, ours_paper_config: float, changed: dict | None = None) -> Verdict:
+    """A claim "settles within ``paper_s``": held when our settling time is at most
+    ``paper_s`` (1 + ``tol``) + the 2 ms resolution, ``tol`` being :func:`hand_tolerance`."""
+    lim = paper_s * (1 + tol) + RESOLUTION_S
+    rule = (f"settling time <= {paper_s:g} s x (1 + {tol:.3f}) + 2 ms = {lim:.3f} s; the tolerance is the difference "
+            f"in hands, measured on MIC as printed (ours / paper - 1)")
+    return first_that_holds(lambda v: _finite(v) and float(v) <= lim, ours_paper_config, changed or {}, rule)
+
+
+def slower(fast: dict, slow: dict, slow_nominal_ok: dict, what: str, reference: str = "the reference") -> Verdict:
+    """A claim "``what`` is slower than the reference": per configuration (keys: "" for the
+    paper's, then labelled changes; values: settling times in s, ``inf`` for failed runs), the
+    baseline must settle at the nominal object (``slow_nominal_ok``: a baseline that fails
+    without any uncertainty proves nothing) and be slower by more than the 2 ms resolution."""
+    rule = (f"{what} and {reference} settle at the nominal object, {reference} settles on the paper's case, and "
+            f"{what} is slower there by more than the 2 ms resolution (or fails)")
+    testable = {k: bool(slow_nominal_ok.get(k)) for k in slow}
+    ok = {k: testable[k] and (not _finite(slow[k]) or float(slow[k]) > float(fast[k]) + RESOLUTION_S)
+          and _finite(fast[k]) for k in slow}
+    if ok.get(""):
+        return Verdict(HELD, rule)
+    for k in slow:
+        if k and ok[k]:
+            return Verdict(ONLY, rule, k)
+    if not any(testable.values()):
+        return Verdict(UNTESTABLE, rule + f"; {what} fails at the nominal object in every configuration")
+    return Verdict(NOT, rule)
+
+
+def faster_than_best(ours: dict, best_others: dict, rule_what: str) -> Verdict:
+    """A claim "ours converges faster than each other method": ours (per configuration, the
+    paper's first) against the best (smallest) settling time of each other family's rows."""
+    best = min((float(v) for v in best_others.values() if _finite(v)), default=np.inf)
+    names = ", ".join(f"{k} {v:.2f} s" if _finite(v) else f"{k} fails" for k, v in best_others.items())
+    rule = f"{rule_what} faster than the best row of each other method by more than 2 ms ({names})"
+    return first_that_holds(lambda v: _finite(v) and float(v) + RESOLUTION_S < best,
+                            ours[""], {k: v for k, v in ours.items() if k}, rule)
+
+
+def interval_matches(printed: float, decimals: int, brackets: dict) -> Verdict:
+    """A printed number (``decimals`` after the point) against certified brackets [lower,
+    upper] per configuration: held when the bracket meets the printed value's rounding
+    interval."""
+    h = 0.5 * 10.0 ** -decimals
+    rule = (f"the certified bracket [lower, upper] meets [{printed - h:.{decimals + 1}f}, {printed + h:.{decimals + 1}f}], "
+            f"the rounding interval of the printed {printed:.{decimals}f}")
+    return by_config(lambda b: b is not None and b[0] <= printed + h and b[1] >= printed - h, brackets, rule)
+
+
+def below(limit: float, values: dict, what: str) -> Verdict:
+    """A claim "``what`` < ``limit``" per configuration (the paper's first)."""
+    return by_config(lambda v: _finite(v) and float(v) < limit, values, f"{what} < {limit:g}")
+
+
+def all_settle(counts: dict, n_cases: int, others: dict | None = None) -> Verdict:
+    """A robustness claim over a grid: per configuration (paper's first) the number of cases
+    settled within the record must be all ``n_cases`` and, with ``others`` (the best row of
+    each other method, settled counts in the same configuration), more than each of them.
+    ``partly`` when ours settles every case but does not beat another method, or settles at
+    least half."""
+    others = others or {}
+
+    def test(k):
+        c = counts[k]
+        return c == n_cases and all(c > o.get(k, 0) for o in others.values())
+    rule = f"every one of the {n_cases} cases settles within the record" + (
+        " and more cases than the best row of " + " and of ".join(others) if others else "") + \
+        "; partly when ours settles every case without beating another method, or at least half of them"
+    keys = list(counts)
+    if test(keys[0]):
+        return Verdict(HELD, rule)
+    for k in keys[1:]:
+        if test(k):
+            return Verdict(ONLY, rule, k)
+    if max(counts.values()) >= n_cases / 2:
+        return Verdict(PARTLY, rule)
+    return Verdict(NOT, rule)
+
+
+def converges(gap_pct: dict, mismatch_pct: float, what: str) -> Verdict:
+    """A claim "``what`` converges to the true gravity": the final gap below 5% (footnote 1's
+    threshold) of the nominal-to-true mismatch, per configuration (paper's first)."""
+    lim = SETTLING_THRESHOLD * mismatch_pct
+    return by_config(lambda v: _finite(v) and float(v) <= lim, gap_pct,
+                     f"the run finishes and its final |F - N_true| <= 5% of the {mismatch_pct:.1f}% nominal-to-true "
+                     f"gap = {lim:.2f}%")
+
+
+def worst(verdicts) -> Verdict:
+    """The weakest of several verdicts on parts of one claim (held > partly > not held), with
+    their rules joined."""
+    order = {HELD: 0, PARTLY: 1, NOT: 2}
+    v = list(verdicts)
+    w = max(v, key=lambda x: order.get(x.verdict, 3))
+    rules = "; ".join(dict.fromkeys(x.rule for x in v))
+    return Verdict(w.verdict, rules, w.change)
+
+
+def no_slip(cone_max: float, slip_m: float, path_m: float) -> Verdict:
+    """"No slip": the contact forces inside the true cone (friction use < 1), and the
+    accumulated slip per tip below 5% of the object's path; ``partly`` when only the cone
+    holds."""
+    rule = "friction use < 1 of the true cone, and slip per tip <= 5% of the object's path (per hand)"
+    if not cone_max < 1:
+        return Verdict(NOT, rule)
+    return Verdict(HELD if slip_m <= SETTLING_THRESHOLD * path_m else PARTLY, rule)
+
+
+def small_effect(peak_error, band, share: float, min_share: float = 0.9) -> Verdict:
+    """d_LTI "mainly below 12 Hz, suppressed by the robust controller": at least ``min_share``
+    of its energy below 12 Hz, and the pose error it causes in the closed loop inside the 5%
+    band of each channel's step; ``partly`` when only one holds."""
+    rule = (f"share of energy below 12 Hz >= {min_share:g}, and the closed-loop pose error d_LTI causes <= 5% of each "
+            f"channel's step")
+    a = share >= min_share
+    b = bool(np.all(np.asarray(peak_error, float) <= np.asarray(band, float)))
+    return Verdict(HELD if a and b else PARTLY if a or b else NOT, rule)
+
+
+def recovers(results: dict) -> Verdict:
+    """Disturbance rejection (design goal 2): per configuration (paper's first) and
+    disturbance, the run finishes and the pose returns into the 5% band; values
+    {disturbance: (status, recovery time)}."""
+    return by_config(lambda r: r is not None and all(s == "ok" and _finite(t) for s, t in r.values()), results,
+                     "every disturbance run finishes and returns into the 5% band of the paper's step")
+
+
+def order_kept(order: int, margin_at_order: float, margin_full: float, gap: float, smallest: int) -> Verdict:
+    """The printed controller order: an input of our reduction, not a result, so the claim is
+    not testable as posed unless the controller of that order loses the margin (then not
+    held); ``smallest`` is reported beside it."""
+    rule = (f"order {order} is our choice (the paper's number, used as the input of the reduction); smallest of the "
+            f"orders tried that keeps the margin within the certificate's gap: {smallest}")
+    if margin_at_order < margin_full / (1 + gap):
+        return Verdict(NOT, rule)
+    return Verdict(UNTESTABLE, rule)
+
+
+def structural(needs_velocity: bool) -> Verdict:
+    """"No velocity measurement": the controller class does not ask the simulation for it."""
+    return Verdict(NOT if needs_velocity else HELD, "the controller's needs_velocity is False, so the simulation hands "
+                   "it no velocity")
+
+
+def rule_directions(verdicts) -> Verdict:
+    """The tuning rules of Sec. IV-B as a whole: held when every rule's direction is seen in
+    the sweep, partly when some are, not held when none is."""
+    v = list(verdicts)
+    n = sum(x == "held" for x in v)
+    return Verdict(HELD if n == len(v) else NOT if n == 0 else PARTLY,
+                   "each rule's direction seen in the sweep by more than the 2 ms resolution")
+
+
+#: The share of designs that must hold a claim for the ensemble to hold it: the goal of 90%.
+HELD_SHARE = 0.9
+
+
+def ensemble_verdict(held, what: str, share: float = HELD_SHARE) -> Verdict:
+    """``held`` when at least ``share`` of the designs hold the claim (``held``: one bool per
+    design), ``not held`` otherwise; the rule says k of N."""
+    held = np.asarray(held, bool)
+    if held.size == 0:
+        return Verdict(UNTESTABLE, f"{what}: no designs in the ensemble")
+    k, n = int(held.sum()), held.size
+    rule = (f"{what}: held for {k} of {n} designs (the ensemble holds a claim when at least "
+            f"{100 * share:.0f}% of its designs do)")
+    return Verdict(HELD if k >= share * n else NOT, rule)

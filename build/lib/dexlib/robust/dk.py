@@ -1,0 +1,664 @@
+"""D-K iteration (mu-synthesis), Eq. (17): min_K inf_D ||D F_l(P, K) D^-1||_inf.
+
+Like MATLAB's musyn: the first inputs/outputs of P are the uncertainty channels (w, z), then
+the performance channels (d, e), then the control channels (u, y).  The D-step uses complex-mu
+D-scales (real blocks relaxed to complex, the classical D-K iteration of the mu-Analysis and
+Synthesis Toolbox the paper cites); the robust stability of the result is then analysed with
+real mu (:func:`dexlib.robust.robstab`).  With ``mixed=True`` it is D-G-K instead (Young 1996,
+MATLAB's ``MixedMU``): real blocks stay real, the D-step also fits G-scalings, and the K-step
+is the scaled plant of :func:`dg_step` (see :mod:`dexlib.robust.gscale`).
+
+At the defaults nothing needs tuning (as musyn): the mu grid is chosen from the first closed
+loop, dense where its mu peaks; each D-scale's fit order is the lowest (0 up to ``fit_order``)
+whose fitted scaling keeps the scaled bound within ``fit_tol`` of the unfitted mu bound; the
+iteration keeps the best controller and stops when the last ``window`` K-steps together
+improved its peak by less than ``tol``.  Before each K-step the fitted D-scales get one common
+gain, the one (searched over a fixed number of syntheses) that gives the K-step the smallest
+gamma (:func:`search_gain`): the D-scales were optimal for the previous controller, and the
+K-step that follows is sensitive to their level relative to the performance block.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import control as ct
+import numpy as np
+import pandas as pd
+import scipy.optimize as so
+from tqdm.auto import tqdm
+
+from . import blocks as bl
+from . import gscale as gs
+from .budget import require_count
+from .certify import certified_upper
+from .dscale import fit_magnitude, fit_magnitude_lp, scaling_system
+from .hinf import AssumptionError, hinfnorm, hinfsyn
+from .interconnect import as_statespace, lft_lower
+from .mu import default_omega, freqresp, mussv
+from .uncertain import UncertainSystem, lftdata
+
+
+@dataclass
+class DKResult:
+    """What :func:`dksyn` returns: the best controller, its peak mu and the iteration table.
+
+    Examples
+    --------
+    The distillation column (S&P, Table 8.2), the first K-step only:
+
+    >>> from dexlib.robust.examples import distillation_column
+    >>> r = dksyn(distillation_column(), 2, 2, [[1, 0], [1, 0]], max_iter=0, progress=False, verbose=False)
+    >>> r.best_iteration, r.K.nstates, round(r.mu_peak, 2), list(r.history.columns)[:3]
+    (1, 6, 1.18, ['iteration', 'gamma', 'mu_upper'])
+    """
+
+    K: ct.StateSpace               #: the controller with the smallest peak mu
+    mu_peak: float                 #: its peak mu upper bound (robust performance, complex D-scales)
+    history: pd.DataFrame          #: iteration, gamma, mu_upper, mu_lower, fit_order, K_order, d_gain, best
+    omega: np.ndarray
+    mu_upper: np.ndarray           #: mu upper bound of the best K per frequency
+    dscales: np.ndarray            #: the D-scales of the best K's mu analysis (per frequency, per block)
+    fits: list = field(default_factory=list)   #: the fitted D(s) used to design the best K
+    best_iteration: int = 1        #: which K-step (1-based, as in ``history``) gave K
+
+
+def _fit_weight(r):
+    """Weight of each frequency in the D-fit, from mu there relative to its peak."""
+    return r ** 2 + 1e-3
+
+
+def _inv(D: ct.StateSpace) -> ct.StateSpace:
+    A, B, C, Dd = (np.asarray(X, float) for X in (D.A, D.B, D.C, D.D))
+    Di = np.linalg.inv(Dd)
+    if A.shape[0] == 0:
+        return ct.ss([], [], [], Di)
+    return ct.ss(A - B @ Di @ C, B @ Di, -Di @ C, Di)
+
+
+def split_blk(blk, ninputs: int, noutputs: int, nmeas: int, ncon: int, perf_block: bool | None = None):
+    """The uncertainty blocks of ``blk``, accepting both conventions: the uncertainty blocks
+    alone (the performance block is added), or, as dkpy and the mu toolbox write it, with the
+    performance block last.  ``perf_block`` says which; with None the sizes tell, and a last
+    full block larger than 1 x 1 that could be either (a performance block of the wrong size
+    reads as an uncertainty block and silently re-partitions P) is refused.
+
+    Raises
+    ------
+    ValueError
+        When the sizes fit neither reading, not the one ``perf_block`` names, or the reading
+        is ambiguous.
+    """
+    blocks = bl.parse_blk(blk)
+    nr, nc = bl.dims(blocks)
+    nd, ne = ninputs - nr - ncon, noutputs - nc - nmeas
+    last = blocks[-1]
+    if perf_block is not False and len(blocks) > 1 and last.kind == "full":
+        nr1, nc1 = bl.dims(blocks[:-1])
+        if (ninputs - nr1 - ncon, noutputs - nc1 - nmeas) == (last.rows, last.cols):
+            return blocks[:-1]
+    if perf_block is True:
+        raise ValueError(f"blk's last block {[last.rows, last.cols]} is not P's performance block: "
+                         f"the other blocks leave {ninputs - bl.dims(blocks[:-1])[0] - ncon} performance "
+                         f"inputs and {noutputs - bl.dims(blocks[:-1])[1] - nmeas} outputs")
+    if nd > 0 and ne > 0:
+        if perf_block is None and last.kind == "full" and last.rows * last.cols > 1:
+            raise ValueError(f"blk is ambiguous: its last block {[last.rows, last.cols]} is read as an "
+                             f"uncertainty block (leaving nd = {nd} performance inputs, ne = {ne} "
+                             f"outputs), but it may be meant as the performance block; pass "
+                             f"perf_block=False to confirm the first reading, or fix its size")
+        return blocks
+    raise ValueError(f"blk does not fit P: with nmeas = {nmeas}, ncon = {ncon} its blocks leave "
+                     f"nd = {nd} performance inputs and ne = {ne} outputs; give the uncertainty "
+                     f"blocks alone, or with the performance block [nd, ne] last")
+
+
+def analysis_blk(unc, nd: int, ne: int, mixed: bool = False) -> np.ndarray:
+    """MATLAB rows of the robust-performance structure: the uncertainty blocks (real ones
+    relaxed to complex unless ``mixed``) and the full performance block [nd, ne]."""
+    blocks = unc if mixed else bl.as_complex(unc)
+    return np.array([[-b.rows if b.kind == "real" else b.rows, 0 if b.scalar else b.cols]
+                     for b in blocks] + [[nd, ne]])
+
+
+def loop_omega(CL: ct.StateSpace, blk_an, n: int = 60, n_peak: int = 30) -> np.ndarray:
+    """A mu grid chosen from the closed loop: a coarse scan over its poles' range, cut where
+    mu has gone flat (a slow weight pole far below the dynamics would otherwise pull the grid
+    decades down), then ``n`` log-spaced points over what is left and ``n_peak`` more within
+    half a decade of the peak."""
+    om0 = default_omega(CL, 90)[1:]
+    up = mussv(CL, blk_an, om0, refine=False, lower=False, peak_search=False).upper
+    lw = np.log10(om0)
+    flat_lo = np.abs(up / up[0] - 1) < 0.01
+    flat_hi = np.abs(up / up[-1] - 1) < 0.01
+    i0 = int(np.argmin(flat_lo)) if not flat_lo.all() else 0
+    i1 = len(up) - 1 - int(np.argmin(flat_hi[::-1])) if not flat_hi.all() else len(up) - 1
+    lo, hi = lw[i0] - 1.0, lw[i1] + 1.0
+    lo, hi = max(lo, lw[0]), min(hi, lw[-1])
+    if hi - lo < 2:
+        c = 0.5 * (lo + hi)
+        lo, hi = c - 1, c + 1
+    wp = lw[int(np.argmax(up))]
+    grid = np.union1d(np.logspace(lo, hi, n), np.logspace(wp - 0.5, wp + 0.5, n_peak))
+    return np.concatenate([[0.0], grid])
+
+
+def _channels(P: ct.StateSpace, blk, nmeas: int, ncon: int, perf_block: bool | None = None):
+    """The uncertainty blocks of ``blk`` (:func:`split_blk`) and the sizes nd, ne of P's
+    performance channels."""
+    unc = split_blk(blk, P.ninputs, P.noutputs, nmeas, ncon, perf_block)
+    nr, nc = bl.dims(unc)                 # Delta: nr x nc, so w has nr, z has nc entries
+    return unc, P.ninputs - nr - ncon, P.noutputs - nc - nmeas
+
+
+def _scaled(H, mags, unc, nd, ne):
+    """D_z M D_w^-1 per frequency, with the D magnitudes ``mags`` of the uncertainty blocks
+    (the performance block's is 1)."""
+    m = np.stack(list(mags) + [np.ones(H.shape[0])], axis=1)        # (frequency, block)
+    dz = np.repeat(m, [b.cols for b in unc] + [ne], axis=1)
+    dw = np.repeat(m, [b.rows for b in unc] + [nd], axis=1)
+    return dz[:, :, None] * H / dw[:, None, :]
+
+
+def _sigma_max(X) -> np.ndarray:
+    return np.linalg.svd(X, compute_uv=False)[:, 0]
+
+
+#: How D-scales are fitted: weighted least squares in log magnitude, or the mu toolbox's
+#: unweighted Chebyshev LP (:func:`dexlib.robust.dscale.fit_magnitude_lp`).
+D_FITS = ("lsq", "magfit")
+
+
+def _magnitude_fit(om, mag, order, weight, exact_jac=True, method="lsq"):
+    """A D-scale fit (:func:`dexlib.robust.dscale.fit_magnitude`, or with ``method`` "magfit"
+    :func:`~dexlib.robust.dscale.fit_magnitude_lp`) and its magnitude on om."""
+    f = fit_magnitude_lp(om, mag, order) if method == "magfit" else fit_magnitude(om, mag, order, weight, exact_jac)
+    return f, np.abs(freqresp(f, om)[:, 0, 0])
+
+
+def _raise_orders(excess, maxima: dict, fit_tol: float) -> dict:
+    """Fit orders raised from 0 one at a time, always the one that lowers ``excess(orders)``
+    most, until it is at most ``fit_tol`` or every order is at its maximum."""
+    orders = {c: 0 for c in maxima}
+    cur = excess(orders)
+    while cur > fit_tol:
+        trials = []
+        for c in maxima:
+            if orders[c] < maxima[c]:
+                o2 = dict(orders)
+                o2[c] += 1
+                e = excess(o2)
+                if np.isfinite(e):           # an order with no fit is skipped
+                    trials.append((e, o2))
+        if not trials:
+            break
+        cur, orders = min(trials, key=lambda t: t[0])
+    return orders
+
+
+def fit_dscales(omega, dscales, mu_upper, H, unc, nd, ne, max_order: int = 5,
+                fit_tol: float = 0.02, auto: bool = True, exact_jac: bool = True, method: str = "lsq"):
+    """Fit each block's D-scale by a stable minimum-phase D_i(s); with ``auto`` the order of
+    each is raised, one block at a time (the one that lowers the excess most), from 0 until
+    the scaled bound of the fitted scalings exceeds the unfitted mu upper bound by at most
+    ``fit_tol`` times its peak at every frequency, or every order is ``max_order``.  Returns
+    (fits, orders)."""
+    k = omega > 0
+    om = omega[k]
+    weight = _fit_weight(mu_upper[k] / mu_upper.max())
+    cache = {}
+
+    def fit(i, o):
+        """The fit of block i at order o; a RuntimeError (the LP fit found none) when ``auto``
+        may choose another order is kept and raised only if this order is the one used."""
+        if (i, o) not in cache:
+            try:
+                cache[i, o] = _magnitude_fit(om, np.sqrt(dscales[k, i]), o, weight, exact_jac, method)
+            except RuntimeError as e:
+                cache[i, o] = e
+        return cache[i, o]
+    nb = len(unc)
+    Hk = H[k]
+    mu_k, mu_max = mu_upper[k], mu_upper.max()
+
+    def excess(orders):
+        """How far the fitted scaled bound rises above the unfitted one, relative to the peak
+        (the worst frequency counts: a fit that is off below the peak misleads the K-step)."""
+        fs = [fit(i, orders[i]) for i in range(nb)]
+        if any(isinstance(f, RuntimeError) for f in fs):
+            return np.inf
+        sb = _sigma_max(_scaled(Hk, [f[1] for f in fs], unc, nd, ne))
+        return float(np.max(sb - mu_k)) / mu_max
+    orders = [max_order] * nb
+    if auto:
+        chosen = _raise_orders(excess, {i: max_order for i in range(nb)}, fit_tol)
+        orders = [chosen[i] for i in range(nb)]
+    fits = [fit(i, o) for i, o in enumerate(orders)]
+    for i, f in enumerate(fits):
+        if isinstance(f, RuntimeError):
+            raise RuntimeError(f"D-step: block {i + 1}'s D-scale has no order-{orders[i]} fit ({f})")
+    return [f[0] for f in fits], orders
+
+
+def _dg_fitted_bound(H, beta, dmag, gvals, cmag, unc, nd, ne):
+    """sigma_max((N - j G~) diag(1/|c|)) per frequency, N = D M D^-1 / beta, for the fitted
+    |D_i|, g~_i and |c_i| (per block; g~ = 0, |c| = 1 on complex blocks): <= 1 where the fitted
+    scalings prove the level beta (see :mod:`dexlib.robust.gscale`)."""
+    N = _scaled(H, dmag, unc, nd, ne) / beta
+    rr = bl.ranges(unc)
+    for i, b in enumerate(unc):
+        if b.kind == "real":
+            r, c = rr[i]
+            idx = np.arange(b.rows)
+            N[:, c.start + idx, r.start + idx] -= 1j * gvals[i][:, None]
+            N[:, :, r] /= cmag[i][:, None, None]
+    return _sigma_max(N)
+
+
+def dg_step(P, CL, omega, unc, nd, ne, nmeas, ncon, beta, max_order: int = 5,
+            g_order: int = 2, fit_tol: float = 0.02):
+    """The D-G step of mixed-mu synthesis: D and G scalings of the closed loop CL at the level
+    ``beta`` (:func:`dexlib.robust.gscale.scalings_at_level`), fitted (orders raised one
+    scaling at a time until the fitted bound is within ``fit_tol`` of the unfitted one), and
+    the scaled plant whose H-infinity norm below 1 proves mixed mu below beta.
+
+    Returns (Pk, orders, bound): orders of the D fits, then of the G fits of the real blocks;
+    the fitted scaled bound of CL on the grid's positive frequencies (sigma_max of the scaled
+    loop there, :func:`_dg_fitted_bound`).
+    """
+    blocks = list(unc) + [bl.Block("full", nd, ne)]
+    H = freqresp(CL, omega)
+    d, gt, bound = gs.scalings_at_level(H, blocks, beta)
+    k = omega > 0
+    om, Hk = omega[k], H[k]
+    weight = _fit_weight(bound[k] / bound.max())
+    real = [i for i, b in enumerate(unc) if b.kind == "real"]
+    gcol = {i: j for j, i in enumerate(real)}
+    cache = {}
+
+    def dfit(i, o):
+        if ("d", i, o) not in cache:
+            cache["d", i, o] = _magnitude_fit(om, np.sqrt(d[k, i]), o, weight)
+        return cache["d", i, o]
+
+    def gfit(i, o):
+        if ("g", i, o) not in cache:
+            p, r = gs.fit_gscale(om, gt[k, gcol[i]], o, weight)
+            gv = gs.g_values(om, p, r)
+            c = _magnitude_fit(om, np.sqrt(1 + gv ** 2), 2 * len(p), weight) if len(p) else \
+                (ct.ss([], [], [], [[1.0]]), np.ones(len(om)))
+            cache["g", i, o] = (p, r, gv) + c
+        return cache["g", i, o]
+    nb = len(unc)
+    zero, one = np.zeros(len(om)), np.ones(len(om))
+    gdata = {i: gt[k, gcol[i]] for i in real}
+    target = _dg_fitted_bound(Hk, beta, [np.sqrt(d[k, i]) for i in range(nb)],
+                              [gdata.get(i, zero) for i in range(nb)],
+                              [np.sqrt(1 + gdata[i] ** 2) if i in gdata else one for i in range(nb)],
+                              unc, nd, ne)
+
+    def fitted(orders):
+        """The fitted scaled bound for orders {("d", i): ..., ("g", i): ...}."""
+        gv = [gfit(i, orders["g", i])[2] if i in gdata else zero for i in range(nb)]
+        cm = [gfit(i, orders["g", i])[4] if i in gdata else one for i in range(nb)]
+        dm = [dfit(i, orders["d", i])[1] for i in range(nb)]
+        return _dg_fitted_bound(Hk, beta, dm, gv, cm, unc, nd, ne)
+
+    def excess(orders):
+        return float(np.max(fitted(orders) - target)) / float(target.max())
+    maxima = {}
+    for i in range(nb):           # each block's D, then its G: the order in which ties are broken
+        maxima["d", i] = max_order
+        if i in gdata:
+            maxima["g", i] = g_order
+    orders = _raise_orders(excess, maxima, fit_tol)
+    one_ss = ct.ss([], [], [], [[1.0]])
+    dsys = [dfit(i, orders["d", i])[0] for i in range(nb)]
+    left, right, add = [], [], []
+    for i, b in enumerate(unc):
+        if i in gdata:
+            p, r, _, c, _ = gfit(i, orders["g", i])
+            a, bsys = gs.allpass_and_b(p, r)
+            ci = _inv(c)
+            left += [ct.series(dsys[i], a)] * b.cols
+            right += [ct.series(ci, _inv(dsys[i]))] * b.rows
+            add.append(ct.append(*[ct.series(ci, bsys)] * b.rows))
+        else:
+            left += [dsys[i]] * b.cols
+            right += [_inv(dsys[i])] * b.rows
+            add.append(ct.ss([], [], [], np.zeros((b.cols, b.rows))))
+    L = ct.append(*(left + [one_ss] * ne), ct.ss([], [], [], np.eye(nmeas) * beta))
+    R = ct.append(*(right + [one_ss] * nd), ct.ss([], [], [], np.eye(ncon)))
+    Add = ct.append(*add, ct.ss([], [], [], np.zeros((ne + nmeas, nd + ncon))))
+    # L carries beta on y so that dividing everything by beta leaves y unscaled
+    Pk = ct.ss(ct.parallel(ct.series(R, P, L) * (1.0 / beta), Add))
+    return Pk, [orders["d", i] for i in range(nb)] + [orders["g", i] for i in real], fitted(orders)
+
+
+def _with_frequency(mu, extra):
+    """mu's grid data with one more frequency (``extra``, a one-point analysis) merged in."""
+    om = np.concatenate([mu.omega, extra.omega])
+    i = np.argsort(om, kind="stable")
+    up = np.concatenate([mu.upper, extra.upper])[i]
+    return replace(mu, omega=om[i], upper=up, lower=np.concatenate([mu.lower, extra.lower])[i],
+                   dscales=np.concatenate([mu.dscales, extra.dscales])[i],
+                   peak_upper=max(mu.peak_upper, extra.peak_upper))
+
+
+def d_step(P, CL, omega, mu, unc, nd, ne, nmeas, ncon, fit_order, fit_tol, auto_order,
+           exact_jac=True, method="lsq"):
+    """The D-step of D-K: fit sqrt(d_i) (d_i scales z^H D z) of each uncertainty block and
+    scale the plant.  Returns (Pk, fits, orders)."""
+    H = freqresp(CL, omega)
+    fits, orders = fit_dscales(omega, mu.dscales, mu.upper, H, unc, nd, ne, max_order=fit_order,
+                               fit_tol=fit_tol, auto=auto_order, exact_jac=exact_jac, method=method)
+    return scaled_plant(P, fits, unc, nd, ne, nmeas, ncon), fits, orders
+
+
+def scaled_plant(P, fits, unc, nd, ne, nmeas, ncon) -> ct.StateSpace:
+    """D P D^-1 with the fitted D-scales ``fits`` of the uncertainty blocks (the performance
+    block's scaling is 1, the control channels are not scaled).
+
+    Examples
+    --------
+    Constant scalings 2 and 0.5 on the distillation column's two input-uncertainty channels:
+    z_i is multiplied by d_i, w_i divided by it.
+
+    >>> import control as ct
+    >>> from dexlib.robust.examples import distillation_column
+    >>> P = distillation_column()
+    >>> unc = split_blk([[1, 0], [1, 0]], P.ninputs, P.noutputs, 2, 2)
+    >>> Pk = scaled_plant(P, [ct.ss([], [], [], [[2.0]]), ct.ss([], [], [], [[0.5]])], unc, 2, 2, 2, 2)
+    >>> Pk.nstates == P.nstates, bool(np.allclose(Pk.C[:2], np.diag([2.0, 0.5]) @ P.C[:2]))
+    (True, True)
+    """
+    one = ct.ss([], [], [], [[1.0]])
+    Dz = scaling_system(fits + [one], [b.cols for b in unc] + [ne])
+    Dw = scaling_system(fits + [one], [b.rows for b in unc] + [nd])
+    L = ct.append(Dz, ct.ss([], [], [], np.eye(nmeas)))
+    R = ct.append(_inv(Dw), ct.ss([], [], [], np.eye(ncon)))
+    return ct.ss(ct.series(R, P, L))
+
+
+def _with_gain(fits, c: float):
+    return [ct.ss(f.A, f.B, c * np.asarray(f.C), c * np.asarray(f.D)) for f in fits]
+
+
+def search_gain(P, fits, unc, nd, ne, nmeas, ncon, syn_one=None, max_syn: int = 12,
+                log_range: float = 1.0):
+    """The common gain c of the fitted D-scales (c D_i(s) for every uncertainty block, the
+    performance block's scaling kept at 1) that minimizes the next K-step's gamma.
+
+    The D-step fits the scalings that were optimal for the previous controller; the K-step then
+    changes the controller, and the D level that suits the new one differs.  On the distillation
+    column a gain of 0.87 alone lowers K-step 2's gamma from 1.035 to 0.995.  Bounded Brent over
+    log c in [-``log_range``, ``log_range``], at most ``max_syn`` H-infinity syntheses besides
+    c = 1 (whose result ``syn_one`` is reused when given, and which wins ties), so the K-step's
+    gamma is never above the unscaled fits' and the count, not the clock, bounds the work.
+    (Its peak mu, analysed after, is not guaranteed the same way.)
+
+    Returns
+    -------
+    (c, syn, Pk, fits)
+        The gain, the K-step's :class:`~dexlib.robust.hinf.HinfResult` at it, the scaled plant
+        and the scaled fits.
+
+    Examples
+    --------
+    The distillation column's first D-step with the book's settings (4th-order fits, no gain
+    search), then the gain search on its fits:
+
+    >>> from dexlib.robust.examples import distillation_column
+    >>> P = distillation_column()
+    >>> r = dksyn(P, 2, 2, [[1, 0], [1, 0]], omega=np.logspace(-3, 3, 61), max_iter=1, fit_order=4,
+    ...           auto_order=False, gain_search=False, progress=False, verbose=False)
+    >>> unc = split_blk([[1, 0], [1, 0]], P.ninputs, P.noutputs, 2, 2)
+    >>> c, syn, Pk, fits = search_gain(P, r.fits, unc, 2, 2, 2, 2)
+    >>> round(float(r.history["gamma"].iloc[1]), 3), round(c, 2), round(syn.gamma, 3)
+    (1.035, 0.87, 0.995)
+    """
+    tried = {}
+
+    def gamma(lc):
+        lc = float(lc)
+        if lc not in tried:
+            f = _with_gain(fits, np.exp(lc))
+            Pk = scaled_plant(P, f, unc, nd, ne, nmeas, ncon)
+            try:
+                syn = syn_one if (lc == 0.0 and syn_one is not None) else hinfsyn(Pk, nmeas, ncon)
+            except (RuntimeError, AssumptionError, np.linalg.LinAlgError):
+                syn = None
+            tried[lc] = (np.inf if syn is None else syn.gamma, syn, Pk, f)
+        return tried[lc][0]
+    gamma(0.0)
+    so.minimize_scalar(gamma, bounds=(-log_range, log_range), method="bounded",
+                       options=dict(maxiter=max_syn, xatol=0.01))
+    lc = min(tried, key=lambda k: (tried[k][0], abs(k)))
+    g, syn, Pk, f = tried[lc]
+    if syn is None:
+        raise RuntimeError("D-K gain search: no gain of the fitted D-scales gave an admissible "
+                           "H-infinity controller")
+    return float(np.exp(lc)), syn, Pk, f
+
+
+def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_iter: int = 10,
+          fit_order: int = 5, tol: float = 0.005, window: int = 3, auto_order: bool = True,
+          fit_tol: float = 0.02, mixed: bool = False, g_order: int = 2, progress: bool = True,
+          verbose: bool = True, lower: bool = False, legacy: bool = False,
+          perf_block: bool | None = None, gain_search: bool = True, d_fit: str = "lsq") -> DKResult:
+    """D-K iteration on the generalized plant P.
+
+    Parameters
+    ----------
+    P : control.StateSpace, or an :class:`~dexlib.robust.uncertain.UncertainSystem`
+        Inputs [w, d, u], outputs [z, e, y]; w, z the uncertainty channels of ``blk``.  An
+        uncertain P (inputs [d, u], outputs [e, y]) brings its own w, z and ``blk``
+        (:func:`~dexlib.robust.uncertain.lftdata`).
+    nmeas, ncon : int
+        Sizes of y and u.
+    blk : array-like
+        Uncertainty structure (MATLAB rows); the performance block is added as a full block.
+        A ``blk`` that already ends with the performance block is accepted too.
+    omega : array, optional
+        Frequency grid of the mu-step (default: chosen from the first closed loop,
+        :func:`loop_omega`).
+    max_iter : int
+        At most this many K-steps after the first.
+    fit_order : int
+        Largest order of a fitted D-scale (pole/zero pairs); with ``auto_order`` False, the
+        order of every fit.
+    tol, window : float, int
+        Stop when the last ``window`` K-steps together improved the best peak mu by less than
+        the fraction ``tol`` (D-K improves slowly but steadily near its end: on the
+        distillation column about 0.4% a step, so a one-step 1% rule stops it early).
+    auto_order : bool
+        Choose each block's fit order (see :func:`fit_dscales`).
+    fit_tol : float
+        How close to the unfitted mu bound the fitted scalings must keep the scaled bound.
+    mixed : bool
+        Mixed-mu synthesis (D-G-K, MATLAB's ``MixedMU``): real blocks stay real.  The mu-step
+        is the mixed (D-G) bound, the D-step also fits a G-scaling of each real block (order
+        up to ``g_order``), and the K-step uses the scaled plant of :func:`dg_step`.  The
+        peak mu in the table and in the result is then the mixed-mu upper bound.
+    progress, verbose : bool
+        Show a tqdm bar; print the iteration table as musyn does.
+    lower : bool
+        Also compute mu lower bounds near the peak for the table (off by default: on the
+        distillation column they took three quarters of the time).
+    legacy : bool
+        The iteration as it designed ``K_2d.npz`` and ``K_3d.npz`` (kept to reproduce them):
+        D-fits with a finite-difference Jacobian (:func:`dexlib.robust.dscale.fit_magnitude`)
+        and SB10AD's gamma taken on trust (``hinfsyn(verify=False)``).
+    perf_block : bool, optional
+        Whether ``blk`` ends with the performance block (None: the sizes tell, see
+        :func:`split_blk`).
+    gain_search : bool
+        Before each K-step after the first, give the fitted D-scales the common gain that
+        minimizes that K-step's gamma (:func:`search_gain`, at most 12 more syntheses a step;
+        the history's ``d_gain``).  D-K only: off with ``mixed`` and with ``legacy``.  False
+        is the classical iteration (the mu toolbox's, S&P's Table 8.2).
+    d_fit : {"lsq", "magfit"}
+        How the D-scales are fitted: least squares in log magnitude, weighted by mu relative to
+        its peak (:func:`dexlib.robust.dscale.fit_magnitude`), or the mu toolbox's unweighted
+        Chebyshev LP (:func:`dexlib.robust.dscale.fit_magnitude_lp`, what S&P's Table 8.2 was
+        computed with).  D-K only (D-G-K fits by least squares).
+
+    Raises
+    ------
+    ValueError
+        When ``blk`` does not fit P's sizes or is ambiguous, or a setting is out of range
+        (``max_iter`` < 0, ``fit_order`` < 0, ``window`` < 1, ``tol`` < 0, ``d_fit`` unknown).
+    AssumptionError, RuntimeError
+        From the H-infinity steps (see :func:`dexlib.robust.hinf.hinfsyn`).
+
+    Examples
+    --------
+    Skogestad & Postlethwaite's distillation column (Table 8.2), one D-step with 2nd-order fits:
+
+    >>> from dexlib.robust.examples import distillation_column
+    >>> r = dksyn(distillation_column(), 2, 2, [[1, 0], [1, 0]], omega=np.logspace(-3, 3, 41), max_iter=1,
+    ...           fit_order=2, auto_order=False, progress=False, verbose=False)
+    >>> r.history["mu_upper"].round(3).tolist(), r.best_iteration, round(float(r.history["d_gain"].iloc[1]), 2)
+    ([1.179, 1.039], 2, 0.95)
+
+    The classical iteration (no gain search) on the same fits:
+
+    >>> r = dksyn(distillation_column(), 2, 2, [[1, 0], [1, 0]], omega=np.logspace(-3, 3, 41), max_iter=1,
+    ...           fit_order=2, auto_order=False, progress=False, verbose=False, gain_search=False)
+    >>> r.history["mu_upper"].round(3).tolist()
+    [1.179, 1.058]
+    """
+    if isinstance(P, UncertainSystem):
+        if blk is not None:
+            raise ValueError("dksyn: an uncertain P carries its block structure; do not pass blk")
+        P, blk, _ = lftdata(P)
+    if blk is None:
+        raise ValueError("dksyn: give the block structure blk (or an uncertain P, which carries it)")
+    P = as_statespace(P, "dksyn")
+    for name, v, lo in (("max_iter", max_iter, 0), ("fit_order", fit_order, 0), ("window", window, 1),
+                        ("g_order", g_order, 0)):
+        require_count("dksyn", name, v, lo)
+    if not (np.isfinite(tol) and tol >= 0):
+        raise ValueError(f"dksyn: tol must be a non-negative number, got {tol!r}")
+    if d_fit not in D_FITS:
+        raise ValueError(f"dksyn: d_fit must be one of {D_FITS}, got {d_fit!r}")
+    unc, nd, ne = _channels(P, blk, nmeas, ncon, perf_block)
+    blk_an = analysis_blk(unc, nd, ne, mixed)
+    omega = None if omega is None else np.asarray(omega, float)
+    try:
+        bar = tqdm(total=max_iter + 1, desc="D-K iteration", disable=not progress)
+    except ImportError:  # pragma: no cover
+        bar = None
+    rows = []
+    best = None
+    fits, orders = [], [0] * len(unc)
+    Pk, g_old = P, None
+    use_gain = gain_search and not (legacy or mixed)
+    gain, pending = 1.0, None      # pending: the next K-step, when the gain search ran it
+    for it in range(max_iter + 1):
+        syn = pending if pending is not None else hinfsyn(Pk, nmeas, ncon, verify=not legacy,
+                                                          gamma_known=g_old)
+        pending = None
+        K = syn.K
+        CL = lft_lower(P, K, nmeas, ncon)
+        if np.linalg.eigvals(CL.A).real.max() >= 0:
+            raise RuntimeError(f"D-K iteration {it}: the controller does not stabilize the unscaled plant")
+        if omega is None:
+            omega = loop_omega(CL, blk_an)
+        mu = mussv(CL, blk_an, omega, refine=False, lower="peak" if lower else False)
+        if best is None or mu.peak_upper < best[1]:
+            best = (K, mu.peak_upper, mu, list(fits), it + 1)
+        rows.append(dict(iteration=it + 1, gamma=syn.gamma, mu_upper=mu.peak_upper,
+                         mu_lower=mu.peak_lower if lower else np.nan,
+                         fit_order=",".join(str(o) for o in orders) if it else "0",
+                         K_order=K.nstates, d_gain=gain))
+        if verbose:
+            r = rows[-1]
+            if it == 0:
+                print(f"{'Iter':>4} {'gamma':>10} {'peak mu (upper)':>16} {'peak mu (lower)':>16} "
+                      f"{'D-fit order':>11} {'K order':>7}")
+            lo = f"{r['mu_lower']:16.4g}" if lower else f"{'-':>16}"
+            print(f"{r['iteration']:4d} {r['gamma']:10.4g} {r['mu_upper']:16.4g} {lo} "
+                  f"{r['fit_order']:>11} {r['K_order']:7d}")
+        if bar is not None:
+            bar.update(1)
+        bests = np.minimum.accumulate([r["mu_upper"] for r in rows])
+        if (it >= window and bests[-1] > bests[-1 - window] * (1 - tol)) or it == max_iter:
+            break
+        # D-step; with chosen fit orders the fits are also checked off the grid: the scaled
+        # loop of the current K must keep its H-infinity norm near the level the grid
+        # promised, and where it does not, that frequency joins the grid and the fit is redone
+        check_fits = auto_order and not legacy
+        for attempt in range(4):
+            if mixed:
+                Pk, orders, _ = dg_step(P, CL, omega, unc, nd, ne, nmeas, ncon, mu.peak_upper,
+                                        max_order=fit_order, g_order=g_order, fit_tol=fit_tol)
+                fits, level = [], 1.0
+            else:
+                Pk, fits, orders = d_step(P, CL, omega, mu, unc, nd, ne, nmeas, ncon, fit_order,
+                                          fit_tol, auto_order, exact_jac=not legacy, method=d_fit)
+                level = mu.peak_upper
+            if not check_fits:
+                break
+            g_old, w_old = hinfnorm(lft_lower(Pk, K, nmeas, ncon))
+            if attempt == 3 or g_old <= level * (1 + fit_tol):
+                break
+            w_new = w_old if 0 < w_old < 1e3 * omega.max() else (10 * omega.max() if w_old > 0 else omega[1] / 10)
+            mu = _with_frequency(mu, mussv(CL, blk_an, np.array([w_new]), refine=False,
+                                           lower=False, peak_search=False))
+            omega = mu.omega
+        if use_gain:
+            one = hinfsyn(Pk, nmeas, ncon, gamma_known=g_old)   # the K-step without the search
+            gain, pending, Pk, fits = search_gain(P, fits, unc, nd, ne, nmeas, ncon, syn_one=one)
+    if bar is not None:
+        bar.close()
+    K, mu_peak, mu, used, best_it = best
+    hist = pd.DataFrame(rows)
+    hist["best"] = hist["iteration"] == best_it
+    if verbose:
+        print(f"best controller: iteration {best_it}, peak mu {mu_peak:.4g}")
+    return DKResult(K=K, mu_peak=mu_peak, history=hist, omega=omega, mu_upper=mu.upper,
+                    dscales=mu.dscales, fits=used, best_iteration=best_it)
+
+
+def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk, omega=None,
+             certify: bool = False, timeout: float | None = None,
+             perf_block: bool | None = None) -> pd.DataFrame:
+    """Robust performance of several controllers of one generalized plant, side by side: peak
+    mu of F_l(P, K) with the real blocks relaxed to complex (what D-K minimizes) and as they
+    are (mixed mu, what D-G-K minimizes: upper and lower bound on the grid), and with
+    ``certify`` the mixed-mu level proven over the whole frequency axis
+    (:func:`dexlib.robust.certify.certified_upper`; NaN where its count budget ended it;
+    ``timeout`` is a hang guard that raises; ``perf_block`` as in :func:`dksyn`).
+
+    Examples
+    --------
+    The distillation column's first H-infinity controller (S&P, Table 8.2: peak mu 1.18),
+    on a coarse grid:
+
+    >>> import numpy as np
+    >>> from dexlib.robust.examples import distillation_column
+    >>> P = distillation_column()
+    >>> t = rp_table(P, {"H-infinity": hinfsyn(P, 2, 2).K}, 2, 2, [[1, 0], [1, 0]], omega=np.logspace(-2, 1, 13))
+    >>> row = t.iloc[0]
+    >>> row["controller"], round(float(row["RP mu, complex"]), 2), round(float(row["RP mixed mu, upper"]), 2), int(row["K order"])
+    ('H-infinity', 1.18, 1.18, 6)
+    """
+    unc, nd, ne = _channels(P, blk, nmeas, ncon, perf_block)
+    rows_c, rows_m = analysis_blk(unc, nd, ne), analysis_blk(unc, nd, ne, mixed=True)
+    out = []
+    for name, K in controllers.items():
+        CL = lft_lower(P, K, nmeas, ncon)
+        om = default_omega(CL, 200) if omega is None else np.asarray(omega, float)
+        mc = mussv(CL, rows_c, om, refine=False, lower=False)
+        mm = mussv(CL, rows_m, om, refine=False)
+        row = {"controller": name, "RP mu, complex": mc.peak_upper, "RP mixed mu, upper": mm.peak_upper,
+               "RP mixed mu, lower": mm.peak_lower}
+        if certify:
+            cov = certified_upper(CL, rows_m, beta0=mm.peak_upper, timeout=timeout)
+            row["RP mixed mu, certified <="] = cov.beta if cov.certified else np.nan
+        row["K order"] = K.nstates
+        out.append(row)
+    return pd.DataFrame(out)
+
+
+musyn = dksyn

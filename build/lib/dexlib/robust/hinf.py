@@ -1,0 +1,350 @@
+"""H-infinity synthesis that returns: the standard assumptions checked first, then SLICOT
+SB10AD from a finite gamma (python-control's ``hinfsyn`` starts it at gamma = 1e100 with a
+bisection-then-scan search that was seen to spin for minutes on this package's plants)."""
+from __future__ import annotations
+
+import multiprocessing as mp
+from dataclasses import dataclass, replace
+
+import control as ct
+import numpy as np
+import scipy.linalg as sla
+import slycot
+
+from .budget import ComputationTimeout, as_deadline, require_count
+from .interconnect import as_statespace
+
+
+class AssumptionError(ValueError):
+    """A generalized plant violates a standard H-infinity assumption.
+
+    Examples
+    --------
+    z = x does not see the control (D12 = 0): assumption (A2) fails, by name.
+
+    >>> import control as ct
+    >>> P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[0.0, 0.0], [1.0, 0.0]])
+    >>> try:
+    ...     hinfsyn(P, 1, 1)
+    ... except AssumptionError as e:
+    ...     print(str(e)[:37])
+    (A2) D12 (1x1) does not have full col
+    """
+
+
+def _partition(P: ct.StateSpace, nmeas: int, ncon: int):
+    A, B, C, D = (np.asarray(M, float) for M in (P.A, P.B, P.C, P.D))
+    m1, p1 = B.shape[1] - ncon, C.shape[0] - nmeas
+    if m1 < 0 or p1 < 0:
+        raise ValueError(f"plant has {B.shape[1]} inputs, {C.shape[0]} outputs: cannot take "
+                         f"ncon = {ncon}, nmeas = {nmeas}")
+    return A, B[:, :m1], B[:, m1:], C[:p1], C[p1:], D[:p1, :m1], D[:p1, m1:], D[p1:, :m1], D[p1:, m1:]
+
+
+def _invariant_zeros(A, B, C, D) -> np.ndarray:
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    out = slycot.ab08nd(n, m, p, A, B, C, D, equil="S")
+    nu, Af, Bf = out[0], out[8], out[9]
+    if nu == 0:
+        return np.zeros(0, complex)
+    z = sla.eigvals(Af[:nu, :nu], Bf[:nu, :nu])
+    return z[np.isfinite(z)]
+
+
+def balance(P: ct.StateSpace) -> ct.StateSpace:
+    """A diagonal state-coordinate scaling of P that balances [A B; C 0] (LAPACK's gebal
+    without permutation): the same input-output system, far better conditioned when states
+    of very different magnitude meet (the paper's weights span eight decades)."""
+    A, B, C, D = (np.asarray(M, float) for M in (P.A, P.B, P.C, P.D))
+    n = A.shape[0]
+    if n == 0:
+        return P
+    m, p = B.shape[1], C.shape[0]
+    big = np.zeros((n + m + p, n + m + p))
+    big[:n, :n], big[:n, n:n + m], big[n + m:, :n] = A, B, C
+    _, (sc, _) = sla.matrix_balance(big, permute=False, separate=True)
+    T = sc[:n] / np.sqrt(sc[n:].prod() ** (1.0 / (m + p))) if m + p else sc[:n]
+    return ct.ss(A * (1 / T)[:, None] * T[None, :], B / T[:, None], C * T[None, :], D)
+
+
+def _check_ranks(D12, D21, tol: float = 1e-12):
+    """(A2): D12 full column rank, D21 full row rank; their singular values."""
+    s12 = np.linalg.svd(D12, compute_uv=False) if D12.size else np.zeros(1)
+    s21 = np.linalg.svd(D21, compute_uv=False) if D21.size else np.zeros(1)
+    if D12.shape[0] < D12.shape[1] or s12.min() <= tol * max(1.0, s12.max()):
+        raise AssumptionError(f"(A2) D12 ({D12.shape[0]}x{D12.shape[1]}) does not have full column rank: "
+                              f"the control input must be weighted in the error output")
+    if D21.shape[1] < D21.shape[0] or s21.min() <= tol * max(1.0, s21.max()):
+        raise AssumptionError(f"(A2) D21 ({D21.shape[0]}x{D21.shape[1]}) does not have full row rank: "
+                              f"every measurement needs noise")
+    return s12, s21
+
+
+def check_assumptions(P: ct.StateSpace, nmeas: int, ncon: int, tol: float = 1e-12) -> dict:
+    """Check the standard H-infinity assumptions (A1)-(A4) of a generalized plant.
+
+    (A1) (A, B2) stabilizable, (C2, A) detectable; (A2) D12 full column rank, D21 full row
+    rank; (A3)/(A4) no invariant zero of (A, B2, C1, D12) or (A, B1, C2, D21) on the
+    imaginary axis (the rank conditions "at every frequency", checked exactly through the
+    zeros rather than on a grid).
+
+    ``tol`` is relative to ||A||_1: the paper's weights put poles at 2.5e-3 rad/s beside
+    zeros at 6e3 rad/s, so rank decisions must look far below the usual sqrt(eps).
+
+    Returns
+    -------
+    dict
+        The margins found: smallest singular values of D12, D21, the distance of the nearest
+        invariant zero to the imaginary axis for (A3) and (A4).
+
+    Raises
+    ------
+    AssumptionError
+        Naming the first assumption that fails.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]], [[0.0, 0.0], [0.0, 0.1], [1.0, 0.0]])
+    >>> check_assumptions(P, 1, 1)["sigma_min_D12"]
+    0.1
+    """
+    A, B1, B2, C1, C2, D11, D12, D21, D22 = _partition(P, nmeas, ncon)
+    n = A.shape[0]
+    scale = max(1.0, np.linalg.norm(A, 1))
+    for lam in np.linalg.eigvals(A):
+        if lam.real >= -tol * scale:
+            if np.linalg.matrix_rank(np.hstack([A - lam * np.eye(n), B2]), tol * scale) < n:
+                raise AssumptionError(f"(A1) (A, B2) is not stabilizable: mode {lam:.4g} is uncontrollable from u")
+            if np.linalg.matrix_rank(np.vstack([A - lam * np.eye(n), C2]), tol * scale) < n:
+                raise AssumptionError(f"(A1) (C2, A) is not detectable: mode {lam:.4g} is unobservable from y")
+    s12, s21 = _check_ranks(D12, D21, tol)
+    out = dict(sigma_min_D12=float(s12.min()), sigma_min_D21=float(s21.min()))
+    for name, sysm in (("A3", (A, B2, C1, D12)), ("A4", (A.T, C2.T, B1.T, D21.T))):
+        z = _invariant_zeros(*sysm)
+        dist = np.abs(z.real) / np.maximum(1.0, np.abs(z)) if z.size else np.array([np.inf])
+        if dist.min() <= 1e-8:
+            zz = z[np.argmin(dist)]
+            which = "[A - jwI, B2; C1, D12] loses column rank" if name == "A3" else \
+                    "[A - jwI, B1; C2, D21] loses row rank"
+            raise AssumptionError(f"({name}) {which} at w = {abs(zz.imag):.4g} rad/s "
+                                  f"(invariant zero {zz:.4g} on the imaginary axis)")
+        out[f"{name}_zero_distance"] = float(dist.min())
+    return out
+
+
+@dataclass
+class HinfResult:
+    """What :func:`hinfsyn` returns; it unpacks as ``control.hinfsyn``'s tuple.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]], [[0.0, 0.0], [0.0, 0.1], [1.0, 0.0]])
+    >>> r = hinfsyn(P, 1, 1)
+    >>> round(r.gamma, 3), (r.CL.ninputs, r.CL.noutputs), r.K.nstates
+    (0.1, (1, 2), 1)
+    """
+
+    K: ct.StateSpace        #: the controller, u = K e
+    CL: ct.StateSpace       #: the closed loop F_l(P, K)
+    gamma: float            #: the closed loop's H-infinity norm (SB10AD's gamma with verify=False)
+    rcond: np.ndarray       #: SB10AD's condition estimates (small values: an ill-conditioned plant)
+
+    def __iter__(self):
+        """Unpacks as ``control.hinfsyn``'s result: ``K, CL, gam, rcond = hinfsyn(...)``."""
+        return iter((self.K, self.CL, self.gamma, self.rcond))
+
+
+def _sb10ad_bounded(guard, n, m, p, ncon, nmeas, g, A, B, C, D, gtol, job: int = 1):
+    """SB10AD (bisection, job 1, or one gamma, job 4) in a forked child that is killed when
+    the call's hang guard ``guard`` runs out: SLICOT cannot be interrupted from Python, and a
+    call must not hang."""
+    guard.check()
+    timeout = guard.left()
+    try:
+        ctx = mp.get_context("fork")
+    except ValueError:  # pragma: no cover - no fork on this platform: call directly
+        return slycot.sb10ad(n, m, p, ncon, nmeas, g, A, B, C, D, job=job, gtol=gtol)
+    recv, send = ctx.Pipe(duplex=False)
+
+    def child():
+        try:
+            send.send(("ok", slycot.sb10ad(n, m, p, ncon, nmeas, g, A, B, C, D, job=job, gtol=gtol)))
+        except Exception as e:  # noqa: BLE001 - report SLICOT's own error to the parent
+            send.send(("err", str(e)))
+        finally:
+            send.close()
+
+    proc = ctx.Process(target=child, daemon=True)
+    proc.start()
+    send.close()
+    try:
+        if not recv.poll(None if not np.isfinite(timeout) else max(timeout, 0.0)):
+            proc.kill()
+            raise ComputationTimeout(f"hinfsyn: SLICOT SB10AD did not return within the call's "
+                                     f"{guard.seconds:g} s hang guard (gamma start {g:.3g}); check "
+                                     f"the plant's scaling and assumptions")
+        status, val = recv.recv()
+    finally:
+        proc.join(1.0)
+        recv.close()
+    if status == "err":
+        raise RuntimeError(val)
+    return val
+
+
+def _central(guard, args, g: float, what: str = "gamma") -> HinfResult:
+    """SB10AD's central controller at the level ``g`` (job 4) and its closed loop's H-infinity
+    norm (AB13DD) as ``gamma``.
+
+    Raises
+    ------
+    RuntimeError
+        When ``g`` is not admissible (SLICOT's reason) or the controller does not stabilize.
+    """
+    n, m, p, ncon, nmeas, A, B, C, D = args
+    try:
+        out = _sb10ad_bounded(guard, n, m, p, ncon, nmeas, g, A, B, C, D, 0.0, job=4)
+    except TimeoutError:
+        raise
+    except Exception as e:  # noqa: BLE001 - SLICOT's word: not admissible at this gamma
+        raise RuntimeError(f"hinfsyn: {what} = {g:g} is not reachable ({str(e).strip()})") from e
+    _, Ak, Bk, Ck, Dk, Ac, Bc, Cc, Dc, rcond = out
+    if np.linalg.eigvals(Ac).real.max() >= 0:
+        raise RuntimeError(f"hinfsyn: the controller at {what} = {g:g} does not stabilize the "
+                           f"plant (below the optimal level)")
+    CL = ct.ss(Ac, Bc, Cc, Dc)
+    return HinfResult(ct.ss(Ak, Bk, Ck, Dk), CL, float(hinfnorm(CL)[0]), np.asarray(rcond))
+
+
+def _achieved(res: HinfResult, args, guard, known: float | None = None) -> HinfResult:
+    """The controller's real closed-loop norm in place of SB10AD's gamma.  Where the
+    bisection accepted a gamma its controller does not reach (ill-conditioned Riccati
+    equations: seen on the D-scaled planar plant, gamma 1.0002 against a closed-loop norm of
+    1.50), the suboptimal controllers a little above that gamma are tried, and the one with
+    the smallest closed-loop norm is kept; so is SB10AD's controller at ``known``, a gamma
+    known to be achievable (by the current controller, in a D-K iteration)."""
+    achieved = hinfnorm(res.CL)[0]
+    best = HinfResult(res.K, res.CL, float(achieved), res.rcond)
+    if achieved <= res.gamma * 1.01:
+        return best
+    g0 = res.gamma
+    tries = [g0 * f for f in (1.01, 1.03, 1.1, 1.3, 2.0)]
+    if known is not None and known < achieved:
+        tries = sorted([g for g in tries if g < known] + [known * 1.001])
+    for g in tries:
+        try:
+            r = _central(guard, args, g)
+        except RuntimeError:             # not admissible at this gamma either
+            continue
+        if r.gamma < best.gamma:
+            best = r
+        if r.gamma <= g * 1.01:
+            break
+    return best
+
+
+def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None,
+            gtol: float = 1e-3, max_tries: int = 12, check: bool = True,
+            timeout: float | None = 600.0, verify: bool = True,
+            gamma_known: float | None = None, gamma_try: float | None = None) -> HinfResult:
+    """gamma-optimal H-infinity controller of P (last ``nmeas`` outputs, ``ncon`` inputs).
+
+    Checks (A1)-(A4) first (:func:`check_assumptions`; with ``check`` False only the rank
+    conditions (A2), which SB10AD needs and which cost nothing), then runs SB10AD's bisection
+    (job 1) from a finite ``gamma0``; when that gamma is not achievable the start is raised
+    tenfold, at most ``max_tries`` times.  ``timeout`` is one hang guard for all SLICOT calls
+    of this call together (a call is killed when it runs out), so no call runs unbounded.  With ``verify`` the result's ``gamma`` is the closed loop's
+    H-infinity norm as computed (AB13DD), not SB10AD's word for it (see :func:`_achieved`);
+    ``gamma_known``, a level some controller is known to reach, is tried where SB10AD's
+    bisection ends at a controller that does worse.  ``gamma_try`` skips the bisection: the
+    central controller at that level (SB10AD job 4; MATLAB's ``hinfsyn(P, nmeas, ncon, gamTry)``),
+    as the mu toolbox's bisection, which stops within its tolerance above the optimum, returns.
+
+    Raises
+    ------
+    AssumptionError
+        When the plant violates an assumption.
+    ValueError
+        For a discrete-time or static plant, ``nmeas`` / ``ncon`` that are not positive
+        integers the plant has room for, or a ``gamma0`` that is not a positive number.
+    RuntimeError
+        When no admissible controller was found (at ``gamma_try``: that level is not reachable).
+    dexlib.robust.budget.ComputationTimeout
+        When the SLICOT calls together took longer than ``timeout`` seconds.
+
+    Examples
+    --------
+    x' = -x + w + u, z = [x; 0.1 u], y = x + w: unpacks as ``control.hinfsyn`` does.
+
+    >>> import control as ct
+    >>> P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]], [[0.0, 0.0], [0.0, 0.1], [1.0, 0.0]])
+    >>> K, CL, gam, rcond = hinfsyn(P, 1, 1)
+    >>> round(gam, 3), K.nstates
+    (0.1, 1)
+    """
+    P = as_statespace(P, "hinfsyn")
+    if P.nstates == 0:
+        raise ValueError("hinfsyn: the plant is static (no states); a static H-infinity problem "
+                         "needs no Riccati synthesis")
+    for name, v in (("nmeas", nmeas), ("ncon", ncon)):
+        require_count("hinfsyn", name, v, 1)
+    for name, v in (("gamma0", gamma0), ("gamma_try", gamma_try)):
+        if v is not None and not (np.isfinite(v) and v > 0):
+            raise ValueError(f"hinfsyn: {name} must be a positive number or None, got {v!r}")
+    guard = as_deadline(timeout, "hinfsyn")
+    P = balance(P)
+    if check:
+        check_assumptions(P, nmeas, ncon)
+    else:
+        _check_ranks(*_partition(P, nmeas, ncon)[6:8])
+    A, B, C, D = (np.asarray(M, float) for M in (P.A, P.B, P.C, P.D))
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    if gamma_try is not None:
+        res = _central(guard, (n, m, p, ncon, nmeas, A, B, C, D), gamma_try, "gamma_try")
+        return res if verify else replace(res, gamma=float(gamma_try))
+    g = gamma0 if gamma0 is not None else 10.0 * max(1.0, np.abs(D).max())
+    last = None
+    for _ in range(max_tries):
+        try:
+            out = _sb10ad_bounded(guard, n, m, p, ncon, nmeas, g, A, B, C, D, gtol)
+        except TimeoutError:
+            raise
+        except Exception as e:  # SLICOT reports an inadmissible start gamma as an error
+            last = e
+            g *= 10.0
+            continue
+        gamma, Ak, Bk, Ck, Dk, Ac, Bc, Cc, Dc, rcond = out
+        if np.linalg.eigvals(Ac).real.max() >= 0:
+            raise RuntimeError("SB10AD returned a controller that does not stabilize the plant")
+        res = HinfResult(K=ct.ss(Ak, Bk, Ck, Dk), CL=ct.ss(Ac, Bc, Cc, Dc), gamma=float(gamma),
+                         rcond=np.asarray(rcond))
+        return _achieved(res, (n, m, p, ncon, nmeas, A, B, C, D), guard, gamma_known) if verify else res
+    raise RuntimeError(f"H-infinity synthesis found no admissible controller up to gamma = {g / 10:.3g} "
+                       f"({last})")
+
+
+def hinfnorm(sys: ct.StateSpace, tol: float = 1e-6) -> tuple[float, float]:
+    """H-infinity norm and peak frequency (rad/s) of a stable system (SLICOT AB13DD).
+
+    Examples
+    --------
+    1 / (s^2 + 0.2 s + 1) peaks at 1 / (2 zeta sqrt(1 - zeta^2)) = 5.025 near 0.99 rad/s.
+
+    >>> import control as ct
+    >>> g, w = hinfnorm(ct.ss(ct.tf([1.0], [1.0, 0.2, 1.0])))
+    >>> round(g, 3), round(w, 3)
+    (5.025, 0.99)
+    >>> round(hinfnorm(ct.tf([1.0], [1.0, 0.2, 1.0]))[0], 3)        # a TransferFunction as well
+    5.025
+    """
+    sys = as_statespace(sys, "hinfnorm")
+    A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
+    if A.shape[0] and np.linalg.eigvals(A).real.max() >= 0:
+        return np.inf, np.nan
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    if n == 0:
+        return float(np.linalg.norm(D, 2)), 0.0
+    gpeak, fpeak = slycot.ab13dd("C", "I", "S", "D", n, m, p, A, np.eye(n), B, C, D, tol=tol)
+    return float(gpeak), float(fpeak)

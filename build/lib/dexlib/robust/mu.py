@@ -1,0 +1,707 @@
+"""Bounds of the structured singular value mu for mixed real / complex block structures.
+
+Upper bound: the D-G scaling bound of Fan, Tits and Doyle (1991): mu(M) <= beta if there are
+D > 0 commuting with Delta and Hermitian G (nonzero on the real blocks only) with
+
+    M^H D_z M + j (G M - M^H G^H) - beta^2 D_w <= 0.
+
+For every D, G the smallest such beta is an upper bound, so a fast local minimization over
+scalar D_i, G_i (L-BFGS-B with the analytic gradient of the largest eigenvalue) gives a valid
+bound at every frequency; at the peak it is refined with full Hermitian D_i, G_i by an LMI
+(cvxpy + Clarabel, bisection on beta).  Real blocks get real-mu bounds: with G = 0 the bound
+would be the complex one.
+
+Lower bound: a perturbation Delta in the structure with det(I - M Delta) = 0 proves
+mu >= 1 / ||Delta||.  We look for the smallest one by SLSQP (real parameters stay real),
+warm-started along the frequency axis, so the bound is what an actual destabilizing Delta
+attains, never an estimate.
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+
+import control as ct
+import numpy as np
+import scipy.linalg as sla
+import scipy.optimize as so
+
+from . import blocks as bl
+from .budget import as_deadline
+from .interconnect import as_statespace
+from .uncertain import as_m_delta
+
+
+# --------------------------------------------------------------------------------------
+# frequency responses
+class FrequencyResponse:
+    """M(j w) of a state-space system, one frequency at a time (w = inf gives D), from a
+    Hessenberg form computed once, so that each evaluation costs O(n^2)."""
+
+    def __init__(self, sys: ct.StateSpace):
+        A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
+        self.D = D.astype(complex)
+        self.n = A.shape[0]
+        if self.n:
+            self.H, Q = sla.hessenberg(A, calc_q=True)
+            self.B, self.C = Q.T @ B, C @ Q
+            self.I = np.eye(self.n)
+
+    def __call__(self, w: float) -> np.ndarray:
+        if self.n == 0 or np.isinf(w):
+            return self.D.copy()
+        # numpy's solve, not scipy's: the same LAPACK LU (bit-identical results here), but
+        # scipy 1.17's batched path was seen to take 16 ms per 2 x 2 solve on a loaded machine
+        # (its BLAS threads contending with the load), 140 times numpy's.  Slow weight poles
+        # beside fast ones make (j w I - A) ill-conditioned; the solve is still accurate to
+        # the system's own conditioning.
+        return self.C @ np.linalg.solve(1j * w * self.I - self.H, self.B) + self.D
+
+
+def freqresp(sys: ct.StateSpace, omega) -> np.ndarray:
+    """Frequency response (len(omega), p, m) of a state-space system at s = j omega.
+
+    Examples
+    --------
+    >>> import control as ct, numpy as np
+    >>> H = freqresp(ct.ss(ct.tf([1.0], [1.0, 1.0])), [0.0, 1.0])
+    >>> H.shape, np.round(H[:, 0, 0], 3).tolist()
+    ((2, 1, 1), [(1+0j), (0.5-0.5j)])
+    """
+    fr = FrequencyResponse(sys)
+    out = np.empty((len(omega), sys.noutputs, sys.ninputs), complex)
+    for k, w in enumerate(omega):
+        out[k] = fr(w)
+    return out
+
+
+def default_omega(sys: ct.StateSpace, n: int = 200) -> np.ndarray:
+    """0 followed by a log grid two decades beyond the system's poles and zeros."""
+    p = np.abs(np.linalg.eigvals(np.asarray(sys.A, float))) if sys.nstates else np.array([1.0])
+    p = p[p > 1e-12]
+    lo = np.log10(p.min()) - 2 if p.size else -2
+    hi = np.log10(p.max()) + 2 if p.size else 2
+    return np.concatenate([[0.0], np.logspace(lo, hi, n - 1)])
+
+
+# --------------------------------------------------------------------------------------
+# upper bound
+class _Scaling:
+    """Index bookkeeping for scalar D_i, G_i scalings of one block structure."""
+
+    def __init__(self, blocks):
+        self.blocks = blocks
+        self.nb = len(blocks)
+        self.real = [i for i, b in enumerate(blocks) if b.kind == "real"]
+        rr = bl.ranges(blocks)
+        nr, nc = bl.dims(blocks)
+        self.Pw = np.zeros((self.nb, nr))    # block indicator on Delta's output (M's input)
+        self.Pz = np.zeros((self.nb, nc))    # on Delta's input (M's output)
+        for i, (r, c) in enumerate(rr):
+            self.Pw[i, r] = 1.0
+            self.Pz[i, c] = 1.0
+        self.E = []                          # Sigma_p x Sigma_q indicator of each real block
+        for i in self.real:
+            E = np.zeros((nr, nc))
+            E[rr[i][0], rr[i][1]] = np.eye(blocks[i].rows)
+            self.E.append(E)
+        self.nx = (self.nb - 1) + len(self.real)
+
+    def unpack(self, x):
+        logd = np.concatenate([x[: self.nb - 1], [0.0]])
+        return np.exp(logd), x[self.nb - 1:]
+
+    def matrices(self, x):
+        """D_z (nc x nc), D_w (nr x nr) and G (nr x nc) of the scalar scalings x."""
+        d, g = self.unpack(x)
+        Dz, Dw = np.diag(d @ self.Pz), np.diag(d @ self.Pw)
+        G = np.zeros(Dw.shape[:1] + Dz.shape[1:], complex)
+        for gi, E in zip(g, self.E):
+            G = G + gi * E
+        return Dz, Dw, G
+
+    def value_grad(self, x, M):
+        d, g = self.unpack(x)
+        dz, dw = d @ self.Pz, d @ self.Pw
+        s = 1.0 / np.sqrt(dw)
+        X = (M.conj().T * dz) @ M
+        GM = np.zeros_like(X)
+        for gi, E in zip(g, self.E):
+            GM += gi * (E @ M)
+        X = X + 1j * (GM - GM.conj().T)
+        H = (s[:, None] * X) * s[None, :]
+        H = 0.5 * (H + H.conj().T)
+        lam, U = np.linalg.eigh(H)
+        u = U[:, -1]
+        lmax = lam[-1]
+        v = s * u
+        Mv = M @ v
+        grad = np.empty(self.nx)
+        for i in range(self.nb - 1):
+            grad[i] = -lmax * np.sum(self.Pw[i] * np.abs(u) ** 2) + d[i] * np.sum(self.Pz[i] * np.abs(Mv) ** 2)
+        for k, E in enumerate(self.E):
+            a = v.conj() @ (E @ Mv)
+            grad[self.nb - 1 + k] = -2.0 * a.imag
+        return lmax, grad
+
+
+def _upper_fast(M, sc: _Scaling, x0=None, maxiter: int = 200, guard=None):
+    def f(x):
+        if guard is not None:   # one optimization can take seconds on a loaded machine
+            guard.check()
+        v, g = sc.value_grad(x, M)
+        # beta^2 <= 0 already proves mu = 0 (it is unbounded below where G can grow): stop there
+        return (0.0, np.zeros_like(g)) if v <= 0 else (v, g)
+    zero = np.zeros(sc.nx)
+    f0 = f(zero)[0]
+    if x0 is not None:  # a warm start from the previous frequency, unless D = I, G = 0 is better
+        fw = f(x0)[0]
+        if fw < f0:
+            f0 = fw
+        else:
+            x0 = zero
+    else:
+        x0 = zero
+    if sc.nx == 0:  # one full block: mu is the largest singular value
+        return float(np.sqrt(max(f0, 0.0))), x0
+    starts = [x0] if not (sc.real and np.any(x0)) else [x0, zero]
+    x, val = x0, f0
+    for xs in starts:
+        # with real blocks a warm start with a large G can stall L-BFGS on a kink of lambda_max
+        # far above the optimum (seen: 0.845 against 0.813): the cold start is tried as well
+        res = so.minimize(f, xs, jac=True, method="L-BFGS-B",
+                          bounds=[(-30, 30)] * (sc.nb - 1) + [(None, None)] * len(sc.real),
+                          options=dict(maxiter=maxiter, gtol=1e-10, ftol=1e-12))
+        if res.fun <= val:
+            x, val = res.x, res.fun
+    return float(np.sqrt(max(val, 0.0))), x
+
+
+def upper_lmi(M, blocks, beta_hi: float | None = None, rtol: float = 1e-3, max_iter: int = 40,
+              guard=None):
+    """The D-G upper bound with full Hermitian D_i, G_i on repeated scalar blocks, by
+    bisection on beta of an LMI feasibility problem (cvxpy + Clarabel).
+
+    A solver's "feasible" is not taken on trust: the bound returned is the one that the
+    scalings it returned give, evaluated here (largest generalized eigenvalue).
+
+    Returns
+    -------
+    float
+        An upper bound of mu (at most ``beta_hi``).
+    """
+    import cvxpy as cp  # here, not at the top: only the LMI upper bound needs cvxpy
+    M = np.asarray(M, complex)
+    scale = np.linalg.norm(M, 2)
+    if scale == 0:
+        return 0.0
+    Ms = M / scale                      # mu is homogeneous: work at unit norm
+    nr, nc = bl.dims(blocks)
+    Dz_parts, Dw_parts, G_parts, cons, Ds, Gs = [], [], [], [], [], []
+    for b in blocks:
+        if b.scalar:
+            Di = cp.Variable((b.rows, b.rows), hermitian=True)
+            Dz_parts.append(Di)
+            Dw_parts.append(Di)
+            cons.append(Di >> np.eye(b.rows))
+            Gi = cp.Variable((b.rows, b.rows), hermitian=True) if b.kind == "real" else None
+            G_parts.append(Gi if Gi is not None else np.zeros((b.rows, b.rows)))
+            Ds.append(("s", Di))
+            Gs.append(Gi)
+        else:
+            di = cp.Variable(nonneg=True)
+            cons.append(di >= 1)
+            Dz_parts.append(di * np.eye(b.cols))
+            Dw_parts.append(di * np.eye(b.rows))
+            G_parts.append(np.zeros((b.rows, b.cols)))
+            Ds.append(("f", di))
+            Gs.append(None)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # cvxpy warns about numpy zeros inside bmat
+        Dz, Dw, G = (cp.bmat(_blockdiag(p)) for p in (Dz_parts, Dw_parts, G_parts))
+    beta2 = cp.Parameter(nonneg=True)
+    L = Ms.conj().T @ Dz @ Ms + 1j * (G @ Ms - Ms.conj().T @ G.H) - beta2 * Dw
+    prob = cp.Problem(cp.Minimize(0), cons + [0.5 * (L + L.H) << -1e-9 * np.eye(nr)])
+
+    def certified(beta):
+        """The bound that the solver's scalings at ``beta`` really give, or inf."""
+        beta2.value = beta ** 2
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            try:
+                prob.solve(solver=cp.CLARABEL)
+            except (cp.SolverError, ValueError):   # ValueError: cvxpy's "data contains NaN or Inf"
+                return np.inf
+        if prob.status not in ("optimal", "optimal_inaccurate"):
+            return np.inf
+        return _gevp_bound(Ms, blocks, Ds, Gs)
+
+    hi = (beta_hi / scale) if beta_hi is not None else 1.0 + 1e-9
+    if hi > 2.0:
+        # mu(Ms) <= sigma_max(Ms) = 1; for a tiny M, beta_hi's absolute slack over its norm
+        # would overflow beta^2
+        hi = 1.0 + 1e-9
+    lo = 0.0
+    for _ in range(max_iter):
+        if hi - lo <= rtol * hi:
+            break
+        if guard is not None:
+            guard.check()
+        mid = 0.5 * (lo + hi)
+        b = certified(mid)
+        if b <= mid * (1 + 1e-6):
+            hi = min(hi, max(b, lo))
+        else:
+            lo = mid
+    return float(hi * scale)
+
+
+def _gevp_bound(M, blocks, Ds, Gs) -> float:
+    """beta = sqrt(lambda_max(D_w^-1/2 (M^H D_z M + j(G M - M^H G^H)) D_w^-1/2)) for given
+    scalings; inf if D is not positive definite."""
+    nr, nc = bl.dims(blocks)
+    Dz = np.zeros((nc, nc), complex)
+    Dw = np.zeros((nr, nr), complex)
+    G = np.zeros((nr, nc), complex)
+    for (r, c), b, (kind, D), Gi in zip(bl.ranges(blocks), blocks, Ds, Gs):
+        if D.value is None:
+            return np.inf
+        if kind == "s":
+            Dz[c, c] = D.value
+            Dw[r, r] = D.value
+        else:
+            Dz[c, c] = float(D.value) * np.eye(b.cols)
+            Dw[r, r] = float(D.value) * np.eye(b.rows)
+        if Gi is not None:
+            G[r, c] = Gi.value
+    Dw = 0.5 * (Dw + Dw.conj().T)
+    if np.linalg.eigvalsh(Dw).min() <= 0:
+        return np.inf
+    return float(np.sqrt(max(scaled_lmax(popov_matrix(M, Dz, Dw, G, 0.0), Dw), 0.0)))
+
+
+def popov_matrix(Mw, Dz, Dw, G, beta) -> np.ndarray:
+    """Phi = M^H D_z M + j (G M - M^H G^H) - beta^2 D_w at one frequency (Hermitian): the
+    D-G bound holds at level beta when Phi <= 0."""
+    X = Mw.conj().T @ Dz @ Mw + 1j * (G @ Mw - Mw.conj().T @ G.conj().T) - beta ** 2 * Dw
+    return 0.5 * (X + X.conj().T)
+
+
+def scaled_lmax(Phi, Dw) -> float:
+    """Largest eigenvalue of D_w^-1/2 Phi D_w^-1/2 (its sign is the sign of Phi's largest);
+    with beta = 0 in Phi, the square of the bound the scalings give."""
+    return float(sla.eigh(Phi, Dw, eigvals_only=True)[-1])
+
+
+def _blockdiag(parts):
+    rows = [p.shape[0] for p in parts]
+    cols = [p.shape[1] for p in parts]
+    out = []
+    for i, p in enumerate(parts):
+        row = []
+        for j in range(len(parts)):
+            row.append(p if i == j else np.zeros((rows[i], cols[j])))
+        out.append(row)
+    return out
+
+
+# --------------------------------------------------------------------------------------
+# lower bound
+class _Perturbation:
+    """Real parameter vector <-> Delta for the lower-bound search."""
+
+    def __init__(self, blocks):
+        self.blocks = blocks
+        self.sl = []
+        k = 0
+        for b in blocks:
+            n = 1 if b.kind == "real" else 2 if b.kind == "complex" else 2 * (b.rows + b.cols)
+            self.sl.append(slice(k, k + n))
+            k += n
+        self.n = k
+
+    def values(self, x):
+        vals = []
+        for b, s in zip(self.blocks, self.sl):
+            p = x[s]
+            if b.kind == "real":
+                vals.append(p[0])
+            elif b.kind == "complex":
+                vals.append(p[0] + 1j * p[1])
+            else:
+                a = p[: 2 * b.rows].reshape(2, -1)
+                c = p[2 * b.rows:].reshape(2, -1)
+                vals.append(np.outer(a[0] + 1j * a[1], (c[0] + 1j * c[1]).conj()))
+        return vals
+
+    def block_norms_sq(self, x):
+        out = []
+        for b, s in zip(self.blocks, self.sl):
+            p = x[s]
+            if b.scalar:
+                out.append(p @ p)
+            else:
+                out.append(p[: 2 * b.rows] @ p[: 2 * b.rows])   # ||a||^2, with ||b|| = 1
+        return np.array(out)
+
+    def full_unit(self, x):
+        out = []
+        for b, s in zip(self.blocks, self.sl):
+            if not b.scalar:
+                p = x[s]
+                out.append(p[2 * b.rows:] @ p[2 * b.rows:] - 1.0)
+        return np.array(out)
+
+    def random(self, rng, scale):
+        x = rng.normal(size=self.n)
+        for b, s in zip(self.blocks, self.sl):
+            if b.kind == "real":
+                x[s] = scale * rng.choice([-1.0, 1.0]) * rng.uniform(0.5, 1.0)
+            elif b.kind == "complex":
+                x[s] *= scale / np.linalg.norm(x[s])
+            else:
+                x[s][: 2 * b.rows] *= scale / np.linalg.norm(x[s][: 2 * b.rows])
+                x[s][2 * b.rows:] /= np.linalg.norm(x[s][2 * b.rows:])
+        return x
+
+
+def _det_adj(A):
+    """det(A) and adj(A) (the adjugate, well defined for singular A) through the SVD."""
+    U, sv, Vh = np.linalg.svd(A)
+    ph = np.linalg.det(U) * np.linalg.det(Vh)
+    # product of all singular values but the i-th, without dividing by a zero one
+    left = np.concatenate([[1.0], np.cumprod(sv[:-1])])
+    right = np.concatenate([np.cumprod(sv[::-1][:-1])[::-1], [1.0]])
+    return ph * np.prod(sv), ph * (Vh.conj().T * (left * right)) @ U.conj().T
+
+
+def _lower_local(M, pert: _Perturbation, x0, maxiter: int = 100):
+    """Smallest-norm Delta with det(I - M Delta) = 0 near x0 (SLSQP with analytic
+    gradients); returns (mu_lower, x), mu_lower = 0 when no such Delta was found."""
+    blocks = pert.blocks
+    rr = bl.ranges(blocks)
+    n = M.shape[0]
+    I = np.eye(n)
+    real_problem = all(b.kind == "real" for b in blocks) and \
+        np.abs(M.imag).max() <= 1e-14 * max(np.abs(M).max(), 1e-300)
+    cache = {}
+
+    def det_grad(x):
+        key = x.tobytes()
+        if key in cache:
+            return cache[key]
+        Delta = bl.assemble(blocks, pert.values(x))
+        dA, adj = _det_adj(I - M @ Delta)
+        W = adj @ M                                   # d det = -tr(W dDelta)
+        g = np.zeros(pert.n, complex)
+        for b, (r, c), sl in zip(blocks, rr, pert.sl):
+            Wb = W[c, r]
+            if b.kind == "real":
+                g[sl] = -np.trace(Wb)
+            elif b.kind == "complex":
+                t = -np.trace(Wb)
+                g[sl] = [t, 1j * t]
+            else:
+                p = x[sl]
+                a = p[: b.rows] + 1j * p[b.rows: 2 * b.rows]
+                bb = p[2 * b.rows: 2 * b.rows + b.cols] + 1j * p[2 * b.rows + b.cols:]
+                ga = -(bb.conj() @ Wb)                # d/da_re
+                gb = -(Wb @ a)                        # d/db_re
+                g[sl] = np.concatenate([ga, 1j * ga, gb, -1j * gb])
+        cache.clear()
+        cache[key] = (dA, g)
+        return dA, g
+
+    def eq(z):
+        dA = det_grad(z[1:])[0]
+        return np.array([dA.real]) if real_problem else np.array([dA.real, dA.imag])
+
+    def eq_jac(z):
+        g = det_grad(z[1:])[1]
+        rows = [np.r_[0.0, g.real]] if real_problem else [np.r_[0.0, g.real], np.r_[0.0, g.imag]]
+        return np.array(rows)
+
+    def nrm(z):
+        return z[0] ** 2 - pert.block_norms_sq(z[1:])
+
+    def nrm_jac(z):
+        J = np.zeros((len(blocks), len(z)))
+        J[:, 0] = 2 * z[0]
+        for i, (b, sl) in enumerate(zip(blocks, pert.sl)):
+            idx = np.arange(sl.start, sl.stop) + 1
+            if not b.scalar:
+                idx = idx[: 2 * b.rows]
+            J[i, idx] = -2 * z[idx]
+        return J
+
+    t0 = np.sqrt(max(pert.block_norms_sq(x0).max(), 1e-30))
+    z0 = np.concatenate([[t0], x0])
+    cons = [dict(type="eq", fun=eq, jac=eq_jac), dict(type="ineq", fun=nrm, jac=nrm_jac)]
+    if any(not b.scalar for b in blocks):
+        def unit_jac(z):
+            rows = []
+            for b, sl in zip(blocks, pert.sl):
+                if not b.scalar:
+                    r = np.zeros(len(z))
+                    idx = np.arange(sl.start + 2 * b.rows, sl.stop) + 1
+                    r[idx] = 2 * z[idx]
+                    rows.append(r)
+            return np.array(rows)
+        cons.append(dict(type="eq", fun=lambda z: pert.full_unit(z[1:]), jac=unit_jac))
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            res = so.minimize(lambda z: z[0], z0, jac=lambda z: np.r_[1.0, np.zeros(len(z) - 1)],
+                              constraints=cons, method="SLSQP", options=dict(maxiter=maxiter, ftol=1e-12))
+        x = res.x[1:]
+    except (ValueError, np.linalg.LinAlgError):
+        return 0.0, x0
+    nrm_x = np.sqrt(pert.block_norms_sq(x).max())
+    dA = det_grad(x)[0]
+    ok = abs(dA) < 1e-8 * max(1.0, np.abs(M).max()) and nrm_x > 0 and \
+        (pert.full_unit(x).size == 0 or np.abs(pert.full_unit(x)).max() < 1e-8)
+    return (1.0 / nrm_x, x) if ok else (0.0, x)
+
+
+def _lower(M, pert, rng, x_warm=None, mu_up=None, starts: int = 2):
+    best, xb = 0.0, None
+    # Along the frequency axis (starts <= 1) a short search suffices: where a real solution
+    # exists the neighbour's is close; where none exists, more iterations do not find one.
+    maxiter = 30 if starts <= 1 else 100
+    if x_warm is not None and starts <= 1:
+        mu, x = _lower_local(M, pert, x_warm, maxiter)
+        if mu > 0:
+            return mu, x
+    cands = [] if x_warm is None else [x_warm]
+    scale = 1.0 / mu_up if mu_up and mu_up > 0 else 1.0
+    # The D-G bound can sit far above real mu, so start at norms from 1/3 to 30 times 1/mu_up.
+    cands += [pert.random(rng, scale * 10 ** rng.uniform(-0.5, 1.5)) for _ in range(starts)]
+    if starts > 1:  # one block at a time: the worst case often needs only one parameter
+        for i in range(len(pert.blocks)):
+            for sgn in (1.0, -1.0):
+                x0 = 1e-3 * pert.random(rng, scale)
+                x0[pert.sl[i]] = sgn * pert.random(rng, scale * 2.0)[pert.sl[i]]
+                cands.append(x0)
+    for x0 in cands:
+        mu, x = _lower_local(M, pert, x0, maxiter)
+        if mu > best:
+            best, xb = mu, x
+    return best, xb
+
+
+# --------------------------------------------------------------------------------------
+@dataclass
+class MuResult:
+    """Bounds of mu on a frequency grid (or for one matrix, then ``omega`` is None).
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> r = mussv(ct.tf([2.0], [1.0, 1.0]), [[-1, 0]], [0.0, 1.0, 10.0])
+    >>> r.upper.round(3).tolist(), r.peak_omega, r.delta_omega
+    ([2.0, 0.0, 0.0], 0.0, 0.0)
+    """
+
+    omega: np.ndarray | None
+    upper: np.ndarray
+    lower: np.ndarray
+    peak_upper: float
+    peak_lower: float
+    peak_omega: float | None            #: frequency of peak_upper, rad/s (inf: at M(j inf) = D)
+    delta: np.ndarray | None            #: Delta with det(I - M(j w) Delta) = 0, ||Delta|| = 1/peak_lower
+    delta_omega: float | None           #: the frequency at which ``delta`` does that
+    dscales: np.ndarray = field(default=None, repr=False)  #: per frequency, d_i of each block (last = 1)
+
+    def __str__(self):
+        def at(w):
+            if w is None:
+                return ""
+            return " at w = inf (M(j inf) = D: the loop loses well-posedness)" if np.isinf(w) else f" at {w:.4g} rad/s"
+        s = f"mu <= {self.peak_upper:.4g}{at(self.peak_omega)}"
+        if self.peak_lower > 0:
+            s += (f"; mu >= {self.peak_lower:.4g}: a Delta of norm {1 / self.peak_lower:.4g} makes "
+                  f"I - M Delta singular{at(self.delta_omega)}")
+        return s
+
+
+def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed: int = 0,
+          peak_search: bool = True, timeout=None, pointwise: bool = False) -> MuResult:
+    """Bounds of the structured singular value of M with respect to the structure ``blk``.
+
+    Parameters
+    ----------
+    M : array (constant matrix), control.StateSpace or TransferFunction, or an
+        :class:`~dexlib.robust.uncertain.UncertainSystem` (its loop seen by Delta and its block
+        structure, :func:`~dexlib.robust.uncertain.lftdata`; then no ``blk``)
+        The system that Delta sees (Delta closes M's outputs to its inputs).
+    blk : array-like
+        MATLAB-style block rows (see :mod:`dexlib.robust.blocks`).
+    omega : array, optional
+        Frequencies, rad/s, for a system (default: 0 and a 200-point log grid).
+    refine : bool
+        Tighten the upper bound at the peak with full D, G scalings (LMI).
+    lower : bool or "peak"
+        Compute lower bounds (and the perturbation achieving them) at every frequency, or
+        only near the peak of the upper bound (``"peak"``, faster).
+    seed : int
+        Seed of the random starts of the lower-bound search.
+    peak_search : bool
+        Search the frequency axis near the largest bounds (real mu is discontinuous in
+        frequency: a grid alone can miss its peak).
+    timeout : float or dexlib.robust.budget.Deadline, optional
+        Hang guard (the work itself is bounded by the grid and iteration counts).
+    pointwise : bool
+        Accept an unstable system: the bounds are then of M(jw) at each frequency, which
+        says nothing about robust stability (the loop is unstable at Delta = 0).
+
+    Raises
+    ------
+    ValueError
+        For a non-finite M, an empty or non-finite ``omega``, a discrete-time system, or an
+        unstable system without ``pointwise``.
+    dexlib.robust.budget.ComputationTimeout
+        When ``timeout`` runs out.
+
+    Examples
+    --------
+    A constant diagonal matrix and two complex scalars: mu is the largest entry.
+
+    >>> import numpy as np
+    >>> r = mussv(np.array([[0.5, 0.0], [0.0, 0.25]]), [[1, 0], [1, 0]])
+    >>> round(r.peak_upper, 6), round(r.peak_lower, 6)
+    (0.5, 0.5)
+    >>> import control as ct
+    >>> print(mussv(ct.tf([2.0], [1.0, 1.0]), [[-1, 0]], [0.0, 1.0]))
+    mu <= 2 at 0 rad/s; mu >= 2: a Delta of norm 0.5 makes I - M Delta singular at 0 rad/s
+    """
+    guard = as_deadline(timeout, "mussv")
+    M, blk = as_m_delta(M, blk, "mussv")
+    if blk is None:
+        raise ValueError("mussv: give the block structure blk (or an UncertainSystem, which carries it)")
+    blocks = bl.parse_blk(blk)
+    if isinstance(M, (ct.StateSpace, ct.TransferFunction)):
+        M = as_statespace(M, "mussv")
+        if not all(np.all(np.isfinite(np.asarray(X, float))) for X in (M.A, M.B, M.C, M.D)):
+            raise ValueError("mussv: the system's matrices must be finite")
+        if M.nstates and not pointwise and np.linalg.eigvals(np.asarray(M.A, float)).real.max() >= 0:
+            raise ValueError("mussv: the system is unstable, so its mu bounds say nothing about robust "
+                             "stability; pass pointwise=True for the bounds of M(jw) alone")
+    elif not np.all(np.isfinite(np.asarray(M, complex))):
+        raise ValueError("mussv: M must be finite")
+    sc = _Scaling(blocks)
+    pert = _Perturbation(blocks)
+    rng = np.random.default_rng(seed)
+    if not isinstance(M, ct.StateSpace):
+        M = np.asarray(M, complex)
+        if M.ndim != 2:
+            raise ValueError(f"mussv: a constant M must be a 2-D matrix, got an array of shape {M.shape} "
+                             f"(for one frequency response of shape (n, p, m), call mussv on each M[k])")
+        bl.check_shape(M, blocks)
+        up, x = _upper_fast(M, sc)
+        if refine:
+            up = min(up, upper_lmi(M, blocks, beta_hi=up * (1 + 1e-9) + 1e-14, guard=guard))
+        lo, xl = (0.0, None)
+        if lower:
+            lo, xl = _lower(M, pert, rng, mu_up=up, starts=24)
+        up = max(up, lo)  # see the note in the system branch
+        delta = bl.assemble(blocks, pert.values(xl)) if lo > 0 else None
+        return MuResult(None, np.array([up]), np.array([lo]), float(up), float(lo), None, delta, None,
+                        np.array([sc.unpack(x)[0]]))
+    bl.check_shape(np.zeros((M.noutputs, M.ninputs)), blocks)
+    omega = default_omega(M) if omega is None else np.asarray(omega, float).ravel()
+    if omega.size == 0 or not np.all(np.isfinite(omega)) or omega.min() < 0:
+        raise ValueError(f"mussv: omega must be a non-empty array of finite frequencies >= 0 rad/s, "
+                         f"got {omega!r}")
+    H = freqresp(M, omega)
+    up = np.zeros(len(omega))
+    lo = np.zeros(len(omega))
+    ds = np.zeros((len(omega), sc.nb))
+    xs = [None] * len(omega)
+    x = None
+    for k in range(len(omega)):
+        up[k], x = _upper_fast(H[k], sc, x, guard=guard)
+        ds[k] = sc.unpack(x)[0]
+    if lower == "peak":  # only where it matters: near the largest upper bounds
+        for k in np.argsort(up)[::-1][:3]:
+            guard.check()
+            lo[k], xs[k] = _lower(H[k], pert, rng, None, up[k], starts=4)
+    elif lower:
+        xw = None
+        for k in range(len(omega)):
+            guard.check()
+            lo[k], xk = _lower(H[k], pert, rng, xw, up[k], starts=1)
+            if lo[k] > 0:
+                xw = xk
+                xs[k] = xk
+    kp = int(np.argmax(up))
+    peak_w = omega[kp]
+    if lower is True and peak_search:
+        # Look harder near the largest upper bounds, and between grid points around them.
+        for k in np.argsort(up)[::-1][:3]:
+            guard.check()
+            l2, x2 = _lower(H[k], pert, rng, xs[k], up[k], starts=12)
+            if l2 > lo[k]:
+                lo[k], xs[k] = l2, x2
+        lo_extra, w_extra, x_extra = _refine_peak(M, omega, up, lo, xs, pert, rng)
+    else:
+        lo_extra, w_extra, x_extra = 0.0, None, None
+    if refine:
+        # the LMI tightens the bound where it is largest; a tighter bound there can leave
+        # another frequency's (fast) bound on top, which is then refined in turn: the peak is
+        # the largest bound over the grid, never the refined one alone
+        done = set()
+        for _ in range(5):
+            kp = int(np.argmax(up))
+            if kp in done:
+                break
+            done.add(kp)
+            up[kp] = min(up[kp], upper_lmi(H[kp], blocks, beta_hi=up[kp] * (1 + 1e-9) + 1e-14, guard=guard))
+        kp = int(np.argmax(up))
+        peak_w = omega[kp]
+    peak_up = float(up.max())
+    # A lower bound's perturbation zeroes det(I - M Delta) only to a tolerance, and real mu
+    # jumps where M(j w) is nearly real: an upper bound below it is raised (still valid).
+    up = np.maximum(up, lo)
+    peak_up = max(peak_up, float(lo.max()))
+    kl = int(np.argmax(lo))
+    peak_lo, d_w, d_x = float(lo[kl]), omega[kl], xs[kl]
+    if lo_extra > peak_lo:
+        peak_lo, d_w, d_x = lo_extra, w_extra, x_extra
+    # omega = infinity: M(j inf) = D, where the loop can lose well-posedness.
+    Dm = np.asarray(M.D, complex)
+    if np.any(Dm):
+        inf = mussv(Dm, blk, refine=refine, lower=lower, seed=seed, timeout=guard)
+        if inf.peak_upper > peak_up:
+            peak_up, peak_w = inf.peak_upper, np.inf
+        if inf.peak_lower > peak_lo:
+            peak_lo, d_w, delta_inf = inf.peak_lower, np.inf, inf.delta
+    # a lower bound found between grid points (or at infinity) can exceed every grid upper
+    # bound: the peak upper bound is no bound below it
+    peak_up = max(peak_up, peak_lo)
+    delta = (delta_inf if d_w == np.inf else bl.assemble(blocks, pert.values(d_x))) if peak_lo > 0 else None
+    return MuResult(omega, up, lo, peak_up, peak_lo, float(peak_w), delta,
+                    None if delta is None else float(d_w), ds)
+
+
+def _refine_peak(M, omega, up, lo, xs, pert, rng):
+    """Maximize the lower bound over frequency between the grid points around the peaks."""
+    best = (0.0, None, None)
+    cand = set(np.argsort(up)[::-1][:2]) | set(np.argsort(lo)[::-1][:2])
+    for k in cand:
+        a = omega[max(k - 1, 0)]
+        b = omega[min(k + 1, len(omega) - 1)]
+        x0 = xs[k]
+        if x0 is None or b <= a:
+            continue
+        cache = {}
+
+        def neg(w):
+            Hw = freqresp(M, [w])[0]
+            mu, x = _lower_local(Hw, pert, x0)
+            cache[w] = (mu, x)
+            return -mu
+        r = so.minimize_scalar(neg, bounds=(a, b), method="bounded", options=dict(maxiter=30, xatol=1e-6 * b))
+        mu, x = cache.get(r.x, (0.0, None))
+        if mu > best[0]:
+            best = (mu, float(r.x), x)
+    return best

@@ -1,0 +1,373 @@
+"""Robust stability margin of an M-Delta loop, with MATLAB's robstab meaning:
+the largest factor k such that the loop is stable for every Delta in the structure with
+||Delta|| < k (the uncertainty box scaled by k), given as bounds lower <= k <= upper.
+
+The lower bound is a certificate (:mod:`dexlib.robust.certify`: D-G scalings proven on
+intervals that cover the whole frequency axis), the upper bound an actual destabilizing
+perturbation; for real structures a branch and bound on the parameter box closes the gap.
+"""
+from __future__ import annotations
+
+import heapq
+import time
+from dataclasses import dataclass
+from itertools import product
+
+import control as ct
+import numpy as np
+import scipy.optimize as so
+
+from . import blocks as bl
+from . import hurwitz
+from .budget import as_deadline, require_count
+from .certify import certified_upper
+from .interconnect import as_statespace, close_upper, spectral_abscissa
+from .mu import FrequencyResponse, MuResult, _lower, _Perturbation, mussv
+from .uncertain import as_m_delta
+
+
+@dataclass
+class RobstabResult:
+    """What :func:`robstab` returns: the certified bracket of the margin and its witness.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> r = robstab(ct.tf([2.0], [1.0, 1.0]), [[-1, 0]])
+    >>> r.certified, bool(r.gap < 1.01), float(abs(r.delta).max().round(4))
+    (True, True, 0.5)
+    """
+
+    lower: float                  #: certified margin lower bound (0 when no certificate was reached)
+    upper: float                  #: margin upper bound: a Delta of that size destabilizes
+    critical_frequency: float     #: rad/s where ``delta`` destabilizes (inf: loss of well-posedness)
+    delta: np.ndarray | None      #: the destabilizing perturbation (||delta|| = upper)
+    mu: MuResult | None           #: the grid mu bounds the search started from (None: no grid was needed)
+    certified: bool = False       #: ``lower`` is proven over all frequencies (and every sub-box)
+    boxes: int = 1                #: parameter boxes the branch and bound certified or split
+    intervals: int = 0            #: frequency intervals of the whole-box certificate
+    seconds: float = 0.0          #: wall time (informational: no result depends on it)
+
+    @property
+    def gap(self) -> float:
+        """upper / lower (1 only when both bounds meet; inf without a certificate)."""
+        return self.upper / self.lower if self.lower > 0 else np.inf
+
+    def __str__(self):
+        how = "certified" if self.certified else "NOT certified"
+        return (f"robust stability margin: {self.lower:.4g} <= k <= {self.upper:.4g} "
+                f"(gap {self.gap:.4g}, lower bound {how}), destabilizing at "
+                f"{self.critical_frequency:.4g} rad/s")
+
+
+def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: int = 0,
+            tol: float = 0.01, slack: float = 0.008, certify: bool = True,
+            max_boxes: int = 200, max_intervals: int = 20000, timeout: float | None = None,
+            **kw) -> RobstabResult:
+    """Robust stability margin of the loop w = Delta z around the stable system M (z = M w).
+
+    What is proven, and what is found:
+
+    - ``lower`` is proven: mu(M(jw)) < 1 / lower at every frequency in [0, inf], by D-G
+      scalings each shown valid on a frequency interval by a Hamiltonian eigenvalue test
+      (:func:`dexlib.robust.certify.certified_upper`; floating point, no interval
+      arithmetic), so the loop is stable for every Delta of the structure with ||Delta|| <
+      lower.  For real structures a branch and bound raises it: the box lower * [-1, 1]^n is
+      split until each sub-box, recentred, is proven stable the same way.  Without a
+      certificate within ``max_intervals``, ``lower`` is 0 and ``certified`` False.
+    - For a few real parameters and states (:func:`dexlib.robust.hurwitz.applicable`), the
+      guardians of the characteristic polynomial (:mod:`dexlib.robust.hurwitz`) come first,
+      without a frequency grid: they prove boxes stable, and a box they refuse at a corner
+      where a guardian has the wrong sign is a destabilizing point, which lowers ``upper``.
+      Their bracket is returned as it is, closed to ``tol`` or not (``mu`` is then None).
+    - ``upper`` is found: an actual Delta (``delta``) with ||Delta|| = upper that puts a
+      closed-loop pole on the imaginary axis (or makes the loop ill-posed), from the mu lower
+      bound on the grid and, for real structures, a search along directions of the box (every
+      vertex, ``directions`` random ones, a local refinement) and at the centres of the
+      branch and bound's boxes.  A search can miss a window of instability; that only leaves
+      ``upper`` too large, and the gap then shows it.
+
+    Parameters
+    ----------
+    M : control.StateSpace or control.TransferFunction
+        Continuous-time and stable; Delta closes its outputs to its inputs.  Or an
+        :class:`~dexlib.robust.uncertain.UncertainSystem` (``blk`` then comes from it: the
+        margin of the uncertain system's own stability, in units of its normalized ranges).
+    blk : array-like
+        MATLAB-style block rows.
+    omega : array, optional
+        Frequency grid of the first mu analysis (it only seeds the search).
+    directions, seed : int
+        Random search directions for real structures, and their seed.
+    tol : float
+        Branch and bound stops when upper / lower <= 1 + tol.
+    max_boxes : int
+        Parameter boxes the branch and bound may certify or split, all targets together.
+    max_intervals : int
+        Frequency intervals of the whole-box certificate.  These two counts bound the work,
+        so the answer does not depend on the machine's speed.
+    timeout : float, optional
+        Hang guard in seconds for the whole call: past it
+        :class:`dexlib.robust.budget.ComputationTimeout` is raised (never a weaker answer).
+    slack : float
+        Relative room the frequency cover leaves between its level and the bounds it meets.
+    certify : bool
+        False: only the upper bound (``lower`` 0, ``certified`` False), for a quick look.
+
+    Raises
+    ------
+    ValueError
+        When M itself is unstable (the margin is then zero by definition and not what
+        one wants to compute), discrete-time, or a budget is not a positive count.
+    dexlib.robust.budget.ComputationTimeout
+        When ``timeout`` runs out.
+
+    Examples
+    --------
+    1 - d 2 / (s + 1) = 0 puts the pole at -1 + 2 d: stable for |d| < 0.5, a textbook margin.
+
+    >>> import control as ct
+    >>> r = robstab(ct.tf([2.0], [1.0, 1.0]), [[-1, 0]])
+    >>> r.certified, r.lower <= 0.5 <= r.upper, round(r.upper, 4)
+    (True, True, 0.5)
+    """
+    t0 = time.perf_counter()
+    guard = as_deadline(timeout, "robstab")
+    M, blk = as_m_delta(M, blk, "robstab")
+    if blk is None:
+        raise ValueError("robstab: give the block structure blk (or an UncertainSystem, which carries it)")
+    M = as_statespace(M, "robstab")
+    for name, v, lo in (("max_boxes", max_boxes, 1), ("max_intervals", max_intervals, 1),
+                        ("directions", directions, 0)):
+        require_count("robstab", name, v, lo)
+    if M.nstates and np.linalg.eigvals(np.asarray(M.A, float)).real.max() >= 0:
+        raise ValueError("M is unstable: the nominal loop must be stable before its margin means anything")
+    blocks = bl.parse_blk(blk)
+    real = all(b.kind == "real" for b in blocks)
+    g = None
+    if real and certify and hurwitz.applicable(M, blocks):
+        # few parameters and states: the guardians of the characteristic polynomial certify
+        # without a frequency axis (a jump of real mu in frequency does not weaken them), and
+        # their failed boxes point at destabilizing Deltas, so no grid is needed first
+        k, theta, w_c = _parametric_margin(M, blocks, 100.0, directions, seed, guard, refine=False)
+        found = np.isfinite(k)
+        g = _guardian_bounds(M, blocks, k if found else 100.0, tol, max_boxes, guard,
+                             bl.assemble(blocks, k * theta).real if found else None, w_c)
+        # a bracket the guardians could not close within their box budget is returned as it
+        # is: the frequency cover is slower on such systems and, where real mu jumps in
+        # frequency, weaker, so it is tried only where the guardians proved nothing
+        if g.lower > 0 and np.isfinite(g.upper):
+            return RobstabResult(g.lower, g.upper, g.omega, g.delta, None, certified=True, boxes=g.boxes,
+                                 seconds=time.perf_counter() - t0)
+    # for real structures the direct search below finds the destabilizing Delta; the grid's
+    # lower bounds are then needed only near its peaks
+    kw.setdefault("lower", "peak" if real else True)
+    res = mussv(M, blk, omega, timeout=guard, **kw)
+    peak_lo = res.peak_lower
+    delta, w_crit = res.delta, res.delta_omega
+    if real:
+        k_max = 1.0 / peak_lo if peak_lo > 0 else 100.0
+        k, theta, w_c = _parametric_margin(M, blocks, k_max, directions, seed, guard)
+        if k < (1.0 / peak_lo if peak_lo > 0 else np.inf):
+            delta = bl.assemble(blocks, k * theta).real
+            w_crit = w_c
+            peak_lo = 1.0 / k
+    upper = 1.0 / peak_lo if peak_lo > 0 else np.inf
+    if g is not None and g.upper < upper:
+        upper, delta, w_crit = g.upper, g.delta, g.omega
+        peak_lo = 1.0 / upper
+    if w_crit is None:
+        w_crit = np.nan
+    if not certify:
+        return RobstabResult(0.0, upper, w_crit, delta, res, seconds=time.perf_counter() - t0)
+    k_h = g.lower if g is not None else 0.0
+    # start the cover at the level the destabilizing Delta proves: mu's peak is at least that
+    cov = certified_upper(M, blk, beta0=max(peak_lo, 1e-12), slack=slack,
+                          max_intervals=max_intervals, timeout=guard)
+    lower = 1.0 / cov.beta if cov.certified else 0.0
+    boxes = 1
+    if real and cov.certified and np.isfinite(upper) and upper / lower > 1 + tol:
+        bb = _branch_and_bound(M, blocks, lower, upper, tol, guard, slack, seed, max_boxes)
+        lower, boxes = bb["lower"], bb["boxes"]
+        if bb["upper"] < upper:
+            upper, delta, w_crit = bb["upper"], bb["delta"], bb["omega"]
+    lower = min(max(lower, k_h), upper)
+    return RobstabResult(lower, upper, w_crit, delta, res,
+                         certified=cov.certified or k_h > 0, boxes=boxes, intervals=len(cov.intervals),
+                         seconds=time.perf_counter() - t0)
+
+
+@dataclass
+class _GuardianBounds:
+    lower: float                  #: proven by the guardians (0: nothing proven)
+    upper: float                  #: an actual destabilizing Delta's norm (inf: none found)
+    delta: np.ndarray | None
+    omega: float
+    boxes: int
+
+
+def _guardian_bounds(M, blocks, k_hi, tol, max_boxes, guard, delta, omega) -> _GuardianBounds:
+    """The guardians' lower bound on the box k_hi [-1, 1]^n, and the upper bound: ``delta``
+    (norm at most k_hi, or None) or the first crossing on the ray of the unstable point the
+    guardians met, whichever is smaller."""
+    hm = hurwitz.margin_lower(M, blocks, 0.0, k_hi, tol=tol, max_boxes=20 * max_boxes, guard=guard)
+    upper = float(np.abs(delta).max()) if delta is not None else np.inf
+    if hm.witness is not None:
+        theta = hm.witness / hm.witness_norm
+        k, w = _first_crossing(M, blocks, theta, hm.witness_norm)
+        if k < upper:
+            upper, delta, omega = k, bl.assemble(blocks, k * theta).real, w
+    return _GuardianBounds(min(hm.lower, upper), upper, delta, omega, hm.boxes)
+
+
+def recentre(M: ct.StateSpace, Cc, R) -> ct.StateSpace:
+    """The system that delta sees when Delta = Cc + R delta (Cc, R real, in the structure):
+    M_c = (I - M Cc)^-1 M R, so that ||delta|| <= 1 is the box Cc +- R.
+
+    Raises
+    ------
+    ValueError
+        When the loop is ill-posed at Delta = Cc.
+    """
+    A, B, C, D = (np.asarray(X, float) for X in (M.A, M.B, M.C, M.D))
+    X = np.eye(D.shape[0]) - D @ Cc
+    if np.linalg.cond(X) > 1e12:
+        raise ValueError("I - D Delta is singular at the box centre: the loop is ill-posed there")
+    XiC, XiD = np.linalg.solve(X, C), np.linalg.solve(X, D)
+    return ct.ss(A + B @ Cc @ XiC, B @ (Cc @ XiD + np.eye(B.shape[1])) @ R, XiC, XiD @ R)
+
+
+def _branch_and_bound(M, blocks, lower, upper, tol, guard, slack, seed, max_boxes):
+    """Raise ``lower`` towards ``upper`` by proving boxes k [-1, 1]^n stable piece by piece.
+
+    A target k is tried (first upper / sqrt(1 + tol)); its box is split (widest side first,
+    the boxes whose bound failed worst first) until every piece is proven, a piece's centre
+    or its mu lower bound turns out to destabilize (then ``upper`` drops), or the pieces get
+    too small or a target's share of ``max_boxes`` runs out (then a smaller target is
+    tried), until the gap is ``tol`` or ``max_boxes`` are used."""
+    blk = [[-b.rows, 0] for b in blocks]
+    pert = _Perturbation(blocks)
+    rng = np.random.default_rng(seed)
+    out = dict(lower=lower, upper=upper, delta=None, omega=None, boxes=1)
+    hi = upper
+    while out["upper"] / out["lower"] > 1 + tol and out["boxes"] < max_boxes:
+        k_t = hi / np.sqrt(1 + tol) if hi >= out["upper"] else np.sqrt(out["lower"] * hi)
+        if k_t <= out["lower"] * (1 + 1e-4):
+            break
+        verdict, info, n = _certify_box(M, blocks, blk, pert, rng, k_t, guard, slack,
+                                        min(400, max_boxes - out["boxes"]))
+        out["boxes"] += n
+        if verdict == "stable":
+            out["lower"] = k_t
+        elif verdict == "unstable":
+            if info["norm"] < out["upper"]:
+                out.update(upper=info["norm"], delta=info["delta"], omega=info["omega"])
+            hi = min(hi, out["upper"])
+        else:
+            hi = k_t
+    return out
+
+
+def _certify_box(M, blocks, blk, pert, rng, k, guard, slack, max_boxes: int = 400,
+                 min_width: float = 1e-3, max_intervals: int = 2000):
+    """Prove the box k [-1, 1]^n stable piece by piece: ("stable" | "unstable" | "undecided",
+    info, boxes used)."""
+    nb = len(blocks)
+    heap = [(0.0, 0, np.zeros(nb), np.full(nb, k))]
+    count = 0
+    while heap:
+        guard.check()
+        if count >= max_boxes:
+            return "undecided", None, count
+        _, _, c, r = heapq.heappop(heap)
+        count += 1
+        Delta_c = bl.assemble(blocks, c).real
+        if spectral_abscissa(M, Delta_c) >= 0:
+            # the centre is unstable: the first crossing on the way there is a smaller one
+            kc = np.abs(c).max()
+            kk, w = _first_crossing(M, blocks, c / kc, kc)
+            kk = min(kk, kc)
+            return "unstable", dict(norm=kk, delta=bl.assemble(blocks, kk * c / kc).real,
+                                    omega=w), count
+        Mc = recentre(M, Delta_c, bl.assemble(blocks, r).real)
+        cov = certified_upper(Mc, blk, beta=1.0, slack=slack, max_intervals=max_intervals,
+                              timeout=guard)
+        if cov.certified:
+            continue
+        if cov.fail_omega is not None and cov.fail_bound >= 1.0:
+            # is there a destabilizing Delta in this piece where its bound failed?
+            H = FrequencyResponse(Mc)(cov.fail_omega)
+            mu_lo, x = _lower(H, pert, rng, None, cov.fail_bound, starts=4)
+            if mu_lo >= 1.0:
+                d = np.array([np.real(v) for v in pert.values(x)])
+                p = c + r * d
+                return "unstable", dict(norm=float(np.abs(p).max()),
+                                        delta=bl.assemble(blocks, p).real,
+                                        omega=float(cov.fail_omega)), count
+        if r.max() < min_width * k:
+            return "undecided", None, count
+        i = int(np.argmax(r))
+        for sgn in (-1.0, 1.0):
+            c2, r2 = c.copy(), r.copy()
+            r2[i] *= 0.5
+            c2[i] += sgn * r2[i]
+            heapq.heappush(heap, (-cov.fail_bound, count * 2 + (sgn > 0), c2, r2))
+    return "stable", None, count
+
+
+def _first_crossing(M, blocks, theta, k_max, n_scan: int = 24, iters: int = 40):
+    """Smallest k in (0, k_max] with A(k theta) not stable (scan, then bisection); inf if
+    none.  Returns (k, crossing frequency)."""
+    def alpha(k):
+        return spectral_abscissa(M, bl.assemble(blocks, k * theta).real)
+    ks = np.linspace(0, k_max, n_scan + 1)[1:]
+    prev = 0.0
+    for k in ks:
+        if alpha(k) >= 0:
+            lo, hi = prev, k
+            for _ in range(iters):
+                mid = 0.5 * (lo + hi)
+                if alpha(mid) >= 0:
+                    hi = mid
+                else:
+                    lo = mid
+            try:
+                ev = np.linalg.eigvals(close_upper(M, bl.assemble(blocks, hi * theta).real))
+                w = float(abs(ev[np.argmax(ev.real)].imag))
+            except ValueError:
+                w = np.inf   # lost well-posedness
+            return hi, w
+        prev = k
+    return np.inf, np.nan
+
+
+def _parametric_margin(M, blocks, k_max, directions, seed, guard, refine: bool = True):
+    """Smallest destabilizing scale over directions of the box boundary: (k, theta, w); with
+    ``refine``, the best direction is refined locally (Nelder-Mead)."""
+    nb = len(blocks)
+    rng = np.random.default_rng(seed)
+    cands = [np.array(v, float) for v in product((-1.0, 1.0), repeat=nb)]
+    cands += list(rng.uniform(-1, 1, size=(directions, nb)))
+    best = (np.inf, None, np.nan)
+    for v in cands:
+        guard.check()
+        th = v / np.abs(v).max()
+        k, w = _first_crossing(M, blocks, th, min(k_max, best[0]) if np.isfinite(best[0]) else k_max)
+        if k < best[0]:
+            best = (k, th, w)
+    if best[1] is None or not refine:
+        return best
+    # local refinement of the direction (Nelder-Mead on the boundary parameterization)
+    k_hi = best[0] * 1.5
+
+    def f(v):
+        guard.check()
+        th = v / max(np.abs(v).max(), 1e-12)
+        return _first_crossing(M, blocks, th, k_hi, n_scan=12, iters=30)[0]
+    r = so.minimize(f, best[1], method="Nelder-Mead", options=dict(maxiter=60 * nb, xatol=1e-4, fatol=1e-6))
+    if r.fun < best[0]:
+        th = r.x / np.abs(r.x).max()
+        k, w = _first_crossing(M, blocks, th, k_hi)
+        if k < best[0]:
+            best = (k, th, w)
+    return best

@@ -1,0 +1,172 @@
+"""Performance metrics used across the paper's figures (one home each)."""
+from __future__ import annotations
+
+import numpy as np
+
+from .scenario import pose_names, row_key
+
+#: Footnote 1 of the paper: "5% threshold is used for all settling time calculations".
+SETTLING_THRESHOLD = 0.05
+
+
+def settling_time(t, y, y_final=None, y_start=None, threshold: float = SETTLING_THRESHOLD) -> float:
+    """Time after which |y - y_final| stays within ``threshold`` of the step size.
+
+    Parameters
+    ----------
+    t : array (N,)
+    y : array (N,) or (N, k)
+        Response(s); with k columns the largest settling time of all channels is returned
+        ("the maximum settling time of all channels", Sec. VI-D).
+    y_final, y_start : optional
+        Final and initial values (default: the last and first samples).
+
+    Returns
+    -------
+    float
+        Settling time in the units of ``t`` (``t[0]`` if always settled, ``inf`` if the
+        response never settles within the record).
+    """
+    t = np.asarray(t, float)
+    y = np.asarray(y, float)
+    if y.ndim == 2:
+        yf = y[-1] if y_final is None else np.broadcast_to(y_final, y.shape[1])
+        ys = y[0] if y_start is None else np.broadcast_to(y_start, y.shape[1])
+        return max(settling_time(t, y[:, i], yf[i], ys[i], threshold) for i in range(y.shape[1]))
+    yf = y[-1] if y_final is None else float(y_final)
+    ys = y[0] if y_start is None else float(y_start)
+    band = threshold * abs(yf - ys)
+    if band == 0:
+        return float(t[0])
+    j = _after_last_outside(y - yf, band)
+    return float(t[j]) if j < len(t) else np.inf
+
+
+def _after_last_outside(dev, band: float) -> int:
+    """Index of the first sample after the last one with |dev| > band (0 when none is
+    outside, len(dev) when the last one is)."""
+    outside = np.nonzero(np.abs(dev) > band)[0]
+    return int(outside[-1]) + 1 if outside.size else 0
+
+
+def overshoot(y, y_final: float, y_start: float) -> float:
+    """Largest excursion beyond ``y_final`` in the direction of the step, as a fraction of the
+    step size (0 when the response never passes the final value or the step is zero)."""
+    step = y_final - y_start
+    if step == 0:
+        return 0.0
+    return float(max(0.0, np.max((np.asarray(y, float) - y_final) * np.sign(step)) / abs(step)))
+
+
+def steady_state_error(t, y, y_final: float, window: float = 0.2) -> float:
+    """Mean of y - y_final over the last ``window`` seconds of the record."""
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    return float(np.mean(y[t >= t[-1] - window] - y_final))
+
+
+def run_metrics(df, pose_names, start, goal, ok: bool = True) -> dict:
+    """Metrics of one closed-loop run (a DataFrame as :func:`dexlib.sim.run` gives it).
+
+    Settling times (5% band of each channel's step, around the goal: a steady-state error
+    above 5% never settles), per channel and their maximum over the channels that move
+    (``settling_time_s``: the paper's "maximum settling time of all channels"); overshoot and
+    steady-state error per channel; the peak joint torque; slip; the friction used, the
+    smallest normal force and how many steps had a fingertip without normal force; how many
+    steps had a torque at its limit; and the final gap between the desired force and the true
+    composite gravity along gravity (Fig. 6b), in %, beside the gap between the nominal and the
+    true composite gravity (``gravity_mismatch_pct``).  A run
+    that did not finish (``ok`` False) has infinite settling times.
+    """
+    t = df["t"].to_numpy()
+    out = {}
+    moving = []
+    for i, p in enumerate(pose_names):
+        y = df[p].to_numpy()
+        ts = settling_time(t, y, goal[i], start[i]) if ok and len(t) else np.inf
+        out[f"settling_{p}_s"] = ts
+        out[f"overshoot_{p}"] = overshoot(y, goal[i], start[i]) if len(t) else np.nan
+        out[f"sse_{p}"] = steady_state_error(t, y, goal[i]) if len(t) else np.nan
+        if goal[i] != start[i]:
+            moving.append(ts)
+    out["settling_time_s"] = max(moving) if moving else 0.0
+    taus = df[[c for c in df.columns if c.startswith("tau_")]].to_numpy()
+    out["peak_tau_Nm"] = float(np.abs(taus).max()) if taus.size else np.nan
+    slips = df[[c for c in df.columns if c.startswith("slip_")]]
+    out["slip_max_m"] = float(slips.iloc[-1].max()) if len(df) else np.nan
+    out["cone_max"] = float(df[[c for c in df.columns if c.startswith("cone_")]].max().max())
+    fn = df[[c for c in df.columns if c.startswith("fn_")]].to_numpy()
+    out["fn_min_N"] = float(fn.min()) if fn.size else np.nan
+    out["contact_lost_steps"] = int((fn.min(axis=1) <= 0).sum()) if fn.size else 0
+    out["saturated_steps"] = int(df["saturated"].sum())
+    if "palm_gap" in df:
+        out["palm_gap_min_m"] = float(df["palm_gap"].min()) if len(df) else np.nan
+    out["qp_not_optimal"] = int((df["qp_status"] != "optimal").sum())
+    g = "y" if "theta" in pose_names else "z"
+    if len(df):
+        Fg, Ng = df[f"F_{g}"].iloc[-1], df[f"N_true_{g}"].iloc[-1]
+        out["gravity_gap_pct"] = float(100 * abs(Fg - Ng) / abs(Ng))
+        if f"N_bar_{g}" in df:
+            out["gravity_mismatch_pct"] = float(100 * abs(df[f"N_bar_{g}"].iloc[-1] - Ng) / abs(Ng))
+    return out
+
+
+def max_drift(df, names, ref) -> float:
+    """Largest distance (m) of the object's position from ``ref`` over a run (``names``: its
+    translation columns)."""
+    X = df[list(names)].to_numpy() - np.asarray(ref, float)[: len(names)]
+    return float(np.linalg.norm(X, axis=1).max())
+
+
+def recovery_time(t, y, y_goal: float, t_from: float, band: float) -> float:
+    """Time (s) after ``t_from`` from which |y - y_goal| stays within ``band``: 0 if it never
+    leaves the band after ``t_from``, ``inf`` if it is outside at the end of the record."""
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    j = _after_last_outside(np.where(t >= t_from, y - y_goal, 0.0), band)
+    if j == 0:
+        return 0.0
+    return float(t[j] - t_from) if j < len(t) else np.inf
+
+
+def disturbance_metrics(df, pose_names, goal, t_on: float, t_from: float, bands, ok: bool = True) -> dict:
+    """The response to an external wrench that starts at ``t_on`` while the object is held at
+    ``goal``: per channel the peak deviation from the goal after ``t_on`` (``peak_dev_<p>``, m
+    or rad) and the recovery time (``recovery_<p>_s``: from ``t_from`` until the channel stays
+    within its band of ``bands``, :func:`recovery_time`); their
+    maximum over the channels (``recovery_s``; ``inf`` for a run that did not finish)."""
+    t = df["t"].to_numpy()
+    out = {}
+    rec = []
+    for i, p in enumerate(pose_names):
+        y = df[p].to_numpy()
+        sel = t >= t_on
+        out[f"peak_dev_{p}"] = float(np.abs(y[sel] - goal[i]).max()) if sel.any() else np.nan
+        r = recovery_time(t, y, goal[i], t_from, bands[i]) if ok else np.inf
+        out[f"recovery_{p}_s"] = r
+        rec.append(r)
+    out["recovery_s"] = max(rec)
+    return out
+
+
+def summarize(r) -> dict:
+    """A run's summary row (one row of ``settling_times.csv``): the scenario, how it ended, and
+    the run's metrics (:func:`run_metrics`).
+
+    Parameters
+    ----------
+    r : dexlib.sim.Run
+        A finished run.
+
+    Returns
+    -------
+    dict
+        ``run_id``, ``row``, the scenario's object and noise, ``status``, ``t_end_s``, and the
+        settling time of each pose coordinate and their maximum (s), overshoot and error.
+    """
+    sc = r.scenario
+    pose = pose_names(sc)
+    row = dict(run_id=sc.run_id, row=row_key(sc), controller=sc.controller, mass_scale=sc.mass_scale,
+               moi_scale=sc.moi_scale, qp_weight=sc.qp_weight, noise_pos_m=sc.noise[0],
+               noise_rot_rad=sc.noise[1], ramp_s=sc.ramp, duration_s=sc.duration,
+               status=r.status, t_end_s=float(r.df["t"].iloc[-1]) if len(r.df) else 0.0)
+    row.update(run_metrics(r.df, pose, sc.start, sc.goal, ok=r.status == "ok"))
+    return row

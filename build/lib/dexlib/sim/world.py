@@ -1,0 +1,52 @@
+"""The simulated truth: the object's mass and inertia, friction and contact softness, changed in
+the MuJoCo model (never in the controller, which keeps the nominal object)."""
+from __future__ import annotations
+
+import mujoco
+
+from dexlib.model import hand as hand_mod
+
+
+def set_true_object(h: hand_mod.Hand, mass_scale: float, moi_scale: float) -> None:
+    """Change the object's mass and inertia in the MuJoCo model (the simulated truth)."""
+    if not (mass_scale > 0 and moi_scale > 0):
+        raise ValueError(f"mass and MoI scales must be positive, got {mass_scale}, {moi_scale}")
+    m, b = h.model, h.object_body
+    m.body_mass[b] *= mass_scale
+    m.body_inertia[b] *= moi_scale
+    mujoco.mj_setConst(m, h.data)
+
+
+def set_true_friction(h: hand_mod.Hand, mu: float) -> None:
+    """Set the friction coefficient of every contact pair with the object (the simulated truth;
+    the force optimizer keeps its design value)."""
+    if not mu > 0:
+        raise ValueError(f"friction coefficient must be positive, got {mu}")
+    for i in _object_pairs(h):
+        h.model.pair_friction[i, :2] = mu
+
+
+def _object_pairs(h: hand_mod.Hand) -> list:
+    """The contact pairs (indices into MuJoCo's ``pair_*``) with the object on one side."""
+    m, (obj, _) = h.model, h.geom_lookup()
+    return [i for i in range(m.npair) if m.pair_geom1[i] in obj or m.pair_geom2[i] in obj]
+
+
+def set_contact_softness(h: hand_mod.Hand, impratio: float = 0.0, timeconst: float = 0.0) -> None:
+    """The true world's soft contacts: MuJoCo's ``impratio`` and the time constant of ``solref``
+    of every contact pair with the object (0 keeps the model's value).
+
+    Raises
+    ------
+    ValueError
+        For a time constant below two time steps (MuJoCo would silently raise it to that).
+    """
+    m = h.model
+    if timeconst and timeconst < 2 * m.opt.timestep:
+        raise ValueError(f"contact time constant {timeconst:g} s is below two time steps ({2 * m.opt.timestep:g} s), "
+                         f"where MuJoCo clamps it")
+    if impratio:
+        m.opt.impratio = impratio
+    if timeconst:
+        for i in _object_pairs(h):
+            m.pair_solref[i, 0] = timeconst

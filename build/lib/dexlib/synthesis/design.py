@@ -1,0 +1,404 @@
+"""The paper's robust controller (Sec. IV-A, VI-C): P_general for a hand's LFT model, D-K
+iteration, model reduction, the robust stability margin with real mu, and a brute-force check
+of robust stability over the uncertainty box.  Glue between :mod:`dexlib.synthesis.plant` and
+:mod:`dexlib.robust` (which knows nothing of hands)."""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from itertools import product
+from pathlib import Path
+
+import control as ct
+import numpy as np
+import pandas as pd
+
+from dexlib.model.lft import close_upper
+from dexlib.robust import (
+    DKResult,
+    Reduction,
+    RobstabResult,
+    balred,
+    dksyn,
+    freqresp,
+    hinfnorm,
+    hinfsyn,
+    load_controller,
+    robstab,
+    rp_table,
+    save_controller,
+    spectral_abscissa,
+)
+from dexlib.robust.blocks import parse_blk
+from dexlib.robust.interconnect import discretize
+from dexlib.robust.io import SIZE_KEYS
+from dexlib.robust.mu import default_omega
+
+from . import plant as pl
+from .weights import PAPER_WEIGHTS, from_spec
+
+#: Slow modes (the 2.5e-3 rad/s poles of W_perf) are kept whole in the reduction, with the
+#: unstable ones: balancing them beside 1e4 rad/s modes is numerically meaningless.
+SLOW = 1e-2
+
+
+@dataclass
+class RobustDesign:
+    P: ct.StateSpace
+    sizes: dict
+    blk: np.ndarray
+    dk: DKResult
+    K_full: ct.StateSpace
+    K: ct.StateSpace               #: the reduced controller
+    reduction: Reduction | None
+    margin_full: RobstabResult
+    margin: RobstabResult          #: of the reduced controller
+    reduction_error: float         #: max over frequency of ||K - K_r|| / ||K||
+    perf_scale: float = 1.0        #: factor on the performance outputs of P (1 / floor when normalized)
+
+
+def uncertainty_loop(P, K, sizes) -> ct.StateSpace:
+    """M = the closed loop seen by Delta (w -> z) of F_l(P, K)."""
+    CL = pl.lft_lower(P, K, sizes["ny"], sizes["nu"])
+    return CL[: sizes["nz"], : sizes["nw"]]
+
+
+def reduce_controller(P: ct.StateSpace, K: ct.StateSpace, order: int, sizes: dict):
+    """Balanced truncation of K to ``order`` states (slow and unstable modes kept whole),
+    checked against the full K: returns (Reduction, largest relative change of K(j w) over
+    1e-4..1e6 rad/s, whether the reduced K still stabilizes the nominal loop)."""
+    red = balred(K, order, stab_tol=SLOW)
+    om = np.logspace(-4, 6, 400)
+    Hf, Hr = freqresp(K, om), freqresp(red.K, om)
+    change = float((np.linalg.norm(Hf - Hr, axis=(1, 2)) / np.linalg.norm(Hf, axis=(1, 2))).max())
+    CL = pl.lft_lower(P, red.K, sizes["ny"], sizes["nu"])
+    return red, change, bool(np.linalg.eigvals(CL.A).real.max() < 0)
+
+
+def nominal_floor(P: ct.StateSpace) -> float:
+    """The optimal nominal H-infinity norm of P_general (Delta = 0): the best performance any
+    controller reaches.  With the paper's weights it is 16.28, set by the noise path at
+    infinite frequency."""
+    s = pl.sizes(P)
+    # SB10AD's gamma, as the stored designs were normalized with (the central controller's
+    # own norm is within its 1e-3 bisection tolerance of it)
+    return hinfsyn(pl.nominal(P), s["ny"], s["nu"], verify=False).gamma
+
+
+def scale_performance(P: ct.StateSpace, alpha: float) -> ct.StateSpace:
+    """P_general with its performance outputs (w_perf, w_u) multiplied by ``alpha``."""
+    s = pl.sizes(P)
+    S = np.ones(P.noutputs)
+    S[s["nz"]: s["nz"] + s["ne"]] = alpha
+    return ct.ss(P.A, P.B, S[:, None] * np.asarray(P.C), S[:, None] * np.asarray(P.D),
+                 inputs=P.input_labels, outputs=P.output_labels)
+
+
+def dk_fixed(P: ct.StateSpace, blk, fit_order: int = 2, max_iter: int = 4, lower: bool = False,
+             progress: bool = False, verbose: bool = False):
+    """D-K iteration with K_2d's fixed settings on a generalized plant P (:func:`design`'s
+    iteration, without the reduction and the certificates).
+
+    The paper's design as it was tuned: a fixed fit order on the grid from P's poles (K_2d.npz,
+    and every closed-loop number downstream, come from it); dksyn's own defaults choose the
+    grid and the fit orders themselves (compared in notebook 03).
+    """
+    s = pl.sizes(P)
+    return dksyn(P, s["ny"], s["nu"], np.asarray(blk), omega=default_omega(P, 120), max_iter=max_iter,
+                 fit_order=fit_order, auto_order=False, tol=0.005, window=1, lower=lower, legacy=True,
+                 progress=progress, verbose=verbose)
+
+
+def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: int = 4,
+           progress: bool = True, verbose: bool = True, weights: dict | None = None,
+           normalize: bool = True, certify_full: bool = True,
+           timeout: float | None = None) -> RobustDesign:
+    """D-K iteration on P_general (Fig. 2) for the LFT model ``plant`` (Eq. 15), then
+    balanced truncation to ``order`` states (None: keep the full controller).
+
+    Eq. (17) asks for ||D F_l D^-1|| < 1, but with the paper's weights no controller gets the
+    nominal norm below :func:`nominal_floor` (16.28): the D-K objective is then flat in the
+    uncertainty channels and the iteration has no reason to make the loop robust.  With
+    ``normalize`` the performance outputs are divided by that floor first, so that robust
+    performance mu = 1 means "the best nominal performance, held for every Delta", and the
+    iteration trades performance for robustness.  ``normalize=False`` uses the weights as
+    printed.
+
+    The margins are certified (:func:`dexlib.robust.robstab` at its count budgets;
+    ``timeout`` is only its hang guard); with ``certify_full`` False the full-order controller's margin, when it is reduced
+    after, gets only its upper bound (lower 0, ``certified`` False): the 3D full-order loop
+    takes minutes to certify, and the reduced controller is the one used.
+
+    Raises
+    ------
+    RuntimeError
+        When the reduced controller no longer stabilizes the nominal loop (choose a larger
+        order).
+    """
+    P = pl.generalized_plant(plant, weights)
+    alpha = 1.0 / nominal_floor(P) if normalize else 1.0
+    if normalize:
+        P = scale_performance(P, alpha)
+    s = pl.sizes(P)
+    blk = np.asarray(plant["blk"])
+    res = dk_fixed(P, blk, fit_order, max_iter, lower=True, progress=progress, verbose=verbose)
+    m_full = robstab(uncertainty_loop(P, res.K, s), blk, timeout=timeout,
+                     certify=certify_full or order is None or order >= res.K.nstates)
+    red, K = None, res.K
+    err = 0.0
+    if order is not None and order < res.K.nstates:
+        red, err, stable = reduce_controller(P, res.K, order, s)
+        K = red.K
+        if not stable:
+            raise RuntimeError(f"the controller reduced to {order} states does not stabilize the "
+                               f"nominal loop: choose a larger order")
+    m_red = robstab(uncertainty_loop(P, K, s), blk, timeout=timeout) if red is not None else m_full
+    return RobustDesign(P, s, blk, res, res.K, K, red, m_full, m_red, err, alpha)
+
+
+def nominal_performance(d: RobustDesign, K: ct.StateSpace | None = None) -> float:
+    """H-infinity norm of the nominal closed loop d -> e with the paper's weights (undoing the
+    normalization), for the reduced controller (or ``K``)."""
+    s = d.sizes
+    CL = pl.lft_lower(d.P, d.K if K is None else K, s["ny"], s["nu"])
+    return hinfnorm(CL[s["nz"]:, s["nw"]:])[0] / d.perf_scale
+
+
+def synthesis_table(d: RobustDesign, controllers: dict, timeout: float | None = None) -> pd.DataFrame:
+    """Controllers of the design's P_general side by side: robust performance (complex and
+    mixed mu, :func:`dexlib.robust.rp_table`), the certified real-mu stability margin, the
+    nominal performance with the paper's weights, and the order."""
+    s = d.sizes
+    tab = rp_table(d.P, controllers, s["ny"], s["nu"], d.blk)
+    margins = [robstab(uncertainty_loop(d.P, K, s), d.blk, timeout=timeout)
+               for K in controllers.values()]
+    tab.insert(len(tab.columns) - 1, "certified margin",
+               [f"{m.lower:.3f} .. {m.upper:.3f}" if m.certified else f"? .. {m.upper:.3f}" for m in margins])
+    tab.insert(len(tab.columns) - 1, "nominal perf.", [nominal_performance(d, K) for K in controllers.values()])
+    tab["margin lower"] = [m.lower if m.certified else np.nan for m in margins]
+    tab["margin upper"] = [m.upper for m in margins]
+    return tab
+
+
+def expand_delta(blk, deltas) -> np.ndarray:
+    """Delta = diag(delta_i I_{k_i}) for the real repeated-scalar structure ``blk``."""
+    blocks = parse_blk(blk)
+    if any(b.kind != "real" for b in blocks):
+        raise ValueError("expand_delta is for real repeated-scalar structures")
+    return np.diag(np.concatenate([np.full(b.rows, d) for b, d in zip(blocks, deltas)]))
+
+
+def brute_force(M: ct.StateSpace, blk, scale: float, n_random: int = 1000, seed: int = 0) -> dict:
+    """Closed-loop stability at every vertex of the box scale * [-1, 1]^n and at ``n_random``
+    uniform random points inside it (``seed`` for reproducibility).
+
+    Returns
+    -------
+    dict
+        ``vertices`` and ``random``: how many of each were stable, their totals, and
+        ``worst``: the largest closed-loop spectral abscissa met (1/s).
+    """
+    return _box_check(blk, scale, n_random, seed,
+                      lambda Delta: spectral_abscissa(M, Delta), stable_below=0.0)
+
+
+def _box_check(blk, scale: float, n_random: int, seed: int, measure, stable_below: float) -> dict:
+    """``measure(Delta)`` at every vertex of the box scale * [-1, 1]^n and at ``n_random``
+    uniform random points inside it; stable where it is below ``stable_below``."""
+    nb = len(parse_blk(blk))
+    rng = np.random.default_rng(seed)
+    verts = [np.array(v) for v in product((-1.0, 1.0), repeat=nb)]
+    pts = rng.uniform(-1.0, 1.0, size=(n_random, nb))
+    a_v = [measure(expand_delta(blk, scale * v)) for v in verts]
+    a_r = [measure(expand_delta(blk, scale * p)) for p in pts]
+    return dict(vertices=int(np.sum(np.array(a_v) < stable_below)), n_vertices=len(verts),
+                random=int(np.sum(np.array(a_r) < stable_below)), n_random=n_random,
+                worst=float(max(max(a_v), max(a_r))))
+
+
+def save(d: RobustDesign, path: str | Path) -> None:
+    """models/controllers/K_*.npz (+ .mat): the reduced K, the P it was designed on (its
+    performance outputs scaled by ``perf_scale``), sizes, blk, margins."""
+    save_controller(path, d.K, d.P, d.sizes, d.blk, d.margin.lower, d.margin.upper,
+                    margin_full_lower=d.margin_full.lower, margin_full_upper=d.margin_full.upper,
+                    K_full_order=d.K_full.nstates, mu_peak=d.dk.mu_peak, perf_scale=d.perf_scale)
+
+
+#: ``make redesign`` sets it: only then do the notebooks overwrite the saved controllers.
+REDESIGN_ENV = "DEXROBUST_REDESIGN"
+
+
+def redesign_requested() -> bool:
+    """Whether the saved controllers may be overwritten (``DEXROBUST_REDESIGN=1``)."""
+    return os.environ.get(REDESIGN_ENV) == "1"
+
+
+def save_or_keep(path: str | Path, save_fn, K_new: ct.StateSpace) -> str:
+    """Write a freshly designed controller with ``save_fn(path)`` only when a redesign is asked
+    for (:func:`redesign_requested`) or no file exists; otherwise keep the saved one (the
+    reference every later notebook uses) and say how the fresh design differs from it.
+
+    Why: the D-K iterates on this plant depend on floating-point rounding (BLAS kernels, thread
+    count), so the same code gives a different controller on another machine; the saved file is
+    the design every number downstream is measured on.
+    """
+    path = Path(path)
+    if redesign_requested() or not path.exists():
+        save_fn(path)
+        return f"saved {path.name} (order {K_new.nstates})"
+    K_old = load_controller(path)["K"]
+    same = (K_old.nstates == K_new.nstates and np.allclose(K_old.A, K_new.A, rtol=1e-9, atol=1e-12)
+            and np.allclose(K_old.C @ K_old.B, K_new.C @ K_new.B, rtol=1e-9, atol=1e-12))
+    return (f"kept the saved {path.name} (order {K_old.nstates}); the design just computed "
+            f"{'is the same' if same else f'differs from it (order {K_new.nstates})'}; "
+            f"`make redesign` would replace it")
+
+
+def save_synthesized(d: RobustDesign, K: ct.StateSpace, path: str | Path, **extra):
+    """Save a controller synthesized on the design's P_general (``dksyn`` at its defaults,
+    say) like :func:`save`: its certified margin from :func:`dexlib.robust.robstab` first.
+    Returns the margin (RobstabResult)."""
+    m = robstab(uncertainty_loop(d.P, K, d.sizes), d.blk)
+    save_controller(path, K, d.P, d.sizes, d.blk, m.lower, m.upper, perf_scale=d.perf_scale, **extra)
+    return m
+
+
+def designs_table(raw: RobustDesign, syn: pd.DataFrame, fresh: RobustDesign | None = None) -> pd.DataFrame:
+    """``figures/data/designs_2d.csv``: D-K on the weights as printed (``raw``: its peak mu and
+    the margin of its full controller), ``fresh`` (this machine's run of the fixed settings that
+    designed ``K_2d.npz``), and the rows of a :func:`synthesis_table` (robust-performance mu
+    with the real blocks as complex, Eq. (17); certified margin; order)."""
+    def row(name, d):
+        return dict(design=name, rp_mu=float(d.dk.mu_peak), margin_lower=float(d.margin_full.lower),
+                    margin_upper=float(d.margin_full.upper), nominal_perf=nominal_performance(d, d.K_full),
+                    order=d.K_full.nstates)
+    rows = [row("weights as printed", raw)] + ([row("fixed settings, this run", fresh)] if fresh is not None else [])
+    for _, r in syn.iterrows():
+        rows.append(dict(design=r["controller"], rp_mu=float(r["RP mu, complex"]), margin_lower=float(r["margin lower"]),
+                         margin_upper=float(r["margin upper"]), nominal_perf=float(r["nominal perf."]),
+                         order=int(r["K order"])))
+    return pd.DataFrame(rows)
+
+
+def order_table(path: str | Path, orders=(29, 21, 17, 13)) -> pd.DataFrame:
+    """The saved controller reduced further: per order, the largest relative change of K(j w)
+    and the certified margin (:func:`dexlib.robust.robstab`) of the reduced controller
+    (``figures/data/orders_2d.csv``)."""
+    f = load_controller(path)
+    s = {k: f[k] for k in SIZE_KEYS}
+    rows = []
+    for order in orders:
+        if order >= f["K"].nstates:
+            K, err = f["K"], 0.0
+            stable = bool(np.linalg.eigvals(pl.lft_lower(f["P"], K, s["ny"], s["nu"]).A).real.max() < 0)
+        else:
+            red, err, stable = reduce_controller(f["P"], f["K"], order, s)
+            K = red.K
+        if not stable:
+            rows.append(dict(order=order, max_rel_change=err, margin_lower=np.nan, margin_upper=np.nan))
+            continue
+        m = robstab(uncertainty_loop(f["P"], K, s), f["blk"])
+        rows.append(dict(order=order, max_rel_change=err, margin_lower=m.lower, margin_upper=m.upper))
+    return pd.DataFrame(rows)
+
+
+def plant_without_fl(plant: dict) -> dict:
+    """Eq. (12) at the equilibrium: the LFT model of :func:`dexlib.model.lft.uncertain_plant`
+    without feedback linearization.  The input is then the force F - u_0 (N, N m) instead of
+    the acceleration u: B_2 = M_aug^-1 B_F = [0; M_bar^-1] and D_12 = R_1 M_aug^-1 B_F.  At
+    rest C_bar = 0, so A and C_1 = R_1 A are those of Eq. (15)."""
+    out = dict(plant)
+    Minv = np.linalg.inv(np.asarray(plant["M_nom"], float))
+    out["B2"] = np.asarray(plant["B2"], float) @ Minv
+    out["D12"] = np.asarray(plant["D12"], float) @ Minv
+    return out
+
+
+def weights_without_fl(plant: dict, weights: dict | None = None) -> dict:
+    """The weights of Fig. 2 carried over to the plant without feedback linearization: the
+    disturbance and the control signal are forces there, so W_dis -> M_bar W_dis and
+    W_u -> W_u M_bar^-1 (W_perf and W_n act on poses and are unchanged).  With these, the
+    design problem is the FL one in force units (K_noFL = M_bar(x_eq) K is an equivalent
+    controller); what differs in closed loop is only that M_bar and N_bar stay those of the
+    equilibrium."""
+    nx = np.asarray(plant["C2"]).shape[0]
+    W = {k: (v if isinstance(v, ct.StateSpace) else from_spec(v, nx))
+         for k, v in {**PAPER_WEIGHTS, **(weights or {})}.items()}
+    M = np.asarray(plant["M_nom"], float)
+    W["W_dis"] = ct.ss(W["W_dis"].A, W["W_dis"].B, M @ W["W_dis"].C, M @ W["W_dis"].D)
+    Minv = np.linalg.inv(M)
+    W["W_u"] = ct.ss(W["W_u"].A, W["W_u"].B @ Minv, W["W_u"].C, W["W_u"].D @ Minv)
+    return W
+
+
+def sampled_loop_radius(plant: dict, K: ct.StateSpace, dt: float, Delta=None,
+                        method: str = "tustin", delay: int = 0) -> float:
+    """Spectral radius of the sampled loop of Fig. 1: the plant of Eq. (15) with w = Delta z
+    closed (Delta = 0: nominal), held by a zero-order hold and sampled at ``dt``, under K
+    discretized by ``method``, with ``delay`` steps of computational delay; < 1 is stable."""
+    nx = np.asarray(plant["C2"]).shape[0]
+    nd = np.asarray(plant["B1"]).shape[1]
+    A, B = close_upper(plant, np.zeros((nd, nd)) if Delta is None else np.asarray(Delta, float))
+    C = np.asarray(plant["C2"], float)
+    Gd = ct.sample_system(ct.ss(A, B, C, np.zeros((nx, nx))), dt, "zoh")
+    Kd = discretize(K, dt, method)
+    L = ct.series(Kd, Gd)
+    for _ in range(delay):
+        L = ct.series(ct.ss(np.zeros((nx, nx)), np.eye(nx), np.eye(nx), np.zeros((nx, nx)), dt), L)
+    CL = ct.feedback(L, np.eye(nx))
+    return float(np.abs(np.linalg.eigvals(CL.A)).max())
+
+
+def sampled_brute_force(plant: dict, K: ct.StateSpace, dt: float, scale: float,
+                        n_random: int = 200, seed: int = 0, method: str = "tustin",
+                        delay: int = 0) -> dict:
+    """:func:`brute_force` for the sampled loop: how many vertices and random points of the
+    box ``scale`` * [-1, 1]^n leave :func:`sampled_loop_radius` below 1."""
+    return _box_check(np.asarray(plant["blk"]), scale, n_random, seed,
+                      lambda Delta: sampled_loop_radius(plant, K, dt, Delta, method, delay),
+                      stable_below=1.0)
+
+
+def sampled_margin(plant: dict, K: ct.StateSpace, dt: float, method: str = "tustin",
+                   delay: int = 0, n_random: int = 50, seed: int = 0, hi: float = 2.125,
+                   tol: float = 1e-3) -> float:
+    """The largest box scale (bisection to ``tol``, at most ``hi``) at which the sampled loop
+    is stable at every vertex and at ``n_random`` random points: a brute-force estimate of the
+    robust stability margin of the 2 ms loop (an upper estimate: points between the samples
+    are not checked), beside the continuous-time real-mu margin."""
+    def stable(s):
+        b = sampled_brute_force(plant, K, dt, s, n_random, seed, method, delay)
+        return b["vertices"] == b["n_vertices"] and b["random"] == b["n_random"]
+    lo = 0.0
+    if stable(hi):
+        return hi
+    for _ in range(60):
+        if hi - lo < tol:
+            break
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+    return lo
+
+
+def design_without_fl(plant: dict, **kw) -> RobustDesign:
+    """The robust controller of Fig. 7: :func:`design` on :func:`plant_without_fl` with
+    :func:`weights_without_fl` (keyword arguments as :func:`design`)."""
+    return design(plant_without_fl(plant), weights=weights_without_fl(plant, kw.pop("weights", None)), **kw)
+
+
+def design_hinf(plant: dict, weights: dict | None = None, certify: bool = True):
+    """The plain H-infinity controller on the same weights (beyond the paper): gamma-optimal
+    for P_general with Delta = 0 (no D-scales, no mu), and its real-mu margin over the design
+    box (:func:`dexlib.robust.robstab` at its count budgets; skipped with ``certify`` False).
+    Returns (K, gamma, RobstabResult or None, P_general, sizes)."""
+    P = pl.generalized_plant(plant, weights)
+    s = pl.sizes(P)
+    res = hinfsyn(pl.nominal(P), s["ny"], s["nu"])
+    m = robstab(uncertainty_loop(P, res.K, s), np.asarray(plant["blk"])) if certify else None
+    return res.K, res.gamma, m, P, s
+
+
+def save_hinf(path: str | Path, plant: dict, K: ct.StateSpace, gamma: float, margin: RobstabResult, P, sizes):
+    """Save :func:`design_hinf`'s controller like the D-K designs (``K_2d_hinf.npz``)."""
+    save_controller(path, K, P, sizes, np.asarray(plant["blk"]), margin.lower, margin.upper, gamma=float(gamma))
+

@@ -1,0 +1,1 @@
+"""Interactive tools for notebooks: the weight-tuning panel (:mod:`.panel`)."""
