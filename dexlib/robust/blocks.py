@@ -20,6 +20,18 @@ import numpy as np
 class Block:
     """One block of the structure: its kind and its size.
 
+    Attributes
+    ----------
+    kind : {"real", "complex", "full"}
+        ``"real"`` a repeated real scalar delta I_k, ``"complex"`` a repeated complex scalar,
+        ``"full"`` a full complex block.
+    rows : int
+        Rows of Delta_i (its output, an input of M).
+    cols : int
+        Columns of Delta_i (its input, an output of M); equal to ``rows`` for a scalar block.
+    scalar : bool
+        True for a repeated scalar block (``kind`` "real" or "complex").
+
     Examples
     --------
     >>> b = Block("real", 2, 2)
@@ -33,11 +45,24 @@ class Block:
 
     @property
     def scalar(self) -> bool:
+        """True for a repeated scalar block (real or complex)."""
         return self.kind in ("real", "complex")
 
 
 def parse_blk(blk) -> list[Block]:
     """Parse MATLAB-style block rows.
+
+    Parameters
+    ----------
+    blk : array-like of int, shape (n, 2)
+        One row per block: ``[-k, 0]`` a real repeated scalar, ``[k, 0]`` a complex repeated
+        scalar, ``[p, q]`` (p, q > 0) a full complex p x q block.  A single row may be given
+        as a flat pair.
+
+    Returns
+    -------
+    list of Block
+        The blocks, in the order of the rows.
 
     Raises
     ------

@@ -42,6 +42,33 @@ from .uncertain import UncertainSystem, lftdata
 class DKResult:
     """What :func:`dksyn` returns: the best controller, its peak mu and the iteration table.
 
+    Attributes
+    ----------
+    K : control.StateSpace
+        The controller with the smallest peak mu (inputs y, outputs u).
+    mu_peak : float
+        Its peak mu upper bound (robust performance with complex D-scales; with
+        ``mixed=True`` the mixed-mu upper bound).
+    history : pandas.DataFrame
+        One row per K-step: ``iteration`` (1-based), ``gamma`` (of the H-infinity step),
+        ``mu_upper``, ``mu_lower`` (NaN unless ``lower=True``), ``fit_order`` (the fit orders
+        of the D-step before it, comma-separated; "0" on the first row), ``K_order``,
+        ``d_gain`` (the gain of the search, 1 without it) and ``best`` (True on the row of
+        ``K``).
+    omega : numpy.ndarray
+        The frequency grid of the last mu-step, rad/s.
+    mu_upper : numpy.ndarray
+        The mu upper bound of ``K`` per frequency of its own mu-step's grid (``omega``, unless
+        the off-grid check of a later D-step added frequencies to the grid).
+    dscales : numpy.ndarray
+        The D-scales of ``K``'s mu analysis, shape (frequencies, blocks): d_i of each block
+        of the robust-performance structure, the performance block's (last) 1.
+    fits : list of control.StateSpace
+        The fitted D_i(s) of the uncertainty blocks used to design ``K`` (empty when ``K``
+        comes from the first K-step, or with ``mixed=True``).
+    best_iteration : int
+        Which K-step (1-based, as in ``history``) gave ``K``.
+
     Examples
     --------
     The distillation column (S&P, Table 8.2), the first K-step only:
@@ -455,11 +482,12 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_ite
         (:func:`~dexlib.robust.uncertain.lftdata`).
     nmeas, ncon : int
         Sizes of y and u.
-    blk : array-like
+    blk : array-like, optional
         Uncertainty structure (MATLAB rows); the performance block is added as a full block.
-        A ``blk`` that already ends with the performance block is accepted too.
+        A ``blk`` that already ends with the performance block is accepted too.  Needed for a
+        certain P; None (the default) for an uncertain one, which carries it.
     omega : array, optional
-        Frequency grid of the mu-step (default: chosen from the first closed loop,
+        Frequency grid of the mu-step, rad/s (default: chosen from the first closed loop,
         :func:`loop_omega`).
     max_iter : int
         At most this many K-steps after the first.
@@ -479,6 +507,9 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_ite
         is the mixed (D-G) bound, the D-step also fits a G-scaling of each real block (order
         up to ``g_order``), and the K-step uses the scaled plant of :func:`dg_step`.  The
         peak mu in the table and in the result is then the mixed-mu upper bound.
+    g_order : int
+        Largest order of a real block's fitted G-scaling with ``mixed`` (raised from 0 as the
+        D-scales' orders are); unused without ``mixed``.
     progress, verbose : bool
         Show a tqdm bar; print the iteration table as musyn does.
     lower : bool
@@ -502,13 +533,23 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_ite
         Chebyshev LP (:func:`dexlib.robust.dscale.fit_magnitude_lp`, what S&P's Table 8.2 was
         computed with).  D-K only (D-G-K fits by least squares).
 
+    Returns
+    -------
+    DKResult
+        The controller with the smallest peak mu over the K-steps, that peak, and the
+        iteration table.
+
     Raises
     ------
     ValueError
-        When ``blk`` does not fit P's sizes or is ambiguous, or a setting is out of range
-        (``max_iter`` < 0, ``fit_order`` < 0, ``window`` < 1, ``tol`` < 0, ``d_fit`` unknown).
+        When ``blk`` is missing (or given beside an uncertain P), does not fit P's sizes or
+        is ambiguous, or a setting is out of range (``max_iter`` < 0, ``fit_order`` < 0,
+        ``window`` < 1, ``g_order`` < 0, ``tol`` < 0, ``d_fit`` unknown).
     AssumptionError, RuntimeError
         From the H-infinity steps (see :func:`dexlib.robust.hinf.hinfsyn`).
+    RuntimeError
+        Also when a K-step's controller does not stabilize the unscaled plant, a D-scale has
+        no fit of the chosen order, or no gain of the search gives an admissible controller.
 
     Examples
     --------
@@ -629,6 +670,44 @@ def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk, om
     ``certify`` the mixed-mu level proven over the whole frequency axis
     (:func:`dexlib.robust.certify.certified_upper`; NaN where its count budget ended it;
     ``timeout`` is a hang guard that raises; ``perf_block`` as in :func:`dksyn`).
+
+    Parameters
+    ----------
+    P : control.StateSpace
+        The generalized plant: inputs [w, d, u], outputs [z, e, y] (as in :func:`dksyn`).
+    controllers : dict of str to control.StateSpace
+        The controllers (inputs y, outputs u) by name; the table's rows in this order.
+    nmeas, ncon : int
+        Sizes of y and u.
+    blk : array-like
+        Uncertainty structure (MATLAB rows), with or without the performance block last (see
+        :func:`split_blk`).
+    omega : array, optional
+        Frequency grid, rad/s (default, for each closed loop: 0 and 199 log-spaced points
+        from two decades below its slowest pole to two decades above its fastest).
+    certify : bool
+        Add the column ``"RP mixed mu, certified <="``: the mixed-mu level proven over all
+        frequencies, NaN where the certificate's count budget ended it.
+    timeout : float, optional
+        Hang guard in seconds for each controller's certificate (None: none); past it
+        :class:`dexlib.robust.budget.ComputationTimeout` is raised.
+    perf_block : bool, optional
+        Whether ``blk`` ends with the performance block (None: the sizes tell).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per controller: ``"controller"``, ``"RP mu, complex"`` (peak upper bound),
+        ``"RP mixed mu, upper"``, ``"RP mixed mu, lower"``, with ``certify``
+        ``"RP mixed mu, certified <="``, and ``"K order"``.
+
+    Raises
+    ------
+    ValueError
+        When ``blk`` does not fit P's sizes or is ambiguous (:func:`split_blk`), or a closed
+        loop is ill-posed or unstable (:func:`dexlib.robust.mu.mussv`).
+    dexlib.robust.budget.ComputationTimeout
+        When ``timeout`` runs out.
 
     Examples
     --------

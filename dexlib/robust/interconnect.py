@@ -77,6 +77,18 @@ def spectral_abscissa(M: ct.StateSpace, Delta) -> float:
     """Largest real part of the closed loop's poles for a constant Delta (inf if ill-posed;
     -inf for a well-posed loop without states, which has no poles).
 
+    Parameters
+    ----------
+    M : control.StateSpace
+        The system Delta sees, z = M w.
+    Delta : array-like, shape (M.ninputs, M.noutputs)
+        The constant perturbation closing w = Delta z.
+
+    Returns
+    -------
+    float
+        max Re(lambda) over the eigenvalues of F_u(M, Delta)'s state matrix, 1/s.
+
     Examples
     --------
     >>> import control as ct

@@ -22,12 +22,38 @@ def save_controller(path: str | Path, K: ct.StateSpace, P: ct.StateSpace, sizes:
     """Write K (continuous time) and P (inputs [w, d, u], outputs [z, e, y]) to ``path``
     (.npz) and its .mat twin, atomically (temporary files, then rename).
 
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The .npz file; the .mat twin is written beside it (same name, suffix .mat), and
+        missing parent folders are created.
+    K : control.StateSpace
+        The controller, continuous time: inputs y, outputs u.
+    P : control.StateSpace
+        The generalized plant it was designed for: inputs [w, d, u], outputs [z, e, y].
+    sizes : dict of str to int
+        The channel sizes of P, at least every key of :data:`SIZE_KEYS` (``nw``, ``nd``,
+        ``nu``, ``nz``, ``ne``, ``ny``); every entry is stored, as an int.
+    blk : array-like
+        The uncertainty structure of w, z (MATLAB rows).
+    margin_lower, margin_upper : float
+        The bounds of the loop's robust stability margin (as
+        :class:`~dexlib.robust.robstab.RobstabResult` gives them).
+    **extra : array-like or float
+        More values to store, under their names (a gain, a peak mu, an order, ...).
+
+    Raises
+    ------
+    ValueError
+        When ``sizes`` lacks one of :data:`SIZE_KEYS`, or P's inputs and outputs do not add
+        up to nw + nd + nu and nz + ne + ny.
+
     Examples
     --------
     The saved controller of the planar hand, written again and read back:
 
     >>> import tempfile, pathlib
-    >>> from dexlib import MODELS
+    >>> from dexlib.paths import MODELS
     >>> d = load_controller(MODELS / "controllers" / "K_2d.npz")
     >>> out = pathlib.Path(tempfile.mkdtemp()) / "K.npz"
     >>> save_controller(out, d["K"], d["P"], {k: d[k] for k in SIZE_KEYS}, d["blk"], d["margin_lower"], d["margin_upper"])
@@ -71,6 +97,18 @@ CONTROLLER_KEYS = ("K_A", "K_B", "K_C", "K_D", "P_A", "P_B", "P_C", "P_D") + SIZ
 def load_controller(path: str | Path) -> dict:
     """Read a controller file: the arrays plus ``K`` and ``P`` as StateSpace systems.
 
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A .npz file written by :func:`save_controller`.
+
+    Returns
+    -------
+    dict
+        Every stored entry by name (``K_A`` ... ``P_D``, ``blk``, ``margin_lower``,
+        ``margin_upper`` and any extras, as numpy arrays), the sizes of :data:`SIZE_KEYS` as
+        ints, and ``"K"``, ``"P"`` as control.StateSpace.
+
     Raises
     ------
     ValueError
@@ -79,7 +117,7 @@ def load_controller(path: str | Path) -> dict:
 
     Examples
     --------
-    >>> from dexlib import MODELS
+    >>> from dexlib.paths import MODELS
     >>> d = load_controller(MODELS / "controllers" / "K_2d.npz")
     >>> d["K"].nstates, d["blk"].tolist(), round(float(d["margin_lower"]), 3)
     (29, [[-2, 0], [-1, 0]], 1.617)
@@ -102,9 +140,24 @@ def load_controller(path: str | Path) -> dict:
 def closed_loop(d: dict) -> ct.StateSpace:
     """F_l(P, K) from a loaded controller file: inputs [w, d], outputs [z, e].
 
+    Parameters
+    ----------
+    d : dict
+        A controller file as :func:`load_controller` returns it.
+
+    Returns
+    -------
+    control.StateSpace
+        The nominal closed loop, inputs [w, d], outputs [z, e].
+
+    Raises
+    ------
+    ValueError
+        When the loop is ill-posed (I - D22 D_K singular).
+
     Examples
     --------
-    >>> from dexlib import MODELS
+    >>> from dexlib.paths import MODELS
     >>> CL = closed_loop(load_controller(MODELS / "controllers" / "K_2d.npz"))
     >>> CL.ninputs, CL.noutputs, bool(np.linalg.eigvals(CL.A).real.max() < 0)
     (12, 9, True)
@@ -116,6 +169,19 @@ def uncertain_closed_loop(d: dict, Delta) -> ct.StateSpace:
     """F_u(F_l(P, K), Delta): the loop with the uncertainty channels closed, inputs d,
     outputs e.
 
+    Parameters
+    ----------
+    d : dict
+        A controller file as :func:`load_controller` returns it.
+    Delta : array-like, shape (nw, nz)
+        A constant real perturbation, w = Delta z: normally one of the structure ``d["blk"]``,
+        in the normalized units of the uncertainty channels (the matrix is used as given).
+
+    Returns
+    -------
+    control.StateSpace
+        The perturbed closed loop, inputs d, outputs e.
+
     Raises
     ------
     ValueError
@@ -126,7 +192,7 @@ def uncertain_closed_loop(d: dict, Delta) -> ct.StateSpace:
     The planar loop with the true object 20% lighter and its MoI 50% larger (delta_m = -0.5,
     delta_I = +1 in the normalized ranges of 40% and 50%) is still stable:
 
-    >>> from dexlib import MODELS
+    >>> from dexlib.paths import MODELS
     >>> d = load_controller(MODELS / "controllers" / "K_2d.npz")
     >>> L = uncertain_closed_loop(d, np.diag([-0.5, -0.5, 1.0]))
     >>> bool(np.linalg.eigvals(L.A).real.max() < 0)

@@ -61,6 +61,18 @@ class FrequencyResponse:
 def freqresp(sys: ct.StateSpace, omega) -> np.ndarray:
     """Frequency response (len(omega), p, m) of a state-space system at s = j omega.
 
+    Parameters
+    ----------
+    sys : control.StateSpace
+        The system, p outputs and m inputs.
+    omega : array-like of float
+        Frequencies, rad/s (``inf`` gives the feedthrough D).
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex, shape (len(omega), p, m): M(j omega_k) for each k.
+
     Examples
     --------
     >>> import control as ct, numpy as np
@@ -493,6 +505,32 @@ def _lower(M, pert, rng, x_warm=None, mu_up=None, starts: int = 2):
 @dataclass
 class MuResult:
     """Bounds of mu on a frequency grid (or for one matrix, then ``omega`` is None).
+
+    Attributes
+    ----------
+    omega : numpy.ndarray or None
+        The frequencies, rad/s; None for a constant matrix.
+    upper, lower : numpy.ndarray
+        Upper and lower bound of mu at each frequency (one entry for a constant matrix).
+        ``lower`` is 0 where no destabilizing Delta was found or none was sought; ``upper``
+        is raised to at least ``lower``.
+    peak_upper : float
+        The largest upper bound: over the grid, at w = inf (M(j inf) = D), and never below
+        ``peak_lower``.
+    peak_lower : float
+        The largest lower bound found (on the grid, between grid points near the peak, or at
+        w = inf); 0 when none was found.
+    peak_omega : float or None
+        Frequency of ``peak_upper``, rad/s (inf: at M(j inf) = D); None for a constant matrix.
+    delta : numpy.ndarray or None
+        Delta in the structure with det(I - M(j w) Delta) = 0 and ||Delta|| = 1 / peak_lower;
+        None when ``peak_lower`` is 0.
+    delta_omega : float or None
+        The frequency at which ``delta`` does that, rad/s; None without ``delta`` or for a
+        constant matrix.
+    dscales : numpy.ndarray
+        Shape (frequencies, blocks): at each frequency the scalar D-scale d_i of each block
+        of the fast upper bound (the last block's d is 1).
 
     Examples
     --------

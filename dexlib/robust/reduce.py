@@ -20,6 +20,19 @@ class Reduction:
     """What :func:`balred` returns: the reduced system, the Hankel singular values and the
     error bound.
 
+    Attributes
+    ----------
+    K : control.StateSpace
+        The reduced system (the system itself when ``order`` leaves nothing to truncate).
+    hsv : numpy.ndarray
+        Hankel singular values of the stable part, largest first (empty when nothing was
+        truncated).
+    n_unstable : int
+        States kept whole (poles with Re >= -stab_tol).
+    bound : float
+        2 * sum of the discarded Hankel singular values: the H-infinity norm of the error is
+        at most this (0 when nothing was truncated).
+
     Examples
     --------
     >>> import control as ct
@@ -54,10 +67,27 @@ def balred(sys: ct.StateSpace, order: int, stab_tol: float = 0.0) -> Reduction:
     """Balanced truncation to ``order`` states (square-root method); unstable and marginal
     modes are kept whole.
 
+    Parameters
+    ----------
+    sys : control.StateSpace or control.TransferFunction
+        The system to reduce, continuous time.
+    order : int
+        States of the reduced system, the kept unstable and marginal ones included; at or
+        above the system's own number of states it is returned unchanged (as a StateSpace).
+    stab_tol : float
+        Poles with Re < -stab_tol (1/s) form the stable part, which is truncated; the others
+        are kept whole.
+
+    Returns
+    -------
+    Reduction
+        The reduced system, the Hankel singular values and the error bound.
+
     Raises
     ------
     ValueError
-        When ``order`` is smaller than the number of unstable modes.
+        When ``order`` is smaller than the number of unstable modes, or ``sys`` is
+        discrete-time or not a python-control LTI system.
 
     Examples
     --------

@@ -30,6 +30,31 @@ from .uncertain import as_m_delta
 class RobstabResult:
     """What :func:`robstab` returns: the certified bracket of the margin and its witness.
 
+    Attributes
+    ----------
+    lower : float
+        Certified margin lower bound: the loop is stable for every Delta of the structure
+        with ||Delta|| < lower (0 when no certificate was reached, or none was sought).
+    upper : float
+        Margin upper bound: a Delta of that size destabilizes (inf when none was found).
+    critical_frequency : float
+        Frequency, rad/s, where ``delta`` destabilizes (inf: loss of well-posedness; NaN
+        without a ``delta``).
+    delta : numpy.ndarray or None
+        The destabilizing perturbation (||delta|| = upper).
+    mu : MuResult or None
+        The grid mu bounds the search started from (None: no grid was needed).
+    certified : bool
+        ``lower`` is proven over all frequencies (and every sub-box).
+    boxes : int
+        Parameter boxes the branch and bound (or the guardians) certified or split.
+    intervals : int
+        Frequency intervals of the whole-box certificate (0 without one).
+    seconds : float
+        Wall time, s (informational: no result depends on it).
+    gap : float
+        upper / lower (1 only when both bounds meet; inf without a certificate).
+
     Examples
     --------
     >>> import control as ct

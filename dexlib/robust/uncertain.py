@@ -53,10 +53,33 @@ class Atom:
 
 
 class UncertainSystem:
-    """F_u(P, Delta): ``P`` (StateSpace) with inputs [w; u] and outputs [z; y]; ``atoms`` lists,
-    in channel order, the atom each (w, z) pair group belongs to (one entry per occurrence;
-    ``occ`` the width of each occurrence in w and in z).  Build it with :func:`ureal`,
-    :func:`ultidyn`, :func:`uss` and arithmetic, not by hand.
+    """F_u(P, Delta): ``P`` (StateSpace) with inputs [w; u] and outputs [z; y]; ``occurrences``
+    lists, in channel order, the atom each (w, z) channel group belongs to (one entry per
+    occurrence, with its width in w and in z).  Build it with :func:`ureal`, :func:`ultidyn`,
+    :func:`uss` and arithmetic, not by hand.
+
+    Parameters
+    ----------
+    P : control.StateSpace
+        Inputs [w; u], outputs [z; y]: the uncertainty channels first, then the certain ones.
+    occurrences : list of (Atom, int, int)
+        In channel order, one entry per occurrence of an atom: the atom, and the width of the
+        occurrence in w and in z.
+
+    Attributes
+    ----------
+    P : control.StateSpace
+        As given.
+    occurrences : list of (Atom, int, int)
+        As given.
+    nw, nz : int
+        Sizes of the uncertainty channels w and z.
+    ninputs, noutputs : int
+        Sizes of the certain channels u and y.
+    nominal : control.StateSpace
+        The system at Delta = 0 (u -> y).
+    atoms : list of Atom
+        The distinct atoms, in the order of first occurrence.
 
     Examples
     --------
@@ -156,12 +179,32 @@ def ureal(name: str, nominal: float, plusminus: float | None = None, percentage:
     """An uncertain real parameter (MATLAB's ``ureal``): ``nominal`` with one of ``plusminus``
     (a half-width), ``percentage`` (of the nominal) or ``range`` (lowest, highest) about it.
 
+    Parameters
+    ----------
+    name : str
+        The parameter's name (non-empty): its atom in :func:`lftdata`, its keyword in
+        :func:`usubs`.
+    nominal : float
+        The nominal value.
+    plusminus : float, optional
+        Half-width of the range: nominal +- plusminus.
+    percentage : float, optional
+        Half-width as a percentage of abs(nominal).
+    range : tuple of float, optional
+        (lowest, highest), symmetric about ``nominal``.
+
+    Returns
+    -------
+    UncertainSystem
+        A 1 x 1 static system: nominal + half_width * delta, delta real in [-1, 1].
+
     Raises
     ------
     ValueError
         When none or several of the three are given, the width is not positive, or a range is
         not symmetric about the nominal value (the normalization here is affine: a parameter
-        with an asymmetric range is written as its midpoint with that half-width).
+        with an asymmetric range is written as its midpoint with that half-width), or the
+        name is empty.
 
     Examples
     --------
@@ -195,6 +238,25 @@ def ultidyn(name: str, shape=(1, 1), bound: float = 1.0) -> UncertainSystem:
     """Uncertain stable LTI dynamics of ``shape`` (outputs, inputs) with H-infinity norm at most
     ``bound`` (MATLAB's ``ultidyn``; nominal value 0).
 
+    Parameters
+    ----------
+    name : str
+        The atom's name (non-empty).
+    shape : tuple of int
+        (outputs, inputs), both positive.
+    bound : float
+        The H-infinity norm bound, positive.
+
+    Returns
+    -------
+    UncertainSystem
+        ``bound`` * delta, delta a full complex block of norm at most 1.
+
+    Raises
+    ------
+    ValueError
+        When the shape or the bound is not positive, or the name is empty.
+
     Examples
     --------
     >>> lftdata(ultidyn("D", (2, 1), bound=0.1))[1].tolist()
@@ -214,6 +276,22 @@ def ultidyn(name: str, shape=(1, 1), bound: float = 1.0) -> UncertainSystem:
 
 def uss(sys) -> UncertainSystem:
     """A certain system (StateSpace, TransferFunction, array or number) as an uncertain one.
+
+    Parameters
+    ----------
+    sys : control.StateSpace, control.TransferFunction, array-like or float
+        Continuous time; a matrix or a number is a static gain.  An UncertainSystem is
+        returned as it is.
+
+    Returns
+    -------
+    UncertainSystem
+        The same system, with no atoms.
+
+    Raises
+    ------
+    ValueError
+        For a discrete-time system, or an array that is not a matrix or a number.
 
     Examples
     --------
@@ -333,6 +411,16 @@ def _scalar(x: UncertainSystem) -> bool:
 def series(sys1, sys2) -> UncertainSystem:
     """sys2 after sys1 (``sys2 @ sys1``; a scalar multiplies every channel).
 
+    Parameters
+    ----------
+    sys1, sys2 : UncertainSystem, control.StateSpace, control.TransferFunction, array-like or float
+        The first and the second system.
+
+    Returns
+    -------
+    UncertainSystem
+        Inputs those of sys1, outputs those of sys2.
+
     Raises
     ------
     ValueError
@@ -369,6 +457,16 @@ def series(sys1, sys2) -> UncertainSystem:
 def parallel(sys1, sys2) -> UncertainSystem:
     """sys1 + sys2 (same input, outputs added; a scalar is broadcast over the channels).
 
+    Parameters
+    ----------
+    sys1, sys2 : UncertainSystem, control.StateSpace, control.TransferFunction, array-like or float
+        The two systems.
+
+    Returns
+    -------
+    UncertainSystem
+        The sum.
+
     Raises
     ------
     ValueError
@@ -400,6 +498,16 @@ def parallel(sys1, sys2) -> UncertainSystem:
 def append(*systems) -> UncertainSystem:
     """Block-diagonal: inputs and outputs of each system side by side.
 
+    Parameters
+    ----------
+    *systems : UncertainSystem, control.StateSpace, control.TransferFunction, array-like or float
+        The systems, in order.
+
+    Returns
+    -------
+    UncertainSystem
+        Inputs and outputs of every system, in the order given.
+
     Examples
     --------
     >>> a = ureal("a", 2.0, plusminus=1.0)
@@ -415,6 +523,21 @@ def append(*systems) -> UncertainSystem:
 
 def feedback(sys1, sys2=1.0, sign: int = -1) -> UncertainSystem:
     """sys1 with sys2 in its feedback path: y = sys1 (v + sign * sys2 y) (negative by default).
+
+    Parameters
+    ----------
+    sys1 : UncertainSystem, control.StateSpace, control.TransferFunction, array-like or float
+        The forward path.
+    sys2 : UncertainSystem, control.StateSpace, control.TransferFunction, array-like or float
+        The feedback path (default 1: unity feedback; a scalar acts on every channel of a
+        square sys1).
+    sign : int
+        -1 for negative, +1 for positive feedback.
+
+    Returns
+    -------
+    UncertainSystem
+        The closed loop, v -> y.
 
     Raises
     ------
@@ -450,6 +573,22 @@ def connect(systems, Q, inputs, outputs) -> UncertainSystem:
     appended; ``Q`` rows ``[i, j, k, ...]`` (1-based, negative for negative feedback) feed input
     ``i`` of the appended system from the sum of its outputs ``j, k, ...``; ``inputs`` and
     ``outputs`` (1-based) are the external ones kept.
+
+    Parameters
+    ----------
+    systems : list of UncertainSystem, control.StateSpace, control.TransferFunction, array-like or float
+        The systems, appended in order (:func:`append`).
+    Q : array-like of int
+        Interconnection rows ``[i, j, k, ...]``: input ``i`` of the appended system is fed
+        by the sum of its outputs ``j, k, ...`` (1-based; negative: subtracted; 0: unused).
+    inputs, outputs : list of int
+        The appended system's inputs and outputs (1-based) that are kept as the external
+        ones, in this order.
+
+    Returns
+    -------
+    UncertainSystem
+        The interconnection, ``inputs`` -> ``outputs``.
 
     Raises
     ------
@@ -498,6 +637,21 @@ def connect(systems, Q, inputs, outputs) -> UncertainSystem:
 def hstack(*systems) -> UncertainSystem:
     """[S1, S2, ...]: the inputs side by side, the outputs added (same number of outputs).
 
+    Parameters
+    ----------
+    *systems : UncertainSystem, control.StateSpace, control.TransferFunction, array-like or float
+        The parts, left to right.
+
+    Returns
+    -------
+    UncertainSystem
+        The row of the parts.
+
+    Raises
+    ------
+    ValueError
+        When the parts have different numbers of outputs.
+
     Examples
     --------
     >>> a = ureal("a", 2.0, plusminus=1.0)
@@ -516,6 +670,21 @@ def hstack(*systems) -> UncertainSystem:
 
 def vstack(*systems) -> UncertainSystem:
     """[S1; S2; ...]: one input for all (same number of inputs), the outputs stacked.
+
+    Parameters
+    ----------
+    *systems : UncertainSystem, control.StateSpace, control.TransferFunction, array-like or float
+        The parts, top to bottom.
+
+    Returns
+    -------
+    UncertainSystem
+        The column of the parts.
+
+    Raises
+    ------
+    ValueError
+        When the parts have different numbers of inputs.
 
     Examples
     --------
@@ -537,6 +706,22 @@ def block(rows) -> UncertainSystem:
     """An uncertain matrix from a nested list of parts (numbers, arrays or uncertain systems),
     like ``numpy.block``.
 
+    Parameters
+    ----------
+    rows : list of list of UncertainSystem, control.StateSpace, control.TransferFunction, array-like or float
+        The parts, row by row: the parts of a row have the same number of outputs, the rows
+        the same number of inputs.
+
+    Returns
+    -------
+    UncertainSystem
+        The assembled matrix (:func:`vstack` of the :func:`hstack` of each row).
+
+    Raises
+    ------
+    ValueError
+        When the sizes of the parts do not fit together.
+
     Examples
     --------
     >>> a = ureal("a", 2.0, plusminus=1.0)
@@ -549,6 +734,21 @@ def block(rows) -> UncertainSystem:
 def state_space(A, B, C, D) -> UncertainSystem:
     """x' = A x + B u, y = C x + D u with uncertain matrices (MATLAB's ``ss`` of ``umat``s):
     the static [[A, B], [C, D]] closed over n integrators.
+
+    Parameters
+    ----------
+    A, B, C, D : UncertainSystem, array-like or float
+        The (uncertain) static matrices: A n x n, B n x m, C p x n, D p x m.
+
+    Returns
+    -------
+    UncertainSystem
+        The system with n states, m inputs and p outputs.
+
+    Raises
+    ------
+    ValueError
+        When A is not square, or the sizes do not fit together.
 
     Examples
     --------
@@ -573,6 +773,16 @@ def state_space(A, B, C, D) -> UncertainSystem:
 def inv(sys) -> UncertainSystem:
     """The inverse system (u from y), for a system whose feedthrough from u to y is invertible
     at Delta = 0 (an uncertain matrix, say: ``inv(M_nom + dM)``).
+
+    Parameters
+    ----------
+    sys : UncertainSystem, control.StateSpace, control.TransferFunction, array-like or float
+        The system to invert.
+
+    Returns
+    -------
+    UncertainSystem
+        The inverse, y -> u, with the same atoms.
 
     Raises
     ------
@@ -612,6 +822,22 @@ def lftdata(sys, reduce: bool = True):
     (MATLAB's ``simplify``, basic): where the channels of delta I_r act on the rest of the
     system through fewer than r directions (columns of [B; D] or rows of [C, D] of rank
     rho < r), they are replaced by rho channels; exact, since delta commutes with any matrix.
+
+    Parameters
+    ----------
+    sys : UncertainSystem, control.StateSpace, control.TransferFunction, array-like or float
+        The system (a certain one has no atoms and an empty ``blk``).
+    reduce : bool
+        Cut the repetitions of each real parameter to what the system needs.
+
+    Returns
+    -------
+    M : control.StateSpace
+        Inputs [w; u], outputs [z; y], the uncertainty channels in the order of ``blk``.
+    blk : numpy.ndarray of int, shape (len(atoms), 2)
+        The block structure, one MATLAB row per atom.
+    atoms : list of Atom
+        The atoms, in the order of first occurrence.
 
     Raises
     ------
@@ -729,10 +955,23 @@ def usubs(sys, **values) -> ct.StateSpace:
     """The certain system with the real parameters at the given *actual* values (and every
     other atom at its nominal value): ``usubs(loop, k=2.5)``.
 
+    Parameters
+    ----------
+    sys : UncertainSystem, control.StateSpace, control.TransferFunction, array-like or float
+        The uncertain system.
+    **values : float
+        Actual values of real parameters, by name.
+
+    Returns
+    -------
+    control.StateSpace
+        The certain system, u -> y.
+
     Raises
     ------
     ValueError
-        For a name that is not an atom of the system.
+        For a name that is not an atom of the system, a value for LTI dynamics (give those to
+        :func:`close`), or values at which the LFT is ill-posed.
 
     Examples
     --------
@@ -760,6 +999,21 @@ def usample(sys, n: int = 1, seed: int = 0) -> list:
     """``n`` certain instances (MATLAB's ``usample``): real parameters uniform over their range,
     each LTI atom a random constant real matrix of norm uniform in [0, bound] (a static sample
     of the dynamics).  Returns a list of (StateSpace, normalized values).
+
+    Parameters
+    ----------
+    sys : UncertainSystem, control.StateSpace, control.TransferFunction, array-like or float
+        The uncertain system.
+    n : int
+        Number of instances.
+    seed : int
+        Seed of the random generator (``numpy.random.default_rng``).
+
+    Returns
+    -------
+    list of (control.StateSpace, dict)
+        Each instance, and the normalized values by atom name that give it (a float for a real
+        parameter, a matrix for an LTI atom).
 
     Examples
     --------
