@@ -2,6 +2,7 @@
 only the ``robust`` extra (dexlib.robust imports and solves; mujoco is absent), then with ``sim``
 (the shipped models and controllers run a 1 s scenario).  Versions are held to
 environment.txt's pins, so the wheel is tested against what every result was produced with."""
+import shutil
 import subprocess
 import sys
 import venv
@@ -24,8 +25,16 @@ def _run(args, **kw):
 def installed(tmp_path_factory):
     """(python of a fresh venv, the wheel): the venv starts with pip alone."""
     tmp = tmp_path_factory.mktemp("wheel")
+    # built from a copy: setuptools writes build/ and *.egg-info next to the sources
+    src = tmp / "src"
+    junk = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info", "build")
+    src.mkdir()
+    for name in ("pyproject.toml", "README.md", "LICENSE"):
+        shutil.copy(ROOT / name, src / name)
+    shutil.copytree(ROOT / "models", src / "models", ignore=junk)
+    shutil.copytree(ROOT / "dexlib", src / "dexlib", symlinks=True, ignore=junk)
     _run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "--no-build-isolation",
-          "-w", str(tmp / "dist"), str(ROOT)])
+          "-w", str(tmp / "dist"), str(src)])
     wheel = next((tmp / "dist").glob("dexlib-*.whl"))
     venv.create(tmp / "venv", with_pip=True)
     return tmp / "venv" / "bin" / "python", wheel, tmp

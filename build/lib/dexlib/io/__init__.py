@@ -1,1 +1,0 @@
-"""Files: atomic writes (:mod:`.atomic`) and the package's artifacts (:mod:`.artifacts`)."""

@@ -1,1 +1,0 @@
-"""Interactive tools for notebooks: the weight-tuning panel (:mod:`.panel`)."""
