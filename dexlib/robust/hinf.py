@@ -147,7 +147,7 @@ class HinfResult:
 
     K: ct.StateSpace        #: the controller, u = K e
     CL: ct.StateSpace       #: the closed loop F_l(P, K)
-    gamma: float            #: the closed loop's H-infinity norm (SB10AD's gamma with verify=False)
+    gamma: float            #: the closed loop's H-infinity norm, measured (SB10AD's level with verify=False)
     rcond: np.ndarray       #: SB10AD's condition estimates (small values: an ill-conditioned plant)
 
     def __iter__(self):
@@ -219,12 +219,30 @@ def _central(guard, args, g: float, what: str = "gamma") -> HinfResult:
 
 
 def _achieved(res: HinfResult, args, guard, known: float | None = None) -> HinfResult:
-    """The controller's real closed-loop norm in place of SB10AD's gamma.  Where the
-    bisection accepted a gamma its controller does not reach (ill-conditioned Riccati
-    equations: seen on the D-scaled planar plant, gamma 1.0002 against a closed-loop norm of
-    1.50), the suboptimal controllers a little above that gamma are tried, and the one with
-    the smallest closed-loop norm is kept; so is SB10AD's controller at ``known``, a gamma
-    known to be achievable (by the current controller, in a D-K iteration)."""
+    """The controller's closed-loop norm, measured (:func:`hinfnorm`), in place of SB10AD's
+    gamma.  Where the bisection accepted a gamma its controller does not reach
+    (ill-conditioned Riccati equations: seen on the D-scaled planar plant, gamma 1.0002
+    against a closed-loop norm of 1.50), the suboptimal controllers a little above that gamma
+    are tried, and the one with the smallest closed-loop norm is kept; so is SB10AD's
+    controller at ``known``, a gamma known to be achievable (by the current controller, in a
+    D-K iteration).
+
+    Parameters
+    ----------
+    res : HinfResult
+        SB10AD's bisection result, ``gamma`` its level.
+    args : tuple
+        ``(n, m, p, ncon, nmeas, A, B, C, D)`` of the (balanced) plant, for the retries.
+    guard : dexlib.robust.budget.Deadline
+        The call's hang guard.
+    known : float or None
+        A level some controller is known to reach.
+
+    Returns
+    -------
+    HinfResult
+        The controller kept, ``gamma`` its closed loop's norm.
+    """
     achieved = hinfnorm(res.CL)[0]
     best = HinfResult(res.K, res.CL, float(achieved), res.rcond)
     if achieved <= res.gamma * 1.01:
@@ -255,12 +273,44 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
     conditions (A2), which SB10AD needs and which cost nothing), then runs SB10AD's bisection
     (job 1) from a finite ``gamma0``; when that gamma is not achievable the start is raised
     tenfold, at most ``max_tries`` times.  ``timeout`` is one hang guard for all SLICOT calls
-    of this call together (a call is killed when it runs out), so no call runs unbounded.  With ``verify`` the result's ``gamma`` is the closed loop's
-    H-infinity norm as computed (AB13DD), not SB10AD's word for it (see :func:`_achieved`);
+    of this call together (a call is killed when it runs out), so no call runs unbounded.
+    With ``verify`` the result's ``gamma`` is the returned closed loop's H-infinity norm as
+    measured (:func:`hinfnorm`: AB13DD, checked by direct evaluation), not SB10AD's word for
+    it (see :func:`_achieved`);
     ``gamma_known``, a level some controller is known to reach, is tried where SB10AD's
     bisection ends at a controller that does worse.  ``gamma_try`` skips the bisection: the
     central controller at that level (SB10AD job 4; MATLAB's ``hinfsyn(P, nmeas, ncon, gamTry)``),
-    as the mu toolbox's bisection, which stops within its tolerance above the optimum, returns.
+    as the mu toolbox's bisection, which stops within its tolerance above the optimum, returns;
+    its ``gamma`` is that controller's closed-loop norm, measured.
+
+    Parameters
+    ----------
+    P : control.StateSpace
+        The generalized plant, inputs [w, u], outputs [z, y].
+    nmeas, ncon : int
+        The number of measurements y (last outputs) and controls u (last inputs).
+    gamma0 : float or None
+        The bisection's start (default ten times the largest entry of D, at least 10).
+    gtol : float
+        SB10AD's bisection tolerance: the level found is within it of the optimum.
+    max_tries : int
+        How many times an inadmissible start is raised tenfold.
+    check : bool
+        Check (A1)-(A4) first.
+    timeout : float or None
+        The hang guard of all SLICOT calls together, in seconds.
+    verify : bool
+        Measure the closed loop (see above); False reports SB10AD's level.
+    gamma_known : float or None
+        A level some controller is known to reach, tried when the bisection's controller does
+        worse.
+    gamma_try : float or None
+        Skip the bisection: the central controller at this level.
+
+    Returns
+    -------
+    HinfResult
+        The controller ``K``, the closed loop ``CL``, ``gamma`` and SB10AD's ``rcond``.
 
     Raises
     ------
@@ -325,8 +375,124 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
                        f"({last})")
 
 
+def _gain(A, B, C, D, w: float, refine: bool = True) -> float:
+    """sigma_max(C (jwI - A)^-1 B + D) evaluated on the realization as given.
+
+    An LU solve with partial pivoting on jwI - A keeps the state coordinates, where an
+    orthogonal reduction (Hessenberg or Schur, as AB13DD uses) mixes states of very different
+    magnitude; near a pole close to the origin that mixing costs several digits.  One step of
+    iterative refinement with the residual in extended precision (``numpy.longdouble``, where
+    the platform has more than double) recovers what the solve itself loses when jwI - A is
+    nearly singular.
+
+    Parameters
+    ----------
+    A, B, C, D : numpy.ndarray
+        The realization.
+    w : float
+        The frequency in rad/s; ``inf`` gives ||D||.
+    refine : bool
+        Refine the solve (ten times the cost of the solve alone on an 80-state loop).
+
+    Returns
+    -------
+    float
+        The largest singular value of the frequency response at ``w``.
+    """
+    if not np.isfinite(w):
+        return float(np.linalg.norm(D, 2)) if D.size else 0.0
+    n = A.shape[0]
+    M = 1j * w * np.eye(n) - A
+    lu = sla.lu_factor(M, check_finite=False)
+    X = sla.lu_solve(lu, B.astype(complex), check_finite=False)
+    if not refine:
+        return float(np.linalg.svd(C @ X + D, compute_uv=False)[0])
+    Ml = (np.clongdouble(1j) * np.longdouble(w)) * np.eye(n, dtype=np.clongdouble) - A.astype(np.longdouble)
+    R = B.astype(np.clongdouble) - Ml @ X.astype(np.clongdouble)
+    Xl = X.astype(np.clongdouble) + sla.lu_solve(lu, R.astype(complex), check_finite=False)
+    H = (C.astype(np.longdouble) @ Xl + D).astype(complex)
+    return float(np.linalg.svd(H, compute_uv=False)[0])
+
+
+def _peak_search(A, B, C, D, w0: float, n_grid: int = 300, n_refine: int = 60) -> tuple[float, float]:
+    """The peak gain over frequency by direct evaluation (:func:`_gain`): a grid of the
+    origin, ``w0``, the poles' natural frequencies and damped frequencies and a log grid one
+    decade past them, scanned with plain solves; the five largest evaluated again with the
+    refined solve, and golden-section refinement (refined solves) between the best one's
+    neighbours.  Counts, not a tolerance, bound the work.
+
+    Parameters
+    ----------
+    A, B, C, D : numpy.ndarray
+        A stable realization with at least one state.
+    w0 : float
+        A frequency to include (AB13DD's peak).
+    n_grid : int
+        Points of the log grid.
+    n_refine : int
+        Golden-section steps (0.618 ** 60 ~ 3e-13 of the bracket).
+
+    Returns
+    -------
+    (float, float)
+        The largest gain found and its frequency.
+    """
+    lam = np.linalg.eigvals(A)
+    mags = np.abs(lam)
+    mags = mags[mags > 0]
+    lo, hi = (mags.min() / 10, mags.max() * 10) if mags.size else (1e-3, 1e3)
+    w = np.concatenate([[0.0], np.logspace(np.log10(lo), np.log10(hi), n_grid), mags,
+                        np.abs(lam.imag[lam.imag > 0])] + ([[w0]] if np.isfinite(w0) else []))
+    w = np.unique(w)
+    v = np.array([_gain(A, B, C, D, x, refine=False) for x in w])
+    top = {int(i): _gain(A, B, C, D, w[i]) for i in np.argsort(v)[-5:]}
+    k = max(top, key=lambda i: (top[i], -i))
+    best_g, best_w = float(top[k]), float(w[k])
+    a, b = w[max(k - 1, 0)], w[min(k + 1, len(w) - 1)]
+    r = (np.sqrt(5.0) - 1) / 2
+    x1, x2 = b - r * (b - a), a + r * (b - a)
+    f1, f2 = _gain(A, B, C, D, x1), _gain(A, B, C, D, x2)
+    for _ in range(n_refine):
+        if f1 >= f2:
+            b, x2, f2 = x2, x1, f1
+            x1 = b - r * (b - a)
+            f1 = _gain(A, B, C, D, x1)
+        else:
+            a, x1, f1 = x1, x2, f2
+            x2 = a + r * (b - a)
+            f2 = _gain(A, B, C, D, x2)
+    for g, x in ((f1, x1), (f2, x2)):
+        if g > best_g:
+            best_g, best_w = float(g), float(x)
+    g_inf = _gain(A, B, C, D, np.inf)
+    if g_inf > best_g:
+        best_g, best_w = g_inf, np.inf
+    return best_g, best_w
+
+
 def hinfnorm(sys: ct.StateSpace, tol: float = 1e-6) -> tuple[float, float]:
-    """H-infinity norm and peak frequency (rad/s) of a stable system (SLICOT AB13DD).
+    """H-infinity norm and peak frequency (rad/s) of a stable system (SLICOT AB13DD, checked).
+
+    AB13DD's peak gain is evaluated again at its peak frequency by a direct solve
+    (:func:`_gain`).  Where the two disagree by more than ``tol`` (relative), AB13DD's
+    arithmetic has lost the digits: seen on closed loops with a pole near the origin that the
+    controller nearly cancels (the distillation column's W_p pole at -1e-6 rad/s under D-scales),
+    where AB13DD and ``control``'s ``norm(sys, 'inf')`` answer up to 0.1% high and differently
+    for each realization of one system.  The norm is then searched by direct evaluation
+    (:func:`_peak_search`).  Where they agree AB13DD's answer is returned unchanged.
+
+    Parameters
+    ----------
+    sys : control.StateSpace or control.TransferFunction
+        A continuous-time system.
+    tol : float
+        AB13DD's relative tolerance.
+
+    Returns
+    -------
+    (float, float)
+        The norm and the frequency where it is reached (``inf`` for an unstable system, with
+        frequency ``nan``).
 
     Examples
     --------
@@ -347,4 +513,7 @@ def hinfnorm(sys: ct.StateSpace, tol: float = 1e-6) -> tuple[float, float]:
     if n == 0:
         return float(np.linalg.norm(D, 2)), 0.0
     gpeak, fpeak = slycot.ab13dd("C", "I", "S", "D", n, m, p, A, np.eye(n), B, C, D, tol=tol)
-    return float(gpeak), float(fpeak)
+    g_direct = _gain(A, B, C, D, fpeak)
+    if abs(g_direct - gpeak) <= tol * max(gpeak, np.finfo(float).tiny):
+        return float(gpeak), float(fpeak)
+    return _peak_search(A, B, C, D, fpeak)
