@@ -91,6 +91,15 @@ def check_assumptions(P: ct.StateSpace, nmeas: int, ncon: int, tol: float = 1e-1
     ``tol`` is relative to ||A||_1: the paper's weights put poles at 2.5e-3 rad/s beside
     zeros at 6e3 rad/s, so rank decisions must look far below the usual sqrt(eps).
 
+    Parameters
+    ----------
+    P : control.StateSpace
+        The generalized plant, inputs [w, u], outputs [z, y].
+    nmeas, ncon : int
+        The number of measurements y (last outputs) and controls u (last inputs).
+    tol : float
+        Rank and axis tolerance, relative to ||A||_1.
+
     Returns
     -------
     dict
@@ -136,6 +145,17 @@ def check_assumptions(P: ct.StateSpace, nmeas: int, ncon: int, tol: float = 1e-1
 @dataclass
 class HinfResult:
     """What :func:`hinfsyn` returns; it unpacks as ``control.hinfsyn``'s tuple.
+
+    Attributes
+    ----------
+    K : control.StateSpace
+        The controller, u = K e.
+    CL : control.StateSpace
+        The closed loop F_l(P, K).
+    gamma : float
+        The closed loop's H-infinity norm, measured (SB10AD's level with ``verify=False``).
+    rcond : numpy.ndarray
+        SB10AD's condition estimates (small values: an ill-conditioned plant).
 
     Examples
     --------

@@ -19,8 +19,6 @@ import dexlib.robust as robust
 # Names whose docstrings are being rewritten elsewhere: skipped until that work lands (remove a
 # name from this set once its docstring follows the rules above).
 PENDING = {
-    # everything in dexlib/robust/hinf.py
-    "AssumptionError", "HinfResult", "check_assumptions", "hinfnorm", "hinfsyn",
     # dexlib/robust/robstab.py
     "robstab",
     # dexlib/robust/mu.py
