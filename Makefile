@@ -8,7 +8,8 @@ export MUJOCO_GL ?= egl
 export DEXROBUST_DATA := $(CURDIR)/figures
 ENSEMBLE := figures/data/ensemble_2d.csv
 
-.PHONY: env test figures pipeline check-outputs notebooks bench clean keyframes redesign atlas ensemble
+# make smoke: in under a minute, that the install works (dexlib.tools.smoke)
+.PHONY: smoke env test figures pipeline check-outputs notebooks bench clean keyframes redesign atlas ensemble
 
 env: $(STAMP)
 
@@ -117,8 +118,11 @@ redesign: $(STAMP)
 	rm -f $(DONE)03 $(DONE)04 $(DONE)05
 	DEXROBUST_REDESIGN=1 $(MAKE) --no-print-directory figures
 
+smoke: $(STAMP)
+	$(PY) -m dexlib.tools.smoke
+
 bench: $(STAMP)
-	$(PY) -m dexlib.tools.bench
+	$(PY) -m dexlib.tools.bench --page BENCHMARKS.md
 
 keyframes: $(STAMP)
 	$(PY) -m dexlib.tools.keyframes

@@ -564,9 +564,20 @@ def render(rows=None, ensemble: pd.DataFrame | None = None) -> str:
     return "\n".join(lines)
 
 
+def tally(rows) -> str:
+    """One line: how many of the claims got each verdict, in the order of
+    :data:`dexlib.report.verdicts.VERDICTS`."""
+    counts = {v: sum(c.verdict.verdict == v for c in rows) for v in vd.VERDICTS}
+    words = {vd.HELD: "held as printed", vd.ONLY: "held only with a change of ours", vd.PARTLY: "partly held",
+             vd.NOT: "not held", vd.UNTESTABLE: "not testable as posed"}
+    parts = [f"{n} {words[v]}" for v, n in counts.items() if n]
+    return f"**{len(rows)} claims of the paper, tested: " + ", ".join(parts) + ".**"
+
+
 def headline(rows) -> str:
-    """README's headline table: the claims marked ``headline``, from the same data."""
-    lines = [HEADLINE[0], "", "| claim | paper | paper configuration | ours, with changes | verdict |",
+    """README's headline block: the :func:`tally` of every claim, then the table of the claims
+    marked ``headline``, from the same data."""
+    lines = [HEADLINE[0], "", tally(rows), "", "| claim | paper | paper configuration | ours, with changes | verdict |",
              "|---|---|---|---|---|"]
     for c in rows:
         if c.headline:

@@ -166,3 +166,10 @@ def test_a_claim_on_the_normalized_k_names_the_normalization():
     assert _with_normalization(other).verdict.verdict == vd.HELD
     failed = replace(held, verdict=vd.Verdict(vd.NOT, "rule"))
     assert _with_normalization(failed).verdict.verdict == vd.NOT
+
+
+def test_tally_counts_every_claim_once():
+    from dexlib.report.reproduction import tally
+    rows = [Claim("a", "", "", "", vd.Verdict(vd.HELD, "r")), Claim("b", "", "", "", vd.Verdict(vd.NOT, "r")),
+            Claim("c", "", "", "", vd.Verdict(vd.NOT, "r"))]
+    assert tally(rows) == "**3 claims of the paper, tested: 1 held as printed, 2 not held.**"
