@@ -169,7 +169,7 @@ def test_a_claim_on_the_normalized_k_names_the_normalization():
 
 
 def test_tally_counts_every_claim_once():
-    from dexlib.report.reproduction import tally
+    from dexlib.report.reproduction import Claim, tally
     rows = [Claim("a", "", "", "", vd.Verdict(vd.HELD, "r")), Claim("b", "", "", "", vd.Verdict(vd.NOT, "r")),
             Claim("c", "", "", "", vd.Verdict(vd.NOT, "r"))]
     assert tally(rows) == "**3 claims of the paper, tested: 1 held as printed, 2 not held.**"
