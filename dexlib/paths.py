@@ -57,3 +57,21 @@ def output(*parts: str) -> Path:
     root = os.environ.get(OUTPUT_ENV)
     base = Path(root) if root else Path(platformdirs.user_cache_dir("dexrobust"))
     return base.joinpath(*parts)
+
+
+def shown(path: str | Path) -> Path:
+    """A written file as printed: relative to the checkout when inside it, else its name alone
+    (a notebook's committed output never shows an absolute path).
+
+    Parameters
+    ----------
+    path : str or Path
+        A file.
+
+    Returns
+    -------
+    Path
+        ``figures/data/x.csv`` for a file of the checkout, ``x.csv`` for one elsewhere.
+    """
+    path = Path(path)
+    return path.relative_to(ROOT) if path.resolve().is_relative_to(ROOT) else Path(path.name)

@@ -15,13 +15,15 @@ from tqdm.auto import tqdm
 
 from dexlib import sim
 from dexlib.control import registry
+from dexlib.io.artifacts import recompute_requested
 from dexlib.io.atomic import atomic_write
 from dexlib.model import hand as hand_mod
 from dexlib.model.reference import HAND3D_GOAL, HAND3D_START
-from dexlib.paths import MODELS
+from dexlib.paths import DATA, MODELS, output
 from dexlib.sim import metrics
 from dexlib.sim.metrics import summarize
 from dexlib.sim.scenario import row_key
+from dexlib.synthesis import plant as pl
 
 #: the controllers whose rows come twice: as printed, and with QP (19) weighing Psi per channel
 PSI_ROWS = ("dual_stage", "robust_no_fl")
@@ -270,6 +272,35 @@ def run_many(scenarios, save_runs: bool = True, progress: bool = True,
     return out
 
 
+def run_set(name: str, scenarios, save_runs=False, summary=None) -> pd.DataFrame:
+    """The summaries of a named run set: simulated (two processes) when a recompute is requested
+    (``make figures``) or the set has no stored table, else read from ``figures/data/<name>.csv``.
+
+    Parameters
+    ----------
+    name : str
+        The set's table, ``<name>.csv``: read from ``figures/data``, written to
+        ``paths.output("data")`` (the same folder under ``make``).
+    scenarios : iterable of Scenario
+        The runs.
+    save_runs : bool or set of str
+        As :func:`run_many`'s.
+    summary : callable, optional
+        As :func:`run_many`'s (:func:`dexlib.sim.summarize` by default).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One summary row per scenario, in their order.
+    """
+    full = recompute_requested()
+    stored = DATA / f"{name}.csv"
+    rerun = full or not stored.exists()
+    cache = output("data") / f"{name}.csv" if rerun else stored
+    return run_many(scenarios, save_runs=save_runs, cache=cache, rerun=rerun, workers=2 if full else 1,
+                    summary=summary)
+
+
 def grid_scenarios(rows=GRID_ROWS, masses=GRID_MASS, mois=GRID_MOI, **kw):
     """The robustness grid: every row on every mass x MoI change."""
     return [scenario(k, m, i, **kw) for k in rows for m in masses for i in mois]
@@ -334,3 +365,73 @@ def paper_table(summary: pd.DataFrame) -> pd.DataFrame:
                             status=r["status"], **{p: round(float(r[f"settling_{p}_s"]), 3) for p in sim.POSE_2D},
                             max_s=round(float(r["settling_time_s"]), 3)))
     return pd.DataFrame(out)
+
+
+#: The rows whose runs under the constant push are saved and drawn (the disturbance figure).
+PUSH_SHOWN = ("dual_stage", "dual_stage+psi", "dob_retuned", "mic_retuned")
+
+
+def pushes_shown(scenarios) -> list:
+    """The disturbance scenarios of :data:`PUSH_SHOWN` under the constant push (the figure's)."""
+    return [sc for sc in scenarios if sc.wrench[1] > 1 and row_key(sc) in PUSH_SHOWN]
+
+
+def d_lti_effect(plant: dict, K, d_lti: pd.DataFrame) -> pd.DataFrame:
+    """The linear loop's response to d_LTI of Eq. (20) along the reference (notebook 01's
+    ``fig08_d_lti.csv``): per pose channel, its peak error beside the 5% settling band.
+
+    Parameters
+    ----------
+    plant : dict
+        The planar plant (:func:`dexlib.model.lft.load_plant`).
+    K : control.StateSpace
+        The controller.
+    d_lti : pandas.DataFrame
+        ``t`` and the ``d_LTI[...]`` columns.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``channel``, ``peak_error`` (m, rad) and ``band`` (m, rad).
+    """
+    y = pl.disturbance_response(plant, K, d_lti["t"], d_lti[[c for c in d_lti.columns if c.startswith("d_LTI[")]])
+    band = settling_band(sim.Scenario().start, sim.Scenario().goal)
+    return pd.DataFrame(dict(channel=list(sim.POSE_2D), peak_error=np.abs(y).max(axis=0), band=band))
+
+
+def describe_3d_run(label: str, r: sim.Run, row: dict) -> str:
+    """Fig. 12's run in words: settling per moving channel, overshoot, the channels that should
+    stay, contact, slip, palm clearance, torque and the gravity estimate.
+
+    Parameters
+    ----------
+    label : str
+        The row's label.
+    r : dexlib.sim.Run
+        A run of the 3D hand.
+    row : dict
+        Its :func:`dexlib.sim.summarize` row.
+
+    Returns
+    -------
+    str
+        The lines, as notebook 05 prints them.
+    """
+    sc, df = r.scenario, r.df
+    moving = {p: round(row[f"settling_{p}_s"], 3) for p, a, b in zip(sim.POSE_3D, sc.start, sc.goal) if a != b}
+    fn = df[[f"fn_{k}" for k in range(1, 5)]].to_numpy()
+    lost = df.t[fn.min(axis=1) <= 0]
+    slip = [round(float(1e3 * df[f"slip_{k}"].iloc[-1]), 3) for k in range(1, 5)]
+    return "\n".join([
+        f"{label} ({sc.run_id}): status {r.status}",
+        f"  settling per moving channel [s]: {moving} maximum {row['settling_time_s']:.3f} s (paper 1.1064 s)",
+        f"  overshoot [% of the step]: { {p: round(100 * row[f'overshoot_{p}']) for p in ('x', 'z', 'rz')} }",
+        f"  largest excursion of the channels that should stay: y {1e3 * df.y.abs().max():.2f} mm, "
+        f"rx {np.rad2deg(df.rx.abs().max()):.2f} deg, ry {np.rad2deg(df.ry.abs().max()):.2f} deg",
+        f"  smallest normal force {row['fn_min_N']:.2f} N; steps with a fingertip off the object: "
+        f"{row['contact_lost_steps']}" + (f" (between {lost.min():.3f} and {lost.max():.3f} s)" if len(lost) else ""),
+        f"  slip per fingertip [mm]: {slip}; friction use <= {row['cone_max']:.2f} of the true cone",
+        f"  closest approach to the palm: {1e3 * row['palm_gap_min_m']:.1f} mm; peak torque {row['peak_tau_Nm']:.3f} N m, "
+        f"saturated steps {row['saturated_steps']}",
+        f"  final desired F_z {df.F_z.iloc[-1]:.4f} N against the true composite gravity {df.N_true_z.iloc[-1]:.4f} N "
+        f"(gap {row['gravity_gap_pct']:.2f}%)"])

@@ -23,7 +23,7 @@ from dexlib.experiments.comparison import ROWS, row_order
 from dexlib.io.atomic import atomic_write
 from dexlib.model import hand as hand_mod
 from dexlib.model.trajectory import spectrum
-from dexlib.paths import DATA, MODELS, ROOT, output
+from dexlib.paths import DATA, MODELS, output, shown
 from dexlib.robust import freqresp
 from dexlib.sim import POSE_2D, POSE_3D
 
@@ -164,6 +164,59 @@ def plot_dscales(omega, dscales, fits, names, ax=None, title: str = ""):
     if title:
         ax.set_title(title)
     return ax
+
+
+def fig_dk_iterate(dk, names, title: str = "this run's best D-K iterate"):
+    """A D-K iterate: (a) its robust-performance mu over frequency, (b) its D-scales and their
+    fits.
+
+    Parameters
+    ----------
+    dk : dexlib.robust.DKResult
+        The iteration's result (``omega``, ``mu_upper``, ``dscales``, ``fits``).
+    names : list of str
+        The uncertainty blocks' names, one per D-scale.
+    title : str
+        What the iterate is.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, ax = plt.subplots(2, 1, figsize=(PRINT_WIDTH_IN, 5.6))
+    plot_mu(dk.omega, dk.mu_upper, ax=ax[0], label="robust performance mu (complex D-scales)",
+            title=f"(a) {title}: robust performance mu")
+    plot_dscales(dk.omega, dk.dscales, dk.fits, names, ax=ax[1], title="(b) its D-scales and their 2nd-order fits")
+    fig.tight_layout()
+    return fig
+
+
+def fig_robstab_mu(mu, complex_mu, margin, title: str):
+    """Real mu on the grid beside the complex upper bound, and robstab's crossing between grid
+    points (real mu jumps in frequency: a grid alone misses its peak).
+
+    Parameters
+    ----------
+    mu : dexlib.robust.MuResult
+        ``mussv`` of the loop with its real blocks.
+    complex_mu : dexlib.robust.MuResult
+        The same loop with the blocks complex (upper bound).
+    margin : dexlib.robust.RobstabResult
+        ``robstab`` of the loop.
+    title : str
+        The figure's title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    ax = plot_mu(mu.omega, mu.upper, mu.lower, label="real mu on the grid:")
+    ax.semilogx(np.where(mu.omega > 0, mu.omega, np.nan), complex_mu.upper, ":", label="complex mu upper bound")
+    ax.plot([margin.critical_frequency], [1 / margin.upper], "r*", ms=10,
+            label=f"real mu at the crossing between grid points (robstab: 1 / {margin.upper:.3f})")
+    legend_below(ax, *ax.get_legend_handles_labels(), ncol=2)
+    ax.set_title(title)
+    return ax.figure
 
 
 def fig_tuning_sweeps(designs: dict):
@@ -370,13 +423,8 @@ def main():
     apply_style()
     for spec, stem in ((diagrams.FIG1, "fig01_framework"), (diagrams.FIG2, "fig02_generalized_plant"),
                        (diagrams.FIG3, "fig03_closed_loop_lft")):
-        print(_shown(save(diagrams.draw(spec), stem)))
-    print(_shown(save(fig04_hands(), "fig04_hands")))
-
-
-def _shown(path: Path) -> Path:
-    """A written file as printed: relative to the checkout when inside it."""
-    return path.relative_to(ROOT) if path.is_relative_to(ROOT) else path
+        print(shown(save(diagrams.draw(spec), stem)))
+    print(shown(save(fig04_hands(), "fig04_hands")))
 
 
 def _wrap(title: str, width: int = 30) -> str:

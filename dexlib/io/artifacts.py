@@ -2,6 +2,7 @@
 (the row the stated search chose in ``baseline_search.csv``)."""
 from __future__ import annotations
 
+import os
 from functools import lru_cache
 from pathlib import Path
 
@@ -34,6 +35,47 @@ def save_data(df: pd.DataFrame, name: str, directory: str | Path | None = None) 
     """
     directory = output("data") if directory is None else Path(directory)
     return atomic_write(directory / f"{name}.csv", lambda p: df.to_csv(p, index=False))
+
+
+#: Set to "1" by ``make figures``: every stored table and run set is computed again, not read.
+RECOMPUTE_ENV = "DEXROBUST_FULL"
+
+
+def recompute_requested() -> bool:
+    """Whether ``make figures`` asks for every stored table to be computed again
+    (``DEXROBUST_FULL=1``); under ``make test`` the notebooks read them instead.
+
+    Returns
+    -------
+    bool
+        True when ``$DEXROBUST_FULL`` is ``"1"``.
+    """
+    return os.environ.get(RECOMPUTE_ENV) == "1"
+
+
+def stored_table(name: str, compute, **read_kw) -> pd.DataFrame:
+    """The table ``figures/data/<name>.csv``: computed by ``compute()`` and saved when a
+    recompute is requested or it was never saved, else read; either way the table is what the
+    CSV holds, so both ways print the same numbers.
+
+    Parameters
+    ----------
+    name : str
+        The table's stem.
+    compute : callable
+        Returns the table (a DataFrame); called only when the table is computed.
+    **read_kw
+        Passed to ``pandas.read_csv`` (``dtype=``, say).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The table, as read from its CSV.
+    """
+    saved = DATA / f"{name}.csv"
+    if recompute_requested() or not saved.exists():
+        saved = save_data(compute(), name)
+    return pd.read_csv(saved, **read_kw)
 
 
 def load_run(run_id: str, directory: str | Path = RUNS) -> pd.DataFrame:

@@ -132,73 +132,126 @@ def settling_limit(data: dict, paper_s: float) -> float:
     return paper_s * (1 + settling_tolerance(data)) + vd.RESOLUTION_S
 
 
+@dataclass
+class Evidence:
+    """What several claims read: the saved tables, the paper's cases of each row, the hand
+    tolerance, and the labels of our changes."""
+
+    data: dict
+    st: pd.DataFrame           #: settling_times.csv by run_id
+    tol: float                 #: the hand tolerance (:func:`settling_tolerance`)
+    tol_txt: str
+    psi: str                   #: the label of per-channel Psi
+    dks: str                   #: the label of the dksyn-defaults design
+
+    @classmethod
+    def of(cls, data: dict) -> "Evidence":
+        st = data["settling_times"].set_index("run_id")
+        tol = settling_tolerance(data)
+        mic = st.loc[cmp.scenario("mic", 0.8, 1.5).run_id]
+        return cls(data, st, tol, f"hand tolerance {100 * tol:.1f}% (MIC as printed: {_s(_ts(mic))} here, 3.61 s in "
+                                  f"the paper)", cmp.ROWS["dual_stage+psi"][1], cmp.ROWS["dual_stage_dksyn"][1])
+
+    def case(self, key: str, m: float = 0.8, i: float = 1.5) -> pd.Series:
+        """A row's run on a true object (the paper's -20% mass, +50% MoI by default)."""
+        return self.st.loc[cmp.scenario(key, m, i).run_id]
+
+    def printed(self, m: float = 0.8, i: float = 1.5) -> pd.Series:
+        """D-K on the weights as printed (K_2d_printed.npz) on a true object."""
+        return self.data["printed_weights"].set_index("run_id").loc[cmp.scenario("dual_stage_printed", m, i).run_id]
+
+    def nominal_ok(self, key: str) -> bool:
+        """Whether the row settles at the nominal object."""
+        r = self.case(key, 1.0, 1.0)
+        return bool(r["status"] == "ok" and np.isfinite(r["settling_time_s"]))
+
+    def families(self) -> dict:
+        """The DOB and MIC rows, each family's as-printed row first."""
+        return {"DOB": [k for k in cmp.ROWS if cmp.FAMILY[k] == "dob"],
+                "MIC": [k for k in cmp.ROWS if cmp.FAMILY[k] == "mic"]}
+
+    def best(self, rows: list) -> str:
+        """The fastest of ``rows`` at the paper's case among those that settle at the nominal object."""
+        return min(rows, key=lambda k: _ts(self.case(k)) if self.nominal_ok(k) else np.inf)
+
+
+#: The claim functions, in the report's order; each takes :class:`Evidence` and returns its claims.
+CLAIMS: list = []
+
+
+def claim(fn):
+    """Register a claim function (the report lists the claims in registration order)."""
+    CLAIMS.append(fn)
+    return fn
+
+
 def claims(data: dict | None = None) -> list[Claim]:
-    """Every claim, computed from the saved data (:func:`load`)."""
-    D = load() if data is None else data
-    st = D["settling_times"].set_index("run_id")
+    """Every claim, computed from the saved data (:func:`load`), one :data:`CLAIMS` function
+    after another."""
+    ev = Evidence.of(load() if data is None else data)
+    return [_with_normalization(c) for fn in CLAIMS for c in fn(ev)]
 
-    def case(key, m=0.8, i=1.5):
-        return st.loc[cmp.scenario(key, m, i).run_id]
-    ds, dsp, dsk = case("dual_stage"), case("dual_stage+psi"), case("dual_stage_dksyn")
-    ds40, dsp40, dsk40 = case("dual_stage", 0.6), case("dual_stage+psi", 0.6), case("dual_stage_dksyn", 0.6)
-    mic = case("mic")
-    tol = settling_tolerance(D)
-    tol_txt = f"hand tolerance {100 * tol:.1f}% (MIC as printed: {_s(_ts(mic))} here, 3.61 s in the paper)"
-    psi, dks = cmp.ROWS["dual_stage+psi"][1], cmp.ROWS["dual_stage_dksyn"][1]
-    pw = D["printed_weights"].set_index("run_id")
 
-    def printed(m=0.8, i=1.5):
-        return pw.loc[cmp.scenario("dual_stage_printed", m, i).run_id]
-    pw_nom = printed(1.0, 1.0)
+@claim
+def dual_stage_settling(ev: Evidence) -> list[Claim]:
+    """Figs. 6 and 11: the paper's configuration is D-K on the weights as printed
+    (K_2d_printed.npz); K_2d's normalization of the performance outputs is a change of ours,
+    and so is every row on it."""
     out = []
-
-    # -- settling times of the dual-stage controller -----------------------------------------
-    # The paper's configuration is D-K on the weights as printed (K_2d_printed.npz); K_2d's
-    # normalization of the performance outputs is a change of ours, and so is every row on it.
-    def ds_claim(title, paper, p, a, b, c, figs, head):
-        v = vd.within(paper, tol, _ts(p), {NORMALIZED: _ts(a), f"{NORMALIZED}; {psi}": _ts(b),
-                                           f"{NORMALIZED}; {dks}": _ts(c)})
+    for title, paper, m, figs in (
+            ("dual-stage, -20% mass, +50% MoI: maximum settling time of all channels (Fig. 6)", 0.91, 0.8,
+             ["fig05_dual_stage_frames", "fig06_dual_stage", "fig06_dual_stage_psi"]),
+            ("dual-stage, -40% mass, +50% MoI: maximum settling time (Fig. 11)", 1.6804, 0.6, ["fig11_dual_stage_m40"])):
+        p, a, b, c = ev.printed(m), ev.case("dual_stage", m), ev.case("dual_stage+psi", m), ev.case("dual_stage_dksyn", m)
+        v = vd.within(paper, ev.tol, _ts(p), {NORMALIZED: _ts(a), f"{NORMALIZED}; {ev.psi}": _ts(b),
+                                              f"{NORMALIZED}; {ev.dks}": _ts(c)})
         out.append(Claim(title, f"{paper:g} s", f"weights as printed: {_tc(p)}",
                          f"K_2d: {_tc(a)}; K_2d, per-channel Psi: {_tc(b)}; dksyn-defaults K: {_tc(c)}", v, figs,
-                         f"{tol_txt}. D-K on the weights as printed (K_2d_printed.npz, margin 1.16) at the nominal "
-                         f"object: {_tc(pw_nom)}", headline=head))
-    ds_claim("dual-stage, -20% mass, +50% MoI: maximum settling time of all channels (Fig. 6)", 0.91, printed(),
-             ds, dsp, dsk, ["fig05_dual_stage_frames", "fig06_dual_stage", "fig06_dual_stage_psi"], True)
-    ds_claim("dual-stage, -40% mass, +50% MoI: maximum settling time (Fig. 11)", 1.6804, printed(0.6), ds40, dsp40,
-             dsk40, ["fig11_dual_stage_m40"], True)
+                         f"{ev.tol_txt}. D-K on the weights as printed (K_2d_printed.npz, margin 1.16) at the nominal "
+                         f"object: {_tc(ev.printed(1.0, 1.0))}", headline=True))
+    return out
 
-    # -- 3D -------------------------------------------------------------------------------------
-    s3 = D["settling_times_3d"].set_index("row")
+
+@claim
+def manipulation_3d(ev: Evidence) -> list[Claim]:
+    """Fig. 12: the 3D hand."""
+    s3 = ev.data["settling_times_3d"].set_index("row")
     r3, r3p = s3.loc["dual_stage"], s3.loc["dual_stage+psi"]
-    v = vd.within(1.1064, tol, _ts(r3), {psi: _ts(r3p)})
+    v = vd.within(1.1064, ev.tol, _ts(r3), {ev.psi: _ts(r3p)})
     ov = ", ".join(f"{p.upper()} {100 * r3[f'overshoot_{p}']:.0f}%" for p in ("x", "z", "rz"))
-    out.append(Claim("3D manipulation (4 mm X, 10 mm Z, 0.5 rad RZ), -20% mass, +50% MoI: maximum settling time "
-                     "(Fig. 12)", "1.1064 s", f"{_t(r3)}; overshoot {ov}; smallest normal force {r3['fn_min_N']:.2f} N "
-                     f"({int(r3['contact_lost_steps'])} steps with a fingertip off the object)",
-                     f"per-channel Psi: {_t(r3p)}", v, ["fig12_3d_dual_stage", "fig12_3d_frames"], tol_txt,
-                     headline=True, on_k="K_3d"))
+    return [Claim("3D manipulation (4 mm X, 10 mm Z, 0.5 rad RZ), -20% mass, +50% MoI: maximum settling time "
+                  "(Fig. 12)", "1.1064 s", f"{_t(r3)}; overshoot {ov}; smallest normal force {r3['fn_min_N']:.2f} N "
+                  f"({int(r3['contact_lost_steps'])} steps with a fingertip off the object)",
+                  f"per-channel Psi: {_t(r3p)}", v, ["fig12_3d_dual_stage", "fig12_3d_frames"], ev.tol_txt,
+                  headline=True, on_k="K_3d")]
 
-    # -- the comparison with the other methods ----------------------------------------------
-    nom = {k: st.loc[cmp.scenario(k, 1.0, 1.0).run_id] for k in cmp.ROWS}
-    nominal_ok = {k: bool(r["status"] == "ok" and np.isfinite(r["settling_time_s"])) for k, r in nom.items()}
-    nofl, noflp = case("robust_no_fl"), case("robust_no_fl+psi")
-    v = vd.slower({"": _ts(ds), psi: _ts(dsp)}, {"": _ts(nofl), psi: _ts(noflp)},
-                  {"": nominal_ok["robust_no_fl"], psi: nominal_ok["robust_no_fl+psi"]}, "the robust controller without FL")
-    out.append(Claim("the robust controller without feedback linearization is slower (Fig. 7)", "1.68 s",
-                     f"{_t(nofl)} (at the nominal object: {_t(nom['robust_no_fl'])})",
-                     f"per-channel Psi: {_t(noflp)} against dual-stage {_t(dsp)}", v, ["fig07_robust_no_fl"],
-                     "Our controller without FL is designed by us on Eq. (12) with the dual-stage weights carried over "
-                     "to force units (the paper's are not printed).", headline=True, on_k="K_2d"))
 
-    fam = {"DOB": [k for k in cmp.ROWS if cmp.FAMILY[k] == "dob"], "MIC": [k for k in cmp.ROWS if cmp.FAMILY[k] == "mic"]}
-    best = {f: min(ks, key=lambda k: _ts(case(k)) if nominal_ok[k] else np.inf) for f, ks in fam.items()}
-    for f, ks in fam.items():
-        rows = "; ".join(f"{cmp.ROWS[k][0]}: {_t(case(k))} (nominal: {_t(nom[k])})" for k in ks)
+@claim
+def without_feedback_linearization(ev: Evidence) -> list[Claim]:
+    """Fig. 7: the robust controller on Eq. (12), without feedback linearization."""
+    ds, dsp = ev.case("dual_stage"), ev.case("dual_stage+psi")
+    nofl, noflp = ev.case("robust_no_fl"), ev.case("robust_no_fl+psi")
+    v = vd.slower({"": _ts(ds), ev.psi: _ts(dsp)}, {"": _ts(nofl), ev.psi: _ts(noflp)},
+                  {"": ev.nominal_ok("robust_no_fl"), ev.psi: ev.nominal_ok("robust_no_fl+psi")},
+                  "the robust controller without FL")
+    return [Claim("the robust controller without feedback linearization is slower (Fig. 7)", "1.68 s",
+                  f"{_t(nofl)} (at the nominal object: {_t(ev.case('robust_no_fl', 1.0, 1.0))})",
+                  f"per-channel Psi: {_t(noflp)} against dual-stage {_t(dsp)}", v, ["fig07_robust_no_fl"],
+                  "Our controller without FL is designed by us on Eq. (12) with the dual-stage weights carried over "
+                  "to force units (the paper's are not printed).", headline=True, on_k="K_2d")]
+
+
+@claim
+def baselines_settling(ev: Evidence) -> list[Claim]:
+    """Figs. 9 and 10: DOB and MIC at the paper's case."""
+    out = []
+    for f, ks in ev.families().items():
+        rows = "; ".join(f"{cmp.ROWS[k][0]}: {_t(ev.case(k))} (nominal: {_t(ev.case(k, 1.0, 1.0))})" for k in ks)
         first = ks[0]
         out.append(Claim(f"{f}, same case: settling time (Fig. {9 if f == 'DOB' else 10})",
-                         "3.33 s" if f == "DOB" else "3.61 s", _tc(case(first)), rows,
-                         vd.within(3.3321 if f == "DOB" else 3.6097, tol, _ts(case(first)),
-                                   {cmp.ROWS[k][1]: _ts(case(k)) for k in ks[1:]}) if f == "DOB" else
+                         "3.33 s" if f == "DOB" else "3.61 s", _tc(ev.case(first)), rows,
+                         vd.within(3.3321 if f == "DOB" else 3.6097, ev.tol, _ts(ev.case(first)),
+                                   {cmp.ROWS[k][1]: _ts(ev.case(k)) for k in ks[1:]}) if f == "DOB" else
                          vd.Verdict(vd.UNTESTABLE, "MIC as printed is the measure of the difference in hands "
                                     "(the tolerance of every absolute settling time), so it cannot test itself"),
                          ["fig09_dob", "fig09_dob_retuned"] if f == "DOB" else ["fig10_mic"],
@@ -206,100 +259,135 @@ def claims(data: dict | None = None) -> list[Claim]:
                          "-k_1/M_theta, spectral radius 10.9; notebook 04); in MuJoCo it still runs and settles at the "
                          "nominal object. The acceleration reading makes the printed theta observer unstable."
                          if f == "DOB" else ""))
-    v = vd.faster_than_best({"": _ts(ds), psi: _ts(dsp)},
-                            {cmp.ROWS[best[f]][0]: _ts(case(best[f])) for f in fam}, "the dual-stage controller")
-    out.append(Claim("the dual-stage controller converges faster than DOB and MIC (Sec. VII)", "yes",
-                     f"dual-stage {_t(ds)}", f"per-channel Psi {_t(dsp)}; best DOB row {cmp.ROWS[best['DOB']][0]} "
-                     f"{_t(case(best['DOB']))}; best MIC row {cmp.ROWS[best['MIC']][0]} {_t(case(best['MIC']))}", v,
-                     ["fig06_dual_stage", "fig09_dob_retuned", "fig10_mic"],
-                     "The retuned rows come from one stated search per method (dexlib.experiments.baselines): same budget, the "
-                     "nominal object only.", headline=True, on_k="K_2d"))
-    # pairs of equal effort: a DOB read differently against MIC as printed, retuned against retuned
-    pair = {k: "mic_retuned" if k == "dob_retuned" else "mic" for k in fam["DOB"]}
-    ch = {k: cmp.ROWS[k][1] for k in fam["DOB"]}
-    v = vd.slower({ch[k]: _ts(case(k)) for k in fam["DOB"]}, {ch[k]: _ts(case(pair[k])) for k in fam["DOB"]},
-                  {ch[k]: nominal_ok[k] and nominal_ok[pair[k]] for k in fam["DOB"]}, "MIC", reference="DOB")
-    out.append(Claim("DOB converges slightly faster than MIC (Sec. VI-D)", "3.33 s < 3.61 s",
-                     f"DOB {_t(case('dob'))}, MIC {_t(mic)}",
-                     "; ".join(f"{cmp.ROWS[k][0]} {_t(case(k))} against {cmp.ROWS[pair[k]][0]} {_t(case(pair[k]))}"
-                               for k in fam["DOB"][1:]), v,
-                     ["fig09_dob", "fig10_mic"], "Compared in pairs of equal effort: a DOB read in other units or with "
-                     "the standard law against MIC as printed, the retuned DOB against the retuned MIC."))
+    return out
 
-    # -- F_y converges to the true gravity ----------------------------------------------------
+
+@claim
+def faster_than_baselines(ev: Evidence) -> list[Claim]:
+    """Sec. VII: the dual-stage controller against the best row of each other method."""
+    ds, dsp = ev.case("dual_stage"), ev.case("dual_stage+psi")
+    best = {f: ev.best(ks) for f, ks in ev.families().items()}
+    v = vd.faster_than_best({"": _ts(ds), ev.psi: _ts(dsp)},
+                            {cmp.ROWS[best[f]][0]: _ts(ev.case(best[f])) for f in best}, "the dual-stage controller")
+    return [Claim("the dual-stage controller converges faster than DOB and MIC (Sec. VII)", "yes",
+                  f"dual-stage {_t(ds)}", f"per-channel Psi {_t(dsp)}; best DOB row {cmp.ROWS[best['DOB']][0]} "
+                  f"{_t(ev.case(best['DOB']))}; best MIC row {cmp.ROWS[best['MIC']][0]} {_t(ev.case(best['MIC']))}", v,
+                  ["fig06_dual_stage", "fig09_dob_retuned", "fig10_mic"],
+                  "The retuned rows come from one stated search per method (dexlib.experiments.baselines): same budget, the "
+                  "nominal object only.", headline=True, on_k="K_2d")]
+
+
+@claim
+def dob_against_mic(ev: Evidence) -> list[Claim]:
+    """Sec. VI-D, in pairs of equal effort: a DOB read differently against MIC as printed,
+    retuned against retuned."""
+    dob = ev.families()["DOB"]
+    pair = {k: "mic_retuned" if k == "dob_retuned" else "mic" for k in dob}
+    ch = {k: cmp.ROWS[k][1] for k in dob}
+    v = vd.slower({ch[k]: _ts(ev.case(k)) for k in dob}, {ch[k]: _ts(ev.case(pair[k])) for k in dob},
+                  {ch[k]: ev.nominal_ok(k) and ev.nominal_ok(pair[k]) for k in dob}, "MIC", reference="DOB")
+    return [Claim("DOB converges slightly faster than MIC (Sec. VI-D)", "3.33 s < 3.61 s",
+                  f"DOB {_t(ev.case('dob'))}, MIC {_t(ev.case('mic'))}",
+                  "; ".join(f"{cmp.ROWS[k][0]} {_t(ev.case(k))} against {cmp.ROWS[pair[k]][0]} {_t(ev.case(pair[k]))}"
+                            for k in dob[1:]), v,
+                  ["fig09_dob", "fig10_mic"], "Compared in pairs of equal effort: a DOB read in other units or with "
+                  "the standard law against MIC as printed, the retuned DOB against the retuned MIC.")]
+
+
+@claim
+def gravity_convergence(ev: Evidence) -> list[Claim]:
+    """Fig. 6b and Sec. VI-D: F_y converges to the true composite gravity."""
+    ds, dsp, ds40, dsp40 = (ev.case("dual_stage"), ev.case("dual_stage+psi"), ev.case("dual_stage", 0.6),
+                            ev.case("dual_stage+psi", 0.6))
+    mic, dob = ev.case("mic"), ev.families()["DOB"]
     mismatch = float(ds.gravity_mismatch_pct)
-    v = vd.converges({"": max(_gap(ds), _gap(ds40)), psi: max(_gap(dsp), _gap(dsp40))}, mismatch, "dual-stage")
-    out.append(Claim("the desired force in y converges to the true composite gravity (Fig. 6b)", "yes",
-                     f"final gap {ds.gravity_gap_pct:.2f}% (-20% mass), {ds40.gravity_gap_pct:.2f}% (-40%)",
-                     f"per-channel Psi: {dsp.gravity_gap_pct:.2f}%, {dsp40.gravity_gap_pct:.2f}%", v, ["fig06_dual_stage"], on_k="K_2d"))
-    gaps = {"": max(_gap(case("dob")), _gap(mic)),
-            **{f"DOB: {cmp.ROWS[k][1]}": max(_gap(case(k)), _gap(mic)) for k in fam["DOB"][1:]}}
-    out.append(Claim("DOB and MIC also make F_y converge to the true gravity (Sec. VI-D)", "yes",
-                     f"DOB {_gap_txt(case('dob'))}, MIC {_gap_txt(mic)}",
-                     "; ".join(f"{cmp.ROWS[k][0]} {_gap_txt(case(k))}" for k in fam["DOB"][1:])
-                     + f"; MIC retuned {_gap_txt(case('mic_retuned'))}",
-                     vd.converges(gaps, mismatch, "DOB and MIC"), ["fig09_dob", "fig10_mic"]))
+    v = vd.converges({"": max(_gap(ds), _gap(ds40)), ev.psi: max(_gap(dsp), _gap(dsp40))}, mismatch, "dual-stage")
+    gaps = {"": max(_gap(ev.case("dob")), _gap(mic)),
+            **{f"DOB: {cmp.ROWS[k][1]}": max(_gap(ev.case(k)), _gap(mic)) for k in dob[1:]}}
+    return [Claim("the desired force in y converges to the true composite gravity (Fig. 6b)", "yes",
+                  f"final gap {ds.gravity_gap_pct:.2f}% (-20% mass), {ds40.gravity_gap_pct:.2f}% (-40%)",
+                  f"per-channel Psi: {dsp.gravity_gap_pct:.2f}%, {dsp40.gravity_gap_pct:.2f}%", v, ["fig06_dual_stage"],
+                  on_k="K_2d"),
+            Claim("DOB and MIC also make F_y converge to the true gravity (Sec. VI-D)", "yes",
+                  f"DOB {_gap_txt(ev.case('dob'))}, MIC {_gap_txt(mic)}",
+                  "; ".join(f"{cmp.ROWS[k][0]} {_gap_txt(ev.case(k))}" for k in dob[1:])
+                  + f"; MIC retuned {_gap_txt(ev.case('mic_retuned'))}",
+                  vd.converges(gaps, mismatch, "DOB and MIC"), ["fig09_dob", "fig10_mic"])]
 
-    # -- robustness ------------------------------------------------------------------------------
-    grid, ramp = D["robustness"], D["robustness_ramp"]
+
+def _settled_count(g: pd.DataFrame, key: str) -> int:
+    return int(cmp.settled(g[g["row"] == key]).sum())
+
+
+@claim
+def robustness_grid(ev: Evidence) -> list[Claim]:
+    """The 40% mass / 50% MoI box, against the best DOB and MIC rows."""
+    grid, ramp = ev.data["robustness"], ev.data["robustness_ramp"]
     n = int((grid["row"] == "dual_stage").sum())
-
-    def cnt(g, k):
-        gk = g[g["row"] == k]
-        return int(cmp.settled(gk).sum())
+    configs = {"": (grid, "dual_stage"), ev.psi: (grid, "dual_stage+psi"), "0.5 s smoothed step": (ramp, "dual_stage"),
+               f"{ev.psi}, 0.5 s smoothed step": (ramp, "dual_stage+psi")}
+    counts = {k: _settled_count(g, r) for k, (g, r) in configs.items()}
 
     def best_cnt(g, f):
-        return max(cnt(g, k) for k in cmp.ROWS if cmp.FAMILY[k] == f and k in set(g["row"]))
-    configs = {"": (grid, "dual_stage"), psi: (grid, "dual_stage+psi"), "0.5 s smoothed step": (ramp, "dual_stage"),
-               f"{psi}, 0.5 s smoothed step": (ramp, "dual_stage+psi")}
-    counts = {k: cnt(g, r) for k, (g, r) in configs.items()}
+        return max(_settled_count(g, k) for k in cmp.ROWS if cmp.FAMILY[k] == f and k in set(g["row"]))
     others = {f: {k: best_cnt(g, f.lower()) for k, (g, _) in configs.items()} for f in ("DOB", "MIC")}
     v = vd.all_settle(counts, n, others)
-    out.append(Claim("withstands 40% mass and 50% MoI uncertainty, more than DOB and MIC", "yes",
-                     f"{counts['']}/{n} cases settle (best DOB row {others['DOB']['']}, best MIC row "
-                     f"{others['MIC']['']})",
-                     "; ".join(f"{k}: {counts[k]}/{n} (DOB {others['DOB'][k]}, MIC {others['MIC'][k]})"
-                               for k in list(configs)[1:]), v, ["robustness_grid"],
-                     "With the paper's step a heavier object is lost: the step saturates the torques (holding takes "
-                     "half the 0.5 N m limit).", headline=True, on_k="K_2d"))
-    # the MoI on the channel it acts on
-    tt = D["theta_task"]
-    tds = tt[tt["row"] == "dual_stage"]
+    return [Claim("withstands 40% mass and 50% MoI uncertainty, more than DOB and MIC", "yes",
+                  f"{counts['']}/{n} cases settle (best DOB row {others['DOB']['']}, best MIC row "
+                  f"{others['MIC']['']})",
+                  "; ".join(f"{k}: {counts[k]}/{n} (DOB {others['DOB'][k]}, MIC {others['MIC'][k]})"
+                            for k in list(configs)[1:]), v, ["robustness_grid"],
+                  "With the paper's step a heavier object is lost: the step saturates the torques (holding takes "
+                  "half the 0.5 N m limit).", headline=True, on_k="K_2d")]
+
+
+@claim
+def moi_on_theta(ev: Evidence) -> list[Claim]:
+    """The MoI judged on the channel it acts on: a 15 deg turn in place."""
+    tt, grid = ev.data["theta_task"], ev.data["robustness"]
+    tds, ttp = tt[tt["row"] == "dual_stage"], tt[tt["row"] == "dual_stage+psi"]
     th = ", ".join(f"I{100 * (i - 1):+.0f}%: {_s(t) if s == 'ok' else s}" for i, t, s in
                    zip(tds.moi_scale, tds.settling_theta_s, tds.status))
-    ttp = tt[tt["row"] == "dual_stage+psi"]
     v = vd.all_settle({"": int(cmp.settled(tds, "settling_theta_s").sum()),
-                       psi: int(cmp.settled(ttp, "settling_theta_s").sum())}, len(tds))
+                       ev.psi: int(cmp.settled(ttp, "settling_theta_s").sum())}, len(tds))
     gth = grid[grid["row"] == "dual_stage"]
     spread = gth[cmp.settled(gth, "settling_theta_s")].groupby("mass_scale")["settling_theta_s"].agg(lambda s: s.max() - s.min())
-    out.append(Claim("robust to 50% MoI uncertainty, judged on theta (the channel the MoI acts on): a 15 deg turn "
-                     "in place, MoI -50..+50%", "yes", f"theta settling {th}",
-                     "per-channel Psi: " + ", ".join(f"{_s(t) if s == 'ok' else s}" for t, s in
-                                                      zip(ttp.settling_theta_s, ttp.status)), v, ["robustness_grid"],
-                     f"On the paper's task (paper's step), theta's settling time changes by at most "
-                     f"{np.nanmax(spread.to_numpy(float)):.3f} s along the MoI axis of the grid, at every mass where "
-                     f"the object is held.", on_k="K_2d"))
-    # beyond the box
-    bb = D["beyond_box"]
+    return [Claim("robust to 50% MoI uncertainty, judged on theta (the channel the MoI acts on): a 15 deg turn "
+                  "in place, MoI -50..+50%", "yes", f"theta settling {th}",
+                  "per-channel Psi: " + ", ".join(f"{_s(t) if s == 'ok' else s}" for t, s in
+                                                   zip(ttp.settling_theta_s, ttp.status)), v, ["robustness_grid"],
+                  f"On the paper's task (paper's step), theta's settling time changes by at most "
+                  f"{np.nanmax(spread.to_numpy(float)):.3f} s along the MoI axis of the grid, at every mass where "
+                  f"the object is held.", on_k="K_2d")]
+
+
+@claim
+def beyond_the_box(ev: Evidence) -> list[Claim]:
+    """The margin 1.62 read as 62% more uncertainty than designed."""
+    bb = ev.data["beyond_box"]
 
     def bcount(k, r):
         g = bb[(bb["row"] == k) & (np.isclose(bb["ramp_s"], r))]
         return int(cmp.settled(g).sum()), len(g)
-    b = {"": bcount("dual_stage", 0.0), psi: bcount("dual_stage+psi", 0.0),
-         "0.5 s smoothed step": bcount("dual_stage", 0.5), f"{psi}, 0.5 s smoothed step": bcount("dual_stage+psi", 0.5)}
+    b = {"": bcount("dual_stage", 0.0), ev.psi: bcount("dual_stage+psi", 0.0),
+         "0.5 s smoothed step": bcount("dual_stage", 0.5), f"{ev.psi}, 0.5 s smoothed step": bcount("dual_stage+psi", 0.5)}
     nb = b[""][1]
     v = vd.all_settle({k: c for k, (c, _) in b.items()}, nb)
-    out.append(Claim("the margin 1.62: withstands about 62% more uncertainty than designed (mass +-65%, MoI +-81%: "
-                     "corners and edges)", "yes", f"{b[''][0]}/{nb} settle",
-                     "; ".join(f"{k}: {c}/{m}" for k, (c, m) in list(b.items())[1:]), v, ["robustness_grid"],
-                     "The margin is a statement about the continuous-time linear loop; the 2 ms loop keeps about 1.4 "
-                     "of it (notebook 04).", on_k="K_2d"))
+    return [Claim("the margin 1.62: withstands about 62% more uncertainty than designed (mass +-65%, MoI +-81%: "
+                  "corners and edges)", "yes", f"{b[''][0]}/{nb} settle",
+                  "; ".join(f"{k}: {c}/{m}" for k, (c, m) in list(b.items())[1:]), v, ["robustness_grid"],
+                  "The margin is a statement about the continuous-time linear loop; the 2 ms loop keeps about 1.4 "
+                  "of it (notebook 04).", on_k="K_2d")]
 
-    # -- the design ------------------------------------------------------------------------------
-    dg = D["designs_2d"].set_index("design")
+
+@claim
+def the_design(ev: Evidence) -> list[Claim]:
+    """The planar design: its margin, Eq. (17), and the order after reduction."""
+    dg = ev.data["designs_2d"].set_index("design")
     raw, k2, kd = dg.loc["weights as printed"], dg.loc["K_2d.npz"], dg.loc["K_2d_dksyn.npz"]
     fr = dg.loc["fixed settings, this run"]
     kd_name = "dksyn at its defaults (classical iteration, K_2d_dksyn.npz)"
+    out = []
     v = vd.interval_matches(1.62, 2, {"": (raw.margin_lower, raw.margin_upper),
                                       "performance outputs normalized by the nominal floor; fixed D-K settings "
                                       "(2nd-order fits, 4 K-steps)": (k2.margin_lower, k2.margin_upper),
@@ -311,7 +399,7 @@ def claims(data: dict | None = None) -> list[Claim]:
                      "K_2d.npz is one of many D-K outcomes: the iterates depend on the settings and on floating-point "
                      f"rounding: the same settings rerun where make figures last ran give {fr.margin_lower:.3f} .. "
                      f"{fr.margin_upper:.3f} (notebook 03), and the planar design ensemble's certified margins span "
-                     f"{_ens_margins(D['ensemble_2d'])}.", headline=True))
+                     f"{_ens_margins(ev.data['ensemble_2d'])}.", headline=True))
     v = vd.below(1.0, {"": raw.rp_mu, "K_2d.npz": k2.rp_mu, kd_name: kd.rp_mu},
                  "robust-performance mu (Eq. (17))")
     out.append(Claim("robust performance: ||D F_l D^-1|| < 1 (Eq. (17), the goal of the synthesis)", "goal (value not printed)",
@@ -323,74 +411,101 @@ def claims(data: dict | None = None) -> list[Claim]:
                      "the weights as printed; with the noise path beside it the floor is 1.62 sqrt(1 + 10^2) = 16.28. "
                      "The paper's margin, 1.62, is the same number (an observation, not an explanation). Our "
                      "normalization divides the a_i and W_u by 16.28."))
-    od = D["orders_2d"]
+    od = ev.data["orders_2d"]
     full = float(od.loc[od.order == od.order.max(), "margin_lower"].iloc[0])
     keep = od[od.margin_lower >= full / 1.01]
     v = vd.order_kept(29, float(od.loc[od.order == 29, "margin_lower"].iloc[0]), full, 0.01, int(keep.order.min()))
     out.append(Claim("controller order after model reduction", "29", "29 (our input)",
                      "margins by order: " + ", ".join(f"{o}: {m:.3f}" for o, m in zip(od.order, od.margin_lower)), v,
                      ["dk_mu_dscales_2d"]))
+    return out
 
-    # -- the rest ---------------------------------------------------------------------------------
+
+@claim
+def no_slip_no_velocity(ev: Evidence) -> list[Claim]:
+    """No slip (both hands), and no velocity measurement."""
+    ds = ev.case("dual_stage")
+    s3 = ev.data["settling_times_3d"].set_index("row")
+    r3, r3p = s3.loc["dual_stage"], s3.loc["dual_stage+psi"]
     path2 = float(np.linalg.norm((PLANAR_GOAL - PLANAR_START)[:2]))
     path3 = float(np.linalg.norm((np.asarray(HAND3D_GOAL) - np.asarray(HAND3D_START))[:3]))
     v = vd.worst([vd.no_slip(float(ds.cone_max), float(ds.slip_max_m), path2),
                   vd.no_slip(float(r3.cone_max), float(r3.slip_max_m), path3)])
-    out.append(Claim("no slip: contact forces inside the friction cone", "yes",
-                     f"planar: friction use at most {ds.cone_max:.2f} of the true cone (mu = 1), slip "
-                     f"{1e3 * ds.slip_max_m:.2f} mm per tip over 6 s ({100 * ds.slip_max_m / path2:.0f}% of the "
-                     f"{1e3 * path2:.1f} mm path); 3D: {r3.cone_max:.2f}, {1e3 * r3.slip_max_m:.2f} mm "
-                     f"({100 * r3.slip_max_m / path3:.0f}% of {1e3 * path3:.1f} mm)",
-                     f"per-channel Psi, 3D: {r3p.cone_max:.2f}, {1e3 * r3p.slip_max_m:.2f} mm", v,
-                     ["fig06_dual_stage", "fig12_3d_dual_stage"], _slip_cause(D["slip"]), on_k="K_2d, K_3d"))
-    out.append(Claim("no velocity measurement needed", "yes",
-                     "the dual-stage runs get no velocity (DualStage.needs_velocity is False)", "",
-                     vd.structural(DualStage.needs_velocity), ["fig06_dual_stage"],
-                     "DOB and MIC read the object velocity from the simulator."))
-    d8 = D["fig08_d_lti"]
+    return [Claim("no slip: contact forces inside the friction cone", "yes",
+                  f"planar: friction use at most {ds.cone_max:.2f} of the true cone (mu = 1), slip "
+                  f"{1e3 * ds.slip_max_m:.2f} mm per tip over 6 s ({100 * ds.slip_max_m / path2:.0f}% of the "
+                  f"{1e3 * path2:.1f} mm path); 3D: {r3.cone_max:.2f}, {1e3 * r3.slip_max_m:.2f} mm "
+                  f"({100 * r3.slip_max_m / path3:.0f}% of {1e3 * path3:.1f} mm)",
+                  f"per-channel Psi, 3D: {r3p.cone_max:.2f}, {1e3 * r3p.slip_max_m:.2f} mm", v,
+                  ["fig06_dual_stage", "fig12_3d_dual_stage"], _slip_cause(ev.data["slip"]), on_k="K_2d, K_3d"),
+            Claim("no velocity measurement needed", "yes",
+                  "the dual-stage runs get no velocity (DualStage.needs_velocity is False)", "",
+                  vd.structural(DualStage.needs_velocity), ["fig06_dual_stage"],
+                  "DOB and MIC read the object velocity from the simulator.")]
+
+
+@claim
+def d_lti(ev: Evidence) -> list[Claim]:
+    """Fig. 8: d_LTI's spectrum, and the pose error it causes in the linear loop."""
+    d8 = ev.data["fig08_d_lti"]
     share = spectrum_share_below(d8["t"].to_numpy(), d8[[c for c in d8.columns if c.startswith("d_LTI[")]].to_numpy(), 12.0)
-    de = D["d_lti_effect"]
+    de = ev.data["d_lti_effect"]
     v = vd.small_effect(de.peak_error.to_numpy(), de.band.to_numpy(), float(share.min()))
-    out.append(Claim("d_LTI lies mainly below 12 Hz and can be suppressed by the robust controller (Fig. 8)",
-                     "< 12 Hz", f"energy below 12 Hz {', '.join(f'{s:.3f}' for s in share)}; pose error it causes "
-                     f"with K_2d: " + ", ".join(f"{c} {e:.2g} (band {b:.2g})" for c, e, b in
-                                                zip(de.channel, de.peak_error, de.band)), "", v, ["fig08_d_lti"],
-                     "Pose errors in m and rad, from the nominal linear loop driven by d_LTI along the paper's motion.", on_k="K_2d"))
-    dist = D["disturbance"].set_index(["row", "disturbance"])
+    return [Claim("d_LTI lies mainly below 12 Hz and can be suppressed by the robust controller (Fig. 8)",
+                  "< 12 Hz", f"energy below 12 Hz {', '.join(f'{s:.3f}' for s in share)}; pose error it causes "
+                  f"with K_2d: " + ", ".join(f"{c} {e:.2g} (band {b:.2g})" for c, e, b in
+                                             zip(de.channel, de.peak_error, de.band)), "", v, ["fig08_d_lti"],
+                  "Pose errors in m and rad, from the nominal linear loop driven by d_LTI along the paper's motion.",
+                  on_k="K_2d")]
+
+
+@claim
+def disturbance_rejection(ev: Evidence) -> list[Claim]:
+    """Design goal 2: recovery from a pulse and a constant push on the held object."""
+    dist = ev.data["disturbance"].set_index(["row", "disturbance"])
 
     def dres(k):
         return {kind: (dist.loc[(k, kind), "status"], dist.loc[(k, kind), "recovery_s"]) for kind in cmp.DISTURBANCES}
 
     def dtxt(k):
         return ", ".join(f"{kind} {_s(t) if s == 'ok' else s}" for kind, (s, t) in dres(k).items())
-    v = vd.recovers({"": dres("dual_stage"), psi: dres("dual_stage+psi")})
-    out.append(Claim("rejects external disturbances u_dis (design goal 2, Sec. II): 1 N down + 20 N mm on the held "
-                     "object, a 0.1 s pulse and a constant push", "yes", f"recovery {dtxt('dual_stage')}",
-                     "; ".join(f"{cmp.ROWS[k][0]}: {dtxt(k)}" for k in ("dual_stage+psi", "dob_retuned", "mic",
-                                                                        "mic_retuned")), v, ["disturbance"],
-                     "Recovery: time after the wrench ends (pulse) or starts (push) until the pose stays within the "
-                     "5% band of the paper's step.", headline=True, on_k="K_2d"))
-    tr = rule_verdicts(D["weights_tuning_rules"])
+    v = vd.recovers({"": dres("dual_stage"), ev.psi: dres("dual_stage+psi")})
+    return [Claim("rejects external disturbances u_dis (design goal 2, Sec. II): 1 N down + 20 N mm on the held "
+                  "object, a 0.1 s pulse and a constant push", "yes", f"recovery {dtxt('dual_stage')}",
+                  "; ".join(f"{cmp.ROWS[k][0]}: {dtxt(k)}" for k in ("dual_stage+psi", "dob_retuned", "mic",
+                                                                     "mic_retuned")), v, ["disturbance"],
+                  "Recovery: time after the wrench ends (pulse) or starts (push) until the pose stays within the "
+                  "5% band of the paper's step.", headline=True, on_k="K_2d")]
+
+
+@claim
+def tuning_rules(ev: Evidence) -> list[Claim]:
+    """Sec. IV-B's tuning rules: on nominal designs, and in MuJoCo on D-K designs."""
+    tr = rule_verdicts(ev.data["weights_tuning_rules"])
     v = vd.rule_directions(tr.verdict)
-    mj = D["weights_tuning_rules_mujoco"]
+    mj = ev.data["weights_tuning_rules_mujoco"]
     tm = rule_verdicts(mj)
     # the paper's weights are in both sweeps: one design, two rows
     distinct = mj.drop_duplicates([c for c in mj.columns if c.startswith("linear overshoot")] + ["status"])
     lost = int((distinct["status"] != "ok").sum())
-    out.append(Claim("the tuning rules of Sec. IV-B (nominal designs, notebook 02)", "7 rules",
-                     "; ".join(f"{w} {p} ({m.split(' [')[0]}): {x}" for w, p, m, x in
-                               zip(tr.weight, tr.parameter, tr.measured, tr.verdict)),
-                     "in MuJoCo, D-K designs on the paper's case: " +
-                     "; ".join(f"{w} {p} (settling): {x}" for w, p, x in zip(tm.weight, tm.parameter, tm.verdict)) +
-                     f" ({lost} of the {len(distinct)} designs fail (dropped or hit the palm), the paper's weights "
-                     "included)",
-                     v, ["weights_tuning_rules"],
-                     "While the nominal norm sits at its floor (16.3), a parameter that does not move the floor cannot "
-                     "change gamma; it can still change the controller. The D-K designs of this machine do not give "
-                     "K_2d.npz back: the closed-loop rows rest on that one saved D-K outcome."))
-    for title, paper, row in (("Fig. 6", 0.91, ds), ("Fig. 11", 1.6804, ds40)):
-        out.append(ensemble_claim(ensemble_data(D), title, paper, tol, row))
-    return [_with_normalization(c) for c in out]
+    return [Claim("the tuning rules of Sec. IV-B (nominal designs, notebook 02)", "7 rules",
+                  "; ".join(f"{w} {p} ({m.split(' [')[0]}): {x}" for w, p, m, x in
+                            zip(tr.weight, tr.parameter, tr.measured, tr.verdict)),
+                  "in MuJoCo, D-K designs on the paper's case: " +
+                  "; ".join(f"{w} {p} (settling): {x}" for w, p, x in zip(tm.weight, tm.parameter, tm.verdict)) +
+                  f" ({lost} of the {len(distinct)} designs fail (dropped or hit the palm), the paper's weights "
+                  "included)",
+                  v, ["weights_tuning_rules"],
+                  "While the nominal norm sits at its floor (16.3), a parameter that does not move the floor cannot "
+                  "change gamma; it can still change the controller. The D-K designs of this machine do not give "
+                  "K_2d.npz back: the closed-loop rows rest on that one saved D-K outcome.")]
+
+
+@claim
+def over_the_ensemble(ev: Evidence) -> list[Claim]:
+    """Figs. 6 and 11 again, over the planar design ensemble."""
+    return [ensemble_claim(ensemble_data(ev.data), title, paper, ev.tol, ev.case("dual_stage", m))
+            for title, paper, m in (("Fig. 6", 0.91, 0.8), ("Fig. 11", 1.6804, 0.6))]
 
 
 def _ens_margins(ens: pd.DataFrame) -> str:
