@@ -1,4 +1,4 @@
-"""The dual-stage loop with a plain H-infinity K (beyond the paper; issue 17).
+"""The dual-stage loop with a plain H-infinity K (beyond the paper).
 
 The same two stages as :class:`~dexlib.control.DualStage` (K, then feedback linearization (13)
 and QP (19)), but K is the nominal H-infinity controller of P_general with Delta = 0 on the

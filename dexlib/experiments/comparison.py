@@ -107,14 +107,14 @@ GRID_ROWS = ("dual_stage", "dual_stage+psi", "dual_stage_dksyn", "robust_no_fl",
 GRID_MASS = (0.6, 0.8, 1.0, 1.2, 1.4)
 GRID_MOI = (0.5, 1.0, 1.5)
 
-#: External wrench during a hold of the nominal object at the start pose (issue: disturbance
+#: External wrench during a hold of the nominal object at the start pose (disturbance
 #: rejection, design goal 2 of Sec. IV): 1 N down and 20 N mm about z, from t = 0.5 s, for
 #: 0.1 s (pulse) or to the end (push).
 WRENCH = (0.0, -1.0, 0.02)
 DISTURBANCES = {"pulse": (0.5, 0.1), "push": (0.5, 5.5)}
 DISTURBANCE_DURATION = 6.0
 
-#: The 1.62x box (issue: beyond the box): mass +-65%, MoI +-81% (1.62 x 40% and 50%).
+#: The 1.62x box (beyond the design box): mass +-65%, MoI +-81% (1.62 x 40% and 50%).
 BEYOND_MASS = (0.35, 1.0, 1.65)
 BEYOND_MOI = (0.19, 1.0, 1.81)
 
@@ -184,7 +184,7 @@ def printed_weights_scenarios() -> list:
     return [scenario("dual_stage_printed", m, i) for m, i in PRINTED_CASES]
 
 
-#: What causes the slip (issue 15): MuJoCo's soft friction made stiffer and softer than the
+#: What causes the slip: MuJoCo's soft friction made stiffer and softer than the
 #: models' (impratio 20, solref time constant 4 ms; 0 below keeps the model's value), on the
 #: paper's planar case and on Fig. 12's 3D task.  Soft-contact creep shrinks as impratio grows
 #: and grows with the time constant; a slide of the tip at the friction cone would not depend

@@ -95,7 +95,7 @@ RULES = [
 ]
 
 
-#: The rules checked in MuJoCo (issue 15): the two whose nominal verdicts differ, each on
+#: The rules checked in MuJoCo: the two whose nominal verdicts differ, each on
 #: the values of the nominal sweep (the paper's in the middle).
 MUJOCO_SWEEPS = {("W_u", "G_l"): [1e-5, 1e-4, 1e-3], ("W_dis", "G_l"): [20.0, 80.0, 300.0]}
 

@@ -53,7 +53,7 @@ def two_mass_spring(k_unc: float = 0.6) -> ct.StateSpace:
 def parabola_sliver(c: float = 1000.0, t0: float = 0.3, zeta: float = 1e-3, w0: float = 10.0,
                     decoy: bool = True, k_decoy: float = 1.1, w_decoy: float = 3.0):
     """A real-parameter loop whose only instability is a thin sliver inside a face of the box,
-    at a lightly damped resonance (the family of issue 18, item 0): the characteristic
+    at a lightly damped resonance: the characteristic
     polynomial s^2 + a (1 + c (d2 - t0)^2 - d1) s + w0^2, a = 2 zeta w0, is Hurwitz exactly
     when d1 < 1 + c (d2 - t0)^2, so the true margin is 1, at d = (1, t0) and w0 rad/s, and
     past it the unstable set is a parabola of width ~ 2 sqrt((k - 1) / c) in d2.  d2 enters
@@ -150,7 +150,7 @@ def mathworks_robstab_loop(open_loop: bool = False):
 
 
 def window_loop(centre=(0.5, -0.3), semi_axes=(0.1, 0.1), a1: float = 2.0):
-    """A system unstable only inside an ellipsoid strictly inside the box (issue 18, item 3):
+    """A system unstable only inside an ellipsoid strictly inside the box:
     the characteristic polynomial s^3 + a_2 s^2 + a_1 s + a_0 with a_2 = 1 and
     a_0 = a_1 - c (sum_i ((p_i - centre_i) / semi_i)^2 - 1), so that its Hurwitz determinant
     a_2 a_1 - a_0 is negative exactly inside the ellipsoid; the parameters p_i are ureals

@@ -1,7 +1,7 @@
 """Controller order reduction by balanced truncation, the unstable part kept whole.
 
 Written here (square-root method on SciPy's Lyapunov solvers) rather than through
-python-control's ``balred``, which had a memory-corruption bug on some inputs (issue 1177);
+python-control's ``balred``, which had a memory-corruption bug on some inputs (python-control issue 1177);
 every reduction is checked against the full system's frequency response by the caller.
 """
 from __future__ import annotations

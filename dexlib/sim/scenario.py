@@ -137,9 +137,8 @@ class Scenario:
 
     def digest(self) -> str:
         """8 hex digits of a hash of the fields' canonical values (floats exactly, by hex): every
-        field of the first saved runs, and a later field (:data:`LATER_FIELDS`) only where it
-        differs from its default, so that an id saved before that field existed still names
-        the same run."""
+        field, except that a field of :data:`HASHED_IF_SET` counts only where it differs from
+        its default, so that adding such a field keeps every stored run's id."""
 
         def canon(v):
             if isinstance(v, float):
@@ -148,7 +147,7 @@ class Scenario:
                 return [canon(x) for x in v]
             return v
         d = {k: canon(v) for k, v in sorted(self.__dict__.items())
-             if k not in LATER_FIELDS or _differs(self, k)}
+             if k not in HASHED_IF_SET or _differs(self, k)}
         text = json.dumps(d, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:8]
 
@@ -181,8 +180,9 @@ ID_TAGS = {
     "impratio": lambda sc: f"impratio{sc.impratio:g}",
     "contact_timeconst": lambda sc: f"tc{1e3 * sc.contact_timeconst:g}ms",
 }
-#: fields added after the first saved runs: hashed only where they differ from the default
-LATER_FIELDS = ("friction", "delay", "impratio", "contact_timeconst")
+#: Fields hashed only where they differ from their default (:meth:`Scenario.digest`): at its
+#: default such a field leaves the run id as it is without the field.
+HASHED_IF_SET = ("friction", "delay", "impratio", "contact_timeconst")
 
 
 def controller_names() -> tuple:
