@@ -77,6 +77,8 @@ class DKResult:
     >>> r = dksyn(distillation_column(), 2, 2, [[1, 0], [1, 0]], max_iter=0, progress=False, verbose=False)
     >>> r.best_iteration, r.K.nstates, round(r.mu_peak, 2), list(r.history.columns)[:3]
     (1, 6, 1.18, ['iteration', 'gamma', 'mu_upper'])
+    >>> r      # doctest: +ELLIPSIS
+    DKResult(mu_peak=1.18..., best_iteration=1 of 1, K order 6, ... frequencies, 0 D-scale fits)
     """
 
     K: ct.StateSpace               #: the controller with the smallest peak mu
@@ -87,6 +89,12 @@ class DKResult:
     dscales: np.ndarray            #: the D-scales of the best K's mu analysis (per frequency, per block)
     fits: list = field(default_factory=list)   #: the fitted D(s) used to design the best K
     best_iteration: int = 1        #: which K-step (1-based, as in ``history``) gave K
+
+    def __repr__(self) -> str:
+        # the arrays and the controller's matrices would print kilobytes
+        return (f"DKResult(mu_peak={self.mu_peak:.4g}, best_iteration={self.best_iteration} of "
+                f"{len(self.history)}, K order {self.K.nstates}, {len(self.omega)} frequencies, "
+                f"{len(self.fits)} D-scale fits)")
 
 
 def _fit_weight(r):
