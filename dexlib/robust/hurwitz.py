@@ -243,13 +243,42 @@ class HurwitzMargin:
 
 
 def margin_lower(M, blocks, k_lo: float, k_hi: float, tol: float = 0.01, max_boxes: int = 4000,
-                 guard=None) -> HurwitzMargin:
+                 guard=None, max_fits: int = 64) -> HurwitzMargin:
     """The largest k in [k_lo, k_hi] (to a factor 1 + tol) with the box k [-1, 1]^n proven
     stable by the guardians; k_lo itself is returned when nothing above it is proven.
 
     A box that fails at a corner where a guardian has the wrong sign gives a candidate
     destabilizing point; one that eigenvalues confirm unstable (or ill-posed) is kept as
-    ``witness``, and the search continues below its norm, which bounds the margin above."""
+    ``witness``, and the search continues below its norm, which bounds the margin above.
+    A box that the fit on the whole box leaves undecided (its share of the sub-box budget,
+    a quarter, spent with no sign change met) is tried again with fits of its own pieces
+    (:func:`certify_local`), and once that has worked the levels that follow go to the
+    pieces directly.
+
+    Parameters
+    ----------
+    M : control.StateSpace
+        The system that Delta sees.
+    blocks : list of dexlib.robust.blocks.Block
+        Real blocks only.
+    k_lo, k_hi : float
+        The range of k searched (bisection in log k).
+    tol : float
+        The search stops when the proven and the refused k are within a factor 1 + tol.
+    max_boxes : int
+        Sub-boxes of the whole box's fit, all levels together.
+    guard : dexlib.robust.budget.Deadline, optional
+        Hang guard.
+    max_fits : int
+        Pieces fitted per level by :func:`certify_local` (0: never; their sub-boxes count
+        apart from ``max_boxes``).
+
+    Returns
+    -------
+    HurwitzMargin
+        The proven ``lower``, every sub-box examined, the fit's residual and the best
+        witness.
+    """
     nb = len(blocks)
     f = fit(M, blocks, -np.full(nb, k_hi), np.full(nb, k_hi))
     if f.residual > 1e-7:
@@ -259,12 +288,30 @@ def margin_lower(M, blocks, k_lo: float, k_hi: float, tol: float = 0.01, max_box
     if np.any(signs == 0):
         return HurwitzMargin(k_lo, 0, f.residual)
     lo, hi, used, best = k_lo, k_hi, 0, HurwitzMargin(k_lo, 0, f.residual)
+    local_first, local_boxes = False, 0
     while (lo <= 0 or hi / lo > 1 + tol) and used < max_boxes:
         if guard is not None:
             guard.check()
         k = np.sqrt(lo * hi) if lo > 0 else hi / 2
-        v = certify_box(f, -np.full(nb, k), np.full(nb, k), signs, max_boxes=max_boxes - used)
-        used += v.boxes
+        box = (-np.full(nb, k), np.full(nb, k))
+        if local_first:
+            v = certify_local(M, blocks, *box, signs, max_fits=max_fits, guard=guard)
+            local_boxes += v.boxes
+        else:
+            # a quarter of the budget at most per level when the pieces can take over: a level
+            # that the whole box's fit cannot decide in that many would otherwise spend it all
+            cap = max_boxes - used if max_fits <= 0 else min(max_boxes - used, max(max_boxes // 4, 1))
+            v = certify_box(f, *box, signs, max_boxes=cap)
+            used += v.boxes
+            if not v.proved and v.corner is None and max_fits > 0:
+                # the budget ran out without a sign change in sight: where a guardian is small
+                # beside its value elsewhere in the box (a factor m^j near m = 0, say), the
+                # whole box's fit is too coarse there to decide, and fits of its pieces decide
+                # it; once they have, the larger boxes that follow go to them directly (their
+                # sub-boxes count apart, so the global fit's budget is what it always was)
+                v = certify_local(M, blocks, *box, signs, max_fits=max_fits, guard=guard)
+                local_boxes += v.boxes
+                local_first = v.proved
         if v.proved:
             lo = k
             continue
@@ -274,4 +321,70 @@ def margin_lower(M, blocks, k_lo: float, k_hi: float, tol: float = 0.01, max_box
             if found.witness_norm < best.witness_norm:
                 best = found
             hi = max(min(hi, found.witness_norm), lo)
-    return HurwitzMargin(lo, used, f.residual, best.witness)
+    return HurwitzMargin(lo, used + local_boxes, f.residual, best.witness)
+
+
+def certify_local(M, blocks, lo, hi, signs, max_fits: int = 64, max_boxes: int = 200,
+                  guard=None) -> BoxVerdict:
+    """Prove the guardians keep the signs ``signs`` on the box lo..hi by fits of its pieces.
+
+    Each piece gets its own fit (:func:`fit`: its own Chebyshev grid, residual check and
+    scale) and :func:`certify_box` with at most ``max_boxes`` sub-boxes; a piece left
+    undecided is halved along its widest side.  The tolerance of a fit is relative to the
+    guardian's largest value on the fit's own box, so where a guardian is small beside its
+    value elsewhere (a repeated factor m^j of the leading coefficient near m = 0), a piece
+    there is decided on its own scale, which the fit on the whole box cannot do.  The rules
+    of acceptance are those of :func:`certify_box`; only the boxes they are applied to change.
+
+    Parameters
+    ----------
+    M : control.StateSpace
+        The system that Delta sees.
+    blocks : list of dexlib.robust.blocks.Block
+        Real blocks only.
+    lo, hi : array-like
+        The box, one bound per block.
+    signs : array-like
+        The guardians' signs at a stable point of the box.
+    max_fits : int
+        Pieces fitted, at most.
+    max_boxes : int
+        Sub-boxes of each piece's :func:`certify_box`.
+    guard : dexlib.robust.budget.Deadline, optional
+        Hang guard.
+
+    Returns
+    -------
+    BoxVerdict
+        ``proved`` when every piece is; else ``corner`` (a point where a guardian has the wrong
+        sign, for the caller to confirm by eigenvalues) or neither (the count ran out).
+        ``boxes`` counts the sub-boxes of all pieces.
+    """
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    heap = [(-float(np.max(hi - lo)), 0, lo, hi)]
+    fits = used = 0
+    while heap:
+        if guard is not None:
+            guard.check()
+        if fits >= max_fits:
+            return BoxVerdict(False, used)
+        _, _, a, b = heapq.heappop(heap)
+        fits += 1
+        f = fit(M, blocks, a, b)
+        if f.residual <= 1e-7:
+            v = certify_box(f, a, b, signs, max_boxes=max_boxes)
+            used += v.boxes
+            if v.proved:
+                continue
+            if v.corner is not None:
+                return BoxVerdict(False, used, v.corner)
+        ax = int(np.argmax(b - a))
+        mid = 0.5 * (a[ax] + b[ax])
+        for side in (0, 1):
+            a2, b2 = a.copy(), b.copy()
+            if side == 0:
+                b2[ax] = mid
+            else:
+                a2[ax] = mid
+            heapq.heappush(heap, (-float(np.max(b2 - a2)), fits * 2 + side, a2, b2))
+    return BoxVerdict(True, used)

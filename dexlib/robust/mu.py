@@ -25,6 +25,7 @@ import control as ct
 import numpy as np
 import scipy.linalg as sla
 import scipy.optimize as so
+from tqdm.auto import tqdm
 
 from . import blocks as bl
 from .budget import as_deadline
@@ -175,6 +176,293 @@ def _upper_fast(M, sc: _Scaling, x0=None, maxiter: int = 200, guard=None):
         if res.fun <= val:
             x, val = res.x, res.fun
     return float(np.sqrt(max(val, 0.0))), x
+
+
+class _FullScaling:
+    """Full Hermitian D_i (and G_i on real blocks) on repeated scalar blocks, for the fast
+    upper bound: with D_i = d_i I on delta I_r the D-G bound can sit far above real mu (a
+    parameter that occurs r times is a repeated block whose best scalings are full).
+
+    The parameter vector holds, block by block, the Cholesky factor L_i of D_i = L_i L_i^H
+    (the logs of its diagonal, then the real and imaginary parts of its strict lower
+    triangle; one log d_i for a full block, D_i = d_i I) and, on real blocks, the Hermitian
+    G_i (its diagonal, then the real and imaginary parts of its strict lower triangle).  The
+    first log of the last block is fixed at 0: the bound does not change when D and G are
+    scaled together.
+
+    Parameters
+    ----------
+    blocks : list of dexlib.robust.blocks.Block
+        The structure.
+    """
+
+    def __init__(self, blocks):
+        self.blocks = blocks
+        self.nb = len(blocks)
+        self.rr = bl.ranges(blocks)
+        self.nr, self.nc = bl.dims(blocks)
+        self.layout = []          # per block: (D slice, G slice or None, fixed first log)
+        k = 0
+        bounds = []
+        for i, b in enumerate(blocks):
+            r = b.rows
+            fixed = i == self.nb - 1
+            nlog = (r if b.scalar else 1) - (1 if fixed else 0)
+            noff = r * (r - 1) if b.scalar else 0
+            bounds += [(-15.0, 15.0)] * nlog + [(None, None)] * noff
+            dsl = slice(k, k + nlog + noff)
+            k += nlog + noff
+            gsl = None
+            if b.kind == "real":
+                gsl = slice(k, k + r * r)
+                bounds += [(None, None)] * (r * r)
+                k += r * r
+            self.layout.append((dsl, gsl, fixed, np.tril_indices(r, -1)))
+        self.nx = k
+        self.bounds = bounds
+
+    def _parts(self, x):
+        """Per block: (L_i, G_i or None) of the parameter vector x; L_i is the 1 x 1
+        sqrt(d_i) for a full block."""
+        out = []
+        for b, (dsl, gsl, fixed, il) in zip(self.blocks, self.layout):
+            p = x[dsl]
+            r = b.rows
+            m = len(il[0])
+            nlog = (r if b.scalar else 1) - (1 if fixed else 0)
+            logs = np.concatenate([[0.0], p[:nlog]]) if fixed else p[:nlog]
+            if b.scalar:
+                L = np.diag(np.exp(logs)).astype(complex)
+                L[il] = p[nlog: nlog + m] + 1j * p[nlog + m:]
+            else:
+                L = np.exp(0.5 * logs[0]) * np.ones((1, 1), complex)
+            G = None
+            if gsl is not None:
+                q = x[gsl]
+                G = np.diag(q[:r]).astype(complex)
+                low = q[r: r + m] + 1j * q[r + m:]
+                G[il] = low
+                G[il[1], il[0]] = low.conj()
+            out.append((L, G))
+        return out
+
+    def _factors(self, parts):
+        """L_w (nr x nr) and L_z (nc x nc), block diagonal, with D_w = L_w L_w^H, D_z = L_z L_z^H,
+        and G (nr x nc)."""
+        Lw = np.zeros((self.nr, self.nr), complex)
+        Lz = np.zeros((self.nc, self.nc), complex)
+        G = np.zeros((self.nr, self.nc), complex)
+        for b, (r, c), (L, Gi) in zip(self.blocks, self.rr, parts):
+            if b.scalar:
+                Lw[r, r] = L
+                Lz[c, c] = L
+            else:
+                Lw[r, r] = L[0, 0] * np.eye(b.rows)
+                Lz[c, c] = L[0, 0] * np.eye(b.cols)
+            if Gi is not None:
+                G[r, c] = Gi
+        return Lw, Lz, G
+
+    def matrices(self, x):
+        """The scalings of the parameter vector x.
+
+        Returns
+        -------
+        (ndarray, ndarray, ndarray)
+            D_z (nc x nc), D_w (nr x nr) and G (nr x nc).
+        """
+        Lw, Lz, G = self._factors(self._parts(x))
+        return Lz @ Lz.conj().T, Lw @ Lw.conj().T, G
+
+    def from_scalar(self, xs, sc: "_Scaling"):
+        """The scalar scalings of :class:`_Scaling` (d_i I, g_i I; the last d is 1) in this
+        layout: the same D and G, so the same bound.
+
+        Parameters
+        ----------
+        xs : ndarray
+            A parameter vector of ``sc``.
+        sc : _Scaling
+            The scalar scalings of the same structure.
+
+        Returns
+        -------
+        ndarray
+            The parameter vector here.
+        """
+        d, g = sc.unpack(xs)
+        x = np.zeros(self.nx)
+        gi = iter(g)
+        for i, (b, (dsl, gsl, fixed, _)) in enumerate(zip(self.blocks, self.layout)):
+            nlog = (b.rows if b.scalar else 1) - (1 if fixed else 0)
+            x[dsl.start: dsl.start + nlog] = (0.5 if b.scalar else 1.0) * np.log(d[i])
+            if gsl is not None:
+                x[gsl.start: gsl.start + b.rows] = next(gi)
+        return x
+
+    def checked(self, x, M, max_cond: float = 1e10) -> float:
+        """beta^2 of the scalings x at M, evaluated as the scalar scalings' bounds are
+        (:func:`scaled_lmax`), or inf where D_w is too ill-conditioned for that to be trusted.
+
+        Parameters
+        ----------
+        x : ndarray
+            The scalings.
+        M : ndarray
+            One frequency response.
+        max_cond : float
+            Largest condition number of D_w accepted.
+
+        Returns
+        -------
+        float
+            The square of the upper bound these scalings prove (inf: none).
+        """
+        Dz, Dw, G = self.matrices(x)
+        ev = np.linalg.eigvalsh(0.5 * (Dw + Dw.conj().T))
+        if not np.all(np.isfinite(ev)) or ev.min() <= ev.max() / max_cond:
+            return np.inf
+        try:
+            return scaled_lmax(popov_matrix(M, Dz, Dw, G, 0.0), Dw)
+        except (np.linalg.LinAlgError, ValueError):
+            return np.inf
+
+    def value_grad(self, x, M, t: float = 0.0):
+        """(lambda_max, gradient): beta^2 of the scalings x at M and its derivative; with
+        ``t`` > 0 the smooth upper approximation t log sum exp(lambda_i / t) instead (at most
+        t log n above lambda_max), whose gradient is the softmax-weighted sum of the
+        eigenvalues' gradients.
+
+        Parameters
+        ----------
+        x : ndarray
+            The scalings.
+        M : ndarray
+            One frequency response.
+        t : float
+            Smoothing (0: lambda_max itself).
+
+        Returns
+        -------
+        (float, ndarray)
+            The value and its gradient with respect to x.
+        """
+        parts = self._parts(x)
+        Lw, Lz, G = self._factors(parts)
+        # D_w = L_w L_w^H is known in factored form: L_w^-1 X L_w^-H, no Cholesky of D_w
+        # (which fails where rounding leaves it indefinite)
+        Li = np.linalg.inv(Lw)
+        N = Lz.conj().T @ M @ Li.conj().T
+        K = Li @ G @ M @ Li.conj().T
+        Hs = N.conj().T @ N + 1j * (K - K.conj().T)
+        lam, U = np.linalg.eigh(0.5 * (Hs + Hs.conj().T))
+        lmax = float(lam[-1])
+        if t > 0:
+            e = np.exp((lam - lmax) / t)
+            wts = e / e.sum()
+            val = lmax + t * float(np.log(e.sum()))
+        else:
+            wts = np.zeros(len(lam))
+            wts[-1] = 1.0
+            val = lmax
+        keep = wts > 1e-14
+        wts, lam, V = wts[keep], lam[keep], Li.conj().T @ U[:, keep]
+        MV = M @ V
+        grad = np.zeros(self.nx)
+        for b, (r, c), (dsl, gsl, fixed, il), (L, Gi) in zip(self.blocks, self.rr, self.layout, parts):
+            VR, MC = V[r], MV[c]
+            n = b.rows
+            nlog = (n if b.scalar else 1) - (1 if fixed else 0)
+            if b.scalar:
+                # d lambda = Re tr(Gamma dD), dD = dL L^H + L dL^H, Gamma = (Mv)(Mv)^H - lambda v v^H
+                Gam = (MC * wts) @ MC.conj().T - (VR * (wts * lam)) @ VR.conj().T
+                Y = Gam @ L
+                gd = 2.0 * np.real(np.diag(Y)) * np.real(np.diag(L))
+                grad[dsl] = np.concatenate([gd[1:] if fixed else gd, 2.0 * np.real(Y[il]), 2.0 * np.imag(Y[il])])
+            elif nlog:
+                grad[dsl] = np.real(L[0, 0]) ** 2 * float(np.sum(wts * (np.sum(np.abs(MC) ** 2, axis=0)
+                                                                        - lam * np.sum(np.abs(VR) ** 2, axis=0))))
+            if gsl is not None:
+                # d lambda = -2 Im tr(dG P), P = (Mv) v^H
+                P = (MC * wts) @ VR.conj().T
+                Pt = P[il[1], il[0]]
+                grad[gsl] = np.concatenate([-2.0 * np.imag(np.diag(P)), -2.0 * np.imag(Pt + P[il]),
+                                            -2.0 * np.real(Pt - P[il])])
+        return val, grad
+
+
+def _repeated(blocks) -> bool:
+    """Whether a scalar block is repeated (there full scalings beat d_i I, g_i I).
+
+    Parameters
+    ----------
+    blocks : list of dexlib.robust.blocks.Block
+
+    Returns
+    -------
+    bool
+    """
+    return any(b.scalar and b.rows > 1 for b in blocks)
+
+
+def _upper_full(M, fsc: _FullScaling, starts, maxiter: int = 25, stages: int = 2, t0: float = 0.03,
+                guard=None):
+    """The D-G bound with full D_i, G_i on repeated scalar blocks: (bound, x).
+
+    lambda_max is not smooth where eigenvalues meet, and the optimum of a mu bound is usually
+    such a point, where L-BFGS stalls; so the smooth t log sum exp(lambda_i / t) is minimized
+    instead, with t shrinking by 10 over ``stages`` stages (from ``t0`` times the start's
+    |lambda_max|), each warm-started from the last and at most ``maxiter`` iterations.  The
+    bound returned is what the final scalings give (:meth:`_FullScaling.checked`), and never
+    more than the best start's.
+
+    Parameters
+    ----------
+    M : ndarray
+        One frequency response.
+    fsc : _FullScaling
+        The structure's full scalings.
+    starts : list of ndarray
+        Starting scalings; the optimization starts from the one with the smallest bound.
+    maxiter : int
+        L-BFGS-B iterations per stage.
+    stages : int
+        Smoothing stages.
+    t0 : float
+        First smoothing, relative to the start's |lambda_max|.
+    guard : dexlib.robust.budget.Deadline, optional
+        Hang guard.
+
+    Returns
+    -------
+    (float, ndarray)
+        The upper bound (inf when no start could be checked) and its scalings.
+
+    Raises
+    ------
+    dexlib.robust.budget.ComputationTimeout
+        When ``guard`` runs out.
+    """
+    vals = [fsc.checked(xs, M) for xs in starts]
+    i0 = int(np.argmin(vals))
+    best_x, best_v = starts[i0], vals[i0]
+    if not np.isfinite(best_v):
+        return np.inf, best_x
+    x = best_x
+    t = t0 * max(abs(best_v), 1e-12)
+    for _ in range(stages):
+        def f(z, t=t):
+            if guard is not None:
+                guard.check()
+            return fsc.value_grad(z, M, t)
+        res = so.minimize(f, x, jac=True, method="L-BFGS-B", bounds=fsc.bounds,
+                          options=dict(maxiter=maxiter, gtol=1e-12, ftol=1e-10))
+        v = fsc.checked(res.x, M)     # what the scaling really gives
+        if v < best_v:
+            best_x, best_v = res.x, v
+        x = best_x                    # never on from scalings that could not be checked
+        t *= 0.1
+    return float(np.sqrt(max(best_v, 0.0))), best_x
 
 
 def upper_lmi(M, blocks, beta_hi: float | None = None, rtol: float = 1e-3, max_iter: int = 40,
@@ -463,6 +751,61 @@ def _lower_local(M, pert: _Perturbation, x0, maxiter: int = 100):
     return (1.0 / nrm_x, x) if ok else (0.0, x)
 
 
+def _single_block(M, pert: _Perturbation):
+    """The smallest destabilizing Delta with one block alone nonzero, for every block: exact
+    and cheap (an eigenvalue or singular value of M's diagonal block), and a function of M
+    alone, so that it gives every frequency the same floor whatever the grid around it.
+
+    A real scalar block delta I_r singularizes I - M Delta at delta = 1 / lambda for a real
+    eigenvalue lambda of its diagonal block M_ii (none when M_ii has no real eigenvalue, as at
+    most frequencies where M is complex); a complex scalar at 1 / lambda for any eigenvalue;
+    a full block at norm 1 / sigma_max(M_ii) (Delta = v u^H / sigma).  Each candidate is
+    kept only when det(I - M Delta) vanishes to the tolerance of :func:`_lower_local`.
+
+    Parameters
+    ----------
+    M : ndarray
+        One frequency response (or constant matrix).
+    pert : _Perturbation
+        The block structure's parameterization.
+
+    Returns
+    -------
+    (float, ndarray or None)
+        The lower bound 1 / ||Delta|| (0 without a candidate) and its parameter vector.
+    """
+    blocks = pert.blocks
+    I = np.eye(M.shape[0])
+    tol = 1e-8 * max(1.0, np.abs(M).max())
+    best, xb = 0.0, None
+    for b, (r, c), sl in zip(blocks, bl.ranges(blocks), pert.sl):
+        Mi = M[c, r]
+        cands = []
+        if b.scalar:
+            for lam in np.linalg.eigvals(Mi):
+                if abs(lam) <= 1e-300:
+                    continue
+                if b.kind == "real":
+                    if abs(lam.imag) <= 1e-12 * abs(lam):
+                        cands.append((abs(lam.real), [1.0 / lam.real]))
+                else:
+                    d = 1.0 / lam
+                    cands.append((abs(lam), [d.real, d.imag]))
+        else:
+            U, S, Vh = np.linalg.svd(Mi)
+            if S[0] > 1e-300:
+                a, u = Vh[0].conj() / S[0], U[:, 0]
+                cands.append((S[0], list(a.real) + list(a.imag) + list(u.real) + list(u.imag)))
+        for mu, p in cands:
+            if mu <= best:
+                continue
+            x = np.zeros(pert.n)
+            x[sl] = p
+            if abs(_det_adj(I - M @ bl.assemble(blocks, pert.values(x)))[0]) < tol:
+                best, xb = float(mu), x
+    return best, xb
+
+
 def _lower(M, pert, rng, x_warm=None, mu_up=None, starts: int = 2):
     best, xb = 0.0, None
     # Along the frequency axis (starts <= 1) a short search suffices: where a real solution
@@ -525,8 +868,25 @@ class MuResult:
 
 
 def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed: int = 0,
-          peak_search: bool = True, timeout=None, pointwise: bool = False) -> MuResult:
+          peak_search: bool = True, timeout=None, pointwise: bool = False,
+          progress: bool = False) -> MuResult:
     """Bounds of the structured singular value of M with respect to the structure ``blk``.
+
+    At each frequency the upper bound is the D-G scaling bound: scalar D_i, G_i by L-BFGS-B
+    and, where a scalar block is repeated (a parameter that occurs several times), full
+    Hermitian D_i, G_i as well (the scalar ones alone can leave the real-mu bound near the
+    complex one), then the LMI at the largest bounds (``refine``).  The lower bound at each
+    frequency is an actual Delta that makes I - M Delta singular; every frequency gets at
+    least the smallest one-block destabilizer (exact, and independent of the grid around
+    it), and the searches from neighbouring frequencies can only raise it.
+
+    For real parameters, use :func:`~dexlib.robust.robstab` for the robust stability margin,
+    not the peak of this grid: real mu is discontinuous in frequency (it jumps where M(jw)
+    turns real, or sits in a peak narrower than any grid step), so the bounds here hold at the
+    grid's points only.  ``robstab`` proves its lower bound over the whole frequency axis
+    and gives an actual destabilizing Delta as its upper bound; this function is for mu as a
+    function of frequency (where robustness is worst, D-scales for D-K iteration, complex
+    and mixed structures of robust performance).
 
     Parameters
     ----------
@@ -553,6 +913,15 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
     pointwise : bool
         Accept an unstable system: the bounds are then of M(jw) at each frequency, which
         says nothing about robust stability (the loop is unstable at Delta = 0).
+    progress : bool
+        Show a tqdm bar over the grid's passes (upper bounds, then lower bounds).  It changes
+        nothing in the result.
+
+    Returns
+    -------
+    MuResult
+        The bounds on the grid, their peaks and the destabilizing Delta of the peak lower
+        bound.
 
     Raises
     ------
@@ -589,6 +958,9 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
     elif not np.all(np.isfinite(np.asarray(M, complex))):
         raise ValueError("mussv: M must be finite")
     sc = _Scaling(blocks)
+    # a repeated scalar block needs full scalings: d_i I, g_i I alone can leave the bound near
+    # the complex one at frequencies the LMI refinement below never visits
+    fsc = _FullScaling(blocks) if _repeated(blocks) else None
     pert = _Perturbation(blocks)
     rng = np.random.default_rng(seed)
     if not isinstance(M, ct.StateSpace):
@@ -598,11 +970,16 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
                              f"(for one frequency response of shape (n, p, m), call mussv on each M[k])")
         bl.check_shape(M, blocks)
         up, x = _upper_fast(M, sc)
+        if fsc is not None:
+            up = min(up, _upper_full(M, fsc, [fsc.from_scalar(x, sc)], guard=guard)[0])
         if refine:
             up = min(up, upper_lmi(M, blocks, beta_hi=up * (1 + 1e-9) + 1e-14, guard=guard))
         lo, xl = (0.0, None)
         if lower:
             lo, xl = _lower(M, pert, rng, mu_up=up, starts=24)
+            l1, x1 = _single_block(M, pert)
+            if l1 > lo:
+                lo, xl = l1, x1
         up = max(up, lo)  # see the note in the system branch
         delta = bl.assemble(blocks, pert.values(xl)) if lo > 0 else None
         return MuResult(None, np.array([up]), np.array([lo]), float(up), float(lo), None, delta, None,
@@ -617,22 +994,40 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
     lo = np.zeros(len(omega))
     ds = np.zeros((len(omega), sc.nb))
     xs = [None] * len(omega)
-    x = None
-    for k in range(len(omega)):
-        up[k], x = _upper_fast(H[k], sc, x, guard=guard)
-        ds[k] = sc.unpack(x)[0]
-    if lower == "peak":  # only where it matters: near the largest upper bounds
-        for k in np.argsort(up)[::-1][:3]:
-            guard.check()
-            lo[k], xs[k] = _lower(H[k], pert, rng, None, up[k], starts=4)
-    elif lower:
-        xw = None
+    # the grid's two passes (upper bounds, then lower bounds) are what can take long
+    with tqdm(total=len(omega) * (2 if lower is True else 1), desc="mussv", unit="w",
+              disable=not progress) as bar:
+        x = xf = None
         for k in range(len(omega)):
-            guard.check()
-            lo[k], xk = _lower(H[k], pert, rng, xw, up[k], starts=1)
-            if lo[k] > 0:
-                xw = xk
-                xs[k] = xk
+            up[k], x = _upper_fast(H[k], sc, x, guard=guard)
+            ds[k] = sc.unpack(x)[0]
+            if fsc is not None:
+                # from the scalar scalings just found and from the previous frequency's full ones
+                starts = [fsc.from_scalar(x, sc)] + ([xf] if xf is not None else [])
+                bf, xf = _upper_full(H[k], fsc, starts, guard=guard)
+                up[k] = min(up[k], bf)
+            bar.update(1)
+        if lower == "peak":  # only where it matters: near the largest upper bounds
+            for k in np.argsort(up)[::-1][:3]:
+                guard.check()
+                lo[k], xs[k] = _lower(H[k], pert, rng, None, up[k], starts=4)
+        elif lower:
+            xw = None
+            for k in range(len(omega)):
+                guard.check()
+                lo[k], xk = _lower(H[k], pert, rng, xw, up[k], starts=1)
+                if lo[k] > 0:
+                    xw = xk
+                    xs[k] = xk
+                bar.update(1)
+        if lower:
+            # every frequency's floor, whatever the grid: the searches above start from the
+            # neighbour's solution or from random points, and one of them alone can miss a
+            # one-parameter destabilizer that another grid's search finds
+            for k in range(len(omega)):
+                l1, x1 = _single_block(H[k], pert)
+                if l1 > lo[k]:
+                    lo[k], xs[k] = l1, x1
     kp = int(np.argmax(up))
     peak_w = omega[kp]
     if lower is True and peak_search:

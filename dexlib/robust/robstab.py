@@ -16,6 +16,7 @@ from itertools import product
 import control as ct
 import numpy as np
 import scipy.optimize as so
+from tqdm.auto import tqdm
 
 from . import blocks as bl
 from . import hurwitz
@@ -63,7 +64,7 @@ class RobstabResult:
 def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: int = 0,
             tol: float = 0.01, slack: float = 0.008, certify: bool = True,
             max_boxes: int = 200, max_intervals: int = 20000, timeout: float | None = None,
-            **kw) -> RobstabResult:
+            progress: bool = False, **kw) -> RobstabResult:
     """Robust stability margin of the loop w = Delta z around the stable system M (z = M w).
 
     What is proven, and what is found:
@@ -86,6 +87,19 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
       vertex, ``directions`` random ones, a local refinement) and at the centres of the
       branch and bound's boxes.  A search can miss a window of instability; that only leaves
       ``upper`` too large, and the gap then shows it.
+
+    When to use ``robstab`` rather than :func:`~dexlib.robust.mussv`, for real parameters:
+    ``mussv`` bounds mu at the points of a frequency grid, and real mu is discontinuous in
+    frequency (it jumps where M(jw) turns real, at w = 0 for a real root through the origin,
+    or sits in a resonance narrower than any grid step), so the grid's peak upper bound holds
+    at its points only and its lower bound can miss the worst case; neither answers whether
+    the loop is robustly stable.  ``robstab`` answers that: ``lower`` is proven over the
+    whole frequency axis (or, with the guardians, with no frequency at all) and ``upper`` is
+    an actual destabilizing Delta, so the margin of real parameters is ``robstab``'s.  Use
+    ``mussv`` for mu as a function of frequency: where robustness is worst, the D-scales of
+    a D-K iteration, complex and mixed structures of robust performance.  For a handful of
+    parameters and states ``robstab`` is also the faster of the two (the guardians need no
+    grid).
 
     Parameters
     ----------
@@ -113,6 +127,18 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
         Relative room the frequency cover leaves between its level and the bounds it meets.
     certify : bool
         False: only the upper bound (``lower`` 0, ``certified`` False), for a quick look.
+    progress : bool
+        Show a tqdm bar: the phase that runs (guardians, mu on the grid with its own bar,
+        destabilizing search, frequency cover, branch and bound), the boxes examined and the
+        bracket so far.  It changes nothing in the result.
+    **kw
+        Passed on to :func:`~dexlib.robust.mussv` for the grid analysis.
+
+    Returns
+    -------
+    RobstabResult
+        The bracket ``lower <= k <= upper``, the destabilizing ``delta`` and how much work
+        was done.
 
     Raises
     ------
@@ -144,8 +170,44 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
         raise ValueError("M is unstable: the nominal loop must be stable before its margin means anything")
     blocks = bl.parse_blk(blk)
     real = all(b.kind == "real" for b in blocks)
+    with tqdm(total=None, desc="robstab", unit="box", disable=not progress) as bar:
+        return _robstab(M, blk, blocks, real, omega, directions, seed, tol, slack, certify,
+                        max_boxes, max_intervals, guard, t0, bar, progress, kw)
+
+
+def _robstab(M, blk, blocks, real, omega, directions, seed, tol, slack, certify, max_boxes,
+             max_intervals, guard, t0, bar, progress, kw) -> RobstabResult:
+    """The work of :func:`robstab` once its input is checked; ``bar`` (a tqdm bar, disabled
+    without ``progress``) says which phase runs and counts the boxes.
+
+    Parameters
+    ----------
+    M, blk, omega, directions, seed, tol, slack, certify, max_boxes, max_intervals, progress
+        As in :func:`robstab` (M a stable StateSpace).
+    blocks : list of dexlib.robust.blocks.Block
+        ``blk`` parsed.
+    real : bool
+        Whether every block is real.
+    guard : dexlib.robust.budget.Deadline
+        The call's hang guard.
+    t0 : float
+        When the call started (``time.perf_counter``).
+    bar : tqdm.tqdm
+        The progress bar.
+    kw : dict
+        Passed on to :func:`~dexlib.robust.mussv`.
+
+    Returns
+    -------
+    RobstabResult
+    """
+    def phase(name, lower=None, upper=None):
+        bar.set_description(f"robstab: {name}")
+        if lower is not None:
+            bar.set_postfix_str(f"{lower:.4g} <= k <= {upper:.4g}")
     g = None
     if real and certify and hurwitz.applicable(M, blocks):
+        phase("guardians")
         # few parameters and states: the guardians of the characteristic polynomial certify
         # without a frequency axis (a jump of real mu in frequency does not weaken them), and
         # their failed boxes point at destabilizing Deltas, so no grid is needed first
@@ -153,6 +215,8 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
         found = np.isfinite(k)
         g = _guardian_bounds(M, blocks, k if found else 100.0, tol, max_boxes, guard,
                              bl.assemble(blocks, k * theta).real if found else None, w_c)
+        bar.update(g.boxes)
+        phase("guardians", g.lower, g.upper)
         # a bracket the guardians could not close within their box budget is returned as it
         # is: the frequency cover is slower on such systems and, where real mu jumps in
         # frequency, weaker, so it is tried only where the guardians proved nothing
@@ -162,10 +226,12 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
     # for real structures the direct search below finds the destabilizing Delta; the grid's
     # lower bounds are then needed only near its peaks
     kw.setdefault("lower", "peak" if real else True)
-    res = mussv(M, blk, omega, timeout=guard, **kw)
+    phase("mu on the grid")
+    res = mussv(M, blk, omega, timeout=guard, progress=progress, **kw)
     peak_lo = res.peak_lower
     delta, w_crit = res.delta, res.delta_omega
     if real:
+        phase("destabilizing search")
         k_max = 1.0 / peak_lo if peak_lo > 0 else 100.0
         k, theta, w_c = _parametric_margin(M, blocks, k_max, directions, seed, guard)
         if k < (1.0 / peak_lo if peak_lo > 0 else np.inf):
@@ -182,12 +248,14 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
         return RobstabResult(0.0, upper, w_crit, delta, res, seconds=time.perf_counter() - t0)
     k_h = g.lower if g is not None else 0.0
     # start the cover at the level the destabilizing Delta proves: mu's peak is at least that
+    phase("frequency cover", k_h, upper)
     cov = certified_upper(M, blk, beta0=max(peak_lo, 1e-12), slack=slack,
                           max_intervals=max_intervals, timeout=guard)
     lower = 1.0 / cov.beta if cov.certified else 0.0
     boxes = 1
     if real and cov.certified and np.isfinite(upper) and upper / lower > 1 + tol:
-        bb = _branch_and_bound(M, blocks, lower, upper, tol, guard, slack, seed, max_boxes)
+        phase("branch and bound", lower, upper)
+        bb = _branch_and_bound(M, blocks, lower, upper, tol, guard, slack, seed, max_boxes, bar)
         lower, boxes = bb["lower"], bb["boxes"]
         if bb["upper"] < upper:
             upper, delta, w_crit = bb["upper"], bb["delta"], bb["omega"]
@@ -237,7 +305,7 @@ def recentre(M: ct.StateSpace, Cc, R) -> ct.StateSpace:
     return ct.ss(A + B @ Cc @ XiC, B @ (Cc @ XiD + np.eye(B.shape[1])) @ R, XiC, XiD @ R)
 
 
-def _branch_and_bound(M, blocks, lower, upper, tol, guard, slack, seed, max_boxes):
+def _branch_and_bound(M, blocks, lower, upper, tol, guard, slack, seed, max_boxes, bar=None):
     """Raise ``lower`` towards ``upper`` by proving boxes k [-1, 1]^n stable piece by piece.
 
     A target k is tried (first upper / sqrt(1 + tol)); its box is split (widest side first,
@@ -257,6 +325,9 @@ def _branch_and_bound(M, blocks, lower, upper, tol, guard, slack, seed, max_boxe
         verdict, info, n = _certify_box(M, blocks, blk, pert, rng, k_t, guard, slack,
                                         min(400, max_boxes - out["boxes"]))
         out["boxes"] += n
+        if bar is not None:
+            bar.update(n)
+            bar.set_postfix_str(f"{out['lower']:.4g} <= k <= {out['upper']:.4g}")
         if verdict == "stable":
             out["lower"] = k_t
         elif verdict == "unstable":

@@ -650,7 +650,34 @@ def lftdata(sys, reduce: bool = True):
 
 
 def _reduce(M: ct.StateSpace, atoms, nws, nzs, sweeps: int = 6):
-    """Fewer channels per repeated real parameter (see :func:`lftdata`); returns (M, widths)."""
+    """Fewer channels per repeated real parameter (see :func:`lftdata`).
+
+    For one parameter delta, with its channels w = delta z and z = A_d w + B_d r, the rest of
+    the system (states, the other channels, the certain inputs and outputs, all together r)
+    sees delta only through s_rest = C_d w + D_rest r: a transfer function in 1 / delta with
+    the realization (A_d, B_d, C_d).  Its unobservable and uncontrollable parts (a Kalman
+    decomposition in the variable 1 / delta) are dropped, which leaves the map from r to the
+    rest's signals unchanged for every delta, the other parameters and s: exact, since delta
+    commutes with any matrix.  Three copies of 1 / m in x2' = (u - c x2 - k x1) / m, say,
+    become one.  What is dropped can only be an algebraic loop that nothing sees, so the
+    LFT loses, at most, a well-posedness condition that the system it represents never had.
+
+    Parameters
+    ----------
+    M : control.StateSpace
+        Inputs [w; u], outputs [z; y], the channels in the order of ``atoms``.
+    atoms : list of Atom
+        The distinct atoms; only the real ones are reduced.
+    nws, nzs : list of int
+        Each atom's number of w and z channels.
+    sweeps : int
+        Passes over the atoms (a reduction of one can expose one of another).
+
+    Returns
+    -------
+    (control.StateSpace, list of int)
+        The reduced M and each atom's number of channels.
+    """
     A, B, C, D = _mats(M)
     nws, nzs = list(nws), list(nzs)
     scale = max(1.0, np.abs(np.block([[A, B], [C, D]])).max(initial=0.0))
@@ -664,13 +691,17 @@ def _reduce(M: ct.StateSpace, atoms, nws, nzs, sweeps: int = 6):
             r = nws[k]
             w, z = slice(w0, w0 + r), slice(z0, z0 + r)
             for side in ("cols", "rows"):
-                X = np.vstack([B[:, w], D[:, w]]) if side == "cols" else np.hstack([C[z], D[z]])
-                U_, S_, Vt = np.linalg.svd(X, full_matrices=False)
-                rho = int((S_ > tol).sum())
+                Ad = D[z, w]
+                notz = list(range(z0)) + list(range(z0 + r, D.shape[0]))
+                notw = list(range(w0)) + list(range(w0 + r, D.shape[1]))
+                if side == "cols":      # what the rest sees of w: observability of (A_d, C_d)
+                    T = _krylov_rows(np.vstack([B[:, w], D[notz][:, w]]), Ad, tol)
+                else:                   # what of z the rest drives: controllability of (A_d, B_d)
+                    T = _krylov_rows(np.hstack([C[z], D[z][:, notw]]).T, Ad.T, tol)
+                rho = T.shape[0]
                 if rho >= r:
                     continue
-                # cols: w = Vt[:rho].T v, z' = Vt[:rho] z;  rows: w = U v, z' = U.T z
-                T = Vt[:rho] if side == "cols" else U_[:, :rho].T        # rho x r
+                # w = T.T v, z' = T z: the part of the channels that matters, in an orthonormal basis
                 Tin = np.eye(B.shape[1])[:, list(range(w0)) + list(range(w0 + r, B.shape[1]))]
                 Tin = np.hstack([Tin[:, :w0], np.zeros((B.shape[1], rho)), Tin[:, w0:]])
                 Tin[w0:w0 + r, w0:w0 + rho] = T.T
@@ -686,6 +717,37 @@ def _reduce(M: ct.StateSpace, atoms, nws, nzs, sweeps: int = 6):
         if not changed:
             break
     return ct.ss(A, B, C, D), nws
+
+
+def _krylov_rows(X: np.ndarray, Ad: np.ndarray, tol: float) -> np.ndarray:
+    """Orthonormal rows spanning the row space of [X; X Ad; X Ad^2; ...] (an observability
+    matrix), built a step at a time (at most as many steps as Ad has rows).
+
+    Parameters
+    ----------
+    X : ndarray (p, r)
+    Ad : ndarray (r, r)
+    tol : float
+        Singular values at or below it count as zero.
+
+    Returns
+    -------
+    ndarray (rho, r)
+    """
+    r = Ad.shape[0]
+
+    def orth(Y):
+        if Y.shape[0] == 0:
+            return np.zeros((0, r))
+        _, S_, Vt = np.linalg.svd(Y, full_matrices=False)
+        return Vt[: int((S_ > tol).sum())]
+    V = orth(X)
+    for _ in range(r):
+        V2 = orth(np.vstack([V, V @ Ad]))
+        if V2.shape[0] == V.shape[0]:
+            break
+        V = V2
+    return V
 
 
 def _delta_matrix(s: UncertainSystem, values: dict) -> np.ndarray:
