@@ -140,3 +140,53 @@ def test_progress_changes_nothing():
     a = robstab(case_b(), progress=True)
     b = robstab(case_b())
     assert (a.lower, a.upper) == (b.lower, b.upper)
+
+
+def test_local_guardian_fits_never_prove_a_box_past_the_margin():
+    """The pieces' fits (hurwitz.certify_local) decide what the whole box's fit leaves open
+    near m = 0; a box past the exact margin 5, where m < 0 somewhere, must never be proven,
+    and the guardians' lower bound on case A stays at or below 5 whatever the range."""
+    from dexlib.robust import blocks as bl
+    from dexlib.robust import hurwitz
+    M = _m_delta(case_a())
+    _, blk, _ = U.lftdata(case_a())
+    blocks = bl.parse_blk(blk)
+    signs = np.sign(hurwitz.guardians(M, blocks, np.zeros(len(blocks))))
+    for k in (5.001, 5.05, 6.0):
+        v = hurwitz.certify_local(M, blocks, -np.full(2, k), np.full(2, k), signs, max_fits=256)
+        assert not v.proved
+    assert hurwitz.certify_local(M, blocks, -np.full(2, 4.97), np.full(2, 4.97), signs).proved
+    for k_hi in (5.0, 8.0):
+        hm = hurwitz.margin_lower(M, blocks, 0.0, k_hi, tol=1e-3)
+        assert hm.lower <= 5.0
+        if hm.witness is not None:
+            assert spectral_abscissa(M, bl.assemble(blocks, hm.witness).real) >= 0
+
+
+def test_case_a_given_as_m_and_blk_with_m_repeated_is_certified_within_one_percent():
+    """The loop of case A as (M, blk) with 1 / m three times (lftdata without reduction):
+    robstab analyses it with the channels the loop sees, and says its answer of the loop
+    given (delta in its structure, destabilizing it)."""
+    from dexlib.robust import blocks as bl
+    P, blk, _ = U.lftdata(case_a(), reduce=False)
+    assert blk.tolist()[0] == [-3, 0]
+    nw, nz = bl.dims(bl.parse_blk(blk))
+    M = U._sub(P, range(nz), range(nw))
+    r = robstab(M, blk)
+    assert r.certified and r.lower <= 5.0 <= r.upper * (1 + 1e-9) and r.gap <= 1.01, str(r)
+    assert r.delta.shape == (nw, nz)
+    assert spectral_abscissa(M, 1.001 * r.delta) >= 0
+
+
+def test_a_hidden_ill_posed_channel_bounds_the_margin():
+    """delta I_2 on [2 / (s + 1), 0; 0, 4]: the second channel is an algebraic loop that
+    nothing sees, ill-posed at delta = 1/4, before the pole -1 + 2 delta crosses at 1/2.
+    The reduction drops the channel; the margin of the loop given stays 1/4, and the
+    witness makes it ill-posed.  Without the isolated loop's gain above 2 it is 1/2."""
+    G = ct.ss(ct.tf([2.0], [1.0, 1.0]))
+    for d, true in ((4.0, 0.25), (0.25, 0.5)):
+        M = ct.ss(G.A, np.hstack([G.B, [[0.0]]]), np.vstack([G.C, [[0.0]]]),
+                  [[float(G.D[0, 0]), 0.0], [0.0, d]])
+        r = robstab(M, [[-2, 0]])
+        assert r.certified and r.lower <= true <= r.upper * (1 + 1e-9) and r.gap <= 1.01, str(r)
+        assert spectral_abscissa(M, r.delta * (1 + 1e-3 * (true == 0.5))) >= 0

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import heapq
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import product
 
 import control as ct
@@ -81,6 +81,11 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
       without a frequency grid: they prove boxes stable, and a box they refuse at a corner
       where a guardian has the wrong sign is a destabilizing point, which lowers ``upper``.
       Their bracket is returned as it is, closed to ``tol`` or not (``mu`` is then None).
+    - A repeated real block whose channels the rest of the loop sees (or drives) through
+      fewer directions than it has (1 / m written three times, say) is analysed with fewer
+      channels first: the same dynamics for every Delta, and an algebraic loop that nothing
+      sees, dropped, whose ill-posedness (delta = 1 / lambda) both bounds then respect.
+      ``delta`` is given in the structure ``blk``; ``mu``, if computed, is the reduced loop's.
     - ``upper`` is found: an actual Delta (``delta``) with ||Delta|| = upper that puts a
       closed-loop pole on the imaginary axis (or makes the loop ill-posed), from the mu lower
       bound on the grid and, for real structures, a search along directions of the box (every
@@ -170,9 +175,92 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
         raise ValueError("M is unstable: the nominal loop must be stable before its margin means anything")
     blocks = bl.parse_blk(blk)
     real = all(b.kind == "real" for b in blocks)
+    # a repeated real parameter whose channels act through fewer directions than it has is
+    # analysed with fewer: its guardians then lose the spurious factors that, near the
+    # margin, are too small for their tolerance (see _reduce_loop)
+    red = _reduce_loop(M, blocks) if real else None
     with tqdm(total=None, desc="robstab", unit="box", disable=not progress) as bar:
-        return _robstab(M, blk, blocks, real, omega, directions, seed, tol, slack, certify,
-                        max_boxes, max_intervals, guard, t0, bar, progress, kw)
+        if red is None:
+            return _robstab(M, blk, blocks, real, omega, directions, seed, tol, slack, certify,
+                            max_boxes, max_intervals, guard, t0, bar, progress, kw)
+        Mr, blk_r, blocks_r, k_hidden, witness = red
+        r = _robstab(Mr, blk_r, blocks_r, real, omega, directions, seed, tol, slack, certify,
+                     max_boxes, max_intervals, guard, t0, bar, progress, kw)
+    return _unreduce(r, blocks, blocks_r, k_hidden, witness)
+
+
+def _reduce_loop(M, blocks):
+    """The loop with each repeated real block cut to the channels the rest of the loop sees
+    and drives (the Kalman reduction of :func:`dexlib.robust.uncertain._reduce`, with the
+    states and the other blocks as the rest), or None when nothing is cut.
+
+    The reduced loop has the same closed-loop dynamics for every Delta at which both are
+    well-posed; what the cut drops is an algebraic loop that nothing sees, ill-posed at
+    delta_k = 1 / lambda for each real eigenvalue lambda of its part of D_kk.  So the margin
+    of the loop given is the smaller of the reduced loop's and the smallest such |1 / lambda|,
+    which is returned beside it, with its block.  Blocks that would be cut to nothing are
+    left whole (then nothing is reduced).
+
+    Parameters
+    ----------
+    M : control.StateSpace
+        The loop seen by Delta.
+    blocks : list of dexlib.robust.blocks.Block
+        Real blocks only.
+
+    Returns
+    -------
+    tuple or None
+        (reduced M, its blk, its blocks, k_hidden, (block index, delta value) of the hidden
+        ill-posedness or None); k_hidden is inf without one.
+    """
+    from .uncertain import Atom, _reduce
+    if not any(b.rows > 1 for b in blocks):
+        return None
+    atoms = [Atom(f"delta{i}", "real") for i in range(len(blocks))]
+    hidden = []
+    rows = [b.rows for b in blocks]
+    Mr, widths = _reduce(M, atoms, rows, rows, hidden=hidden)
+    if widths == rows or min(widths) == 0:
+        return None
+    k_hidden, witness = np.inf, None
+    for i, lams in hidden:
+        for lam in lams:
+            if abs(lam) > 0 and abs(lam.imag) <= 1e-12 * abs(lam) and 1.0 / abs(lam.real) < k_hidden:
+                k_hidden, witness = 1.0 / abs(lam.real), (i, 1.0 / lam.real)
+    blk_r = [[-w, 0] for w in widths]
+    return Mr, blk_r, bl.parse_blk(blk_r), k_hidden, witness
+
+
+def _unreduce(r: RobstabResult, blocks, blocks_r, k_hidden, witness) -> RobstabResult:
+    """The result on the reduced loop, said of the loop given (see :func:`_reduce_loop`):
+    ``delta`` in the given structure, and both bounds at most the hidden ill-posedness.
+
+    Parameters
+    ----------
+    r : RobstabResult
+        The reduced loop's result (its ``mu``, if any, stays the reduced loop's).
+    blocks, blocks_r : list of dexlib.robust.blocks.Block
+        The structures given and reduced.
+    k_hidden : float
+        Where the dropped channels make the given loop ill-posed (inf: nowhere).
+    witness : tuple or None
+        (block index, delta value) there.
+
+    Returns
+    -------
+    RobstabResult
+    """
+    delta = r.delta
+    if delta is not None:
+        vals = [float(np.real(delta[rr.start, cc.start])) for rr, cc in bl.ranges(blocks_r)]
+        delta = bl.assemble(blocks, vals).real
+    upper, w = r.upper, r.critical_frequency
+    if k_hidden < upper:
+        vals = np.zeros(len(blocks))
+        vals[witness[0]] = witness[1]
+        upper, w, delta = k_hidden, np.inf, bl.assemble(blocks, vals).real
+    return replace(r, lower=min(r.lower, upper), upper=upper, critical_frequency=w, delta=delta)
 
 
 def _robstab(M, blk, blocks, real, omega, directions, seed, tol, slack, certify, max_boxes,

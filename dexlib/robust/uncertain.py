@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import control as ct
 import numpy as np
+import scipy.linalg as sla
 
 from .blocks import dims, parse_blk
 
@@ -649,7 +650,7 @@ def lftdata(sys, reduce: bool = True):
     return M, np.array(blk, dtype=int).reshape(-1, 2), atoms
 
 
-def _reduce(M: ct.StateSpace, atoms, nws, nzs, sweeps: int = 6):
+def _reduce(M: ct.StateSpace, atoms, nws, nzs, sweeps: int = 6, hidden: list | None = None):
     """Fewer channels per repeated real parameter (see :func:`lftdata`).
 
     For one parameter delta, with its channels w = delta z and z = A_d w + B_d r, the rest of
@@ -672,6 +673,10 @@ def _reduce(M: ct.StateSpace, atoms, nws, nzs, sweeps: int = 6):
         Each atom's number of w and z channels.
     sweeps : int
         Passes over the atoms (a reduction of one can expose one of another).
+    hidden : list, optional
+        When given, (atom index, eigenvalues) of each dropped part's A_d is appended to it:
+        the LFT before the reduction is ill-posed at delta = 1 / lambda for each real one,
+        which the reduced LFT no longer is (:func:`dexlib.robust.robstab` accounts for it).
 
     Returns
     -------
@@ -701,6 +706,9 @@ def _reduce(M: ct.StateSpace, atoms, nws, nzs, sweeps: int = 6):
                 rho = T.shape[0]
                 if rho >= r:
                     continue
+                if hidden is not None:
+                    T2 = sla.null_space(T).T if rho else np.eye(r)
+                    hidden.append((k, np.linalg.eigvals(T2 @ Ad @ T2.T)))
                 # w = T.T v, z' = T z: the part of the channels that matters, in an orthonormal basis
                 Tin = np.eye(B.shape[1])[:, list(range(w0)) + list(range(w0 + r, B.shape[1]))]
                 Tin = np.hstack([Tin[:, :w0], np.zeros((B.shape[1], rho)), Tin[:, w0:]])
