@@ -100,8 +100,8 @@ def test_case_b_certified_bound_and_mussv_peak_agree_with_the_exact_value():
     assert mu.peak_upper >= 0.2 * (1 - 1e-6)                    # a bound, never below mu
     assert mu.peak_upper == pytest.approx(0.2, rel=0.01), str(mu)
     assert mu.peak_lower == pytest.approx(0.2, rel=1e-6), str(mu)
-    # no frequency's upper bound falls back towards the complex bound (it once jumped from
-    # 0.100 to 0.947 between 2.94 and 2.95 rad/s)
+    # no frequency's upper bound sits near the complex one (the scalar scalings alone give
+    # 0.947 at 2.95 rad/s on the repeated m; see the next test)
     assert mu.upper.max() <= 0.2 * 1.01
 
 
