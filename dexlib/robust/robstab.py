@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import heapq
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import product
 
 import control as ct
 import numpy as np
 import scipy.optimize as so
+from tqdm.auto import tqdm
 
 from . import blocks as bl
 from . import hurwitz
@@ -88,7 +89,7 @@ class RobstabResult:
 def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: int = 0,
             tol: float = 0.01, slack: float = 0.008, certify: bool = True,
             max_boxes: int = 200, max_intervals: int = 20000, timeout: float | None = None,
-            **kw) -> RobstabResult:
+            progress: bool = False, **kw) -> RobstabResult:
     """Robust stability margin of the loop w = Delta z around the stable system M (z = M w).
 
     What is proven, and what is found:
@@ -105,12 +106,30 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
       without a frequency grid: they prove boxes stable, and a box they refuse at a corner
       where a guardian has the wrong sign is a destabilizing point, which lowers ``upper``.
       Their bracket is returned as it is, closed to ``tol`` or not (``mu`` is then None).
+    - A repeated real block whose channels the rest of the loop sees (or drives) through
+      fewer directions than it has (1 / m written three times, say) is analysed with fewer
+      channels first: the same dynamics for every Delta, and an algebraic loop that nothing
+      sees, dropped, whose ill-posedness (delta = 1 / lambda) both bounds then respect.
+      ``delta`` is given in the structure ``blk``; ``mu``, if computed, is the reduced loop's.
     - ``upper`` is found: an actual Delta (``delta``) with ||Delta|| = upper that puts a
       closed-loop pole on the imaginary axis (or makes the loop ill-posed), from the mu lower
       bound on the grid and, for real structures, a search along directions of the box (every
       vertex, ``directions`` random ones, a local refinement) and at the centres of the
       branch and bound's boxes.  A search can miss a window of instability; that only leaves
       ``upper`` too large, and the gap then shows it.
+
+    When to use ``robstab`` rather than :func:`~dexlib.robust.mussv`, for real parameters:
+    ``mussv`` bounds mu at the points of a frequency grid, and real mu is discontinuous in
+    frequency (it jumps where M(jw) turns real, at w = 0 for a real root through the origin,
+    or sits in a resonance narrower than any grid step), so the grid's peak upper bound holds
+    at its points only and its lower bound can miss the worst case; neither answers whether
+    the loop is robustly stable.  ``robstab`` answers that: ``lower`` is proven over the
+    whole frequency axis (or, with the guardians, with no frequency at all) and ``upper`` is
+    an actual destabilizing Delta, so the margin of real parameters is ``robstab``'s.  Use
+    ``mussv`` for mu as a function of frequency: where robustness is worst, the D-scales of
+    a D-K iteration, complex and mixed structures of robust performance.  For a handful of
+    parameters and states ``robstab`` is also the faster of the two (the guardians need no
+    grid).
 
     Parameters
     ----------
@@ -138,6 +157,18 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
         Relative room the frequency cover leaves between its level and the bounds it meets.
     certify : bool
         False: only the upper bound (``lower`` 0, ``certified`` False), for a quick look.
+    progress : bool
+        Show a tqdm bar: the phase that runs (guardians, mu on the grid with its own bar,
+        destabilizing search, frequency cover, branch and bound), the boxes examined and the
+        bracket so far.  It changes nothing in the result.
+    **kw
+        Passed on to :func:`~dexlib.robust.mussv` for the grid analysis.
+
+    Returns
+    -------
+    RobstabResult
+        The bracket ``lower <= k <= upper``, the destabilizing ``delta`` and how much work
+        was done.
 
     Raises
     ------
@@ -169,8 +200,127 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
         raise ValueError("M is unstable: the nominal loop must be stable before its margin means anything")
     blocks = bl.parse_blk(blk)
     real = all(b.kind == "real" for b in blocks)
+    # a repeated real parameter whose channels act through fewer directions than it has is
+    # analysed with fewer: its guardians then lose the spurious factors that, near the
+    # margin, are too small for their tolerance (see _reduce_loop)
+    red = _reduce_loop(M, blocks) if real else None
+    with tqdm(total=None, desc="robstab", unit="box", disable=not progress) as bar:
+        if red is None:
+            return _robstab(M, blk, blocks, real, omega, directions, seed, tol, slack, certify,
+                            max_boxes, max_intervals, guard, t0, bar, progress, kw)
+        Mr, blk_r, blocks_r, k_hidden, witness = red
+        r = _robstab(Mr, blk_r, blocks_r, real, omega, directions, seed, tol, slack, certify,
+                     max_boxes, max_intervals, guard, t0, bar, progress, kw)
+    return _unreduce(r, blocks, blocks_r, k_hidden, witness)
+
+
+def _reduce_loop(M, blocks):
+    """The loop with each repeated real block cut to the channels the rest of the loop sees
+    and drives (the Kalman reduction of :func:`dexlib.robust.uncertain._reduce`, with the
+    states and the other blocks as the rest), or None when nothing is cut.
+
+    The reduced loop has the same closed-loop dynamics for every Delta at which both are
+    well-posed; what the cut drops is an algebraic loop that nothing sees, ill-posed at
+    delta_k = 1 / lambda for each real eigenvalue lambda of its part of D_kk.  So the margin
+    of the loop given is the smaller of the reduced loop's and the smallest such |1 / lambda|,
+    which is returned beside it, with its block.  Blocks that would be cut to nothing are
+    left whole (then nothing is reduced).
+
+    Parameters
+    ----------
+    M : control.StateSpace
+        The loop seen by Delta.
+    blocks : list of dexlib.robust.blocks.Block
+        Real blocks only.
+
+    Returns
+    -------
+    tuple or None
+        (reduced M, its blk, its blocks, k_hidden, (block index, delta value) of the hidden
+        ill-posedness or None); k_hidden is inf without one.
+    """
+    from .uncertain import Atom, _reduce
+    if not any(b.rows > 1 for b in blocks):
+        return None
+    atoms = [Atom(f"delta{i}", "real") for i in range(len(blocks))]
+    hidden = []
+    rows = [b.rows for b in blocks]
+    Mr, widths = _reduce(M, atoms, rows, rows, hidden=hidden)
+    if widths == rows or min(widths) == 0:
+        return None
+    k_hidden, witness = np.inf, None
+    for i, lams in hidden:
+        for lam in lams:
+            if abs(lam) > 0 and abs(lam.imag) <= 1e-12 * abs(lam) and 1.0 / abs(lam.real) < k_hidden:
+                k_hidden, witness = 1.0 / abs(lam.real), (i, 1.0 / lam.real)
+    blk_r = [[-w, 0] for w in widths]
+    return Mr, blk_r, bl.parse_blk(blk_r), k_hidden, witness
+
+
+def _unreduce(r: RobstabResult, blocks, blocks_r, k_hidden, witness) -> RobstabResult:
+    """The result on the reduced loop, said of the loop given (see :func:`_reduce_loop`):
+    ``delta`` in the given structure, and both bounds at most the hidden ill-posedness.
+
+    Parameters
+    ----------
+    r : RobstabResult
+        The reduced loop's result (its ``mu``, if any, stays the reduced loop's).
+    blocks, blocks_r : list of dexlib.robust.blocks.Block
+        The structures given and reduced.
+    k_hidden : float
+        Where the dropped channels make the given loop ill-posed (inf: nowhere).
+    witness : tuple or None
+        (block index, delta value) there.
+
+    Returns
+    -------
+    RobstabResult
+    """
+    delta = r.delta
+    if delta is not None:
+        vals = [float(np.real(delta[rr.start, cc.start])) for rr, cc in bl.ranges(blocks_r)]
+        delta = bl.assemble(blocks, vals).real
+    upper, w = r.upper, r.critical_frequency
+    if k_hidden < upper:
+        vals = np.zeros(len(blocks))
+        vals[witness[0]] = witness[1]
+        upper, w, delta = k_hidden, np.inf, bl.assemble(blocks, vals).real
+    return replace(r, lower=min(r.lower, upper), upper=upper, critical_frequency=w, delta=delta)
+
+
+def _robstab(M, blk, blocks, real, omega, directions, seed, tol, slack, certify, max_boxes,
+             max_intervals, guard, t0, bar, progress, kw) -> RobstabResult:
+    """The work of :func:`robstab` once its input is checked; ``bar`` (a tqdm bar, disabled
+    without ``progress``) says which phase runs and counts the boxes.
+
+    Parameters
+    ----------
+    M, blk, omega, directions, seed, tol, slack, certify, max_boxes, max_intervals, progress
+        As in :func:`robstab` (M a stable StateSpace).
+    blocks : list of dexlib.robust.blocks.Block
+        ``blk`` parsed.
+    real : bool
+        Whether every block is real.
+    guard : dexlib.robust.budget.Deadline
+        The call's hang guard.
+    t0 : float
+        When the call started (``time.perf_counter``).
+    bar : tqdm.tqdm
+        The progress bar.
+    kw : dict
+        Passed on to :func:`~dexlib.robust.mussv`.
+
+    Returns
+    -------
+    RobstabResult
+    """
+    def phase(name, lower=None, upper=None):
+        bar.set_description(f"robstab: {name}")
+        if lower is not None:
+            bar.set_postfix_str(f"{lower:.4g} <= k <= {upper:.4g}")
     g = None
     if real and certify and hurwitz.applicable(M, blocks):
+        phase("guardians")
         # few parameters and states: the guardians of the characteristic polynomial certify
         # without a frequency axis (a jump of real mu in frequency does not weaken them), and
         # their failed boxes point at destabilizing Deltas, so no grid is needed first
@@ -178,6 +328,8 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
         found = np.isfinite(k)
         g = _guardian_bounds(M, blocks, k if found else 100.0, tol, max_boxes, guard,
                              bl.assemble(blocks, k * theta).real if found else None, w_c)
+        bar.update(g.boxes)
+        phase("guardians", g.lower, g.upper)
         # a bracket the guardians could not close within their box budget is returned as it
         # is: the frequency cover is slower on such systems and, where real mu jumps in
         # frequency, weaker, so it is tried only where the guardians proved nothing
@@ -187,10 +339,12 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
     # for real structures the direct search below finds the destabilizing Delta; the grid's
     # lower bounds are then needed only near its peaks
     kw.setdefault("lower", "peak" if real else True)
-    res = mussv(M, blk, omega, timeout=guard, **kw)
+    phase("mu on the grid")
+    res = mussv(M, blk, omega, timeout=guard, progress=progress, **kw)
     peak_lo = res.peak_lower
     delta, w_crit = res.delta, res.delta_omega
     if real:
+        phase("destabilizing search")
         k_max = 1.0 / peak_lo if peak_lo > 0 else 100.0
         k, theta, w_c = _parametric_margin(M, blocks, k_max, directions, seed, guard)
         if k < (1.0 / peak_lo if peak_lo > 0 else np.inf):
@@ -207,12 +361,14 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
         return RobstabResult(0.0, upper, w_crit, delta, res, seconds=time.perf_counter() - t0)
     k_h = g.lower if g is not None else 0.0
     # start the cover at the level the destabilizing Delta proves: mu's peak is at least that
+    phase("frequency cover", k_h, upper)
     cov = certified_upper(M, blk, beta0=max(peak_lo, 1e-12), slack=slack,
                           max_intervals=max_intervals, timeout=guard)
     lower = 1.0 / cov.beta if cov.certified else 0.0
     boxes = 1
     if real and cov.certified and np.isfinite(upper) and upper / lower > 1 + tol:
-        bb = _branch_and_bound(M, blocks, lower, upper, tol, guard, slack, seed, max_boxes)
+        phase("branch and bound", lower, upper)
+        bb = _branch_and_bound(M, blocks, lower, upper, tol, guard, slack, seed, max_boxes, bar)
         lower, boxes = bb["lower"], bb["boxes"]
         if bb["upper"] < upper:
             upper, delta, w_crit = bb["upper"], bb["delta"], bb["omega"]
@@ -262,7 +418,7 @@ def recentre(M: ct.StateSpace, Cc, R) -> ct.StateSpace:
     return ct.ss(A + B @ Cc @ XiC, B @ (Cc @ XiD + np.eye(B.shape[1])) @ R, XiC, XiD @ R)
 
 
-def _branch_and_bound(M, blocks, lower, upper, tol, guard, slack, seed, max_boxes):
+def _branch_and_bound(M, blocks, lower, upper, tol, guard, slack, seed, max_boxes, bar=None):
     """Raise ``lower`` towards ``upper`` by proving boxes k [-1, 1]^n stable piece by piece.
 
     A target k is tried (first upper / sqrt(1 + tol)); its box is split (widest side first,
@@ -282,6 +438,9 @@ def _branch_and_bound(M, blocks, lower, upper, tol, guard, slack, seed, max_boxe
         verdict, info, n = _certify_box(M, blocks, blk, pert, rng, k_t, guard, slack,
                                         min(400, max_boxes - out["boxes"]))
         out["boxes"] += n
+        if bar is not None:
+            bar.update(n)
+            bar.set_postfix_str(f"{out['lower']:.4g} <= k <= {out['upper']:.4g}")
         if verdict == "stable":
             out["lower"] = k_t
         elif verdict == "unstable":
