@@ -18,12 +18,7 @@ import dexlib.robust as robust
 
 # Names whose docstrings are being rewritten elsewhere: skipped until that work lands (remove a
 # name from this set once its docstring follows the rules above).
-PENDING = {
-    # dexlib/robust/robstab.py
-    "robstab",
-    # dexlib/robust/mu.py
-    "mussv",
-}
+PENDING: set = set()
 
 PUBLIC = [n for n in robust.__all__ if inspect.isfunction(getattr(robust, n)) or inspect.isclass(getattr(robust, n))]
 
