@@ -9,6 +9,7 @@ from dexlib.robust.certify import certified_upper
 from dexlib.robust.examples import two_mass_spring
 from dexlib.robust.hinf import hinfsyn
 from dexlib.robust.interconnect import lft_lower
+from dexlib.robust.mu import _Scaling, _upper_fast
 
 MIXED = [[-1, 0], [2, 2]]      # the real stiffness, then the performance block
 
@@ -27,12 +28,14 @@ def test_b_over_a_is_minus_j_g():
 def test_level_scalings_are_young_form():
     """The D-G scalings found at a level beta satisfy Young's normalized test
     ||(N - j G~)(I + G~^2)^-1/2|| <= 1 exactly when their Popov-form bound is <= beta, and
-    with a small penalty the bound is the mixed-mu upper bound of mussv."""
+    with a small penalty the bound is the scalar D-G upper bound of mixed mu (mussv, which
+    also tries full scalings on the repeated real block, is never above it)."""
     rng = np.random.default_rng(3)
     blk = [[-2, 0], [1, 0], [2, 2]]
     blocks = bl.parse_blk(blk)
     M = rng.normal(size=(5, 5)) + 1j * rng.normal(size=(5, 5))
-    mu_up = mussv(M, blk, lower=False, refine=False).peak_upper
+    mu_up = _upper_fast(M, _Scaling(blocks))[0]
+    assert mussv(M, blk, lower=False, refine=False).peak_upper <= mu_up * (1 + 1e-9)
     unc = blocks[:-1]
     for f in (1.02, 0.98):
         beta = f * mu_up
