@@ -137,13 +137,7 @@ def plot_mu(omega, upper, lower=None, ax=None, label: str = "mu", title: str = "
     ax.semilogx(w, upper, label=f"{label} upper bound")
     if lower is not None:
         ax.semilogx(w, lower, "--", label=f"{label} lower bound")
-    ax.set_xlabel("frequency [rad/s]")
-    ax.set_ylabel("mu [-]")
-    ax.grid(True, which="both", lw=0.3)
-    legend_below(ax, *ax.get_legend_handles_labels(), ncol=2)
-    if title:
-        ax.set_title(title)
-    return ax
+    return _frequency_axes(ax, "mu [-]", title)
 
 
 def plot_dscales(omega, dscales, fits, names, ax=None, title: str = ""):
@@ -157,8 +151,13 @@ def plot_dscales(omega, dscales, fits, names, ax=None, title: str = ""):
         if fits:
             H = np.abs(freqresp(fits[i], omega[k])[:, 0, 0])
             ax.loglog(omega[k], H, "-", color=line.get_color(), label=f"D {name} (fit)")
+    return _frequency_axes(ax, "|D(j omega)| [-]", title)
+
+
+def _frequency_axes(ax, ylabel: str, title: str):
+    """A frequency plot's labels, grid, legend below and title."""
     ax.set_xlabel("frequency [rad/s]")
-    ax.set_ylabel("|D(j omega)| [-]")
+    ax.set_ylabel(ylabel)
     ax.grid(True, which="both", lw=0.3)
     legend_below(ax, *ax.get_legend_handles_labels(), ncol=2)
     if title:
