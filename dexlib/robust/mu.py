@@ -404,7 +404,11 @@ class _FullScaling:
 
 
 def _repeated(blocks) -> bool:
-    """Whether a scalar block is repeated (there full scalings beat d_i I, g_i I).
+    """Whether a real scalar block is repeated (there full scalings beat d_i I, g_i I).
+
+    A repeated complex scalar keeps d_i I: D-K's mu-step analyses its real blocks as complex,
+    and its D-step fits exactly those scalar scalings, so the mu it reports is the bound of
+    the scalings it fits.
 
     Parameters
     ----------
@@ -414,7 +418,46 @@ def _repeated(blocks) -> bool:
     -------
     bool
     """
-    return any(b.scalar and b.rows > 1 for b in blocks)
+    return any(b.scalar and b.kind == "real" and b.rows > 1 for b in blocks)
+
+
+def _refine_repeated(H, up, x_scalar, sc: _Scaling, fsc: _FullScaling, guard) -> None:
+    """Full scalings on the repeated real blocks, in place in ``up``, from the largest scalar
+    bound down, at every frequency whose scalar bound is above the largest bound refined so
+    far; below that a frequency cannot set the peak, and its scalar bound stays a valid
+    (looser) upper bound.
+
+    Parameters
+    ----------
+    H : numpy.ndarray
+        M(j w) per frequency, shape (frequencies, p, m).
+    up : numpy.ndarray
+        The scalar scalings' bound per frequency; lowered in place.
+    x_scalar : list of numpy.ndarray
+        The scalar scalings per frequency (each refinement starts from them).
+    sc, fsc : _Scaling, _FullScaling
+        The scalings' bookkeeping.
+    guard : dexlib.robust.budget.Deadline
+        The call's hang guard.
+    """
+    full, peak = {}, 0.0
+    for k in np.argsort(up)[::-1]:
+        if up[k] <= peak:      # sorted: every frequency after this one is lower still
+            break
+        starts = [fsc.from_scalar(x_scalar[k], sc)]
+        near = min(full, key=lambda j: abs(j - k), default=None)     # the nearest refined neighbour
+        if near is not None:
+            starts.append(full[near])
+        bound, full[k] = _upper_full(H[k], fsc, starts, guard=guard)
+        up[k] = min(up[k], bound)
+        peak = max(peak, up[k])
+    # the frequencies that set the peak start again from their refined neighbours' scalings
+    # too (a refinement's start decides how far its non-smooth descent gets)
+    for k in sorted(full, key=lambda j: -up[j])[:3]:
+        starts = [full[k]] + [full[j] for j in sorted(full, key=lambda j: abs(j - k))[1:3]]
+        bound, xk = _upper_full(H[k], fsc, starts, guard=guard)
+        if bound < up[k]:
+            up[k], full[k] = bound, xk
 
 
 def _upper_full(M, fsc: _FullScaling, starts, maxiter: int = 25, stages: int = 2, t0: float = 0.03,
@@ -1035,16 +1078,15 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
     # the grid's two passes (upper bounds, then lower bounds) are what can take long
     with tqdm(total=len(omega) * (2 if lower is True else 1), desc="mussv", unit="w",
               disable=not progress) as bar:
-        x = xf = None
+        x = None
+        x_scalar = [None] * len(omega)
         for k in range(len(omega)):
             up[k], x = _upper_fast(H[k], sc, x, guard=guard)
             ds[k] = sc.unpack(x)[0]
-            if fsc is not None:
-                # from the scalar scalings just found and from the previous frequency's full ones
-                starts = [fsc.from_scalar(x, sc)] + ([xf] if xf is not None else [])
-                bf, xf = _upper_full(H[k], fsc, starts, guard=guard)
-                up[k] = min(up[k], bf)
+            x_scalar[k] = x
             bar.update(1)
+        if fsc is not None:
+            _refine_repeated(H, up, x_scalar, sc, fsc, guard)
         if lower == "peak":  # only where it matters: near the largest upper bounds
             for k in np.argsort(up)[::-1][:3]:
                 guard.check()
