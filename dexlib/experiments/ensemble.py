@@ -285,7 +285,8 @@ def main(argv=None) -> None:
     and its table, ``ensemble_2d.csv``, into ``--data``; then every design with per-channel Psi
     into ``ensemble_2d_psi.csv`` (``--psi-only``: that table alone, from the saved designs).
     ``make ensemble`` passes ``models/controllers/ensemble_2d`` and ``figures/data``."""
-    ap = argparse.ArgumentParser(prog="python -m dexlib.experiments.ensemble", description=main.__doc__.split(":")[0])
+    ap = argparse.ArgumentParser(prog="python -m dexlib.experiments.ensemble",
+                                 description="the planar design ensemble: its designs and their tables")
     ap.add_argument("--designs", default=None, help="the designs' folder (default: paths.output('ensemble_2d'))")
     ap.add_argument("--data", default=None, help="the tables' folder (default: paths.output('data'))")
     ap.add_argument("--psi-only", action="store_true", help="only the per-channel Psi table, from the saved designs")
