@@ -172,6 +172,14 @@ class BoxVerdict:
     corner: np.ndarray | None = None   #: a point of the box where a guardian has the wrong sign
 
 
+def _halves(lo: np.ndarray, hi: np.ndarray, ax: int):
+    """The two halves of the box [lo, hi], cut across axis ``ax`` at its middle (copies)."""
+    mid = 0.5 * (lo[ax] + hi[ax])
+    left_hi, right_lo = hi.copy(), lo.copy()
+    left_hi[ax] = right_lo[ax] = mid
+    return (lo.copy(), left_hi), (right_lo, hi.copy())
+
+
 def certify_box(f: Fit, lo, hi, signs, max_boxes: int = 2000, rel_tol: float = 1e-9) -> BoxVerdict:
     """Prove that every guardian keeps the sign ``signs`` (its sign at a stable point) on the
     box lo..hi inside the fit's box, subdividing at most ``max_boxes`` times.
@@ -207,13 +215,7 @@ def certify_box(f: Fit, lo, hi, signs, max_boxes: int = 2000, rel_tol: float = 1
         # split the axis along which the failing guardian's coefficients vary most
         ax = int(np.argmax([np.ptp(signs[worst_g] * b, axis=i).max() for i in range(b.ndim)])) if b.ndim > 1 else 0
         halves = [_split(c, ax) for c in cs]
-        mid = 0.5 * (u0[ax] + u1[ax])
-        for side in (0, 1):
-            v0, v1 = u0.copy(), u1.copy()
-            if side == 0:
-                v1[ax] = mid
-            else:
-                v0[ax] = mid
+        for side, (v0, v1) in enumerate(_halves(u0, u1, ax)):
             heapq.heappush(heap, (worst, used * 2 + side, [h[side] for h in halves], v0, v1))
     return BoxVerdict(True, used)
 
@@ -379,12 +381,6 @@ def certify_local(M, blocks, lo, hi, signs, max_fits: int = 64, max_boxes: int =
             if v.corner is not None:
                 return BoxVerdict(False, used, v.corner)
         ax = int(np.argmax(b - a))
-        mid = 0.5 * (a[ax] + b[ax])
-        for side in (0, 1):
-            a2, b2 = a.copy(), b.copy()
-            if side == 0:
-                b2[ax] = mid
-            else:
-                a2[ax] = mid
+        for side, (a2, b2) in enumerate(_halves(a, b, ax)):
             heapq.heappush(heap, (-float(np.max(b2 - a2)), fits * 2 + side, a2, b2))
     return BoxVerdict(True, used)
