@@ -63,7 +63,7 @@ $(CODE_FIGS) &: $(wildcard dexlib/figures/*.py) models/planar_hand.xml models/ha
 # settings the paper leaves open, each certified and run in MuJoCo (about 20 minutes on 2 cores);
 # the report's ensemble rows read its tables (QP (19) as printed, and per-channel Psi).
 ENSEMBLE_ARGS := --designs models/controllers/ensemble_2d --data figures/data
-$(ENSEMBLE) figures/data/ensemble_2d_psi.csv &: models/controllers/plant_2d.npz $(SRC) | $(STAMP)
+$(ENSEMBLE) figures/data/ensemble_2d_psi.csv figures/data/ensemble_2d_nominal.csv &: models/controllers/plant_2d.npz $(SRC) | $(STAMP)
 	$(PY) -m dexlib.experiments.ensemble $(ENSEMBLE_ARGS)
 
 ensemble: $(STAMP)

@@ -26,7 +26,8 @@ from dexlib.sim.scenario import row_key
 from dexlib.synthesis import plant as pl
 
 #: the controllers whose rows come twice: as printed, and with QP (19) weighing Psi per channel
-PSI_ROWS = ("dual_stage", "robust_no_fl")
+#: (the baselines too, so that a comparison with that change gives it to every method)
+PSI_ROWS = ("dual_stage", "robust_no_fl", "dob", "dob_retuned", "mic", "mic_retuned")
 PSI_CHANGE = "per-channel Psi weighting in QP (19)"
 
 
@@ -36,7 +37,8 @@ def _rows() -> dict:
         spec = registry.get(k)
         out[k] = (spec.label, spec.change)
         if k in PSI_ROWS:
-            out[k + "+psi"] = (f"{spec.label}, per-channel Psi", PSI_CHANGE)
+            out[k + "+psi"] = (f"{spec.label}, per-channel Psi", f"{spec.change}; {PSI_CHANGE}" if spec.change
+                               else PSI_CHANGE)
     return out
 
 
@@ -103,7 +105,7 @@ SCENARIO_3D = sim.Scenario("dual_stage", 0.8, 1.5, model="hand3d.xml",
 #: the rows run on the robustness grid (the DOB variants that fail at the nominal object are
 #: reported in the paper's cases only)
 GRID_ROWS = ("dual_stage", "dual_stage+psi", "dual_stage_dksyn", "robust_no_fl", "robust_no_fl+psi",
-             "dob", "dob_retuned", "mic", "mic_retuned")
+             "dob", "dob+psi", "dob_retuned", "dob_retuned+psi", "mic", "mic+psi", "mic_retuned", "mic_retuned+psi")
 GRID_MASS = (0.6, 0.8, 1.0, 1.2, 1.4)
 GRID_MOI = (0.5, 1.0, 1.5)
 
@@ -126,6 +128,18 @@ THETA_MOI = (0.5, 0.75, 1.0, 1.25, 1.5)
 def settling_band(start, goal) -> np.ndarray:
     """Per channel, the 5% band (footnote 1) of the paper's step from ``start`` to ``goal``."""
     return metrics.SETTLING_THRESHOLD * np.abs(np.asarray(goal, float) - np.asarray(start, float))
+
+
+#: The DOB rows run again without the harness's saturation stop (:data:`dexlib.sim.loop.SATURATED_S`):
+#: the paper's simulation has no such stop, so a run the watchdog ends as ``saturated`` is the
+#: harness's verdict, not the paper's configuration's.
+NO_STOP_ROWS = ("dob", "dob+psi", "dob_retuned", "dob_retuned+psi")
+
+
+def no_stop_scenarios(rows=NO_STOP_ROWS) -> list:
+    """:data:`NO_STOP_ROWS` at the nominal object and on the paper's case, run to the end of
+    the record (``saturation_stop=False``)."""
+    return [scenario(k, m, i, saturation_stop=False) for k in rows for m, i in ((1.0, 1.0), (0.8, 1.5))]
 
 
 def disturbance_scenarios(rows=None) -> list:
@@ -155,7 +169,8 @@ def disturbance_summary(r: sim.Run) -> dict:
     """One row of ``disturbance.csv``: the run's status and :func:`disturbance_response`."""
     sc = r.scenario
     row = dict(run_id=sc.run_id, row=row_key(sc), disturbance=disturbance_kind(sc), status=r.status,
-               t_end_s=float(r.df["t"].iloc[-1]) if len(r.df) else 0.0)
+               t_end_s=float(r.df["t"].iloc[-1]) if len(r.df) else 0.0,
+               saturated_steps=int(r.df["saturated"].sum()) if len(r.df) else 0)
     row.update(disturbance_response(r))
     return row
 

@@ -238,27 +238,37 @@ def build(plant: dict, settings, out_dir: str | Path, table: str | Path, workers
     return df
 
 
-def psi_table(table: pd.DataFrame, designs: str | Path, path: str | Path) -> pd.DataFrame:
-    """The saved designs of ``table`` (files under ``designs``) run again in MuJoCo on every
-    case of :data:`CASES` with per-channel Psi in QP (19) (our change, under which K_2d holds
-    Fig. 6), written atomically to ``path``: one row per design, columns ``<case>+psi ...``."""
+#: Runs of the saved designs beyond their design-time table: (column prefix, mass scale, MoI
+#: scale, Scenario keywords).  Per-channel Psi in QP (19) (our change, under which K_2d holds
+#: Fig. 6) on every case of :data:`CASES`, ...
+PSI_RUNS = tuple((f"{case}+psi", m, i, {"qp_weight": "per_channel"}) for case, m, i in CASES)
+#: ... and the nominal object with the paper's step and with a 0.5 s minimum-jerk move: a design
+#: that fails there fails with no uncertainty at all, so its failure is not the uncertainty's.
+NOMINAL_RUNS = (("nominal", 1.0, 1.0, {}), ("nominal+ramp", 1.0, 1.0, {"ramp": 0.5}))
+
+
+def rerun_table(table: pd.DataFrame, designs: str | Path, path: str | Path, runs=PSI_RUNS) -> pd.DataFrame:
+    """The saved designs of ``table`` (files under ``designs``) run again in MuJoCo, once per
+    entry of ``runs`` (:data:`PSI_RUNS`, :data:`NOMINAL_RUNS`), written atomically to ``path``:
+    one row per design, columns ``<prefix> <metric>``."""
     rows = []
-    for name in tqdm(table["name"], desc="per-channel Psi runs"):
+    for name in tqdm(table["name"], desc=f"runs of the saved designs ({Path(path).stem})"):
         K = load_controller(Path(designs) / f"{file_stem(name)}.npz")["K"]
         row = dict(name=name)
-        for case, mass, moi in CASES:
-            row.update({f"{case}+psi {k}": v for k, v in mujoco_metrics(K, mass, moi, qp_weight="per_channel").items()})
+        for prefix, mass, moi, kw in runs:
+            row.update({f"{prefix} {k}": v for k, v in mujoco_metrics(K, mass, moi, **kw).items()})
         rows.append(row)
     df = pd.DataFrame(rows)
     atomic_write(path, lambda p: df.to_csv(p, index=False))
     return df
 
 
-def settles(table: pd.DataFrame, case: str, limit_s: float) -> np.ndarray:
+def settles(table: pd.DataFrame, case: str, limit_s: float, lower_s: float = 0.0) -> np.ndarray:
     """Per design: whether its MuJoCo run of ``case`` ended ``ok`` and settled within
-    ``limit_s`` (the report's rule for that claim)."""
+    ``limit_s``, and no sooner than ``lower_s`` (the report's two-sided rule for that claim)."""
     ok = table[f"{case} status"].eq("ok").to_numpy()
-    return ok & (table[f"{case} settling_s"].to_numpy(float) <= limit_s)
+    ts = table[f"{case} settling_s"].to_numpy(float)
+    return ok & (ts <= limit_s) & (ts >= lower_s)
 
 
 def headline(table: pd.DataFrame) -> pd.Series:
@@ -282,26 +292,29 @@ def predictors(table: pd.DataFrame, case: str = "fig06", limit_s: float = np.inf
 
 def main(argv=None) -> None:
     """``python -m dexlib.experiments.ensemble``: the planar ensemble's designs into ``--designs``
-    and its table, ``ensemble_2d.csv``, into ``--data``; then every design with per-channel Psi
-    into ``ensemble_2d_psi.csv`` (``--psi-only``: that table alone, from the saved designs).
-    ``make ensemble`` passes ``models/controllers/ensemble_2d`` and ``figures/data``."""
+    and its table, ``ensemble_2d.csv``, into ``--data``; then the saved designs run again with
+    per-channel Psi (``ensemble_2d_psi.csv``) and at the nominal object
+    (``ensemble_2d_nominal.csv``; ``--reruns-only``: those two tables alone, from the saved
+    designs).  ``make ensemble`` passes ``models/controllers/ensemble_2d`` and ``figures/data``."""
     ap = argparse.ArgumentParser(prog="python -m dexlib.experiments.ensemble",
                                  description="the planar design ensemble: its designs and their tables")
     ap.add_argument("--designs", default=None, help="the designs' folder (default: paths.output('ensemble_2d'))")
     ap.add_argument("--data", default=None, help="the tables' folder (default: paths.output('data'))")
-    ap.add_argument("--psi-only", action="store_true", help="only the per-channel Psi table, from the saved designs")
+    ap.add_argument("--reruns-only", action="store_true",
+                    help="only the per-channel Psi and nominal-object tables, from the saved designs")
     a = ap.parse_args(argv)
     designs = Path(a.designs) if a.designs else output("ensemble_2d")
     data = Path(a.data) if a.data else output("data")
-    if a.psi_only:
+    if a.reruns_only:
         df = pd.read_csv(data / "ensemble_2d.csv")
     else:
         plant = lft.load_plant(CONTROLLERS / "plant_2d.npz")
         df = build(plant, PLANAR, designs, data / "ensemble_2d.csv")
-    psi = psi_table(df, designs, data / "ensemble_2d_psi.csv")
+    psi = rerun_table(df, designs, data / "ensemble_2d_psi.csv", PSI_RUNS)
+    nom = rerun_table(df, designs, data / "ensemble_2d_nominal.csv", NOMINAL_RUNS)
     print(df[["name", "rp_mu", "margin_lower", "nominal_perf", "fig06 status", "fig06 settling_s"]]
-          .join(psi[["fig06+psi status", "fig06+psi settling_s"]]).to_string(index=False))
-
+          .join(psi[["fig06+psi status", "fig06+psi settling_s"]]).join(nom[["nominal status", "nominal+ramp status"]])
+          .to_string(index=False))
 
 if __name__ == "__main__":
     main()

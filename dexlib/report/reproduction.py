@@ -26,6 +26,7 @@ from dexlib.io.atomic import atomic_write
 from dexlib.model.reference import HAND3D_GOAL, HAND3D_START, PLANAR_GOAL, PLANAR_START
 from dexlib.model.trajectory import spectrum_share_below
 from dexlib.paths import DATA, output
+from dexlib.sim import metrics as sim_metrics
 
 from . import verdicts as vd
 
@@ -47,6 +48,12 @@ class Claim:
     #: the designs its dual-stage evidence runs ("K_2d", "K_3d"), both on our normalized
     #: performance outputs: a verdict that holds names that change (:func:`_with_normalization`)
     on_k: str = ""
+    flags: str = ""            #: of :data:`dexlib.report.verdicts.FLAGS` ("S", "T", "H"), each with a reason
+    flag_note: str = ""        #: why each flag is set
+    ratio: float = np.nan      #: a measured time over the paper's, where the claim has one
+    ratio_of: str = ""         #: whose time the ratio is (the paper's configuration, or a change)
+    key: str = ""              #: the paper's figure a claim and its ensemble claim share ("Fig. 6")
+    ensemble: bool = False     #: a claim over the design ensemble (its k/N goes to its key's row)
 
 
 def _run(key: str, mass_scale: float = 0.8) -> str:
@@ -116,7 +123,7 @@ def load() -> dict:
     names = ["settling_times", "settling_times_3d", "robustness", "robustness_ramp", "disturbance",
              "beyond_box", "theta_task", "designs_2d", "orders_2d", "d_lti_effect",
              "weights_tuning_rules", "weights_tuning_rules_mujoco", "fig08_d_lti", "printed_weights", "slip",
-             "ensemble_2d", "ensemble_2d_psi"]
+             "ensemble_2d", "ensemble_2d_psi", "ensemble_2d_nominal", "no_stop"]
     return {n: pd.read_csv(DATA / f"{n}.csv") for n in names}
 
 
@@ -165,6 +172,10 @@ class Evidence:
         r = self.case(key, 1.0, 1.0)
         return bool(r["status"] == "ok" and np.isfinite(r["settling_time_s"]))
 
+    def no_stop(self, key: str, m: float = 0.8, i: float = 1.5) -> pd.Series:
+        """A row's run without the harness's saturation stop (``no_stop.csv``)."""
+        return self.data["no_stop"].set_index("run_id").loc[cmp.scenario(key, m, i, saturation_stop=False).run_id]
+
     def families(self) -> dict:
         """The DOB and MIC rows, each family's as-printed row first."""
         return {"DOB": [k for k in cmp.ROWS if cmp.FAMILY[k] == "dob"],
@@ -192,38 +203,79 @@ def claims(data: dict | None = None) -> list[Claim]:
     return [_with_normalization(c) for fn in CLAIMS for c in fn(ev)]
 
 
+def _first_ratio(paper_s: float, values: dict) -> tuple:
+    """(ours / paper, whose) for the first finite time of ``values`` (configuration -> s; the
+    paper's configuration first, under the key "")."""
+    for k, v in values.items():
+        if np.isfinite(v):
+            return float(v) / paper_s, k or "the paper's configuration"
+    return np.nan, ""
+
+
+def time_claim(ev: Evidence, paper_s: float, printed: float, changed: dict, tol: float | None = None) -> dict:
+    """What a settling-time claim derives from its times (s; the paper's configuration's, then
+    ``changed``): the two-sided verdict (:func:`dexlib.report.verdicts.within`), flag T where
+    the tolerance decides it, the ratio ours / paper, and the one-sided reading as a sentence."""
+    tol = ev.tol if tol is None else tol
+    v = vd.within(paper_s, tol, printed, changed)
+    hi = vd.time_band(paper_s, tol)[1]
+    one = vd.at_most(hi, printed, changed)
+    flag = vd.tolerance_decides(paper_s, tol, printed, changed)
+    ratio, whose = _first_ratio(paper_s, {"": printed, **changed})
+    return dict(verdict=v, flags="T" if flag else "", ratio=ratio, ratio_of=whose,
+                flag_note=(f"T: without the {100 * tol:.1f}% tolerance the verdict would be "
+                           f"{vd.within(paper_s, 0.0, printed, changed).text}" if flag else ""),
+                one_sided=f"One-sided reading (settles by {hi:.3f} s): {one.text}.")
+
+
 @claim
 def dual_stage_settling(ev: Evidence) -> list[Claim]:
     """Figs. 6 and 11: the paper's configuration is D-K on the weights as printed
     (K_2d_printed.npz); K_2d's normalization of the performance outputs is a change of ours,
     and so is every row on it."""
     out = []
-    for title, paper, m, figs in (
-            ("dual-stage, -20% mass, +50% MoI: maximum settling time of all channels (Fig. 6)", 0.91, 0.8,
+    for key, title, paper, m, figs in (
+            ("Fig. 6", "dual-stage, -20% mass, +50% MoI: maximum settling time of all channels (Fig. 6)", 0.91, 0.8,
              ["fig05_dual_stage_frames", "fig06_dual_stage", "fig06_dual_stage_psi"]),
-            ("dual-stage, -40% mass, +50% MoI: maximum settling time (Fig. 11)", 1.6804, 0.6, ["fig11_dual_stage_m40"])):
+            ("Fig. 11", "dual-stage, -40% mass, +50% MoI: maximum settling time (Fig. 11)", 1.6804, 0.6,
+             ["fig11_dual_stage_m40"])):
         p, a, b, c = ev.printed(m), ev.case("dual_stage", m), ev.case("dual_stage+psi", m), ev.case("dual_stage_dksyn", m)
-        v = vd.within(paper, ev.tol, _ts(p), {NORMALIZED: _ts(a), f"{NORMALIZED}; {ev.psi}": _ts(b),
-                                              f"{NORMALIZED}; {ev.dks}": _ts(c)})
+        tc = time_claim(ev, paper, _ts(p), {NORMALIZED: _ts(a), f"{NORMALIZED}; {ev.psi}": _ts(b),
+                                            f"{NORMALIZED}; {ev.dks}": _ts(c)})
+        slow = ""
+        if m == 0.6:
+            a20 = ev.case("dual_stage", 0.8)
+            slow = (f" The paper's slowdown from -20% to -40% mass (0.91 s to 1.68 s) is not reproduced: K_2d "
+                    f"{_t(a20)} to {_t(a)}.")
         out.append(Claim(title, f"{paper:g} s", f"weights as printed: {_tc(p)}",
-                         f"K_2d: {_tc(a)}; K_2d, per-channel Psi: {_tc(b)}; dksyn-defaults K: {_tc(c)}", v, figs,
-                         f"{ev.tol_txt}. D-K on the weights as printed (K_2d_printed.npz, margin 1.16) at the nominal "
-                         f"object: {_tc(ev.printed(1.0, 1.0))}", headline=True))
+                         f"K_2d: {_tc(a)}; K_2d, per-channel Psi: {_tc(b)}; dksyn-defaults K: {_tc(c)}", tc["verdict"],
+                         figs, f"{tc['one_sided']}{slow} {ev.tol_txt}. D-K on the weights as printed "
+                         f"(K_2d_printed.npz, margin 1.16) at the nominal object: {_tc(ev.printed(1.0, 1.0))}",
+                         headline=True, flags=tc["flags"], flag_note=tc["flag_note"], ratio=tc["ratio"],
+                         ratio_of=tc["ratio_of"], key=key))
     return out
 
 
 @claim
 def manipulation_3d(ev: Evidence) -> list[Claim]:
-    """Fig. 12: the 3D hand."""
+    """Fig. 12: the 3D hand, with no tolerance: the difference in hands is measured on the
+    planar hand only (MIC has no 3D law here)."""
     s3 = ev.data["settling_times_3d"].set_index("row")
     r3, r3p = s3.loc["dual_stage"], s3.loc["dual_stage+psi"]
-    v = vd.within(1.1064, ev.tol, _ts(r3), {ev.psi: _ts(r3p)})
+    tc = time_claim(ev, 1.1064, _ts(r3), {ev.psi: _ts(r3p)}, tol=0.0)
+    planar = vd.within(1.1064, ev.tol, _ts(r3), {ev.psi: _ts(r3p)})
     ov = ", ".join(f"{p.upper()} {100 * r3[f'overshoot_{p}']:.0f}%" for p in ("x", "z", "rz"))
+    lo, hi = vd.time_band(1.1064, ev.tol)
+    t_note = (f"T: with the planar hand's {100 * ev.tol:.1f}% tolerance ([{lo:.3f}, {hi:.3f}] s) the rule would give "
+              f"{planar.text} before our changes are named"
+              if (planar.verdict, planar.change) != (tc["verdict"].verdict, tc["verdict"].change) else "")
     return [Claim("3D manipulation (4 mm X, 10 mm Z, 0.5 rad RZ), -20% mass, +50% MoI: maximum settling time "
                   "(Fig. 12)", "1.1064 s", f"{_t(r3)}; overshoot {ov}; smallest normal force {r3['fn_min_N']:.2f} N "
                   f"({int(r3['contact_lost_steps'])} steps with a fingertip off the object)",
-                  f"per-channel Psi: {_t(r3p)}", v, ["fig12_3d_dual_stage", "fig12_3d_frames"], ev.tol_txt,
-                  headline=True, on_k="K_3d")]
+                  f"per-channel Psi: {_t(r3p)}", tc["verdict"], ["fig12_3d_dual_stage", "fig12_3d_frames"],
+                  f"No tolerance: the difference in hands is measured on the planar hand only, so the band is the "
+                  f"2 ms resolution. {tc['one_sided']}", headline=True, on_k="K_3d", flags="T" if t_note else "",
+                  flag_note=t_note, ratio=tc["ratio"], ratio_of=tc["ratio_of"])]
 
 
 @claim
@@ -243,22 +295,37 @@ def without_feedback_linearization(ev: Evidence) -> list[Claim]:
 
 @claim
 def baselines_settling(ev: Evidence) -> list[Claim]:
-    """Figs. 9 and 10: DOB and MIC at the paper's case."""
+    """Figs. 9 and 10: DOB and MIC at the paper's case.  The DOB rows that the harness's
+    saturation stop ends are judged on their runs without it (``no_stop.csv``): the paper's
+    simulation has no such stop."""
     out = []
     for f, ks in ev.families().items():
-        rows = "; ".join(f"{cmp.ROWS[k][0]}: {_t(ev.case(k))} (nominal: {_t(ev.case(k, 1.0, 1.0))})" for k in ks)
-        first = ks[0]
-        out.append(Claim(f"{f}, same case: settling time (Fig. {9 if f == 'DOB' else 10})",
-                         "3.33 s" if f == "DOB" else "3.61 s", _tc(ev.case(first)), rows,
-                         vd.within(3.3321 if f == "DOB" else 3.6097, ev.tol, _ts(ev.case(first)),
-                                   {cmp.ROWS[k][1]: _ts(ev.case(k)) for k in ks[1:]}) if f == "DOB" else
-                         vd.Verdict(vd.UNTESTABLE, "MIC as printed is the measure of the difference in hands "
-                                    "(the tolerance of every absolute settling time), so it cannot test itself"),
-                         ["fig09_dob", "fig09_dob_retuned"] if f == "DOB" else ["fig10_mic"],
-                         "As printed (force units) the DOB's linearized theta loop is unstable at 2 ms (a pole near "
-                         "-k_1/M_theta, spectral radius 10.9; notebook 04); in MuJoCo it still runs and settles at the "
-                         "nominal object. The acceleration reading makes the printed theta observer unstable."
-                         if f == "DOB" else ""))
+        if f == "MIC":
+            rows = "; ".join(f"{cmp.ROWS[k][0]}: {_t(ev.case(k))} (nominal: {_t(ev.case(k, 1.0, 1.0))})" for k in ks)
+            out.append(Claim("MIC, same case: settling time (Fig. 10)", "3.61 s", _tc(ev.case(ks[0])), rows,
+                             vd.Verdict(vd.UNTESTABLE, "MIC as printed is the measure of the difference in hands "
+                                        "(the tolerance of every absolute settling time), so it cannot test itself"),
+                             ["fig10_mic"], "", ratio=_ts(ev.case(ks[0])) / 3.6097, ratio_of="MIC as printed"))
+            continue
+        free = {k: ev.no_stop(k) if k in cmp.NO_STOP_ROWS else ev.case(k) for k in ks}
+        stopped = [k for k in ks if ev.case(k)["status"] == "saturated"]
+        tc = time_claim(ev, 3.3321, _ts(free[ks[0]]), {cmp.ROWS[k][1]: _ts(free[k]) for k in ks[1:]})
+        with_stop = vd.within(3.3321, ev.tol, _ts(ev.case(ks[0])), {cmp.ROWS[k][1]: _ts(ev.case(k)) for k in ks[1:]})
+        h = (with_stop.verdict, with_stop.change) != (tc["verdict"].verdict, tc["verdict"].change)
+        rows = "; ".join(f"{cmp.ROWS[k][0]}: {_tc(free[k])} (nominal: "
+                         f"{_t(ev.no_stop(k, 1.0, 1.0) if k in cmp.NO_STOP_ROWS else ev.case(k, 1.0, 1.0))})" for k in ks)
+        stop_txt = "; ".join(f"{cmp.ROWS[k][0]} {_t(ev.case(k))}" for k in stopped)
+        out.append(Claim("DOB, same case: settling time (Fig. 9)", "3.33 s", _tc(free[ks[0]]), rows, tc["verdict"],
+                         ["fig09_dob", "fig09_dob_retuned"],
+                         f"Runs without the harness's saturation stop (the paper's simulation has none); with it "
+                         f"the watchdog ends {stop_txt}. {tc['one_sided']} As printed (force units) the DOB's "
+                         "linearized theta loop is unstable at 2 ms (a pole near -k_1/M_theta, spectral radius 10.9; "
+                         "notebook 04); in MuJoCo it still runs and settles at the nominal object. The acceleration "
+                         "reading makes the printed theta observer unstable.",
+                         flags="".join(x for x, on in (("T", tc["flags"]), ("H", h)) if on),
+                         flag_note="; ".join(x for x in (tc["flag_note"], f"H: with the saturation stop the verdict "
+                                                         f"would be {with_stop.text}" if h else "") if x),
+                         ratio=tc["ratio"], ratio_of=tc["ratio_of"]))
     return out
 
 
@@ -282,7 +349,8 @@ def dob_against_mic(ev: Evidence) -> list[Claim]:
     """Sec. VI-D, in pairs of equal effort: a DOB read differently against MIC as printed,
     retuned against retuned."""
     dob = ev.families()["DOB"]
-    pair = {k: "mic_retuned" if k == "dob_retuned" else "mic" for k in dob}
+    pair = {k: ("mic_retuned" if k.startswith("dob_retuned") else "mic") + ("+psi" if k.endswith("+psi") else "")
+            for k in dob}
     ch = {k: cmp.ROWS[k][1] for k in dob}
     v = vd.slower({ch[k]: _ts(ev.case(k)) for k in dob}, {ch[k]: _ts(ev.case(pair[k])) for k in dob},
                   {ch[k]: ev.nominal_ok(k) and ev.nominal_ok(pair[k]) for k in dob}, "MIC", reference="DOB")
@@ -291,7 +359,8 @@ def dob_against_mic(ev: Evidence) -> list[Claim]:
                   "; ".join(f"{cmp.ROWS[k][0]} {_t(ev.case(k))} against {cmp.ROWS[pair[k]][0]} {_t(ev.case(pair[k]))}"
                             for k in dob[1:]), v,
                   ["fig09_dob", "fig10_mic"], "Compared in pairs of equal effort: a DOB read in other units or with "
-                  "the standard law against MIC as printed, the retuned DOB against the retuned MIC.")]
+                  "the standard law against MIC as printed, the retuned DOB against the retuned MIC, per-channel Psi "
+                  "against per-channel Psi.")]
 
 
 @claim
@@ -307,12 +376,17 @@ def gravity_convergence(ev: Evidence) -> list[Claim]:
     return [Claim("the desired force in y converges to the true composite gravity (Fig. 6b)", "yes",
                   f"final gap {ds.gravity_gap_pct:.2f}% (-20% mass), {ds40.gravity_gap_pct:.2f}% (-40%)",
                   f"per-channel Psi: {dsp.gravity_gap_pct:.2f}%, {dsp40.gravity_gap_pct:.2f}%", v, ["fig06_dual_stage"],
-                  on_k="K_2d"),
+                  on_k="K_2d", flags="S", flag_note=GRAVITY_S),
             Claim("DOB and MIC also make F_y converge to the true gravity (Sec. VI-D)", "yes",
                   f"DOB {_gap_txt(ev.case('dob'))}, MIC {_gap_txt(mic)}",
                   "; ".join(f"{cmp.ROWS[k][0]} {_gap_txt(ev.case(k))}" for k in dob[1:])
                   + f"; MIC retuned {_gap_txt(ev.case('mic_retuned'))}",
-                  vd.converges(gaps, mismatch, "DOB and MIC"), ["fig09_dob", "fig10_mic"])]
+                  vd.converges(gaps, mismatch, "DOB and MIC"), ["fig09_dob", "fig10_mic"], flags="S",
+                  flag_note=GRAVITY_S)]
+
+
+GRAVITY_S = ("S: a run that ends holding the object at rest asks for its true weight (static equilibrium), so "
+             "the rule follows from the run finishing")
 
 
 def _settled_count(g: pd.DataFrame, key: str) -> int:
@@ -437,26 +511,54 @@ def no_slip_no_velocity(ev: Evidence) -> list[Claim]:
                   f"{1e3 * path2:.1f} mm path); 3D: {r3.cone_max:.2f}, {1e3 * r3.slip_max_m:.2f} mm "
                   f"({100 * r3.slip_max_m / path3:.0f}% of {1e3 * path3:.1f} mm)",
                   f"per-channel Psi, 3D: {r3p.cone_max:.2f}, {1e3 * r3p.slip_max_m:.2f} mm", v,
-                  ["fig06_dual_stage", "fig12_3d_dual_stage"], _slip_cause(ev.data["slip"]), on_k="K_2d, K_3d"),
+                  ["fig06_dual_stage", "fig12_3d_dual_stage"], _slip_cause(ev.data["slip"]), on_k="K_2d, K_3d",
+                  flags="S", flag_note="S, the cone half: QP (19) keeps every contact force inside the controller's "
+                  "cone (mu 0.577), inside the true one (mu 1) by construction; the slip half can fail"),
             Claim("no velocity measurement needed", "yes",
                   "the dual-stage runs get no velocity (DualStage.needs_velocity is False)", "",
                   vd.structural(DualStage.needs_velocity), ["fig06_dual_stage"],
-                  "DOB and MIC read the object velocity from the simulator.")]
+                  "DOB and MIC read the object velocity from the simulator.", flags="S",
+                  flag_note="S: a property of the controller class, not a measurement")]
+
+
+@claim
+def firm_contact(ev: Evidence) -> list[Claim]:
+    """Design goal 3 (Sec. II), firm contact: no fingertip leaves the object in the dual-stage
+    runs of Figs. 6, 11 and 12."""
+    s3 = ev.data["settling_times_3d"].set_index("row")
+    runs = {"": [ev.case("dual_stage"), ev.case("dual_stage", 0.6), s3.loc["dual_stage"]],
+            ev.psi: [ev.case("dual_stage+psi"), ev.case("dual_stage+psi", 0.6), s3.loc["dual_stage+psi"]]}
+    lost = {k: sum(int(r["contact_lost_steps"]) for r in rs) for k, rs in runs.items()}
+
+    def txt(rs):
+        return ", ".join(f"{n} {int(r['contact_lost_steps'])} steps off, smallest normal force {r['fn_min_N']:.2f} N"
+                         for n, r in zip(("Fig. 6", "Fig. 11", "Fig. 12"), rs))
+    return [Claim("firm contact (design goal 3): every fingertip stays on the object (Figs. 6, 11, 12)", "yes",
+                  txt(runs[""]), f"per-channel Psi: {txt(runs[ev.psi])}", vd.firm_contact(lost),
+                  ["fig06_dual_stage", "fig12_3d_dual_stage"], "A step counts as off when a fingertip's normal "
+                  "force is 0; the run is ended as dropped after 20 ms off.", on_k="K_2d, K_3d")]
 
 
 @claim
 def d_lti(ev: Evidence) -> list[Claim]:
     """Fig. 8: d_LTI's spectrum, and the pose error it causes in the linear loop."""
     d8 = ev.data["fig08_d_lti"]
-    share = spectrum_share_below(d8["t"].to_numpy(), d8[[c for c in d8.columns if c.startswith("d_LTI[")]].to_numpy(), 12.0)
+    t8, X8 = d8["t"].to_numpy(), d8[[c for c in d8.columns if c.startswith("d_LTI[")]].to_numpy()
+    raw = spectrum_share_below(t8, X8, 12.0)
+    # the constant part (the gravity mismatch the move ends with) would count as energy at 0 Hz
+    share = spectrum_share_below(t8, X8 - X8.mean(axis=0), 12.0)
     de = ev.data["d_lti_effect"]
     v = vd.small_effect(de.peak_error.to_numpy(), de.band.to_numpy(), float(share.min()))
     return [Claim("d_LTI lies mainly below 12 Hz and can be suppressed by the robust controller (Fig. 8)",
-                  "< 12 Hz", f"energy below 12 Hz {', '.join(f'{s:.3f}' for s in share)}; pose error it causes "
-                  f"with K_2d: " + ", ".join(f"{c} {e:.2g} (band {b:.2g})" for c, e, b in
-                                             zip(de.channel, de.peak_error, de.band)), "", v, ["fig08_d_lti"],
-                  "Pose errors in m and rad, from the nominal linear loop driven by d_LTI along the paper's motion.",
-                  on_k="K_2d")]
+                  "< 12 Hz", f"energy below 12 Hz, its mean removed: {', '.join(f'{s:.3f}' for s in share)} (with "
+                  f"it: {', '.join(f'{s:.3f}' for s in raw)}); pose error it causes with K_2d: " +
+                  ", ".join(f"{c} {e:.2g} (band {b:.2g})" for c, e, b in zip(de.channel, de.peak_error, de.band)), "",
+                  v, ["fig08_d_lti"],
+                  "Pose errors in m and rad, from the nominal linear loop driven by d_LTI along the paper's motion. "
+                  "d_LTI (Eq. (20)) needs the reference's acceleration, which the paper's step does not have (an "
+                  "impulse), so it is computed along a 1 s minimum-jerk move between the same poses, held to 2 s; "
+                  "its mean is removed before the share is taken, so that the constant it ends with (the gravity "
+                  "mismatch) does not count as energy below 12 Hz.", on_k="K_2d")]
 
 
 @claim
@@ -475,7 +577,22 @@ def disturbance_rejection(ev: Evidence) -> list[Claim]:
                   "; ".join(f"{cmp.ROWS[k][0]}: {dtxt(k)}" for k in ("dual_stage+psi", "dob_retuned", "mic",
                                                                      "mic_retuned")), v, ["disturbance"],
                   "Recovery: time after the wrench ends (pulse) or starts (push) until the pose stays within the "
-                  "5% band of the paper's step.", headline=True, on_k="K_2d")]
+                  f"5% band of the paper's step. {_pulse_txt(dist.loc[('dual_stage', 'pulse')])}", headline=True,
+                  on_k="K_2d")]
+
+
+def _pulse_txt(r) -> str:
+    """The dual-stage loop's response to the pulse, in words: what is left at the end."""
+    band = np.rad2deg(cmp.settling_band(PLANAR_START, PLANAR_GOAL)[2])
+    per = (f", period {r['late_period_theta_s']:.2f} s" if np.isfinite(r["late_period_theta_s"]) else "")
+    if np.rad2deg(r["late_dev_theta"]) <= band:
+        return (f"After the pulse, the dual-stage loop (QP (19) as printed) returns inside theta's band ({band:.2f} deg) "
+                f"by the last {sim_metrics.LATE_S:g} s of the record.")
+    sat = ("without a saturated step: an oscillation the loop sustains, not a saturation"
+           if int(r["saturated_steps"]) == 0 else f"with {int(r['saturated_steps'])} saturated steps")
+    return (f"After the pulse, the dual-stage loop (QP (19) as printed) swings in theta: {np.rad2deg(r['peak_dev_theta']):.1f} "
+            f"deg at most, still {np.rad2deg(r['late_dev_theta']):.1f} deg in the last {sim_metrics.LATE_S:g} s of the "
+            f"{r['t_end_s']:.0f} s record{per} (theta's band: {band:.2f} deg), {sat}.")
 
 
 @claim
@@ -529,10 +646,13 @@ def ensemble_claim(ens: pd.DataFrame, title: str, paper: float, tol: float, save
     least 90% of the designs settle within the rule of :func:`dexlib.report.verdicts.within`; the
     prefilter of :data:`dexlib.experiments.ensemble.PREFILTER_T` is a labelled change of ours."""
     case, mass = ENSEMBLE_CASES[title]
-    lim = paper * (1 + tol) + vd.RESOLUTION_S
-    plain, pre = en.settles(ens, case, lim), en.settles(ens, f"{case}+prefilter", lim)
-    psi = en.settles(ens, f"{case}+psi", lim) if f"{case}+psi status" in ens else np.zeros(len(ens), bool)
-    what = f"settling time <= {lim:.3f} s (the rule of the {title} row)"
+    lo, lim = vd.time_band(paper, tol)
+    plain, pre = en.settles(ens, case, lim, lo), en.settles(ens, f"{case}+prefilter", lim, lo)
+    psi = en.settles(ens, f"{case}+psi", lim, lo) if f"{case}+psi status" in ens else np.zeros(len(ens), bool)
+    cols = (("", case), ("prefilter", f"{case}+prefilter"), ("psi", f"{case}+psi"))
+    by = {k: int(en.settles(ens, c, lim).sum()) if f"{c} status" in ens else 0 for k, c in cols}
+    rec = {k: int(en.settles(ens, c, np.inf).sum()) if f"{c} status" in ens else 0 for k, c in cols}
+    what = f"settling time in [{lo:.3f}, {lim:.3f}] s (the two-sided rule of the {title} row)"
     pre_change = (f"reference prefilter: a minimum-jerk move over the shortest of "
                   f"{', '.join(f'{t:g}' for t in en.PREFILTER_T)} s whose linear overshoot is <= "
                   f"{100 * en.PREFILTER_OVERSHOOT:.0f}%")
@@ -554,9 +674,11 @@ def ensemble_claim(ens: pd.DataFrame, title: str, paper: float, tol: float, save
     lost = outside[outside[f"{case} status"] != "ok"][f"{case} status"].value_counts()
     slow = outside.loc[outside[f"{case} status"] == "ok", f"{case} settling_s"].to_numpy(float)
     why = [f"{n} {k.replace('_', ' ')}" for k, n in lost.items()]
-    late, never = slow[np.isfinite(slow)], int((~np.isfinite(slow)).sum())
+    late, early, never = slow[np.isfinite(slow) & (slow > lim)], slow[slow < lo], int((~np.isfinite(slow)).sum())
     if late.size:
         why.append(f"{late.size} settle{'s' if late.size == 1 else ''} too late ({_spread(late)})")
+    if early.size:
+        why.append(f"{early.size} settle{'s' if early.size == 1 else ''} sooner than the band ({_spread(early)})")
     if never:
         why.append(f"{never} stay{'s' if never == 1 else ''} on the hand but never settle{'s' if never == 1 else ''} in the 5% band")
     base = ens["rp_mu"].iloc[0]
@@ -569,16 +691,37 @@ def ensemble_claim(ens: pd.DataFrame, title: str, paper: float, tol: float, save
                  f"({_spread(ens[f'{case}+prefilter settling_s'])}); the chosen design: {st(ens.iloc[sel], case + '+prefilter')}"
                  + (f". With per-channel Psi: {int(psi.sum())} of {len(ens)} designs ({_spread(ens[f'{case}+psi settling_s'])}); "
                     f"the chosen design: {st(ens.iloc[sel], case + '+psi')}" if f"{case}+psi status" in ens else ""),
-                 v, [], "Outside the rule without the prefilter: " + ", ".join(why) + f". {same} of the {len(ens)} "
+                 v, [], f"One-sided reading (settles by {lim:.3f} s): {by['']}, {by['prefilter']} and {by['psi']} of "
+                 f"{len(ens)} designs (as printed, with the prefilter, with per-channel Psi); settled within the "
+                 f"record at all: {rec['']}, {rec['prefilter']} and {rec['psi']} of {len(ens)}. "
+                 "Outside the rule without the prefilter: " + ", ".join(why) + f". {_nominal_txt(ens, case)} "
+                 f"{same} of the {len(ens)} "
                  f"settings end at the same D-K iterate as {ens['name'].iloc[0]} (RP mu {base:.3f}) and differ only "
                  "in the reduction. The designs are "
                  "regenerated by `make ensemble` (dexlib.experiments.ensemble.PLANAR); the table below lists them.",
-                 headline=True, on_k="the ensemble's designs")
+                 headline=True, on_k="the ensemble's designs", key=title, ensemble=True)
+
+
+def _nominal_txt(ens: pd.DataFrame, case: str) -> str:
+    """Of the designs whose run of ``case`` fails (QP (19) as printed), how many fail at the
+    nominal object already, with the paper's step and with a 0.5 s move, and how many settle
+    ``case`` with per-channel Psi."""
+    if "nominal status" not in ens:
+        return ""
+    fail = ens[ens[f"{case} status"] != "ok"]
+    if fail.empty:
+        return ""
+    nom, ramp = int((fail["nominal status"] != "ok").sum()), int((fail["nominal+ramp status"] != "ok").sum())
+    psi = int((fail[f"{case}+psi status"] == "ok").sum()) if f"{case}+psi status" in fail else 0
+    return (f"Of the {len(fail)} designs that lose the object here, {nom} lose it at the nominal object too (no "
+            f"uncertainty at all) and {ramp} with a 0.5 s minimum-jerk move there; with per-channel Psi {psi} of them "
+            "finish this case: the failure is the loop with QP (19) as printed, not the uncertainty.")
 
 
 def ensemble_data(data: dict) -> pd.DataFrame:
     """The ensemble's two tables (:func:`load`) joined: one row per design."""
-    return data["ensemble_2d"].merge(data["ensemble_2d_psi"], on="name", validate="1:1")
+    return (data["ensemble_2d"].merge(data["ensemble_2d_psi"], on="name", validate="1:1")
+            .merge(data["ensemble_2d_nominal"], on="name", validate="1:1"))
 
 
 def ensemble_table(ens: pd.DataFrame) -> list[str]:
@@ -589,15 +732,18 @@ def ensemble_table(ens: pd.DataFrame) -> list[str]:
              "margin is certified by `robstab` on the controller that runs; the nominal norm uses the paper's "
              "weights; overshoot and prefilter come from the nominal linear loop on the paper's step; the MuJoCo "
              "columns are the paper's step with QP (19) as printed at -20% mass, +50% MoI (Fig. 6) and -40% mass, "
-             "+50% MoI (Fig. 11), without and with the prefilter, and with per-channel Psi in QP (19): the settling "
-             "time, or how the run ended.", "",
-             "| design | RP mu | margin | nominal norm | linear overshoot x / y / theta | prefilter | Fig. 6 | "
-             "Fig. 6, prefilter | Fig. 6, per-channel Psi | Fig. 11 | Fig. 11, prefilter | Fig. 11, per-channel Psi |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "+50% MoI (Fig. 11), without and with the prefilter, and with per-channel Psi in QP (19), and at the "
+             "nominal object with the paper's step and with a 0.5 s minimum-jerk move: the settling time, or how the "
+             "run ended.", "",
+             "| design | RP mu | margin | nominal norm | linear overshoot x / y / theta | prefilter | nominal object | "
+             "nominal, 0.5 s move | Fig. 6 | Fig. 6, prefilter | Fig. 6, per-channel Psi | Fig. 11 | Fig. 11, prefilter | "
+             "Fig. 11, per-channel Psi |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in ens.iterrows():
         ov = " / ".join(f"{r[f'linear overshoot {p} [%]']:.0f}%" for p in ("x", "y", "theta"))
         res = [(_s(r[f"{c} settling_s"]) if r[f"{c} status"] == "ok" else r[f"{c} status"])
-               for c in ("fig06", "fig06+prefilter", "fig06+psi", "fig11", "fig11+prefilter", "fig11+psi")]
+               for c in ("nominal", "nominal+ramp", "fig06", "fig06+prefilter", "fig06+psi", "fig11", "fig11+prefilter",
+                         "fig11+psi")]
         lines.append(f"| {r['name']} | {r['rp_mu']:.3f} | {r['margin_lower']:.3f} .. {r['margin_upper']:.3f} | "
                      f"{r['nominal_perf']:.2f} | {ov} | {r['prefilter_s']:g} s | " + " | ".join(res) + " |")
     return lines + [""]
@@ -643,37 +789,123 @@ def _cell(text: str) -> str:
     return str(text).replace("|", "\\|")
 
 
+#: Short codes for our changes in the score table: (code, a phrase every change text of that
+#: kind contains, the legend's words).  A change matching none gets the next free code.
+CHANGE_CODES = (
+    ("C1", "normalized by the nominal floor", "performance outputs normalized by the nominal floor (the saved "
+     "designs K_2d.npz / K_3d.npz, or the ensemble's)"),
+    ("C2", "per-channel Psi", "per-channel Psi weighting in QP (19)"),
+    ("C3", "smoothed step", "the paper's step smoothed into a 0.5 s minimum-jerk move"),
+    ("C4", "acceleration", "DOB: u read as an acceleration (F = M_bar u + N_bar)"),
+    ("C5", "retuned", "gains retuned for this hand (dexlib.experiments.baselines)"),
+    ("C6", "standard observer law", "DOB: the standard observer law"),
+    ("C7", "dksyn", "the dksyn-defaults design (K_2d_dksyn.npz)"),
+    ("C8", "fixed D-K settings", "fixed D-K settings (2nd-order fits, 4 K-steps)"),
+    ("C9", "prefilter", "a reference prefilter chosen on the linear model"),
+)
+
+
+def change_codes(rows) -> tuple:
+    """(per claim, the codes of the changes its verdict needs; the legend, code -> words) for
+    :data:`CHANGE_CODES`, with a new code for any change that matches none."""
+    legend, extra, per = {}, {}, []
+    for c in rows:
+        codes = []
+        for atom in filter(None, (x.strip() for x in c.verdict.change.split("; "))):
+            hit = [code for code, phrase, _ in CHANGE_CODES if phrase in atom]
+            if not hit:
+                code = extra.setdefault(atom, f"C{len(CHANGE_CODES) + len(extra) + 1}")
+                legend[code] = atom
+                hit = [code]
+            for code in hit:
+                legend.setdefault(code, next((w for k, _, w in CHANGE_CODES if k == code), atom))
+                codes += [code] if code not in codes else []
+        per.append(codes)
+    order = sorted(legend, key=lambda k: int(k[1:]))
+    return per, {k: legend[k] for k in order}
+
+
+def _short(text: str, n: int = 70) -> str:
+    """The first clause of a table entry, cut to about ``n`` characters."""
+    first = str(text).split("; ")[0]
+    return first if len(first) <= n else first[: n - 3].rsplit(" ", 1)[0] + " ..."
+
+
+def _anchor(i: int) -> str:
+    return f"claim-{i}"
+
+
+def score_table(rows) -> list[str]:
+    """The scan table: one line per claim of the paper (the ensemble's k/N on the row of the
+    claim it re-tests), our changes as codes, the flags."""
+    per, legend = change_codes(rows)
+    ens = {c.key: c for c in rows if c.ensemble}
+    lines = ["| # | claim | paper | as printed | ensemble k/N | with changes | ours / paper | reproduces? |",
+             "|---|---|---|---|---|---|---|---|"]
+    for i, (c, codes) in enumerate(zip(rows, per), 1):
+        if c.ensemble:
+            continue
+        e = ens.get(c.key) if c.key else None
+        kn = re.search(r"held for (\d+ of \d+) designs", e.verdict.rule).group(1) if e is not None else ""
+        whose = "as printed" if c.ratio_of in ("the paper's configuration", "") else ", ".join(
+            code for code, phrase, _ in CHANGE_CODES if phrase in c.ratio_of) or c.ratio_of
+        ratio = f"{c.ratio:.2f} ({whose})" if np.isfinite(c.ratio) else ""
+        flags = " ".join(f"[{f}]" for f in c.flags)
+        verdict = c.verdict.verdict + (f" ({', '.join(codes)})" if codes else "")
+        lines.append("| " + " | ".join(_cell(x) for x in (
+            f"[{i}](#{_anchor(i)})", c.claim, c.paper, _short(c.paper_config), kn + (f": {e.verdict.verdict}" if e is not None else ""),
+            _short(c.ours), ratio, f"**{verdict}** {flags}".strip())) + " |")
+    lines += ["", "Changes of ours: " + "; ".join(f"**{k}** {w}" for k, w in legend.items()) + ". Flags: "
+              + "; ".join(f"**[{k}]** {w}" for k, w in vd.FLAGS.items()) + ".", ""]
+    return lines
+
+
+def details(rows) -> list[str]:
+    """Each claim in full below the score table: the measurements, the rule, the flags' reasons,
+    the figures, the note."""
+    lines = ["## The claims in detail", ""]
+    for i, c in enumerate(rows, 1):
+        figs = ", ".join(f"[{f}](figures/{f}.png)" for f in c.figures)
+        lines += [f"### {i}. {c.claim}", f'<a id="{_anchor(i)}"></a>', "",
+                  f"- **Paper:** {c.paper}", f"- **As printed:** {c.paper_config}"]
+        if c.ours:
+            lines.append(f"- **Ours, with changes:** {c.ours}")
+        lines += [f"- **Verdict:** **{c.verdict.text}**" + (" " + " ".join(f"[{f}]" for f in c.flags) if c.flags else ""),
+                  f"- **Rule:** {c.verdict.rule}"]
+        if c.flag_note:
+            lines.append(f"- **Flags:** {c.flag_note}")
+        if figs:
+            lines.append(f"- **Figures:** {figs}")
+        if c.note:
+            lines.append(f"- **Note:** {c.note}")
+        lines.append("")
+    return lines
+
+
 def render(rows=None, ensemble: pd.DataFrame | None = None) -> str:
-    """The text of REPRODUCTION.md (with the design ensemble's table when given)."""
+    """The text of REPRODUCTION.md: the tally, the score table, each claim in detail, and the
+    design ensemble's table when given."""
     rows = claims() if rows is None else rows
     lines = ["# Reproduction report", "",
              "*Robust Dexterous Manipulation under Object Dynamics Uncertainties* (Fan, Sun, Zheng, Gao, "
              "Tomizuka, 2017): each claim beside what this package measures. Generated by "
              "`python -m dexlib.report.reproduction` from `figures/data/` and `models/controllers/` (`make figures` "
              "runs it last); do not edit by hand.", "",
-             "**Paper configuration** is the paper's setup as printed: QP (19) with alpha_1 = alpha_2 = 0.1 and "
+             tally(rows), "",
+             "**As printed** is the paper's setup as printed: QP (19) with alpha_1 = alpha_2 = 0.1 and "
              "alpha_3 = 1000 on every entry of Psi, DOB and MIC with the printed laws, units (F = u + N_bar) and "
-             "gains, the paper's step. For the dual-stage controller the paper's configuration is D-K on the "
-             "weights as printed (`K_2d_printed.npz`, margin 1.16): it is the paper-configuration entry of the "
-             "two planar settling-time rows (it loses the object) and is mapped in the atlas (notebook 06). "
-             "Every other dual-stage entry runs `K_2d.npz` / `K_3d.npz`, whose design has two choices of ours "
-             "the paper does not print (performance outputs normalized by the nominal floor, fixed D-K "
-             "settings): there, \"paper configuration\" means the paper's setup around our K, and a verdict "
-             "that holds names that normalization as a change of ours. **Ours, with changes** lists each change "
-             "of ours as its own labelled "
-             "entry. A verdict is computed by a stated rule (`dexlib.report.verdicts`); a claim that holds only with a "
-             "change of ours says which. Our hands are our own MuJoCo models, so absolute settling times carry "
-             "a tolerance: the difference in hands, measured on MIC as printed.", "",
-             "| claim | paper | paper configuration | ours, with changes | verdict | rule | figure | note |",
-             "|---|---|---|---|---|---|---|---|"]
-    for c in rows:
-        figs = ", ".join(f"[{f}](figures/{f}.png)" for f in c.figures)
-        cells = [_cell(x) for x in (c.claim, c.paper, c.paper_config, c.ours)]
-        lines.append(f"| {' | '.join(cells)} | **{_cell(c.verdict.text)}** | {_cell(c.verdict.rule)} | {figs} | "
-                     f"{_cell(c.note)} |")
-    k = {v: sum(c.verdict.verdict == v for c in rows) for v in vd.VERDICTS}
-    lines += ["", f"Of {len(rows)} claims: {k[vd.HELD]} held, {k[vd.ONLY]} held only with a change of ours, "
-              f"{k[vd.PARTLY]} partly, {k[vd.NOT]} not held, {k[vd.UNTESTABLE]} not testable as posed.", ""]
+             "gains, the paper's step, and no saturation stop. For the dual-stage controller it is D-K on the "
+             "weights as printed (`K_2d_printed.npz`, margin 1.16): the paper-configuration entry of the "
+             "two planar settling-time rows (it loses the object), mapped in the atlas (notebook 06). "
+             "Every other dual-stage entry runs `K_2d.npz` / `K_3d.npz`, whose design has choices of ours "
+             "the paper does not print (C1, C8): there, \"as printed\" means the paper's setup around our K, and "
+             "a verdict that holds names C1. A verdict is computed by a stated rule (`dexlib.report.verdicts`); "
+             "measured times are judged two-sided (a much faster run does not reproduce the paper's number "
+             "either), each with its one-sided reading in the note. Our hands are our own MuJoCo models, so "
+             "planar settling times carry a tolerance: the difference in hands, measured on MIC as printed; the "
+             "3D hand has none.", "",
+             "## Score", ""]
+    lines += score_table(rows) + details(rows)
     if ensemble is not None:
         lines += ensemble_table(ensemble)
     return "\n".join(lines)
@@ -692,7 +924,7 @@ def tally(rows) -> str:
 def headline(rows) -> str:
     """README's headline block: the :func:`tally` of every claim, then the table of the claims
     marked ``headline``, from the same data."""
-    lines = [HEADLINE[0], "", tally(rows), "", "| claim | paper | paper configuration | ours, with changes | verdict |",
+    lines = [HEADLINE[0], "", tally(rows), "", "| claim | paper | as printed | ours, with changes | verdict |",
              "|---|---|---|---|---|"]
     for c in rows:
         if c.headline:

@@ -77,13 +77,52 @@ def hand_tolerance(ours_s: float, paper_s: float) -> float:
     return abs(ours_s / paper_s - 1.0)
 
 
+def time_band(paper_s: float, tol: float) -> tuple:
+    """The settling times (s) that :func:`within` counts as ``paper_s``: ``paper_s`` (1 -+
+    ``tol``) widened by the 2 ms resolution on each side."""
+    return paper_s * (1 - tol) - RESOLUTION_S, paper_s * (1 + tol) + RESOLUTION_S
+
+
 def within(paper_s: float, tol: float, ours_paper_config: float, changed: dict | None = None) -> Verdict:
-    """A claim "settles within ``paper_s``": held when our settling time is at most
-    ``paper_s`` (1 + ``tol``) + the 2 ms resolution, ``tol`` being :func:`hand_tolerance`."""
-    lim = paper_s * (1 + tol) + RESOLUTION_S
-    rule = (f"settling time <= {paper_s:g} s x (1 + {tol:.3f}) + 2 ms = {lim:.3f} s; the tolerance is the difference "
-            f"in hands, measured on MIC as printed (ours / paper - 1)")
-    return first_that_holds(lambda v: _finite(v) and float(v) <= lim, ours_paper_config, changed or {}, rule)
+    """A measured settling time "``paper_s``", two-sided: held when ours lies in
+    :func:`time_band` (``paper_s`` within ``tol``, :func:`hand_tolerance`, and the 2 ms
+    resolution).  A run much faster than the paper does not reproduce its number either; the
+    rule says which side a value falls on."""
+    lo, hi = time_band(paper_s, tol)
+    rule = (f"settling time in {paper_s:g} s x (1 -+ {tol:.3f}) -+ 2 ms = [{lo:.3f}, {hi:.3f}] s, two-sided; the "
+            f"tolerance is the difference in hands, measured on MIC as printed (|ours / paper - 1|)")
+    return first_that_holds(lambda v: _finite(v) and lo <= float(v) <= hi, ours_paper_config, changed or {}, rule)
+
+
+def at_most(limit_s: float, ours_paper_config: float, changed: dict | None = None, what: str = "settling time"
+            ) -> Verdict:
+    """The one-sided reading of a time claim ("settles by ``limit_s``"), reported beside
+    :func:`within`: held when ours is at most ``limit_s``."""
+    return first_that_holds(lambda v: _finite(v) and float(v) <= limit_s, ours_paper_config, changed or {},
+                            f"{what} <= {limit_s:.3f} s")
+
+
+#: The flags of a verdict that a reader should weigh: S, the rule holds by construction of
+#: the harness or the controller (it cannot fail here); T, a tolerance decides it (without
+#: the tolerance the verdict differs); H, the harness decides it (a watchdog, a status).
+FLAGS = {"S": "structural: holds by construction here, so it tests little",
+         "T": "decided by a tolerance: without it the verdict differs",
+         "H": "decided by the harness: a watchdog or a run status settles it"}
+
+
+def tolerance_decides(paper_s: float, tol: float, ours_paper_config: float, changed: dict | None = None) -> bool:
+    """Whether :func:`within` with the tolerance ``tol`` and without it (the 2 ms resolution
+    alone) give different verdicts (flag T)."""
+    a = within(paper_s, tol, ours_paper_config, changed)
+    b = within(paper_s, 0.0, ours_paper_config, changed)
+    return (a.verdict, a.change) != (b.verdict, b.change)
+
+
+def firm_contact(lost_steps: dict) -> Verdict:
+    """Design goal 3, firm contact: per configuration (paper's first; values: the steps with a
+    fingertip off the object, over every run of the claim), no fingertip leaves the object."""
+    return by_config(lambda n: n is not None and int(n) == 0, lost_steps,
+                     "every fingertip touches the object at every control step of every run")
 
 
 def slower(fast: dict, slow: dict, slow_nominal_ok: dict, what: str, reference: str = "the reference") -> Verdict:

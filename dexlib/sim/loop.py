@@ -144,8 +144,8 @@ class Watchdog:
     """Decides how a run ends (the statuses of the module docstring): each check returns
     whether the run goes on, and ``status`` says why it stopped."""
 
-    def __init__(self, dt: float, n_c: int, nt: int):
-        self.dt, self.n_c, self.nt = dt, n_c, nt
+    def __init__(self, dt: float, n_c: int, nt: int, saturation_stop: bool = True):
+        self.dt, self.n_c, self.nt, self.saturation_stop = dt, n_c, nt, saturation_stop
         self.lost = self.sat = self.qp_bad = 0
         self.status = "ok"
         self._terms, self._terms_finite = None, False     # the last grasp terms checked
@@ -181,7 +181,9 @@ class Watchdog:
         self.sat = self.sat + 1 if saturated else 0
         if self.qp_bad >= QP_FAILURES:
             return self.stop("qp_failed")
-        return self.stop("saturated") if self.sat * self.dt >= SATURATED_S else True
+        if self.saturation_stop and self.sat * self.dt >= SATURATED_S:
+            return self.stop("saturated")
+        return True
 
     def stepped(self, qpos) -> bool:
         """After MuJoCo's step: a state that is not finite."""
@@ -284,7 +286,7 @@ def run(sc: Scenario, progress=None) -> Run:
     ctrl = make_controller(sc, nom, terms, dt)
     ctrl.reset(h.object_pose(d))
     sensing, act = Sensing(sc, h), Actuation(sc, h, terms)
-    dog = Watchdog(dt, n_c, nt)
+    dog = Watchdog(dt, n_c, nt, sc.saturation_stop)
     dN = np.zeros(n_x)                  # true minus nominal composite gravity
     dN[:nt] = -(m.body_mass[h.object_body] - nom.m_o) * m.opt.gravity[:nt]
     palm = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "palm")

@@ -127,12 +127,32 @@ def recovery_time(t, y, y_goal: float, t_from: float, band: float) -> float:
     return float(t[j] - t_from) if j < len(t) else np.inf
 
 
+#: the end of a record read for an oscillation that is still going (s)
+LATE_S = 2.0
+
+
+def late_swing(t, e) -> tuple:
+    """Over the last :data:`LATE_S` of the record: the peak of ``|e|`` and the mean period of
+    ``e``'s swings (twice the mean spacing of its sign changes; ``nan`` for fewer than two)."""
+    t, e = np.asarray(t, float), np.asarray(e, float)
+    sel = t >= t[-1] - LATE_S if t.size else np.zeros(0, bool)
+    if not sel.any():
+        return np.nan, np.nan
+    ts, es = t[sel], e[sel]
+    flips = ts[1:][np.signbit(es[1:]) != np.signbit(es[:-1])]
+    period = float(2 * np.diff(flips).mean()) if flips.size >= 3 else np.nan
+    return float(np.abs(es).max()), period
+
+
 def disturbance_metrics(df, pose_names, goal, t_on: float, t_from: float, bands, ok: bool = True) -> dict:
     """The response to an external wrench that starts at ``t_on`` while the object is held at
     ``goal``: per channel the peak deviation from the goal after ``t_on`` (``peak_dev_<p>``, m
     or rad) and the recovery time (``recovery_<p>_s``: from ``t_from`` until the channel stays
     within its band of ``bands``, :func:`recovery_time`); their
-    maximum over the channels (``recovery_s``; ``inf`` for a run that did not finish)."""
+    maximum over the channels (``recovery_s``; ``inf`` for a run that did not finish); and what
+    is left in the last :data:`LATE_S` of the record (``late_dev_<p>``: the peak deviation
+    there, ``late_period_<p>_s``: the mean period of its swings about the goal, ``nan`` for
+    fewer than two)."""
     t = df["t"].to_numpy()
     out = {}
     rec = []
@@ -140,6 +160,7 @@ def disturbance_metrics(df, pose_names, goal, t_on: float, t_from: float, bands,
         y = df[p].to_numpy()
         sel = t >= t_on
         out[f"peak_dev_{p}"] = float(np.abs(y[sel] - goal[i]).max()) if sel.any() else np.nan
+        out[f"late_dev_{p}"], out[f"late_period_{p}_s"] = late_swing(t, y - goal[i])
         r = recovery_time(t, y, goal[i], t_from, bands[i]) if ok else np.inf
         out[f"recovery_{p}_s"] = r
         rec.append(r)

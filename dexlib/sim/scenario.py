@@ -54,6 +54,9 @@ class Scenario:
         model's own, impratio 20 and a 4 ms time constant in ``solref`` of every contact pair
         with the object): how much the frictional directions give under a tangential load
         (the creep that :func:`contact_readings` counts as slip), for testing what causes slip
+    saturation_stop : whether the run ends as ``saturated`` once a joint torque has been at its
+        limit for :data:`dexlib.sim.loop.SATURATED_S` (True; the harness's watchdog, not the
+        paper's); False lets the run go on to ``duration``
     """
 
     controller: str = "dual_stage"
@@ -74,6 +77,7 @@ class Scenario:
     delay: int = 0
     impratio: float = 0.0
     contact_timeconst: float = 0.0
+    saturation_stop: bool = True
 
     def __post_init__(self):
         # canonical values (floats, tuples), so that equal scenarios are equal and get one run_id
@@ -117,6 +121,9 @@ class Scenario:
                              f"values), got {self.wrench!r}")
         if self.qp_weight not in QP_WEIGHTS:
             raise ValueError(f"Scenario.qp_weight must be one of {QP_WEIGHTS}, got {self.qp_weight!r}")
+        if not isinstance(self.saturation_stop, (bool, np.bool_)):
+            raise ValueError(f"Scenario.saturation_stop must be True or False, got {self.saturation_stop!r}")
+        self.saturation_stop = bool(self.saturation_stop)
         for name in ("controller", "model", "tag"):
             if not isinstance(getattr(self, name), str):
                 raise ValueError(f"Scenario.{name} must be a string, got {getattr(self, name)!r}")
@@ -179,10 +186,11 @@ ID_TAGS = {
     "delay": lambda sc: f"delay{sc.delay}",
     "impratio": lambda sc: f"impratio{sc.impratio:g}",
     "contact_timeconst": lambda sc: f"tc{1e3 * sc.contact_timeconst:g}ms",
+    "saturation_stop": lambda sc: "nostop",
 }
 #: Fields hashed only where they differ from their default (:meth:`Scenario.digest`): at its
 #: default such a field leaves the run id as it is without the field.
-HASHED_IF_SET = ("friction", "delay", "impratio", "contact_timeconst")
+HASHED_IF_SET = ("friction", "delay", "impratio", "contact_timeconst", "saturation_stop")
 
 
 def controller_names() -> tuple:

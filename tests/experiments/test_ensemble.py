@@ -92,14 +92,14 @@ def test_file_stem():
     assert en.file_stem("P x (1 + 1e-12 n), seed 1") == "P_x_1_1e_12_n_seed_1"
 
 
-def test_psi_table_agrees_with_the_comparison_runs(tmp_path):
+def test_rerun_table_agrees_with_the_comparison_runs(tmp_path):
     """The ensemble's per-channel Psi run of a saved design is the comparison's run of the same
     design (K_2d, dual_stage+psi at Fig. 6's case in settling_times.csv): two runners, one
     answer; and the table is written where it is told, nowhere else."""
     from dexlib.experiments import comparison
     from dexlib.paths import DATA, MODELS
     out = tmp_path / "psi.csv"
-    t = en.psi_table(pd.DataFrame({"name": ["K_2d"]}), MODELS / "controllers", out)
+    t = en.rerun_table(pd.DataFrame({"name": ["K_2d"]}), MODELS / "controllers", out, en.PSI_RUNS)
     st = pd.read_csv(DATA / "settling_times.csv").set_index("run_id")
     ref = st.loc[comparison.scenario("dual_stage+psi", 0.8, 1.5).run_id]
     assert t.loc[0, "fig06+psi status"] == ref["status"] == "ok"

@@ -38,6 +38,33 @@ def test_within():
     assert vd.within(0.91, 0.05, 1.26, {"per-channel Psi": 1.20}).verdict == vd.NOT
 
 
+def test_within_is_two_sided_on_fig11():
+    # Fig. 11: the paper's 1.6804 s; K_2d settles in 1.26 s, far faster: the number is not
+    # reproduced, though the one-sided reading ("settles by 1.768 s") holds
+    lo, hi = vd.time_band(1.6804, 0.0501)
+    assert lo == pytest.approx(1.6804 * 0.9499 - 0.002) and hi == pytest.approx(1.6804 * 1.0501 + 0.002)
+    assert vd.within(1.6804, 0.0501, 1.26).verdict == vd.NOT
+    assert vd.within(1.6804, 0.0501, 1.60).verdict == vd.HELD
+    assert vd.within(1.6804, 0.0501, lo - 1e-3).verdict == vd.NOT
+    assert vd.at_most(hi, 1.26).verdict == vd.HELD
+    assert vd.at_most(hi, INF).verdict == vd.NOT
+
+
+def test_tolerance_decides():
+    # Fig. 6 with per-channel Psi: 0.89 s against 0.91 s holds with the 5% hand tolerance only
+    assert vd.tolerance_decides(0.91, 0.05, 1.26, {"per-channel Psi": 0.89})
+    assert not vd.tolerance_decides(0.91, 0.05, 0.911)         # within the 2 ms resolution alone
+    assert not vd.tolerance_decides(0.91, 0.05, 2.0)           # outside either way
+
+
+def test_firm_contact():
+    assert vd.firm_contact({"": 0, "c": 0}).verdict == vd.HELD
+    v = vd.firm_contact({"": 15, "c": 0})
+    assert (v.verdict, v.change) == (vd.ONLY, "c")
+    assert vd.firm_contact({"": 15, "c": 3}).verdict == vd.NOT
+    assert set(vd.FLAGS) == {"S", "T", "H"}
+
+
 def test_slower():
     ok = {"": True, "c": True}
     assert vd.slower({"": 0.9, "c": 0.9}, {"": 1.7, "c": 1.7}, ok, "B").verdict == vd.HELD
@@ -173,3 +200,24 @@ def test_tally_counts_every_claim_once():
     rows = [Claim("a", "", "", "", vd.Verdict(vd.HELD, "r")), Claim("b", "", "", "", vd.Verdict(vd.NOT, "r")),
             Claim("c", "", "", "", vd.Verdict(vd.NOT, "r"))]
     assert tally(rows) == "**3 claims of the paper, tested: 1 held as printed, 2 not held.**"
+
+
+def test_score_table_codes_flags_and_the_ensemble_row():
+    """The scan table names each change by its code (a change of no known kind gets a new
+    code, none is dropped), shows each flag, and puts an ensemble claim's k/N on the row of
+    the claim it re-tests, not on a row of its own."""
+    from dexlib.report.reproduction import CHANGE_CODES, Claim, change_codes, score_table
+    rows = [Claim("settles (Fig. 6)", "0.91 s", "dropped", "0.89 s",
+                  vd.Verdict(vd.ONLY, "r", "performance outputs normalized by the nominal floor (K_2d); per-channel Psi "
+                             "weighting in QP (19)"), flags="T", key="Fig. 6"),
+            Claim("something new", "yes", "no", "yes", vd.Verdict(vd.ONLY, "r", "a change nobody named")),
+            Claim("over the ensemble (Fig. 6)", "0.91 s", "", "",
+                  vd.ensemble_verdict([True, False, False], "settles"), key="Fig. 6", ensemble=True)]
+    per, legend = change_codes(rows)
+    assert per[0] == ["C1", "C2"] and per[1] == [f"C{len(CHANGE_CODES) + 1}"] and per[2] == []
+    assert legend[f"C{len(CHANGE_CODES) + 1}"] == "a change nobody named"
+    lines = score_table(rows)
+    body = [ln for ln in lines if ln.startswith("| [")]
+    assert len(body) == 2                                  # the ensemble claim has no row of its own
+    assert "1 of 3: not held" in body[0] and "[T]" in body[0] and "(C1, C2)" in body[0]
+    assert "[T]" not in body[1]
