@@ -7,6 +7,7 @@ export MUJOCO_GL ?= egl
 # this checkout's figures/, make test into a fresh temporary folder.
 export DEXROBUST_DATA := $(CURDIR)/figures
 ENSEMBLE := figures/data/ensemble_2d.csv
+ENSEMBLE_3D := figures/data/ensemble_3d.csv
 
 # make smoke: in under a minute, that the install works (dexlib.tools.smoke)
 .PHONY: smoke env test figures pipeline check-outputs notebooks bench clean keyframes redesign atlas ensemble
@@ -53,7 +54,7 @@ figures: check-outputs
 check-outputs: $(STAMP)
 	$(PY) -m dexlib.tools.outputs
 
-pipeline: $(DONE)01 $(DONE)02 $(DONE)03 $(DONE)04 $(DONE)05 $(DONE)06 $(CODE_FIGS) $(ENSEMBLE) REPRODUCTION.md
+pipeline: $(DONE)01 $(DONE)02 $(DONE)03 $(DONE)04 $(DONE)05 $(DONE)06 $(CODE_FIGS) $(ENSEMBLE) $(ENSEMBLE_3D) REPRODUCTION.md
 
 # Figs. 1-3 (block diagrams) and 4 (renders of the hands): drawn from code and models alone.
 $(CODE_FIGS) &: $(wildcard dexlib/figures/*.py) models/planar_hand.xml models/hand3d.xml | $(STAMP)
@@ -66,10 +67,15 @@ ENSEMBLE_ARGS := --designs models/controllers/ensemble_2d --data figures/data
 $(ENSEMBLE) figures/data/ensemble_2d_psi.csv figures/data/ensemble_2d_nominal.csv &: models/controllers/plant_2d.npz $(SRC) | $(STAMP)
 	$(PY) -m dexlib.experiments.ensemble $(ENSEMBLE_ARGS)
 
+# The 3D design ensemble (dexlib.experiments.ensemble.THREE_D): 5 designs, each run on Fig. 12's task.
+$(ENSEMBLE_3D): models/controllers/plant_3d.npz $(SRC) | $(STAMP)
+	$(PY) -m dexlib.experiments.ensemble --hand 3d --designs models/controllers/ensemble_3d --data figures/data
+
 ensemble: $(STAMP)
 	$(PY) -m dexlib.experiments.ensemble $(ENSEMBLE_ARGS)
+	$(PY) -m dexlib.experiments.ensemble --hand 3d --designs models/controllers/ensemble_3d --data figures/data
 
-REPRODUCTION.md: $(wildcard dexlib/report/*.py) $(DONE)01 $(DONE)03 $(DONE)04 $(DONE)05 $(CODE_FIGS) $(ENSEMBLE)
+REPRODUCTION.md: $(wildcard dexlib/report/*.py) $(DONE)01 $(DONE)03 $(DONE)04 $(DONE)05 $(CODE_FIGS) $(ENSEMBLE) $(ENSEMBLE_3D)
 	$(PY) -m dexlib.report.reproduction --report REPRODUCTION.md --readme README.md
 
 $(DONE)01: notebooks/01_lft_model.ipynb models/planar_hand.xml models/hand3d.xml $(SRC) | $(STAMP)

@@ -382,13 +382,15 @@ def paper_table(summary: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
-#: The rows whose runs under the constant push are saved and drawn (the disturbance figure).
-PUSH_SHOWN = ("dual_stage", "dual_stage+psi", "dob_retuned", "mic_retuned")
+#: The rows whose disturbance runs (pulse and push) are saved and drawn (the disturbance figure).
+DISTURBANCE_SHOWN = ("dual_stage", "dual_stage+psi", "dob_retuned", "mic", "mic_retuned")
 
 
-def pushes_shown(scenarios) -> list:
-    """The disturbance scenarios of :data:`PUSH_SHOWN` under the constant push (the figure's)."""
-    return [sc for sc in scenarios if sc.wrench[1] > 1 and row_key(sc) in PUSH_SHOWN]
+def disturbances_shown(scenarios) -> dict:
+    """The disturbance scenarios of :data:`DISTURBANCE_SHOWN` (the figure's), by kind of
+    :data:`DISTURBANCES`: {"pulse": [...], "push": [...]}."""
+    return {kind: [sc for sc in scenarios if disturbance_kind(sc) == kind and row_key(sc) in DISTURBANCE_SHOWN]
+            for kind in DISTURBANCES}
 
 
 def d_lti_effect(plant: dict, K, d_lti: pd.DataFrame) -> pd.DataFrame:

@@ -127,8 +127,11 @@ def draw(spec: dict, ax=None):
                     arrowprops=dict(arrowstyle="-|>", lw=1.0, color="k", shrinkA=0, shrinkB=0))
         if label:
             a, b = pts[0], pts[1]
-            ax.text((a[0] + b[0]) / 2, (a[1] + b[1]) / 2 + 0.12, label, ha="center", va="bottom",
-                    fontsize=8, color="#1f3b73")
+            mid = ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
+            if abs(a[0] - b[0]) < 1e-9:        # a vertical wire: the label beside it, not on it
+                ax.text(mid[0] + 0.12, mid[1], label, ha="left", va="center", fontsize=8, color="#1f3b73")
+            else:
+                ax.text(mid[0], mid[1] + 0.12, label, ha="center", va="bottom", fontsize=8, color="#1f3b73")
     ax.set_aspect("equal")
     ax.autoscale_view()
     ax.margins(0.03)

@@ -16,6 +16,7 @@ import pandas as pd
 from matplotlib import colormaps
 from matplotlib import colors as mcolors
 from matplotlib.cm import ScalarMappable
+from matplotlib.collections import PatchCollection
 from matplotlib.patches import Patch, Rectangle
 
 from dexlib.control import registry
@@ -26,6 +27,7 @@ from dexlib.model.trajectory import spectrum
 from dexlib.paths import DATA, MODELS, output, shown
 from dexlib.robust import freqresp
 from dexlib.sim import POSE_2D, POSE_3D
+from dexlib.sim.metrics import SETTLING_THRESHOLD
 
 from . import diagrams
 from .style import MIN_PRINT_PT, PRINT_WIDTH_IN, apply_style, check_print_size
@@ -66,28 +68,40 @@ def save(fig, stem: str, directory: str | Path | None = None) -> Path:
 
 
 def fig08_d_lti(csv: str | Path = DATA / "fig08_d_lti.csv"):
-    """Fig. 8: d_LTI of Eq. (20) along the reference motion, (a) in time, (b) its spectrum."""
+    """Fig. 8: d_LTI of Eq. (20) along the reference motion, (a) in time (forces in N on the
+    left, moments in N mm dashed on the right: the moment is a thousand times smaller), (b)
+    its spectrum with the mean removed and a Hann window (the constant the move ends with would
+    otherwise fill the lowest bins, and the record's ends would leak into every bin)."""
     df = pd.read_csv(csv)
     cols = [c for c in df.columns if c.startswith("d_LTI[")]
-    labels = [("F_x", "N"), ("F_y", "N"), ("M_z", "N m")] if len(cols) == 3 else \
-        [(c, "") for c in cols]
+    labels = [("F_x", "N"), ("F_y", "N"), ("M_z", "N m")] if len(cols) == 3 else [(c, "") for c in cols]
     fig, ax = plt.subplots(1, 2, figsize=(PRINT_WIDTH_IN, 2.9))
-    for c, (lab, unit) in zip(cols, labels):
-        ax[0].plot(df["t"], df[c], label=f"{lab} [{unit}]")
+    axr = ax[0].twinx()
+    for k, (c, (lab, unit)) in enumerate(zip(cols, labels)):
+        if unit == "N m":
+            axr.plot(df["t"], 1e3 * df[c], ls="--", color=f"C{k}", label=f"{lab} [N mm]")
+        else:
+            ax[0].plot(df["t"], df[c], color=f"C{k}", label=f"{lab} [{unit}]" if unit else lab)
     ax[0].set_xlabel("time [s]")
-    ax[0].set_ylabel("d_LTI [N, N m]")
+    ax[0].set_ylabel("force [N]")
+    axr.set_ylabel("moment [N mm], dashed")
     ax[0].set_title("(a) d_LTI along the reference motion")
-    ax[0].legend()
-    f, A = spectrum(df["t"].to_numpy(), df[cols].to_numpy())
-    for k, (lab, _) in enumerate(labels):
-        ax[1].semilogy(f[1:], A[1:, k] + 1e-16, label=lab)
+    h1, l1 = ax[0].get_legend_handles_labels()
+    h2, l2 = axr.get_legend_handles_labels()
+    ax[0].legend(h1 + h2, l1 + l2, fontsize=MIN_PRINT_PT)
+    X = df[cols].to_numpy()
+    X = (X - X.mean(axis=0)) * np.hanning(len(X))[:, None]
+    f, A = spectrum(df["t"].to_numpy(), X)
+    for k, (lab, unit) in enumerate(labels):
+        peak = A[1:, k].max()
+        ax[1].semilogy(f[1:], A[1:, k] / peak if peak > 0 else A[1:, k] + 1e-16, color=f"C{k}", label=lab)
     ax[1].axvline(12.0, color="k", ls="--", lw=0.8, label="12 Hz (paper)")
     ax[1].set_xlim(0, 50)
     ax[1].set_xlabel("frequency [Hz]")
-    ax[1].set_ylabel("amplitude [N, N m]")
-    ax[1].set_title("(b) spectrum of d_LTI")
-    ax[1].legend()
-    fig.tight_layout()
+    ax[1].set_ylabel("amplitude / its peak")
+    ax[1].set_title("(b) spectrum (mean removed, Hann window)")
+    ax[1].legend(fontsize=MIN_PRINT_PT)
+    fig.tight_layout(w_pad=2.0)
     return fig
 
 
@@ -282,8 +296,10 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
     for i, p in enumerate(rots):
         name = "RZ" if p == "theta" else p.upper()
         ax0r.plot(t, np.rad2deg(df[p] - df[f"{p}_ref"]), ls="--", color=f"C{i + 3}", label=f"{name} [deg]")
+    _settling_bands(ax[0], df, trans, 1e3, 0)
+    _settling_bands(ax0r, df, rots, np.rad2deg(1.0), 3)
     ax[0].set_ylabel("position error [mm]")
-    ax0r.set_ylabel("orientation error [deg], dashed")
+    ax0r.set_ylabel("orient. error [deg], dashed")
     ax[0].set_title("(a) pose error")
     h1, l1 = ax[0].get_legend_handles_labels()
     h2, l2 = ax0r.get_legend_handles_labels()
@@ -318,8 +334,20 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
         title = f"{title} (the run ends at {t[-1]:.2f} s)"
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
+    # room between the panels for each twin axis's label and the next panel's
+    fig.tight_layout(w_pad=2.5)
     return fig
+
+
+def _settling_bands(ax, df: pd.DataFrame, names, scale: float, color0: int) -> None:
+    """Footnote 1's band about zero error, 5% of each channel's step (reference at the end
+    minus the pose at the start), drawn dotted in the channel's colour, so that a settling
+    time can be read off the figure; channels that do not move get none."""
+    for i, p in enumerate(names):
+        step = abs(float(df[f"{p}_ref"].iloc[-1]) - float(df[p].iloc[0]))
+        if step > 0:
+            for sign in (-1, 1):
+                ax.axhline(sign * SETTLING_THRESHOLD * step * scale, color=f"C{i + color0}", ls=":", lw=0.6)
 
 
 def _crop(img, crop):
@@ -491,22 +519,31 @@ def fig_robustness(grids: dict, column: str = "settling_time_s", vmax: float = 6
     return fig
 
 
-def fig_disturbance(runs: dict, title: str = ""):
+def fig_disturbance(panels: dict, title: str = "", band=None):
     """Deviation of the held object from its pose under the external wrench: y (mm) and theta
-    (deg) against time, one line per run (``runs``: label -> run DataFrame)."""
-    fig, ax = plt.subplots(1, 2, figsize=(PRINT_WIDTH_IN, 3.0))
-    styles = ["-", "--", "-.", ":"]
-    for j, (label, df) in enumerate(runs.items()):
-        kw = dict(color=f"C{j}", ls=styles[j % len(styles)], lw=1.6 if j == 0 else 1.2, label=label)
-        ax[0].plot(df["t"], 1e3 * (df["y"] - df["y_ref"]), **kw)
-        ax[1].plot(df["t"], np.rad2deg(df["theta"] - df["theta_ref"]), **kw)
-    ax[0].set_ylabel("y deviation [mm]")
-    ax[1].set_ylabel("theta deviation [deg]")
-    for a in ax:
+    (deg) against time, one row of panels per kind of wrench (``panels``: its title -> {label:
+    run DataFrame}), one line per run; ``band`` (y in m, theta in rad): the recovery band,
+    dotted."""
+    fig, ax = plt.subplots(len(panels), 2, figsize=(PRINT_WIDTH_IN, 2.4 * len(panels) + 0.6), squeeze=False)
+    styles = ["-", "--", "-.", ":", (0, (5, 1))]
+    for r, (kind, runs) in enumerate(panels.items()):
+        for j, (label, df) in enumerate(runs.items()):
+            kw = dict(color=f"C{j}", ls=styles[j % len(styles)], lw=1.6 if j == 0 else 1.2, label=label)
+            ax[r, 0].plot(df["t"], 1e3 * (df["y"] - df["y_ref"]), **kw)
+            ax[r, 1].plot(df["t"], np.rad2deg(df["theta"] - df["theta_ref"]), **kw)
+        if band is not None:
+            for a, v in ((ax[r, 0], 1e3 * band[0]), (ax[r, 1], np.rad2deg(band[1]))):
+                for sign in (-1, 1):
+                    a.axhline(sign * v, color="k", ls=":", lw=0.7)
+        ax[r, 0].set_ylabel("y deviation [mm]")
+        ax[r, 1].set_ylabel("theta deviation [deg]")
+        for a in ax[r]:
+            a.set_title(kind, fontsize=9)
+    for a in ax.ravel():
         a.set_xlabel("time [s]")
         a.grid(True, lw=0.3)
-    h, l = ax[0].get_legend_handles_labels()
-    fig.legend(h, l, loc="lower center", ncol=min(len(l), 4), fontsize=8, frameon=False)
+    h, l = ax[0, 0].get_legend_handles_labels()
+    fig.legend(h, l, loc="lower center", ncol=min(len(l), 3), fontsize=8, frameon=False)
     if title:
         fig.suptitle(title)
     fig.tight_layout(rect=(0, 0.1, 1, 1))
@@ -553,6 +590,7 @@ def fig_atlas(rows: pd.DataFrame, column: str = "settling_time_s", title: str = 
             continue
         c = ctrls[k]
         img = np.ones((len(mois), len(masses), 4))
+        hatched = {}          # status -> cell centres: one hatched collection per status (as fig_robustness)
         for _, r in rows[rows["controller"] == c].iterrows():
             st = r["status"]
             if st == "ok" and (column == "status" or settle) and not np.isfinite(r["settling_time_s"] if column == "status"
@@ -564,9 +602,14 @@ def fig_atlas(rows: pd.DataFrame, column: str = "settling_time_s", title: str = 
                 st = "settled" if st == "ok" else st
                 seen.add(st)
                 rgba = mcolors.to_rgba(style.get(st, "0.5"))
+                if STATUS_STYLE.get(st, ("", ""))[1]:
+                    hatched.setdefault(st, []).append((100 * (r["mass_scale"] - 1), 100 * (r["moi_scale"] - 1)))
             img[ii[r["moi_scale"]], mi[r["mass_scale"]]] = rgba
         ax.imshow(img, origin="lower", aspect="auto", interpolation="nearest",
                   extent=(xs[0] - dx / 2, xs[-1] + dx / 2, ys[0] - dy / 2, ys[-1] + dy / 2))
+        for st, cells in hatched.items():
+            ax.add_collection(PatchCollection([Rectangle((x - dx / 2, y - dy / 2), dx, dy) for x, y in cells],
+                                              facecolor="none", edgecolor="w", lw=0.0, hatch=STATUS_STYLE[st][1]))
         for j, (label, (m0, m1, i0, i1)) in enumerate((boxes or {}).items()):
             xy, w, h = (100 * (m0 - 1), 100 * (i0 - 1)), 100 * (m1 - m0), 100 * (i1 - i0)
             if j:      # dashed black on a white line: visible on dark and light cells alike
@@ -579,7 +622,7 @@ def fig_atlas(rows: pd.DataFrame, column: str = "settling_time_s", title: str = 
         ax.set_xlabel("mass change [%]", fontsize=8)
         if k % ncols == 0:
             ax.set_ylabel("MoI change [%]", fontsize=8)
-    handles = [Patch(facecolor=style[s], edgecolor="0.5", label=s.replace("_", " "))
+    handles = [Patch(facecolor=style[s], edgecolor="w", hatch=STATUS_STYLE.get(s, ("", ""))[1], label=s.replace("_", " "))
                for s in ["settled", *STATUS_STYLE] if s in seen]
     handles += [Patch(facecolor="none", edgecolor="0.3" if j == 0 else "k", ls="-" if j == 0 else "--", label=b)
                 for j, b in enumerate(boxes or {})]

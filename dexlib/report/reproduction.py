@@ -81,6 +81,7 @@ def figure_data() -> dict:
         "fig12_3d_dual_stage": (_run_3d(),),
         "fig12_3d_frames": (_run_3d(),),
         "robustness_grid": ("figures/data/robustness.csv", "figures/data/robustness_ramp.csv"),
+        "robustness_grid_theta": ("figures/data/robustness.csv",),
         "disturbance": ("figures/data/disturbance.csv",),
         "weights_tuning_rules": ("figures/data/weights_tuning_rules.csv",),
         "robstab_mu_2d": (),
@@ -123,7 +124,7 @@ def load() -> dict:
     names = ["settling_times", "settling_times_3d", "robustness", "robustness_ramp", "disturbance",
              "beyond_box", "theta_task", "designs_2d", "orders_2d", "d_lti_effect",
              "weights_tuning_rules", "weights_tuning_rules_mujoco", "fig08_d_lti", "printed_weights", "slip",
-             "ensemble_2d", "ensemble_2d_psi", "ensemble_2d_nominal", "no_stop"]
+             "ensemble_2d", "ensemble_2d_psi", "ensemble_2d_nominal", "ensemble_3d", "no_stop"]
     return {n: pd.read_csv(DATA / f"{n}.csv") for n in names}
 
 
@@ -274,7 +275,7 @@ def manipulation_3d(ev: Evidence) -> list[Claim]:
                   f"({int(r3['contact_lost_steps'])} steps with a fingertip off the object)",
                   f"per-channel Psi: {_t(r3p)}", tc["verdict"], ["fig12_3d_dual_stage", "fig12_3d_frames"],
                   f"No tolerance: the difference in hands is measured on the planar hand only, so the band is the "
-                  f"2 ms resolution. {tc['one_sided']}", headline=True, on_k="K_3d", flags="T" if t_note else "",
+                  f"2 ms resolution. {tc['one_sided']}", headline=True, on_k="K_3d", flags="T" if t_note else "", key="Fig. 12",
                   flag_note=t_note, ratio=tc["ratio"], ratio_of=tc["ratio_of"])]
 
 
@@ -429,7 +430,7 @@ def moi_on_theta(ev: Evidence) -> list[Claim]:
     return [Claim("robust to 50% MoI uncertainty, judged on theta (the channel the MoI acts on): a 15 deg turn "
                   "in place, MoI -50..+50%", "yes", f"theta settling {th}",
                   "per-channel Psi: " + ", ".join(f"{_s(t) if s == 'ok' else s}" for t, s in
-                                                   zip(ttp.settling_theta_s, ttp.status)), v, ["robustness_grid"],
+                                                   zip(ttp.settling_theta_s, ttp.status)), v, ["robustness_grid_theta"],
                   f"On the paper's task (paper's step), theta's settling time changes by at most "
                   f"{np.nanmax(spread.to_numpy(float)):.3f} s along the MoI axis of the grid, at every mass where "
                   f"the object is held.", on_k="K_2d")]
@@ -449,7 +450,7 @@ def beyond_the_box(ev: Evidence) -> list[Claim]:
     v = vd.all_settle({k: c for k, (c, _) in b.items()}, nb)
     return [Claim("the margin 1.62: withstands about 62% more uncertainty than designed (mass +-65%, MoI +-81%: "
                   "corners and edges)", "yes", f"{b[''][0]}/{nb} settle",
-                  "; ".join(f"{k}: {c}/{m}" for k, (c, m) in list(b.items())[1:]), v, ["robustness_grid"],
+                  "; ".join(f"{k}: {c}/{m}" for k, (c, m) in list(b.items())[1:]), v, [],
                   "The margin is a statement about the continuous-time linear loop; the 2 ms loop keeps about 1.4 "
                   "of it (notebook 04).", on_k="K_2d")]
 
@@ -479,7 +480,7 @@ def the_design(ev: Evidence) -> list[Claim]:
     out.append(Claim("robust performance: ||D F_l D^-1|| < 1 (Eq. (17), the goal of the synthesis)", "goal (value not printed)",
                      f"{raw.rp_mu:.2f} (weights as printed: the nominal floor)",
                      f"K_2d.npz {k2.rp_mu:.2f}, dksyn defaults (classical) {kd.rp_mu:.2f} (outputs normalized)", v,
-                     ["dk_mu_dscales_2d"],
+                     [],
                      "A floor whatever the wiring: where r reaches W_perf through S, ||W_perf S|| >= |W_perf(j inf)| = "
                      "a_3 G_h^2 = 2 x 0.9^2 = 1.62 (S(j inf) = 1: K is strictly proper), so Eq. (17) cannot hold with "
                      "the weights as printed; with the noise path beside it the floor is 1.62 sqrt(1 + 10^2) = 16.28. "
@@ -491,7 +492,7 @@ def the_design(ev: Evidence) -> list[Claim]:
     v = vd.order_kept(29, float(od.loc[od.order == 29, "margin_lower"].iloc[0]), full, 0.01, int(keep.order.min()))
     out.append(Claim("controller order after model reduction", "29", "29 (our input)",
                      "margins by order: " + ", ".join(f"{o}: {m:.3f}" for o, m in zip(od.order, od.margin_lower)), v,
-                     ["dk_mu_dscales_2d"]))
+                     []))
     return out
 
 
@@ -620,9 +621,47 @@ def tuning_rules(ev: Evidence) -> list[Claim]:
 
 @claim
 def over_the_ensemble(ev: Evidence) -> list[Claim]:
-    """Figs. 6 and 11 again, over the planar design ensemble."""
-    return [ensemble_claim(ensemble_data(ev.data), title, paper, ev.tol, ev.case("dual_stage", m))
-            for title, paper, m in (("Fig. 6", 0.91, 0.8), ("Fig. 11", 1.6804, 0.6))]
+    """Figs. 6 and 11 again, over the planar design ensemble; Fig. 12 over the 3D one."""
+    out = [ensemble_claim(ensemble_data(ev.data), title, paper, ev.tol, ev.case("dual_stage", m))
+           for title, paper, m in (("Fig. 6", 0.91, 0.8), ("Fig. 11", 1.6804, 0.6))]
+    if "ensemble_3d" in ev.data:
+        out.append(ensemble_claim_3d(ev.data["ensemble_3d"], ev.data["settling_times_3d"].set_index("row").loc["dual_stage"],
+                                     ev.tol))
+    return out
+
+
+def ensemble_claim_3d(ens: pd.DataFrame, saved, planar_tol: float) -> Claim:
+    """Fig. 12 over the 3D design ensemble (:data:`dexlib.experiments.ensemble.THREE_D`): the
+    two-sided rule with no tolerance (the 3D row's), the one-sided reading, firm contact."""
+    lo, hi = vd.time_band(1.1064, 0.0)
+    plain, psi = en.settles(ens, "fig12", hi, lo), en.settles(ens, "fig12+psi", hi, lo)
+    what = f"settling time in [{lo:.3f}, {hi:.3f}] s (the rule of the Fig. 12 row)"
+    v_plain, v_psi = vd.ensemble_verdict(plain, what), vd.ensemble_verdict(psi, what + ", with per-channel Psi")
+    v = (vd.Verdict(vd.HELD, f"{v_plain.rule}; {v_psi.rule}") if v_plain.verdict == vd.HELD else
+         vd.Verdict(vd.ONLY, f"{v_plain.rule}; {v_psi.rule}", "per-channel Psi weighting in QP (19)")
+         if v_psi.verdict == vd.HELD else vd.Verdict(vd.NOT, f"{v_plain.rule}; {v_psi.rule}"))
+    n = len(ens)
+    one = {c: int(en.settles(ens, c, vd.time_band(1.1064, planar_tol)[1]).sum()) for c in ("fig12", "fig12+psi")}
+    rec = {c: int(en.settles(ens, c, np.inf).sum()) for c in ("fig12", "fig12+psi", "nominal", "nominal+psi")}
+    firm = {c: int((ens[f"{c} contact_lost_steps"] == 0).sum()) for c in ("fig12", "fig12+psi")}
+    st = lambda c: _spread(ens[f"{c} settling_s"])     # noqa: E731
+    return Claim("3D manipulation, -20% mass, +50% MoI, over the 3D design ensemble: settles (Fig. 12)", "1.1064 s",
+                 f"{int(plain.sum())} of {n} designs (min / median / max {st('fig12')}); K_3d.npz, a saved design "
+                 f"from an earlier run: {_t(saved)}",
+                 f"with per-channel Psi: {int(psi.sum())} of {n} designs ({st('fig12+psi')})", v, [],
+                 f"One-sided reading with the planar hand's tolerance (settles by {vd.time_band(1.1064, planar_tol)[1]:.3f} s): "
+                 f"{one['fig12']} and {one['fig12+psi']} of {n} (as printed, per-channel Psi); settled within the record "
+                 f"at all: {rec['fig12']} and {rec['fig12+psi']}; at the nominal object {rec['nominal']} and "
+                 f"{rec['nominal+psi']}. Firm contact (no fingertip off the object): {firm['fig12']} and "
+                 f"{firm['fig12+psi']} of {n}. RP mu {_spread3(ens['rp_mu'])}, certified margin "
+                 f"{_spread3(ens['margin_lower'])} (min / median / max). The designs are regenerated by `make ensemble` "
+                 "(dexlib.experiments.ensemble.THREE_D).", headline=True, on_k="the ensemble's designs", key="Fig. 12",
+                 ensemble=True)
+
+
+def _spread3(v) -> str:
+    v = np.asarray(v, float)
+    return " / ".join(f"{x:.3f}" for x in (v.min(), np.median(v), v.max()))
 
 
 def _ens_margins(ens: pd.DataFrame) -> str:
@@ -669,7 +708,7 @@ def ensemble_claim(ens: pd.DataFrame, title: str, paper: float, tol: float, save
         v = vd.Verdict(vd.NOT, rule)
     head = en.headline(ens)
     sel = ens.index.get_loc(head.name)
-    st = lambda r, c: _s(r[f"{c} settling_s"]) if r[f"{c} status"] == "ok" else r[f"{c} status"]   # noqa: E731
+    st = _outcome
     outside = ens.loc[~plain]
     lost = outside[outside[f"{case} status"] != "ok"][f"{case} status"].value_counts()
     slow = outside.loc[outside[f"{case} status"] == "ok", f"{case} settling_s"].to_numpy(float)
@@ -713,9 +752,17 @@ def _nominal_txt(ens: pd.DataFrame, case: str) -> str:
         return ""
     nom, ramp = int((fail["nominal status"] != "ok").sum()), int((fail["nominal+ramp status"] != "ok").sum())
     psi = int((fail[f"{case}+psi status"] == "ok").sum()) if f"{case}+psi status" in fail else 0
-    return (f"Of the {len(fail)} designs that lose the object here, {nom} lose it at the nominal object too (no "
-            f"uncertainty at all) and {ramp} with a 0.5 s minimum-jerk move there; with per-channel Psi {psi} of them "
-            "finish this case: the failure is the loop with QP (19) as printed, not the uncertainty.")
+    n = len(fail)
+    why = ": these failures are not the uncertainty's" if nom == n else ""
+    fix = ("; with per-channel Psi every one of them finishes this case: they are the loop's with QP (19) as printed"
+           if psi == n else f"; with per-channel Psi {psi} of them finish this case")
+    return (f"Of the {n} designs that lose the object here, {nom} lose it at the nominal object too (no uncertainty at "
+            f"all) and {ramp} with a 0.5 s minimum-jerk move there{why}{fix}.")
+
+
+def _outcome(r, case: str) -> str:
+    """An ensemble table's MuJoCo cell: the settling time of ``case``, or how its run ended."""
+    return _s(r[f"{case} settling_s"]) if r[f"{case} status"] == "ok" else r[f"{case} status"]
 
 
 def ensemble_data(data: dict) -> pd.DataFrame:
@@ -741,11 +788,28 @@ def ensemble_table(ens: pd.DataFrame) -> list[str]:
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in ens.iterrows():
         ov = " / ".join(f"{r[f'linear overshoot {p} [%]']:.0f}%" for p in ("x", "y", "theta"))
-        res = [(_s(r[f"{c} settling_s"]) if r[f"{c} status"] == "ok" else r[f"{c} status"])
-               for c in ("nominal", "nominal+ramp", "fig06", "fig06+prefilter", "fig06+psi", "fig11", "fig11+prefilter",
-                         "fig11+psi")]
+        res = [_outcome(r, c) for c in ("nominal", "nominal+ramp", "fig06", "fig06+prefilter", "fig06+psi", "fig11",
+                                        "fig11+prefilter", "fig11+psi")]
         lines.append(f"| {r['name']} | {r['rp_mu']:.3f} | {r['margin_lower']:.3f} .. {r['margin_upper']:.3f} | "
                      f"{r['nominal_perf']:.2f} | {ov} | {r['prefilter_s']:g} s | " + " | ".join(res) + " |")
+    return lines + [""]
+
+
+def ensemble_table_3d(ens: pd.DataFrame) -> list[str]:
+    """REPRODUCTION.md's table of the 3D design ensemble, one row per design."""
+    lines = ["## The 3D design ensemble", "",
+             "Each design is regenerated by the pipeline (`make ensemble`, `dexlib.experiments.ensemble.THREE_D`): "
+             "K_3d's fixed D-K settings (fit order 2, 2 K-steps, order 40) with one thing changed, measured as the "
+             "planar ones; the MuJoCo columns are Fig. 12's task at -20% mass, +50% MoI and at the nominal object, "
+             "with QP (19) as printed and with per-channel Psi: the settling time, or how the run ended, and the "
+             "steps with a fingertip off the object.", "",
+             "| design | RP mu | margin | nominal norm | Fig. 12 | steps off | Fig. 12, per-channel Psi | steps off | "
+             "nominal | nominal, per-channel Psi |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for _, r in ens.iterrows():
+        lines.append(f"| {r['name']} | {r['rp_mu']:.3f} | {r['margin_lower']:.3f} .. {r['margin_upper']:.3f} | "
+                     f"{r['nominal_perf']:.2f} | {_outcome(r, 'fig12')} | {int(r['fig12 contact_lost_steps'])} | "
+                     f"{_outcome(r, 'fig12+psi')} | {int(r['fig12+psi contact_lost_steps'])} | {_outcome(r, 'nominal')} | "
+                     f"{_outcome(r, 'nominal+psi')} |")
     return lines + [""]
 
 
@@ -882,9 +946,9 @@ def details(rows) -> list[str]:
     return lines
 
 
-def render(rows=None, ensemble: pd.DataFrame | None = None) -> str:
+def render(rows=None, ensemble: pd.DataFrame | None = None, ensemble_3d: pd.DataFrame | None = None) -> str:
     """The text of REPRODUCTION.md: the tally, the score table, each claim in detail, and the
-    design ensemble's table when given."""
+    design ensembles' tables when given (planar, 3D)."""
     rows = claims() if rows is None else rows
     lines = ["# Reproduction report", "",
              "*Robust Dexterous Manipulation under Object Dynamics Uncertainties* (Fan, Sun, Zheng, Gao, "
@@ -908,6 +972,8 @@ def render(rows=None, ensemble: pd.DataFrame | None = None) -> str:
     lines += score_table(rows) + details(rows)
     if ensemble is not None:
         lines += ensemble_table(ensemble)
+    if ensemble_3d is not None:
+        lines += ensemble_table_3d(ensemble_3d)
     return "\n".join(lines)
 
 
@@ -945,7 +1011,7 @@ def main(argv=None) -> None:
     report = Path(a.report) if a.report else output("REPRODUCTION.md")
     data = load()
     rows = claims(data)
-    text = render(rows, ensemble_data(data))
+    text = render(rows, ensemble_data(data), data["ensemble_3d"])
     atomic_write(report, lambda p: p.write_text(text))
     if a.readme:
         readme_path = Path(a.readme)

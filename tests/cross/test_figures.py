@@ -29,7 +29,8 @@ def test_report_is_generated_from_the_data():
     from figures/data."""
     data = reproduction.load()
     rows = reproduction.claims(data)
-    assert (ROOT / "REPRODUCTION.md").read_text() == reproduction.render(rows, reproduction.ensemble_data(data))
+    assert (ROOT / "REPRODUCTION.md").read_text() == reproduction.render(rows, reproduction.ensemble_data(data),
+                                                                             data["ensemble_3d"])
     assert reproduction.headline(rows) in (ROOT / "README.md").read_text()
 
 

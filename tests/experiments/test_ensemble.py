@@ -1,6 +1,8 @@
 """The ensemble's rules (dexlib.experiments.ensemble, and its claims in dexlib.report.reproduction): a claim over
 the designs holds only when enough of them hold it, and the headline design is picked by a
 rule that reads no MuJoCo result."""
+import os
+
 import control as ct
 import numpy as np
 import pandas as pd
@@ -105,3 +107,20 @@ def test_rerun_table_agrees_with_the_comparison_runs(tmp_path):
     assert t.loc[0, "fig06+psi status"] == ref["status"] == "ok"
     assert t.loc[0, "fig06+psi settling_s"] == pytest.approx(ref["settling_time_s"], abs=1e-9)
     assert pd.read_csv(out).equals(t)
+
+
+def test_blas_threads_sets_the_environment_a_spawned_process_reads_and_restores_it(monkeypatch):
+    monkeypatch.setenv("OMP_NUM_THREADS", "7")
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    with en._blas_threads(1):
+        assert os.environ["OMP_NUM_THREADS"] == os.environ["OPENBLAS_NUM_THREADS"] == "1"
+    assert os.environ["OMP_NUM_THREADS"] == "7" and "OPENBLAS_NUM_THREADS" not in os.environ
+    with en._blas_threads(0):                      # 0: the pipeline's own, untouched
+        assert os.environ["OMP_NUM_THREADS"] == "7"
+
+
+def test_every_ensemble_names_its_thread_count_member():
+    # the BLAS thread count is one of the roundings that move D-K here; each ensemble has it
+    for settings in (en.PLANAR, en.THREE_D):
+        assert any(s.blas_threads == 1 for s in settings)
+        assert len({s.name for s in settings}) == len(settings)

@@ -32,3 +32,14 @@ def test_the_field_keeps_every_stored_run_id():
 def test_saturation_stop_must_be_a_bool(bad):
     with pytest.raises(ValueError, match="saturation_stop must be True or False"):
         sim.Scenario(saturation_stop=bad)
+
+
+def test_late_swing_of_a_known_sinusoid():
+    import numpy as np
+
+    from dexlib.sim.metrics import LATE_S, late_swing
+    t = np.arange(0.0, 6.0, 0.002)
+    amp, per = late_swing(t, 0.06 * np.sin(2 * np.pi * t / 0.21 + 0.3))
+    assert amp == pytest.approx(0.06, rel=1e-3) and per == pytest.approx(0.21, rel=1e-2)
+    amp, per = late_swing(t, np.exp(-t))                   # decayed, no swing
+    assert amp == pytest.approx(np.exp(-(6.0 - 0.002 - LATE_S)), rel=1e-2) and np.isnan(per)
