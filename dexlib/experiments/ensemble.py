@@ -329,11 +329,12 @@ def rerun_table(table: pd.DataFrame, designs: str | Path, path: str | Path, runs
 
 
 def settles(table: pd.DataFrame, case: str, limit_s: float, lower_s: float = 0.0) -> np.ndarray:
-    """Per design: whether its MuJoCo run of ``case`` ended ``ok`` and settled within
-    ``limit_s``, and no sooner than ``lower_s`` (the report's two-sided rule for that claim)."""
+    """Per design: whether its MuJoCo run of ``case`` ended ``ok`` and settled (within the
+    record) by ``limit_s`` and no sooner than ``lower_s`` (the report's two-sided rule for that
+    claim)."""
     ok = table[f"{case} status"].eq("ok").to_numpy()
     ts = table[f"{case} settling_s"].to_numpy(float)
-    return ok & (ts <= limit_s) & (ts >= lower_s)
+    return ok & np.isfinite(ts) & (ts <= limit_s) & (ts >= lower_s)
 
 
 def headline(table: pd.DataFrame) -> pd.Series:

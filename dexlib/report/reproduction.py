@@ -151,6 +151,10 @@ class Evidence:
     tol_txt: str
     psi: str                   #: the label of per-channel Psi
     dks: str                   #: the label of the dksyn-defaults design
+    #: with the harness's saturation stop (True), or judged on the runs without it where they
+    #: exist (False: the paper's simulation has no such stop; :func:`claims` computes both and
+    #: flags H where they differ)
+    stop: bool = False
 
     @classmethod
     def of(cls, data: dict) -> "Evidence":
@@ -161,7 +165,14 @@ class Evidence:
                                   f"the paper)", cmp.ROWS["dual_stage+psi"][1], cmp.ROWS["dual_stage_dksyn"][1])
 
     def case(self, key: str, m: float = 0.8, i: float = 1.5) -> pd.Series:
-        """A row's run on a true object (the paper's -20% mass, +50% MoI by default)."""
+        """A row's run on a true object (the paper's -20% mass, +50% MoI by default): without
+        the saturation stop where ``no_stop.csv`` has it and :attr:`stop` is False."""
+        if not self.stop and key in cmp.NO_STOP_ROWS and (m, i) in ((1.0, 1.0), (0.8, 1.5)):
+            return self.no_stop(key, m, i)
+        return self.raw(key, m, i)
+
+    def raw(self, key: str, m: float = 0.8, i: float = 1.5) -> pd.Series:
+        """A row's run as ``settling_times.csv`` holds it (with the harness's saturation stop)."""
         return self.st.loc[cmp.scenario(key, m, i).run_id]
 
     def printed(self, m: float = 0.8, i: float = 1.5) -> pd.Series:
@@ -201,7 +212,16 @@ def claims(data: dict | None = None) -> list[Claim]:
     """Every claim, computed from the saved data (:func:`load`), one :data:`CLAIMS` function
     after another."""
     ev = Evidence.of(load() if data is None else data)
-    return [_with_normalization(c) for fn in CLAIMS for c in fn(ev)]
+    ev_stop = replace(ev, stop=True)
+    out = []
+    for fn in CLAIMS:
+        for c, cs in zip(fn(ev), fn(ev_stop)):
+            c, cs = _with_normalization(c), _with_normalization(cs)
+            if (c.verdict.verdict, c.verdict.change) != (cs.verdict.verdict, cs.verdict.change):
+                c = replace(c, flags=c.flags + "H", flag_note="; ".join(filter(None, (
+                    c.flag_note, f"H: with the harness's saturation stop the verdict would be {cs.verdict.text}"))))
+            out.append(c)
+    return out
 
 
 def _first_ratio(paper_s: float, values: dict) -> tuple:
@@ -222,7 +242,10 @@ def time_claim(ev: Evidence, paper_s: float, printed: float, changed: dict, tol:
     hi = vd.time_band(paper_s, tol)[1]
     one = vd.at_most(hi, printed, changed)
     flag = vd.tolerance_decides(paper_s, tol, printed, changed)
-    ratio, whose = _first_ratio(paper_s, {"": printed, **changed})
+    values = {"": printed, **changed}
+    # the ratio of the configuration the verdict rests on (the first finite one if none holds)
+    key = {vd.HELD: "", vd.ONLY: v.change}.get(v.verdict)
+    ratio, whose = _first_ratio(paper_s, {key: values[key]} if key in values and np.isfinite(values[key]) else values)
     return dict(verdict=v, flags="T" if flag else "", ratio=ratio, ratio_of=whose,
                 flag_note=(f"T: without the {100 * tol:.1f}% tolerance the verdict would be "
                            f"{vd.within(paper_s, 0.0, printed, changed).text}" if flag else ""),
@@ -308,25 +331,20 @@ def baselines_settling(ev: Evidence) -> list[Claim]:
                                         "(the tolerance of every absolute settling time), so it cannot test itself"),
                              ["fig10_mic"], "", ratio=_ts(ev.case(ks[0])) / 3.6097, ratio_of="MIC as printed"))
             continue
-        free = {k: ev.no_stop(k) if k in cmp.NO_STOP_ROWS else ev.case(k) for k in ks}
-        stopped = [k for k in ks if ev.case(k)["status"] == "saturated"]
+        free = {k: ev.case(k) for k in ks}
+        stopped = [k for k in ks if ev.raw(k)["status"] == "saturated"]
         tc = time_claim(ev, 3.3321, _ts(free[ks[0]]), {cmp.ROWS[k][1]: _ts(free[k]) for k in ks[1:]})
-        with_stop = vd.within(3.3321, ev.tol, _ts(ev.case(ks[0])), {cmp.ROWS[k][1]: _ts(ev.case(k)) for k in ks[1:]})
-        h = (with_stop.verdict, with_stop.change) != (tc["verdict"].verdict, tc["verdict"].change)
-        rows = "; ".join(f"{cmp.ROWS[k][0]}: {_tc(free[k])} (nominal: "
-                         f"{_t(ev.no_stop(k, 1.0, 1.0) if k in cmp.NO_STOP_ROWS else ev.case(k, 1.0, 1.0))})" for k in ks)
-        stop_txt = "; ".join(f"{cmp.ROWS[k][0]} {_t(ev.case(k))}" for k in stopped)
+        rows = "; ".join(f"{cmp.ROWS[k][0]}: {_tc(free[k])} (nominal: {_t(ev.case(k, 1.0, 1.0))})" for k in ks)
+        stop_txt = "; ".join(f"{cmp.ROWS[k][0]} {_t(ev.raw(k))}" for k in stopped)
         out.append(Claim("DOB, same case: settling time (Fig. 9)", "3.33 s", _tc(free[ks[0]]), rows, tc["verdict"],
                          ["fig09_dob", "fig09_dob_retuned"],
-                         f"Runs without the harness's saturation stop (the paper's simulation has none); with it "
-                         f"the watchdog ends {stop_txt}. {tc['one_sided']} As printed (force units) the DOB's "
+                         "Runs without the harness's saturation stop (the paper's simulation has none)"
+                         + (f"; with it the watchdog ends {stop_txt}" if stop_txt else "") + "."
+                         f" {tc['one_sided']} As printed (force units) the DOB's "
                          "linearized theta loop is unstable at 2 ms (a pole near -k_1/M_theta, spectral radius 10.9; "
                          "notebook 04); in MuJoCo it still runs and settles at the nominal object. The acceleration "
                          "reading makes the printed theta observer unstable.",
-                         flags="".join(x for x, on in (("T", tc["flags"]), ("H", h)) if on),
-                         flag_note="; ".join(x for x in (tc["flag_note"], f"H: with the saturation stop the verdict "
-                                                         f"would be {with_stop.text}" if h else "") if x),
-                         ratio=tc["ratio"], ratio_of=tc["ratio_of"]))
+                         flags=tc["flags"], flag_note=tc["flag_note"], ratio=tc["ratio"], ratio_of=tc["ratio_of"]))
     return out
 
 
@@ -474,7 +492,7 @@ def the_design(ev: Evidence) -> list[Claim]:
                      "K_2d.npz is one of many D-K outcomes: the iterates depend on the settings and on floating-point "
                      f"rounding: the same settings rerun where make figures last ran give {fr.margin_lower:.3f} .. "
                      f"{fr.margin_upper:.3f} (notebook 03), and the planar design ensemble's certified margins span "
-                     f"{_ens_margins(ev.data['ensemble_2d'])}.", headline=True))
+                     f"{_ens_margins(ev.data['ensemble_2d'])}.", headline=True, key="margin"))
     v = vd.below(1.0, {"": raw.rp_mu, "K_2d.npz": k2.rp_mu, kd_name: kd.rp_mu},
                  "robust-performance mu (Eq. (17))")
     out.append(Claim("robust performance: ||D F_l D^-1|| < 1 (Eq. (17), the goal of the synthesis)", "goal (value not printed)",
@@ -513,8 +531,7 @@ def no_slip_no_velocity(ev: Evidence) -> list[Claim]:
                   f"({100 * r3.slip_max_m / path3:.0f}% of {1e3 * path3:.1f} mm)",
                   f"per-channel Psi, 3D: {r3p.cone_max:.2f}, {1e3 * r3p.slip_max_m:.2f} mm", v,
                   ["fig06_dual_stage", "fig12_3d_dual_stage"], _slip_cause(ev.data["slip"]), on_k="K_2d, K_3d",
-                  flags="S", flag_note="S, the cone half: QP (19) keeps every contact force inside the controller's "
-                  "cone (mu 0.577), inside the true one (mu 1) by construction; the slip half can fail"),
+                  ),
             Claim("no velocity measurement needed", "yes",
                   "the dual-stage runs get no velocity (DualStage.needs_velocity is False)", "",
                   vd.structural(DualStage.needs_velocity), ["fig06_dual_stage"],
@@ -624,6 +641,14 @@ def over_the_ensemble(ev: Evidence) -> list[Claim]:
     """Figs. 6 and 11 again, over the planar design ensemble; Fig. 12 over the 3D one."""
     out = [ensemble_claim(ensemble_data(ev.data), title, paper, ev.tol, ev.case("dual_stage", m))
            for title, paper, m in (("Fig. 6", 0.91, 0.8), ("Fig. 11", 1.6804, 0.6))]
+    ens = ev.data["ensemble_2d"]
+    h = 0.005
+    meets = ((ens["margin_lower"] <= 1.62 + h) & (ens["margin_upper"] >= 1.62 - h)).to_numpy()
+    out.append(Claim("robust stability margin of the planar design (real mu), over the planar design ensemble",
+                     "1.62", f"{int(meets.sum())} of {len(ens)} designs; certified margins {_ens_margins(ens)}", "",
+                     vd.ensemble_verdict(meets, "the certified bracket meets [1.615, 1.625]"), ["robstab_mu_2d"],
+                     "Only the saved K_2d.npz, a design from an earlier run, meets the printed 1.62; the designs this "
+                     "pipeline regenerates do not.", on_k="the ensemble's designs", key="margin", ensemble=True))
     if "ensemble_3d" in ev.data:
         out.append(ensemble_claim_3d(ev.data["ensemble_3d"], ev.data["settling_times_3d"].set_index("row").loc["dual_stage"],
                                      ev.tol))
@@ -911,14 +936,17 @@ def score_table(rows) -> list[str]:
             continue
         e = ens.get(c.key) if c.key else None
         kn = re.search(r"held for (\d+ of \d+) designs", e.verdict.rule).group(1) if e is not None else ""
+        whose_codes = [(code, words) for code, phrase, words in CHANGE_CODES if phrase in c.ratio_of]
+        legend.update({code: legend.get(code, words) for code, words in whose_codes})
         whose = "as printed" if c.ratio_of in ("the paper's configuration", "") else ", ".join(
-            code for code, phrase, _ in CHANGE_CODES if phrase in c.ratio_of) or c.ratio_of
+            code for code, _ in whose_codes) or c.ratio_of
         ratio = f"{c.ratio:.2f} ({whose})" if np.isfinite(c.ratio) else ""
         flags = " ".join(f"[{f}]" for f in c.flags)
         verdict = c.verdict.verdict + (f" ({', '.join(codes)})" if codes else "")
         lines.append("| " + " | ".join(_cell(x) for x in (
             f"[{i}](#{_anchor(i)})", c.claim, c.paper, _short(c.paper_config), kn + (f": {e.verdict.verdict}" if e is not None else ""),
             _short(c.ours), ratio, f"**{verdict}** {flags}".strip())) + " |")
+    legend = {k: legend[k] for k in sorted(legend, key=lambda k: int(k[1:]))}
     lines += ["", "Changes of ours: " + "; ".join(f"**{k}** {w}" for k, w in legend.items()) + ". Flags: "
               + "; ".join(f"**[{k}]** {w}" for k, w in vd.FLAGS.items()) + ".", ""]
     return lines

@@ -182,8 +182,9 @@ def all_settle(counts: dict, n_cases: int, others: dict | None = None) -> Verdic
         c = counts[k]
         return c == n_cases and all(c > o.get(k, 0) for o in others.values())
     rule = f"every one of the {n_cases} cases settles within the record" + (
-        " and more cases than the best row of " + " and of ".join(others) if others else "") + \
+        " and more cases than the best row of " + " and of ".join(others) +
         "; partly when ours settles every case without beating another method, or at least half of them"
+        if others else "; partly when at least half of them do")
     keys = list(counts)
     if test(keys[0]):
         return Verdict(HELD, rule)

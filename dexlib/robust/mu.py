@@ -449,6 +449,13 @@ def _refine_repeated(H, up, x_scalar, sc: _Scaling, fsc: _FullScaling, guard) ->
         if near is not None:
             starts.append(full[near])
         bound, full[k] = _upper_full(H[k], fsc, starts, guard=guard)
+        # the grid neighbours' scalar scalings: across a jump of the scalar bound (real mu
+        # is discontinuous in frequency) the side below the jump holds the better start
+        nb = [fsc.from_scalar(x_scalar[j], sc) for j in (k - 1, k + 1) if 0 <= j < len(up)]
+        if nb:
+            b2, x2 = _upper_full(H[k], fsc, nb, guard=guard)
+            if b2 < bound:
+                bound, full[k] = b2, x2
         up[k] = min(up[k], bound)
         peak = max(peak, up[k])
     # the frequencies that set the peak start again from their refined neighbours' scalings
@@ -460,7 +467,7 @@ def _refine_repeated(H, up, x_scalar, sc: _Scaling, fsc: _FullScaling, guard) ->
             up[k], full[k] = bound, xk
 
 
-def _upper_full(M, fsc: _FullScaling, starts, maxiter: int = 25, stages: int = 2, t0: float = 0.03,
+def _upper_full(M, fsc: _FullScaling, starts, maxiter: int = 60, stages: int = 2, t0: float = 0.03,
                 guard=None):
     """The D-G bound with full D_i, G_i on repeated scalar blocks: (bound, x).
 

@@ -46,17 +46,17 @@ def test_robstab_same_answer_on_a_ten_times_slower_clock(name, monkeypatch):
 def test_hang_guard_raises_instead_of_weakening():
     """A hang guard that runs out raises a named TimeoutError, never returns a weaker
     answer; and it is honoured within 10% of its limit."""
-    # the saved planar design's loop: 50 states, too many for the guardians, so the cover and
-    # the branch and bound run (about 15 s)
+    # the saved 3D design's loop: too many states for the guardians, so the cover and the
+    # branch and bound run (18-30 s on 2 cores, against a limit of 2 s)
     from dexlib.paths import MODELS
     from dexlib.robust import load_controller
     from dexlib.synthesis.design import uncertainty_loop
-    f = load_controller(MODELS / "controllers" / "K_2d.npz")
+    f = load_controller(MODELS / "controllers" / "K_3d.npz")
     M = uncertainty_loop(f["P"], f["K"], {k: f[k] for k in ("nw", "nd", "nu", "nz", "ne", "ny")})
     blk = f["blk"]
-    limit = 5.0
+    limit = 2.0
     t0 = time.perf_counter()
-    with pytest.raises(ComputationTimeout, match="robstab did not finish within its 5 s"):
+    with pytest.raises(ComputationTimeout, match="robstab did not finish within its 2 s"):
         robstab(M, blk, timeout=limit)
     assert time.perf_counter() - t0 <= 1.1 * limit + 0.2
 
