@@ -221,3 +221,21 @@ def test_score_table_codes_flags_and_the_ensemble_row():
     assert len(body) == 2                                  # the ensemble claim has no row of its own
     assert "1 of 3: not held" in body[0] and "[T]" in body[0] and "(C1, C2)" in body[0]
     assert "[T]" not in body[1]
+
+
+def test_claims_flag_h_where_the_harness_stop_decides(monkeypatch):
+    """Every claim is judged twice, without the saturation stop (the paper's simulation has
+    none) and with it; where the verdicts differ the claim carries [H] and says what the stop
+    would give; where they agree, no flag."""
+    from dexlib.report import reproduction as rp
+
+    def decided_by_stop(ev):
+        return [rp.Claim("decided", "", "", "", vd.Verdict(vd.NOT if ev.stop else vd.HELD, "r"))]
+
+    def same_either_way(ev):
+        return [rp.Claim("same", "", "", "", vd.Verdict(vd.HELD, "r"))]
+    monkeypatch.setattr(rp, "CLAIMS", [decided_by_stop, same_either_way])
+    monkeypatch.setattr(rp.Evidence, "of", classmethod(lambda cls, data: cls(data, None, 0.05, "", "psi", "dks")))
+    a, b = rp.claims({})
+    assert a.verdict.verdict == vd.HELD and a.flags == "H" and "stop the verdict would be not held" in a.flag_note
+    assert b.flags == "" and b.flag_note == ""
