@@ -20,7 +20,7 @@ import pandas as pd
 from dexlib.control import DualStage
 from dexlib.experiments import comparison as cmp
 from dexlib.experiments import ensemble as en
-from dexlib.experiments.comparison import SCENARIO_3D, scenario
+from dexlib.experiments.comparison import PSI_CHANGE, SCENARIO_3D, scenario
 from dexlib.experiments.tuning import rule_verdicts
 from dexlib.io.atomic import atomic_write
 from dexlib.model.reference import HAND3D_GOAL, HAND3D_START, PLANAR_GOAL, PLANAR_START
@@ -331,12 +331,12 @@ def baselines_settling(ev: Evidence) -> list[Claim]:
                                         "(the tolerance of every absolute settling time), so it cannot test itself"),
                              ["fig10_mic"], "", ratio=_ts(ev.case(ks[0])) / 3.6097, ratio_of="MIC as printed"))
             continue
-        free = {k: ev.case(k) for k in ks}
+        runs = {k: ev.case(k) for k in ks}
         stopped = [k for k in ks if ev.raw(k)["status"] == "saturated"]
-        tc = time_claim(ev, 3.3321, _ts(free[ks[0]]), {cmp.ROWS[k][1]: _ts(free[k]) for k in ks[1:]})
-        rows = "; ".join(f"{cmp.ROWS[k][0]}: {_tc(free[k])} (nominal: {_t(ev.case(k, 1.0, 1.0))})" for k in ks)
+        tc = time_claim(ev, 3.3321, _ts(runs[ks[0]]), {cmp.ROWS[k][1]: _ts(runs[k]) for k in ks[1:]})
+        rows = "; ".join(f"{cmp.ROWS[k][0]}: {_tc(runs[k])} (nominal: {_t(ev.case(k, 1.0, 1.0))})" for k in ks)
         stop_txt = "; ".join(f"{cmp.ROWS[k][0]} {_t(ev.raw(k))}" for k in stopped)
-        out.append(Claim("DOB, same case: settling time (Fig. 9)", "3.33 s", _tc(free[ks[0]]), rows, tc["verdict"],
+        out.append(Claim("DOB, same case: settling time (Fig. 9)", "3.33 s", _tc(runs[ks[0]]), rows, tc["verdict"],
                          ["fig09_dob", "fig09_dob_retuned"],
                          "Runs without the harness's saturation stop (the paper's simulation has none)"
                          + (f"; with it the watchdog ends {stop_txt}" if stop_txt else "") + "."
@@ -530,8 +530,7 @@ def no_slip_no_velocity(ev: Evidence) -> list[Claim]:
                   f"{1e3 * path2:.1f} mm path); 3D: {r3.cone_max:.2f}, {1e3 * r3.slip_max_m:.2f} mm "
                   f"({100 * r3.slip_max_m / path3:.0f}% of {1e3 * path3:.1f} mm)",
                   f"per-channel Psi, 3D: {r3p.cone_max:.2f}, {1e3 * r3p.slip_max_m:.2f} mm", v,
-                  ["fig06_dual_stage", "fig12_3d_dual_stage"], _slip_cause(ev.data["slip"]), on_k="K_2d, K_3d",
-                  ),
+                  ["fig06_dual_stage", "fig12_3d_dual_stage"], _slip_cause(ev.data["slip"]), on_k="K_2d, K_3d"),
             Claim("no velocity measurement needed", "yes",
                   "the dual-stage runs get no velocity (DualStage.needs_velocity is False)", "",
                   vd.structural(DualStage.needs_velocity), ["fig06_dual_stage"],
@@ -660,11 +659,8 @@ def ensemble_claim_3d(ens: pd.DataFrame, saved, planar_tol: float) -> Claim:
     two-sided rule with no tolerance (the 3D row's), the one-sided reading, firm contact."""
     lo, hi = vd.time_band(1.1064, 0.0)
     plain, psi = en.settles(ens, "fig12", hi, lo), en.settles(ens, "fig12+psi", hi, lo)
-    what = f"settling time in [{lo:.3f}, {hi:.3f}] s (the rule of the Fig. 12 row)"
-    v_plain, v_psi = vd.ensemble_verdict(plain, what), vd.ensemble_verdict(psi, what + ", with per-channel Psi")
-    v = (vd.Verdict(vd.HELD, f"{v_plain.rule}; {v_psi.rule}") if v_plain.verdict == vd.HELD else
-         vd.Verdict(vd.ONLY, f"{v_plain.rule}; {v_psi.rule}", "per-channel Psi weighting in QP (19)")
-         if v_psi.verdict == vd.HELD else vd.Verdict(vd.NOT, f"{v_plain.rule}; {v_psi.rule}"))
+    v = _ensemble_verdict(plain, f"settling time in [{lo:.3f}, {hi:.3f}] s (the rule of the Fig. 12 row)",
+                          [(psi, "per-channel Psi", PSI_CHANGE)])
     n = len(ens)
     one = {c: int(en.settles(ens, c, vd.time_band(1.1064, planar_tol)[1]).sum()) for c in ("fig12", "fig12+psi")}
     rec = {c: int(en.settles(ens, c, np.inf).sum()) for c in ("fig12", "fig12+psi", "nominal", "nominal+psi")}
@@ -692,7 +688,7 @@ def _spread3(v) -> str:
 def _ens_margins(ens: pd.DataFrame) -> str:
     """min / median / max of the ensemble's certified margins, with the count."""
     m = ens.loc[ens["certified"].astype(bool), "margin_lower"].to_numpy(float)
-    return f"{m.min():.3f} / {np.median(m):.3f} / {m.max():.3f} (min / median / max of {m.size} designs)"
+    return f"{_spread3(m)} (min / median / max of {m.size} designs)"
 
 
 #: The ensemble's MuJoCo case of each settling claim, and its mass change.
@@ -716,8 +712,11 @@ def ensemble_claim(ens: pd.DataFrame, title: str, paper: float, tol: float, save
     cols = (("", case), ("prefilter", f"{case}+prefilter"), ("psi", f"{case}+psi"))
     by = {k: int(en.settles(ens, c, lim).sum()) if f"{c} status" in ens else 0 for k, c in cols}
     rec = {k: int(en.settles(ens, c, np.inf).sum()) if f"{c} status" in ens else 0 for k, c in cols}
-    v = _ensemble_verdict(plain, pre, psi, f"settling time in [{lo:.3f}, {lim:.3f}] s (the two-sided rule of the "
-                                           f"{title} row)")
+    pre_change = (f"reference prefilter: a minimum-jerk move over the shortest of "
+                  f"{', '.join(f'{t:g}' for t in en.PREFILTER_T)} s whose linear overshoot is <= "
+                  f"{100 * en.PREFILTER_OVERSHOOT:.0f}%")
+    v = _ensemble_verdict(plain, f"settling time in [{lo:.3f}, {lim:.3f}] s (the two-sided rule of the {title} row)",
+                          [(pre, "the prefilter", pre_change), (psi, "per-channel Psi", PSI_CHANGE)])
     head = en.headline(ens)
     chosen = ens.iloc[ens.index.get_loc(head.name)]
     base = ens["rp_mu"].iloc[0]
@@ -741,14 +740,11 @@ def ensemble_claim(ens: pd.DataFrame, title: str, paper: float, tol: float, save
                  headline=True, on_k="the ensemble's designs", key=title, ensemble=True)
 
 
-def _ensemble_verdict(plain, pre, psi, what: str) -> vd.Verdict:
-    """The ensemble's verdict: held on the designs as printed, else held only with the first of
-    our changes (the prefilter, per-channel Psi) under which enough designs hold it."""
-    pre_change = (f"reference prefilter: a minimum-jerk move over the shortest of "
-                  f"{', '.join(f'{t:g}' for t in en.PREFILTER_T)} s whose linear overshoot is <= "
-                  f"{100 * en.PREFILTER_OVERSHOOT:.0f}%")
-    tried = [(vd.ensemble_verdict(pre, what + ", with the prefilter"), pre_change),
-             (vd.ensemble_verdict(psi, what + ", with per-channel Psi"), "per-channel Psi weighting in QP (19)")]
+def _ensemble_verdict(plain, what: str, changes) -> vd.Verdict:
+    """The ensemble's verdict: held on the designs as printed (``plain``: one bool per design),
+    else held only with the first of our ``changes`` ((per-design bools, its short name in the
+    rule, the change's text), in order) under which enough designs hold it."""
+    tried = [(vd.ensemble_verdict(held, f"{what}, with {name}"), change) for held, name, change in changes]
     v_plain = vd.ensemble_verdict(plain, what)
     rule = "; ".join([v_plain.rule] + [t.rule for t, _ in tried])
     held = [change for t, change in tried if t.verdict == vd.HELD]
@@ -814,10 +810,9 @@ def ensemble_table(ens: pd.DataFrame) -> list[str]:
              "+50% MoI (Fig. 11), without and with the prefilter, and with per-channel Psi in QP (19), and at the "
              "nominal object with the paper's step and with a 0.5 s minimum-jerk move: the settling time, or how the "
              "run ended.", "",
-             "| design | RP mu | margin | nominal norm | linear overshoot x / y / theta | prefilter | nominal object | "
-             "nominal, 0.5 s move | Fig. 6 | Fig. 6, prefilter | Fig. 6, per-channel Psi | Fig. 11 | Fig. 11, prefilter | "
-             "Fig. 11, per-channel Psi |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             *_table_head("design", "RP mu", "margin", "nominal norm", "linear overshoot x / y / theta", "prefilter",
+                          "nominal object", "nominal, 0.5 s move", "Fig. 6", "Fig. 6, prefilter",
+                          "Fig. 6, per-channel Psi", "Fig. 11", "Fig. 11, prefilter", "Fig. 11, per-channel Psi")]
     for _, r in ens.iterrows():
         ov = " / ".join(f"{r[f'linear overshoot {p} [%]']:.0f}%" for p in ("x", "y", "theta"))
         res = [_outcome(r, c) for c in ("nominal", "nominal+ramp", "fig06", "fig06+prefilter", "fig06+psi", "fig11",
@@ -835,8 +830,8 @@ def ensemble_table_3d(ens: pd.DataFrame) -> list[str]:
              "planar ones; the MuJoCo columns are Fig. 12's task at -20% mass, +50% MoI and at the nominal object, "
              "with QP (19) as printed and with per-channel Psi: the settling time, or how the run ended, and the "
              "steps with a fingertip off the object.", "",
-             "| design | RP mu | margin | nominal norm | Fig. 12 | steps off | Fig. 12, per-channel Psi | steps off | "
-             "nominal | nominal, per-channel Psi |", "|---|---|---|---|---|---|---|---|---|---|"]
+             *_table_head("design", "RP mu", "margin", "nominal norm", "Fig. 12", "steps off",
+                          "Fig. 12, per-channel Psi", "steps off", "nominal", "nominal, per-channel Psi")]
     for _, r in ens.iterrows():
         lines.append(f"| {r['name']} | {r['rp_mu']:.3f} | {r['margin_lower']:.3f} .. {r['margin_upper']:.3f} | "
                      f"{r['nominal_perf']:.2f} | {_outcome(r, 'fig12')} | {int(r['fig12 contact_lost_steps'])} | "
@@ -880,6 +875,11 @@ def _gap_txt(r) -> str:
     return f"{r['gravity_gap_pct']:.2f}%" if r["status"] == "ok" else f"{r['status']}"
 
 
+def _table_head(*columns) -> list[str]:
+    """A markdown table's header line and its separator, one column per name."""
+    return ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+
+
 def _cell(text: str) -> str:
     """A table cell: a literal | (a norm, |F - N|) would end the cell."""
     return str(text).replace("|", "\\|")
@@ -901,6 +901,14 @@ CHANGE_CODES = (
 )
 
 
+CODE_WORDS = {code: words for code, _, words in CHANGE_CODES}
+
+
+def _codes_in(text: str) -> list:
+    """The codes of :data:`CHANGE_CODES` whose phrase ``text`` contains."""
+    return [code for code, phrase, _ in CHANGE_CODES if phrase in text]
+
+
 def change_codes(rows) -> tuple:
     """(per claim, the codes of the changes its verdict needs; the legend, code -> words) for
     :data:`CHANGE_CODES`, with a new code for any change that matches none."""
@@ -908,13 +916,13 @@ def change_codes(rows) -> tuple:
     for c in rows:
         codes = []
         for atom in filter(None, (x.strip() for x in c.verdict.change.split("; "))):
-            hit = [code for code, phrase, _ in CHANGE_CODES if phrase in atom]
+            hit = _codes_in(atom)
             if not hit:
                 code = extra.setdefault(atom, f"C{len(CHANGE_CODES) + len(extra) + 1}")
                 legend[code] = atom
                 hit = [code]
             for code in hit:
-                legend.setdefault(code, next((w for k, _, w in CHANGE_CODES if k == code), atom))
+                legend.setdefault(code, CODE_WORDS.get(code, atom))
                 codes += [code] if code not in codes else []
         per.append(codes)
     order = sorted(legend, key=lambda k: int(k[1:]))
@@ -936,17 +944,16 @@ def score_table(rows) -> list[str]:
     claim it re-tests), our changes as codes, the flags."""
     per, legend = change_codes(rows)
     ens = {c.key: c for c in rows if c.ensemble}
-    lines = ["| # | claim | paper | as printed | ensemble k/N | with changes | ours / paper | reproduces? |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = _table_head("#", "claim", "paper", "as printed", "ensemble k/N", "with changes", "ours / paper",
+                        "reproduces?")
     for i, (c, codes) in enumerate(zip(rows, per), 1):
         if c.ensemble:
             continue
         e = ens.get(c.key) if c.key else None
         kn = re.search(r"held for (\d+ of \d+) designs", e.verdict.rule).group(1) if e is not None else ""
-        whose_codes = [(code, words) for code, phrase, words in CHANGE_CODES if phrase in c.ratio_of]
-        legend.update({code: legend.get(code, words) for code, words in whose_codes})
-        whose = "as printed" if c.ratio_of in ("the paper's configuration", "") else ", ".join(
-            code for code, _ in whose_codes) or c.ratio_of
+        whose_codes = _codes_in(c.ratio_of)
+        legend.update({code: legend.get(code, CODE_WORDS[code]) for code in whose_codes})
+        whose = "as printed" if c.ratio_of in ("the paper's configuration", "") else ", ".join(whose_codes) or c.ratio_of
         ratio = f"{c.ratio:.2f} ({whose})" if np.isfinite(c.ratio) else ""
         flags = " ".join(f"[{f}]" for f in c.flags)
         verdict = c.verdict.verdict + (f" ({', '.join(codes)})" if codes else "")
@@ -996,9 +1003,7 @@ def render(rows=None, ensemble: pd.DataFrame | None = None, ensemble_3d: pd.Data
              "gains, the paper's step, and no saturation stop on the paper's cases (`no_stop.csv`: the DOB rows; "
              "elsewhere, as in the robustness grid, the harness's watchdog still ends a run whose torque sits at "
              "its limit for 1 s, so a `saturated` there is the harness's verdict; where both runs exist, [H] marks a "
-             "verdict the stop changes). For the dual-stage controller it is "
-             "D-K on the "
-             "weights as printed (`K_2d_printed.npz`, margin 1.16): the paper-configuration entry of the "
+             "verdict the stop changes). For the dual-stage controller it is D-K on the weights as printed (`K_2d_printed.npz`, margin 1.16): the paper-configuration entry of the "
              "two planar settling-time rows (it loses the object), mapped in the atlas (notebook 06). "
              "Every other dual-stage entry runs `K_2d.npz` / `K_3d.npz`, whose design has choices of ours "
              "the paper does not print (C1, C8): there, \"as printed\" means the paper's setup around our K, and "
@@ -1029,8 +1034,8 @@ def tally(rows) -> str:
 def headline(rows) -> str:
     """README's headline block: the :func:`tally` of every claim, then the table of the claims
     marked ``headline``, from the same data."""
-    lines = [HEADLINE[0], "", tally(rows), "", "| claim | paper | as printed | ours, with changes | verdict |",
-             "|---|---|---|---|---|"]
+    lines = [HEADLINE[0], "", tally(rows), "", *_table_head("claim", "paper", "as printed", "ours, with changes",
+                                                             "verdict")]
     for c in rows:
         if c.headline:
             lines.append("| " + " | ".join(_cell(x) for x in (c.claim, c.paper, c.paper_config, c.ours, c.verdict.text))
