@@ -60,20 +60,20 @@ pipeline: $(DONE)01 $(DONE)02 $(DONE)03 $(DONE)04 $(DONE)05 $(DONE)06 $(CODE_FIG
 $(CODE_FIGS) &: $(wildcard dexlib/figures/*.py) models/planar_hand.xml models/hand3d.xml | $(STAMP)
 	$(PY) -m dexlib.figures
 
-# The planar design ensemble (dexlib.experiments.ensemble.PLANAR): 12 D-K designs regenerated from the
-# settings the paper leaves open, each certified and run in MuJoCo (about 20 minutes on 2 cores);
-# the report's ensemble rows read its tables (QP (19) as printed, and per-channel Psi).
+# The design ensembles (dexlib.experiments.ensemble): 13 planar D-K designs (PLANAR) and 6 3D ones
+# (THREE_D), regenerated from the settings the paper leaves open and from rounding, each certified
+# and run in MuJoCo (about 5 minutes each on 2 cores); the report's ensemble rows read their tables.
 ENSEMBLE_ARGS := --designs models/controllers/ensemble_2d --data figures/data
+ENSEMBLE_3D_ARGS := --hand 3d --designs models/controllers/ensemble_3d --data figures/data
 $(ENSEMBLE) figures/data/ensemble_2d_psi.csv figures/data/ensemble_2d_nominal.csv &: models/controllers/plant_2d.npz $(SRC) | $(STAMP)
 	$(PY) -m dexlib.experiments.ensemble $(ENSEMBLE_ARGS)
 
-# The 3D design ensemble (dexlib.experiments.ensemble.THREE_D): 5 designs, each run on Fig. 12's task.
 $(ENSEMBLE_3D): models/controllers/plant_3d.npz $(SRC) | $(STAMP)
-	$(PY) -m dexlib.experiments.ensemble --hand 3d --designs models/controllers/ensemble_3d --data figures/data
+	$(PY) -m dexlib.experiments.ensemble $(ENSEMBLE_3D_ARGS)
 
 ensemble: $(STAMP)
 	$(PY) -m dexlib.experiments.ensemble $(ENSEMBLE_ARGS)
-	$(PY) -m dexlib.experiments.ensemble --hand 3d --designs models/controllers/ensemble_3d --data figures/data
+	$(PY) -m dexlib.experiments.ensemble $(ENSEMBLE_3D_ARGS)
 
 REPRODUCTION.md: $(wildcard dexlib/report/*.py) $(DONE)01 $(DONE)03 $(DONE)04 $(DONE)05 $(CODE_FIGS) $(ENSEMBLE) $(ENSEMBLE_3D)
 	$(PY) -m dexlib.report.reproduction --report REPRODUCTION.md --readme README.md

@@ -102,8 +102,8 @@ PAPER_CASES = [
 SCENARIO_3D = sim.Scenario("dual_stage", 0.8, 1.5, model="hand3d.xml",
                            start=tuple(HAND3D_START), goal=tuple(HAND3D_GOAL), duration=3.0)
 
-#: the rows run on the robustness grid (the DOB variants that fail at the nominal object are
-#: reported in the paper's cases only)
+#: the rows run on the robustness grid (the DOB's other readings, acceleration units and the
+#: standard law, which fail at the nominal object, are reported in the paper's cases only)
 GRID_ROWS = ("dual_stage", "dual_stage+psi", "dual_stage_dksyn", "robust_no_fl", "robust_no_fl+psi",
              "dob", "dob+psi", "dob_retuned", "dob_retuned+psi", "mic", "mic+psi", "mic_retuned", "mic_retuned+psi")
 GRID_MASS = (0.6, 0.8, 1.0, 1.2, 1.4)
