@@ -1000,7 +1000,8 @@ def render(rows=None, ensemble: pd.DataFrame | None = None, ensemble_3d: pd.Data
              tally(rows), "",
              "**As printed** is the paper's setup as printed: QP (19) with alpha_1 = alpha_2 = 0.1 and "
              "alpha_3 = 1000 on every entry of Psi, DOB and MIC with the printed laws, units (F = u + N_bar) and "
-             "gains, the paper's step, and no saturation stop on the paper's cases (`no_stop.csv`: the DOB rows; "
+             "gains, the paper's step, and no saturation stop where the runs without it exist (`no_stop.csv`: the "
+             "DOB rows at the nominal object and at -20% mass, +50% MoI; "
              "elsewhere, as in the robustness grid, the harness's watchdog still ends a run whose torque sits at "
              "its limit for 1 s, so a `saturated` there is the harness's verdict; where both runs exist, [H] marks a "
              "verdict the stop changes). For the dual-stage controller it is D-K on the weights as printed (`K_2d_printed.npz`, margin 1.16): the paper-configuration entry of the "
