@@ -9,7 +9,7 @@ import control as ct
 import numpy as np
 
 from dexlib.robust import load_controller
-from dexlib.robust.interconnect import discretize
+from dexlib.robust.lti import discretize
 
 from . import registry
 from .base import Measurement, Reference

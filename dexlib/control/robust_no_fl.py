@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dexlib.robust.interconnect import discretize
+from dexlib.robust.lti import discretize
 
 from . import registry
 from .base import Measurement, Reference

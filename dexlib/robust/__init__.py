@@ -9,33 +9,38 @@ Knows nothing of hands.  Names and meanings follow MATLAB's Robust Control Toolb
 - :func:`rp_table`   robust performance of controllers side by side (complex / mixed mu)
 - :func:`balred`     balanced truncation, unstable part kept whole
 - :func:`save_controller`, :func:`load_controller`  controller files (.npz / .mat)
-- :func:`ureal`, :func:`ultidyn`, :func:`uss`, :func:`lftdata`, :func:`usample`, :func:`usubs`
-  uncertain parameters, dynamics and systems (:mod:`dexlib.robust.uncertain`), and their
-  interconnections :func:`feedback`, :func:`series`, :func:`parallel`, :func:`append`,
-  :func:`connect`, :func:`block`, :func:`hstack`, :func:`vstack`, :func:`state_space`, :func:`inv`
+- :func:`ureal`, :func:`ultidyn`, :func:`uss`, :func:`tf`, :func:`lftdata`, :func:`usample`,
+  :func:`usubs` uncertain parameters, dynamics, transfer functions and systems
+  (:mod:`dexlib.robust.uncertain`), and their interconnections :func:`feedback`,
+  :func:`series`, :func:`parallel`, :func:`append`, :func:`connect`, :func:`interconnect`, :func:`lft`,
+  :func:`block`, :func:`hstack`, :func:`vstack`, :func:`state_space`, :func:`inv`
 
 Block structures are MATLAB ``blk`` rows: ``[-k, 0]`` real repeated scalar, ``[k, 0]``
 complex repeated scalar, ``[p, q]`` full complex p x q block.
 """
-from .blocks import Block, parse_blk
+from .blocks import Block, NoUncertaintyError, parse_blk
 from .dk import DKResult, dksyn, musyn, rp_table
-from .hinf import AssumptionError, HinfResult, check_assumptions, hinfnorm, hinfsyn
+from .hinf import AssumptionError, HinfResult, UnstableError, check_assumptions, hinfnorm, hinfsyn
 from .io import closed_loop, load_controller, save_controller, uncertain_closed_loop
 from .mu import MuResult, freqresp, mussv
 from .reduce import Reduction, balred
 from .robstab import RobstabResult, robstab, spectral_abscissa
 from .uncertain import (
                         UncertainSystem,
+                        UncertainTF,
                         append,
                         block,
                         connect,
                         feedback,
                         hstack,
+                        interconnect,
                         inv,
+                        lft,
                         lftdata,
                         parallel,
                         series,
                         state_space,
+                        tf,
                         ultidyn,
                         ureal,
                         usample,
@@ -44,7 +49,7 @@ from .uncertain import (
                         vstack,
 )
 
-__all__ = ["Block", "parse_blk", "DKResult", "dksyn", "musyn", "rp_table", "AssumptionError", "HinfResult",
+__all__ = ["Block", "NoUncertaintyError", "UnstableError", "UncertainTF", "tf", "lft", "interconnect", "parse_blk", "DKResult", "dksyn", "musyn", "rp_table", "AssumptionError", "HinfResult",
            "check_assumptions", "hinfnorm", "hinfsyn", "closed_loop", "load_controller",
            "save_controller", "uncertain_closed_loop", "MuResult", "freqresp", "mussv",
            "Reduction", "balred", "RobstabResult", "robstab", "spectral_abscissa",

@@ -16,6 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 
 
+class NoUncertaintyError(ValueError):
+    """An analysis of an M-Delta loop was given a system with no uncertainty channels."""
+
+
 @dataclass(frozen=True)
 class Block:
     """One block of the structure: its kind and its size.

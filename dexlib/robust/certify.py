@@ -44,7 +44,7 @@ import scipy.optimize as so
 
 from . import blocks as bl
 from .budget import Deadline, as_deadline
-from .interconnect import as_statespace
+from .lti import as_statespace
 from .mu import FrequencyResponse, _Scaling, _upper_fast, popov_matrix, scaled_lmax
 
 

@@ -33,14 +33,17 @@ from .budget import require_count
 from .certify import certified_upper
 from .dscale import fit_magnitude, fit_magnitude_lp, scaling_system
 from .hinf import AssumptionError, hinfnorm, hinfsyn
-from .interconnect import as_statespace, lft_lower
+from .lti import as_statespace, lft_lower
 from .mu import default_omega, freqresp, mussv
-from .uncertain import UncertainSystem, lftdata
+from .uncertain import UncertainSystem, UncertainTF, lftdata
 
 
 @dataclass
 class DKResult:
     """What :func:`dksyn` returns: the best controller, its peak mu and the iteration table.
+
+    The result unpacks as MATLAB's ``[K, CLperf, info] = musyn(...)`` does, with the peak mu:
+    ``K, CL, mu, info = dksyn(...)`` (``info`` is the result itself).
 
     Attributes
     ----------
@@ -68,6 +71,9 @@ class DKResult:
         comes from the first K-step, or with ``mixed=True``).
     best_iteration : int
         Which K-step (1-based, as in ``history``) gave ``K``.
+    CL : control.StateSpace
+        The closed loop F_l(P, K) of ``K`` (inputs [w; d], outputs [z; e]).
+
 
     Examples
     --------
@@ -89,6 +95,11 @@ class DKResult:
     dscales: np.ndarray            #: the D-scales of the best K's mu analysis (per frequency, per block)
     fits: list = field(default_factory=list)   #: the fitted D(s) used to design the best K
     best_iteration: int = 1        #: which K-step (1-based, as in ``history``) gave K
+    CL: ct.StateSpace | None = None  #: F_l(P, K), the closed loop of the best K
+
+    def __iter__(self):
+        # MATLAB's [K, CLperf, info] = musyn(...), with the peak mu: K, CL, mu, info = dksyn(...)
+        return iter((self.K, self.CL, self.mu_peak, self))
 
     def __repr__(self) -> str:
         # the arrays and the controller's matrices would print kilobytes
@@ -576,7 +587,7 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_ite
     >>> r.history["mu_upper"].round(3).tolist()
     [1.179, 1.058]
     """
-    if isinstance(P, UncertainSystem):
+    if isinstance(P, (UncertainSystem, UncertainTF)):
         if blk is not None:
             raise ValueError("dksyn: an uncertain P carries its block structure; do not pass blk")
         P, blk, _ = lftdata(P)
@@ -623,11 +634,11 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_ite
         if verbose:
             r = rows[-1]
             if it == 0:
-                print(f"{'Iter':>4} {'gamma':>10} {'peak mu (upper)':>16} {'peak mu (lower)':>16} "
-                      f"{'D-fit order':>11} {'K order':>7}")
+                tqdm.write(f"{'Iter':>4} {'gamma':>10} {'peak mu (upper)':>16} {'peak mu (lower)':>16} "
+                           f"{'D-fit order':>11} {'K order':>7}")
             lo = f"{r['mu_lower']:16.4g}" if lower else f"{'-':>16}"
-            print(f"{r['iteration']:4d} {r['gamma']:10.4g} {r['mu_upper']:16.4g} {lo} "
-                  f"{r['fit_order']:>11} {r['K_order']:7d}")
+            tqdm.write(f"{r['iteration']:4d} {r['gamma']:10.4g} {r['mu_upper']:16.4g} {lo} "
+                       f"{r['fit_order']:>11} {r['K_order']:7d}")
         if bar is not None:
             bar.update(1)
         bests = np.minimum.accumulate([r["mu_upper"] for r in rows])
@@ -648,7 +659,7 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_ite
                 level = mu.peak_upper
             if not check_fits:
                 break
-            g_old, w_old = hinfnorm(lft_lower(Pk, K, nmeas, ncon))
+            g_old, w_old = hinfnorm(lft_lower(Pk, K, nmeas, ncon), unstable="inf")
             if attempt == 3 or g_old <= level * (1 + fit_tol):
                 break
             w_new = w_old if 0 < w_old < 1e3 * omega.max() else (10 * omega.max() if w_old > 0 else omega[1] / 10)
@@ -664,9 +675,9 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_ite
     hist = pd.DataFrame(rows)
     hist["best"] = hist["iteration"] == best_it
     if verbose:
-        print(f"best controller: iteration {best_it}, peak mu {mu_peak:.4g}")
+        tqdm.write(f"best controller: iteration {best_it}, peak mu {mu_peak:.4g}")
     return DKResult(K=K, mu_peak=mu_peak, history=hist, omega=omega, mu_upper=mu.upper,
-                    dscales=mu.dscales, fits=used, best_iteration=best_it)
+                    dscales=mu.dscales, fits=used, best_iteration=best_it, CL=lft_lower(P, K, nmeas, ncon))
 
 
 def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk, omega=None,

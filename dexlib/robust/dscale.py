@@ -19,6 +19,10 @@ def fit_magnitude(omega, mag, order: int, weight=None, exact_jac: bool = True) -
     """SISO D(s) = k prod_j (s + z_j) / (s + p_j), z_j, p_j > 0 (stable and minimum phase),
     fitted to ``mag`` = |D(j omega)| in the log domain by bounded least squares.
 
+    SLICOT's ``sb10yd`` (in slycot) fits complex frequency data; a D-scale is known only in
+    magnitude, and this fit weights each frequency by how close mu is to its peak, which
+    ``sb10yd`` takes no weights for.
+
     Parameters
     ----------
     omega : array

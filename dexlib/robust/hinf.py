@@ -12,7 +12,11 @@ import scipy.linalg as sla
 import slycot
 
 from .budget import ComputationTimeout, as_deadline, require_count
-from .interconnect import as_statespace
+from .lti import as_statespace
+
+
+class UnstableError(ValueError):
+    """A system that must be stable is not (:func:`hinfnorm`)."""
 
 
 class AssumptionError(ValueError):
@@ -35,9 +39,12 @@ class AssumptionError(ValueError):
 def _partition(P: ct.StateSpace, nmeas: int, ncon: int):
     A, B, C, D = (np.asarray(M, float) for M in (P.A, P.B, P.C, P.D))
     m1, p1 = B.shape[1] - ncon, C.shape[0] - nmeas
-    if m1 < 0 or p1 < 0:
-        raise ValueError(f"plant has {B.shape[1]} inputs, {C.shape[0]} outputs: cannot take "
-                         f"ncon = {ncon}, nmeas = {nmeas}")
+    if p1 < 0:
+        raise ValueError(f"the plant has {C.shape[0]} outputs: nmeas = {nmeas} measurements cannot be "
+                         f"taken from them (the measurements are the last nmeas outputs)")
+    if m1 < 0:
+        raise ValueError(f"the plant has {B.shape[1]} inputs: ncon = {ncon} controls cannot be taken from "
+                         f"them (the controls are the last ncon inputs)")
     return A, B[:, :m1], B[:, m1:], C[:p1], C[p1:], D[:p1, :m1], D[:p1, m1:], D[p1:, :m1], D[p1:, m1:]
 
 
@@ -235,7 +242,7 @@ def _central(guard, args, g: float, what: str = "gamma") -> HinfResult:
         raise RuntimeError(f"hinfsyn: the controller at {what} = {g:g} does not stabilize the "
                            f"plant (below the optimal level)")
     CL = ct.ss(Ac, Bc, Cc, Dc)
-    return HinfResult(ct.ss(Ak, Bk, Ck, Dk), CL, float(hinfnorm(CL)[0]), np.asarray(rcond))
+    return HinfResult(ct.ss(Ak, Bk, Ck, Dk), CL, float(hinfnorm(CL, unstable="inf")[0]), np.asarray(rcond))
 
 
 def _achieved(res: HinfResult, args, guard, known: float | None = None) -> HinfResult:
@@ -263,7 +270,7 @@ def _achieved(res: HinfResult, args, guard, known: float | None = None) -> HinfR
     HinfResult
         The controller kept, ``gamma`` its closed loop's norm.
     """
-    achieved = hinfnorm(res.CL)[0]
+    achieved = hinfnorm(res.CL, unstable="inf")[0]
     best = HinfResult(res.K, res.CL, float(achieved), res.rcond)
     if achieved <= res.gamma * 1.01:
         return best
@@ -490,8 +497,10 @@ def _peak_search(A, B, C, D, w0: float, n_grid: int = 300, n_refine: int = 60) -
     return best_g, best_w
 
 
-def hinfnorm(sys: ct.StateSpace, tol: float = 1e-6) -> tuple[float, float]:
+def hinfnorm(sys: ct.StateSpace, tol: float = 1e-6, unstable: str = "raise") -> tuple[float, float]:
     """H-infinity norm and peak frequency (rad/s) of a stable system (SLICOT AB13DD, checked).
+
+    ``control.norm(sys, "inf")`` calls the same AB13DD without the check below.
 
     AB13DD's peak gain is evaluated again at its peak frequency by a direct solve
     (:func:`_gain`).  Where the two disagree by more than ``tol`` (relative), AB13DD's
@@ -507,12 +516,20 @@ def hinfnorm(sys: ct.StateSpace, tol: float = 1e-6) -> tuple[float, float]:
         A continuous-time system.
     tol : float
         AB13DD's relative tolerance.
+    unstable : {"raise", "inf"}
+        For a system with a pole in the closed right half plane: raise
+        :class:`UnstableError` (the default), or return ``(inf, nan)``, its H-infinity norm
+        (what a search over controllers needs).
 
     Returns
     -------
     (float, float)
-        The norm and the frequency where it is reached (``inf`` for an unstable system, with
-        frequency ``nan``).
+        The norm and the frequency where it is reached.
+
+    Raises
+    ------
+    UnstableError
+        For an unstable system, unless ``unstable="inf"``; it names the pole.
 
     Examples
     --------
@@ -526,9 +543,16 @@ def hinfnorm(sys: ct.StateSpace, tol: float = 1e-6) -> tuple[float, float]:
     5.025
     """
     sys = as_statespace(sys, "hinfnorm")
+    if unstable not in ("raise", "inf"):
+        raise ValueError(f"hinfnorm: unstable must be 'raise' or 'inf', got {unstable!r}")
     A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
-    if A.shape[0] and np.linalg.eigvals(A).real.max() >= 0:
-        return np.inf, np.nan
+    poles = np.linalg.eigvals(A) if A.shape[0] else np.zeros(0)
+    if poles.size and poles.real.max() >= 0:
+        if unstable == "inf":
+            return np.inf, np.nan
+        p = poles[np.argmax(poles.real)]
+        raise UnstableError(f"hinfnorm: the system is unstable (pole at {p:.6g}): its H-infinity norm is "
+                            f"infinite; pass unstable='inf' to get (inf, nan)")
     n, m, p = A.shape[0], B.shape[1], C.shape[0]
     if n == 0:
         return float(np.linalg.norm(D, 2)), 0.0

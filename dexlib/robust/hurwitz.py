@@ -25,7 +25,7 @@ from math import comb
 import numpy as np
 
 from . import blocks as bl
-from .interconnect import spectral_abscissa
+from .lti import spectral_abscissa
 
 
 def hurwitz_determinant(a: np.ndarray) -> float:

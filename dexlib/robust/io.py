@@ -11,7 +11,7 @@ import scipy.io
 
 from dexlib.io.atomic import atomic_write
 
-from .interconnect import lft_lower
+from .lti import lft_lower
 
 #: The channel sizes of P every controller file records: nw (= nz), nd, nu, ne, ny.
 SIZE_KEYS = ("nw", "nd", "nu", "nz", "ne", "ny")

@@ -29,7 +29,7 @@ from tqdm.auto import tqdm
 
 from . import blocks as bl
 from .budget import as_deadline
-from .interconnect import as_statespace
+from .lti import as_statespace
 from .uncertain import as_m_delta
 
 

@@ -12,7 +12,7 @@ import control as ct
 import numpy as np
 import scipy.linalg as sla
 
-from .interconnect import as_statespace
+from .lti import as_statespace
 
 
 @dataclass

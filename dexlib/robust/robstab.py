@@ -22,7 +22,7 @@ from . import blocks as bl
 from . import hurwitz
 from .budget import as_deadline, require_count
 from .certify import certified_upper
-from .interconnect import as_statespace, close_upper, spectral_abscissa
+from .lti import as_statespace, close_upper, spectral_abscissa
 from .mu import FrequencyResponse, MuResult, _lower, _Perturbation, mussv
 from .uncertain import as_m_delta
 

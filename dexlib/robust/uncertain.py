@@ -19,6 +19,17 @@ into one repeated block, so the normalization and the repetitions are never writ
 [(-3+0j)]
 
 ``robstab``, ``mussv`` and ``dksyn`` accept an :class:`UncertainSystem` in place of (M, blk).
+
+Transfer functions with uncertain coefficients are written as in MATLAB: ``s = tf("s")`` (or
+python-control's ``tf("s")``) and ``1 / (m*s**2 + c*s + k)``, or ``tf(1, [m, c, k])``
+(:class:`UncertainTF`).  Interconnections: :func:`feedback`, :func:`series`, :func:`parallel`,
+:func:`lft`, :func:`connect` (by index) and :func:`interconnect` (by signal name, through
+python-control's own).
+
+python-control's functions themselves (``ct.feedback``, ``ct.step_response``,
+``ct.frequency_response``, ...) take one certain system, and an uncertain system is a set of
+them, so they do not take it: give them an instance, ``sys.nominal``, ``usubs(sys, m=1.2)``
+or each of ``usample(sys, 20)``.
 """
 from __future__ import annotations
 
@@ -28,7 +39,7 @@ import control as ct
 import numpy as np
 import scipy.linalg as sla
 
-from .blocks import dims, parse_blk
+from .blocks import NoUncertaintyError, dims, parse_blk
 
 
 @dataclass(frozen=True)
@@ -53,6 +64,18 @@ class Atom:
         return (self.nominal - self.half_width, self.nominal + self.half_width)
 
 
+def _or_rational(op):
+    """An UncertainSystem operator that hands the operation to :class:`UncertainTF` when the
+    system is a static scalar and the other operand an UncertainTF or an improper SISO
+    transfer function (a polynomial in ``s``)."""
+    def wrapped(self, other):
+        if _static_scalar(self) and _wants_rational(other):
+            return getattr(UncertainTF.of(self), op.__name__)(other)
+        return op(self, other)
+    wrapped.__name__, wrapped.__doc__ = op.__name__, op.__doc__
+    return wrapped
+
+
 class UncertainSystem:
     """F_u(P, Delta): ``P`` (StateSpace) with inputs [w; u] and outputs [z; y]; ``occurrences``
     lists, in channel order, the atom each (w, z) channel group belongs to (one entry per
@@ -66,6 +89,9 @@ class UncertainSystem:
     occurrences : list of (Atom, int, int)
         In channel order, one entry per occurrence of an atom: the atom, and the width of the
         occurrence in w and in z.
+    signals : tuple of (str, list of str, list of str), optional
+        The system's name and the names of its certain inputs and outputs, for
+        :func:`interconnect` (given with :func:`uss`; arithmetic does not carry them).
 
     Attributes
     ----------
@@ -96,9 +122,10 @@ class UncertainSystem:
     #: numpy arrays on the left defer to this class (``M_nom + dM``, ``Q.T @ D``)
     __array_ufunc__ = None
 
-    def __init__(self, P: ct.StateSpace, occurrences: list):
+    def __init__(self, P: ct.StateSpace, occurrences: list, signals: tuple | None = None):
         self.P = P
         self.occurrences = list(occurrences)       # [(Atom, nw_k, nz_k)]
+        self.signals = signals                     # (name, input names, output names) for interconnect
 
     # -- sizes and parts ------------------------------------------------------------------
     @property
@@ -137,15 +164,22 @@ class UncertainSystem:
                 f"uncertain: {', '.join(f'{a.name} ({a.kind})' for a in self.atoms) or 'none'})")
 
     # -- arithmetic ----------------------------------------------------------------------
+    # With an improper transfer function (``s``, ``s**2``) or an UncertainTF, a static scalar
+    # goes through rational arithmetic (:class:`UncertainTF`): ``m*s**2 + c*s + k`` has no
+    # state space until it is divided into a proper ratio.
+    @_or_rational
     def __add__(self, other):
         return parallel(self, other)
 
+    @_or_rational
     def __radd__(self, other):
         return parallel(other, self)
 
+    @_or_rational
     def __sub__(self, other):
         return parallel(self, -1.0 * _as_uss(other))
 
+    @_or_rational
     def __rsub__(self, other):
         return parallel(other, -1.0 * self)
 
@@ -158,17 +192,21 @@ class UncertainSystem:
     def __rmatmul__(self, other):
         return series(self, other)
 
+    @_or_rational
     def __mul__(self, other):
         return series(other, self)
 
+    @_or_rational
     def __rmul__(self, other):
         return series(self, other)
 
+    @_or_rational
     def __truediv__(self, other):
         if np.ndim(other) == 0 and not isinstance(other, (UncertainSystem, ct.LTI)):
             return (1.0 / float(other)) * self
         return self @ inv(other)
 
+    @_or_rational
     def __rtruediv__(self, other):
         return _as_uss(other) @ inv(self)
 
@@ -275,32 +313,114 @@ def ultidyn(name: str, shape=(1, 1), bound: float = 1.0) -> UncertainSystem:
                            [(atom, ny, nu)])
 
 
-def uss(sys) -> UncertainSystem:
-    """A certain system (StateSpace, TransferFunction, array or number) as an uncertain one.
+def uss(sys, name: str | None = None, inputs=None, outputs=None) -> UncertainSystem:
+    """A certain system (StateSpace, TransferFunction, array or number) as an uncertain one, or
+    an uncertain one with signal names for :func:`interconnect`.
 
     Parameters
     ----------
-    sys : control.StateSpace, control.TransferFunction, array-like or float
-        Continuous time; a matrix or a number is a static gain.  An UncertainSystem is
-        returned as it is.
+    sys : UncertainSystem, UncertainTF, control.StateSpace, control.TransferFunction, array-like or float
+        Continuous time; a matrix or a number is a static gain.
+    name : str, optional
+        The system's name (python-control's ``name=``); needed with ``inputs`` and ``outputs``.
+    inputs, outputs : str or list of str, optional
+        Names of the certain inputs and outputs, as python-control's ``inputs=`` and
+        ``outputs=`` (a single name for several channels becomes ``name[0]``, ``name[1]``, ...).
 
     Returns
     -------
     UncertainSystem
-        The same system, with no atoms.
+        The same system (with no atoms, for a certain one), carrying the names if given.
 
     Raises
     ------
     ValueError
-        For a discrete-time system, or an array that is not a matrix or a number.
+        For a discrete-time system, an array that is not a matrix or a number, or names that do
+        not match the number of channels.
 
     Examples
     --------
     >>> import control as ct
     >>> uss(ct.tf([1.0], [1.0, 1.0])).nominal.poles()
     array([-1.+0.j])
+    >>> uss(ureal("k", 2.0, plusminus=1.0), name="K", inputs="e", outputs="u").signals
+    ('K', ['e'], ['u'])
     """
-    return _as_uss(sys)
+    s = _as_uss(sys)
+    if name is None and inputs is None and outputs is None:
+        return s
+    if not (isinstance(name, str) and name) or inputs is None or outputs is None:
+        raise ValueError("uss: signal names need all three of name, inputs and outputs")
+    ins, outs = _labels(inputs, s.ninputs, "inputs"), _labels(outputs, s.noutputs, "outputs")
+    return UncertainSystem(s.P, s.occurrences, (name, ins, outs))
+
+
+def _labels(names, n: int, what: str) -> list:
+    if isinstance(names, str):
+        return [names] if n == 1 else [f"{names}[{i}]" for i in range(n)]
+    names = [str(x) for x in names]
+    if len(names) != n:
+        raise ValueError(f"uss: {len(names)} names for {n} {what}")
+    return names
+
+
+def interconnect(syslist, connections=None, inplist=(), outlist=(), **kwargs) -> UncertainSystem:
+    """python-control's ``interconnect`` (signals joined by name) where some systems are
+    uncertain: their uncertainty channels are carried through as extra inputs and outputs of
+    python-control's own interconnection, and the result closes over the same atoms.
+
+    Parameters
+    ----------
+    syslist : list of UncertainSystem or python-control systems
+        The systems; an uncertain one carries its names (:func:`uss` with ``name``,
+        ``inputs``, ``outputs``), a python-control one its own.
+    connections : list, optional
+        As in ``control.interconnect``; by default python-control joins equal signal names.
+    inplist : sequence of str
+        The external inputs, in this order (signal names as in ``control.interconnect``).
+    outlist : sequence of str
+        The external outputs, in this order.
+    **kwargs
+        Passed to ``control.interconnect`` (``check_unused=False``, say).
+
+    Returns
+    -------
+    UncertainSystem
+        ``inplist`` -> ``outlist``.
+
+    Raises
+    ------
+    ValueError
+        When an uncertain system has no signal names.
+
+    Examples
+    --------
+    Unity feedback of k / (s + 1) by name:
+
+    >>> import control as ct
+    >>> k = ureal("k", 2.0, plusminus=1.0)
+    >>> P = uss(k * ct.tf([1.0], [1.0, 1.0]), name="P", inputs="u", outputs="y")
+    >>> e = ct.summing_junction(inputs=["r", "-y"], output="u")
+    >>> loop = interconnect([P, e], inplist=["r"], outlist=["y"])
+    >>> usubs(loop, k=3.0).poles()
+    array([-4.+0.j])
+    """
+    parts, occurrences, ws, zs = [], [], [], []
+    for i, s in enumerate(syslist):
+        if not isinstance(s, (UncertainSystem, UncertainTF)):
+            parts.append(s)
+            continue
+        if not isinstance(s, UncertainSystem) or s.signals is None:
+            raise ValueError(f"interconnect: uncertain system {i} has no signal names; give them with "
+                             f"uss(sys, name=..., inputs=..., outputs=...)")
+        name, ins, outs = s.signals
+        w, z = [f"_delta{i}_w{j}" for j in range(s.nw)], [f"_delta{i}_z{j}" for j in range(s.nz)]
+        parts.append(ct.ss(s.P, inputs=w + ins, outputs=z + outs, name=name))
+        occurrences += s.occurrences
+        ws, zs = ws + w, zs + z
+    T = ct.interconnect(parts, connections=connections, inplist=ws + list(inplist),
+                        outlist=zs + list(outlist), **kwargs)
+    return UncertainSystem(_ss(ct.ss(T.A, T.B, T.C, T.D)), occurrences)
 
 
 def _name(name) -> str:
@@ -325,6 +445,8 @@ def _ss(sys) -> ct.StateSpace:
 
 
 def _as_uss(x) -> UncertainSystem:
+    if isinstance(x, UncertainTF):
+        return x.to_uss()
     return x if isinstance(x, UncertainSystem) else UncertainSystem(_ss(x), [])
 
 
@@ -573,7 +695,8 @@ def connect(systems, Q, inputs, outputs) -> UncertainSystem:
     """The interconnection of ``systems`` (python-control's classic ``connect``): the systems are
     appended; ``Q`` rows ``[i, j, k, ...]`` (1-based, negative for negative feedback) feed input
     ``i`` of the appended system from the sum of its outputs ``j, k, ...``; ``inputs`` and
-    ``outputs`` (1-based) are the external ones kept.
+    ``outputs`` (1-based) are the external ones kept.  For signals joined by name,
+    :func:`interconnect` (python-control's own ``interconnect``).
 
     Parameters
     ----------
@@ -763,12 +886,7 @@ def state_space(A, B, C, D) -> UncertainSystem:
     n = _as_uss(A).noutputs
     if _as_uss(A).ninputs != n:
         raise ValueError(f"state_space: A must be square, got {_as_uss(A).noutputs}x{_as_uss(A).ninputs}")
-    integ = _ss(ct.ss(np.zeros((n, n)), np.eye(n), np.eye(n), np.zeros((n, n))))
-    nu, ny = H.ninputs - n, H.noutputs - n
-    Q = [[i + 1, H.noutputs + ny * 0 + i + 1] for i in range(n)] + \
-        [[H.ninputs + i + 1, i + 1] for i in range(n)]
-    return connect([H, integ], Q, inputs=list(range(n + 1, n + nu + 1)),
-                   outputs=list(range(n + 1, n + ny + 1)))
+    return _integrate(H, n)
 
 
 def inv(sys) -> UncertainSystem:
@@ -809,6 +927,345 @@ def inv(sys) -> UncertainSystem:
     Cn = np.vstack([C1 - D12 @ Di @ C2, -Di @ C2])
     Dn = np.block([[D11 - D12 @ Di @ D21, D12 @ Di], [-Di @ D21, Di]])
     return UncertainSystem(ct.ss(An, Bn, Cn, Dn), s.occurrences)
+
+
+# -- rational functions with uncertain coefficients ----------------------------------------
+
+def _static_scalar(x) -> bool:
+    return isinstance(x, UncertainSystem) and x.P.nstates == 0 and _scalar(x)
+
+
+def _improper_siso(x) -> bool:
+    if not (isinstance(x, ct.TransferFunction) and x.issiso()):
+        return False
+    return len(np.trim_zeros(x.num[0][0], "f")) > len(np.trim_zeros(x.den[0][0], "f"))
+
+
+def _wants_rational(x) -> bool:
+    return isinstance(x, UncertainTF) or _improper_siso(x)
+
+
+def _coef(c):
+    """One coefficient: a float, or a static scalar UncertainSystem (``ureal`` arithmetic)."""
+    if isinstance(c, UncertainSystem):
+        if not _static_scalar(c):
+            raise ValueError(f"tf: a coefficient must be a number or a static scalar uncertain expression, "
+                             f"got {c!r}")
+        return c
+    if isinstance(c, ct.LTI) or np.ndim(c) != 0:
+        raise ValueError(f"tf: a coefficient must be a number or a static scalar uncertain expression, got {c!r}")
+    return float(c)
+
+
+def _cadd(a, b):
+    if isinstance(a, float) and isinstance(b, float):
+        return a + b
+    if isinstance(a, float) and a == 0.0:
+        return b
+    if isinstance(b, float) and b == 0.0:
+        return a
+    return parallel(a, b)
+
+
+def _cmul(a, b):
+    if isinstance(a, float) and isinstance(b, float):
+        return a * b
+    for x, y in ((a, b), (b, a)):
+        if isinstance(x, float) and x == 0.0:
+            return 0.0
+        if isinstance(x, float) and x == 1.0:
+            return y
+    return series(a, b)
+
+
+def _poly(coefs) -> tuple:
+    """Coefficients, highest power first, with leading exact zeros dropped (one kept)."""
+    p = [_coef(c) for c in np.atleast_1d(np.asarray(coefs, dtype=object)).tolist()]
+    while len(p) > 1 and isinstance(p[0], float) and p[0] == 0.0:
+        p = p[1:]
+    if not p:
+        raise ValueError("tf: a polynomial needs at least one coefficient")
+    return tuple(p)
+
+
+def _padd(p, q) -> tuple:
+    n = max(len(p), len(q))
+    p, q = (0.0,) * (n - len(p)) + tuple(p), (0.0,) * (n - len(q)) + tuple(q)
+    return _poly([_cadd(a, b) for a, b in zip(p, q)])
+
+
+def _pmul(p, q) -> tuple:
+    out = [0.0] * (len(p) + len(q) - 1)
+    for i, a in enumerate(p):
+        for j, b in enumerate(q):
+            out[i + j] = _cadd(out[i + j], _cmul(a, b))
+    return _poly(out)
+
+
+def _same(p, q) -> bool:
+    return len(p) == len(q) and all(a is b or (isinstance(a, float) and isinstance(b, float) and a == b)
+                                    for a, b in zip(p, q))
+
+
+def _nominal_coef(c) -> float:
+    return c if isinstance(c, float) else float(np.asarray(c.nominal.D)[0, 0])
+
+
+class UncertainTF:
+    """A SISO rational function num(s) / den(s) whose coefficients are numbers or static uncertain
+    scalars (MATLAB's ``tf`` with ``ureal`` coefficients): the form in which
+    ``1 / (m*s**2 + c*s + k)`` is written.  Made by :func:`tf` and by arithmetic of ``s =
+    tf("s")`` (or python-control's ``tf("s")``) with ``ureal`` parameters; every function that
+    takes an uncertain system takes it, once it is proper, through :meth:`to_uss`.
+
+    Parameters
+    ----------
+    num, den : sequence of float or UncertainSystem
+        Coefficients, highest power first; an uncertain one is a static scalar expression of
+        ``ureal`` parameters.
+
+    Attributes
+    ----------
+    num, den : tuple
+        The coefficients, highest power first (leading exact zeros dropped).
+
+    Examples
+    --------
+    >>> m, k = ureal("m", 1.0, percentage=20), ureal("k", 4.0, percentage=30)
+    >>> s = tf("s")
+    >>> G = 1 / (m * s**2 + 0.5 * s + k)
+    >>> G
+    UncertainTF(numerator degree 0, denominator degree 2; uncertain: m (real), k (real))
+    >>> lftdata(G)[1].tolist()                 # each parameter once
+    [[-1, 0], [-1, 0]]
+    >>> usubs(G, m=2.0, k=8.0).poles().round(6).tolist()
+    [(-0.125+1.99609j), (-0.125-1.99609j)]
+    """
+
+    __array_ufunc__ = None        # numpy scalars defer to these operators
+
+    def __init__(self, num, den):
+        self.num, self.den = _poly(num), _poly(den)
+        if len(self.den) == 1 and isinstance(self.den[0], float) and self.den[0] == 0.0:
+            raise ValueError("tf: the denominator is zero")
+
+    @classmethod
+    def of(cls, x) -> "UncertainTF":
+        """``x`` (a number, a static scalar UncertainSystem, a SISO TransferFunction or an
+        UncertainTF) as an UncertainTF; raises ValueError for anything else."""
+        if isinstance(x, UncertainTF):
+            return x
+        if isinstance(x, ct.TransferFunction):
+            if not x.issiso() or x.dt not in (0, None):
+                raise ValueError(f"tf: only continuous-time SISO transfer functions combine with one, got {x!r}")
+            return cls(x.num[0][0], x.den[0][0])
+        return cls([x], [1.0])
+
+    @property
+    def proper(self) -> bool:
+        """Whether the numerator's degree is at most the denominator's."""
+        return len(self.num) <= len(self.den)
+
+    @property
+    def atoms(self) -> list:
+        """The distinct atoms of the coefficients, in the order of first occurrence."""
+        return _as_uss(append(*[c for c in self.num + self.den if not isinstance(c, float)] or [0.0])).atoms
+
+    @property
+    def nominal(self) -> ct.TransferFunction:
+        """The transfer function with every parameter at its nominal value."""
+        return ct.tf([_nominal_coef(c) for c in self.num], [_nominal_coef(c) for c in self.den])
+
+    def __repr__(self):
+        return (f"UncertainTF(numerator degree {len(self.num) - 1}, denominator degree {len(self.den) - 1}; "
+                f"uncertain: {', '.join(f'{a.name} ({a.kind})' for a in self.atoms) or 'none'})")
+
+    def to_uss(self) -> UncertainSystem:
+        """The controllable canonical realization: den[0] q = u - (den[1:] . x), y = num . x + b0 q,
+        with 1 / den[0] entering once and every other coefficient once.
+
+        Raises
+        ------
+        ValueError
+            When the function is improper, or the leading denominator coefficient is 0 at
+            the nominal values.
+        """
+        if not self.proper:
+            raise ValueError(f"tf: improper (numerator degree {len(self.num) - 1} > denominator degree "
+                             f"{len(self.den) - 1}): it has no state space; divide it into a proper ratio first")
+        n = len(self.den) - 1
+        a0, a = self.den[0], self.den[1:]
+        b = (0.0,) * (n + 1 - len(self.num)) + self.num
+        if _nominal_coef(a0) == 0.0:
+            raise ValueError("tf: the leading denominator coefficient is 0 at its nominal value")
+        ia0 = 1.0 / a0 if isinstance(a0, float) else inv(a0)
+        if n == 0:
+            return _as_uss(_cmul(b[0], ia0))
+        q = series(hstack(*[_cmul(-1.0, c) for c in a[::-1]], 1.0), ia0)       # over [x; u]
+        top = np.hstack([np.eye(n, k=1), np.zeros((n, 1))])
+        H = parallel(vstack(top, hstack(*b[:0:-1], 0.0)),
+                     series(q, vstack(np.eye(n)[:, -1:], b[0])))
+        return _integrate(H, n)
+
+    # -- arithmetic ----------------------------------------------------------------------
+    def _other(self, x):
+        if _static_scalar(x) or isinstance(x, (UncertainTF, ct.TransferFunction)) or np.ndim(x) == 0 \
+                and not isinstance(x, (UncertainSystem, ct.LTI)):
+            return UncertainTF.of(x)
+        return None            # a dynamic or MIMO system: the state-space operators take over
+
+    def _binary(self, other, f, swap=False):
+        o = self._other(other)
+        if o is None:
+            return NotImplemented
+        return f(o, self) if swap else f(self, o)
+
+    def __add__(self, other):
+        return self._binary(other, _tf_add)
+
+    def __radd__(self, other):
+        return self._binary(other, _tf_add, swap=True)
+
+    def __sub__(self, other):
+        return self._binary(other, lambda x, y: _tf_add(x, -y))
+
+    def __rsub__(self, other):
+        return self._binary(other, lambda x, y: _tf_add(x, -y), swap=True)
+
+    def __neg__(self):
+        return UncertainTF([_cmul(-1.0, c) for c in self.num], self.den)
+
+    def __mul__(self, other):
+        return self._binary(other, _tf_mul)
+
+    def __rmul__(self, other):
+        return self._binary(other, _tf_mul, swap=True)
+
+    def __truediv__(self, other):
+        return self._binary(other, lambda x, y: _tf_mul(x, _tf_inv(y)))
+
+    def __rtruediv__(self, other):
+        return self._binary(other, lambda x, y: _tf_mul(x, _tf_inv(y)), swap=True)
+
+    def __pow__(self, n):
+        if not isinstance(n, (int, np.integer)):
+            raise ValueError(f"tf: the exponent must be an integer, got {n!r}")
+        base, out = (self if n >= 0 else _tf_inv(self)), UncertainTF([1.0], [1.0])
+        for _ in range(abs(int(n))):
+            out = _tf_mul(out, base)
+        return out
+
+
+def _tf_add(x: UncertainTF, y: UncertainTF) -> UncertainTF:
+    if _same(x.den, y.den):
+        return UncertainTF(_padd(x.num, y.num), x.den)
+    return UncertainTF(_padd(_pmul(x.num, y.den), _pmul(y.num, x.den)), _pmul(x.den, y.den))
+
+
+def _tf_mul(x: UncertainTF, y: UncertainTF) -> UncertainTF:
+    return UncertainTF(_pmul(x.num, y.num), _pmul(x.den, y.den))
+
+
+def _tf_inv(x: UncertainTF) -> UncertainTF:
+    if len(x.num) == 1 and isinstance(x.num[0], float) and x.num[0] == 0.0:
+        raise ValueError("tf: division by zero")
+    return UncertainTF(x.den, x.num)
+
+
+def tf(num, den=None):
+    """MATLAB's ``tf`` with uncertain coefficients: ``tf("s")`` is the Laplace variable, and
+    ``tf(num, den)`` the ratio of two polynomials (coefficients highest power first, each a
+    number or a static ``ureal`` expression).
+
+    Parameters
+    ----------
+    num : str, float, UncertainSystem or sequence of them
+        ``"s"``, or the numerator's coefficients.
+    den : float, UncertainSystem or sequence of them, optional
+        The denominator's coefficients (required unless ``num`` is ``"s"``).
+
+    Returns
+    -------
+    UncertainTF
+        Arithmetic with numbers, ``ureal`` expressions, SISO transfer functions and other
+        UncertainTFs stays rational; with any other system, and in every analysis function,
+        a proper one becomes its state-space realization (:meth:`UncertainTF.to_uss`).
+
+    Raises
+    ------
+    ValueError
+        For a string other than ``"s"``, a missing or zero denominator, or a coefficient that is
+        not a number or a static scalar.
+
+    Examples
+    --------
+    MATLAB's ``tf(1, [m c k])``:
+
+    >>> m = ureal("m", 1.0, percentage=20)
+    >>> float(usubs(tf(1.0, [m, 0.5, 4.0]), m=1.2).dcgain())
+    0.25
+    """
+    if isinstance(num, str):
+        if num != "s" or den is not None:
+            raise ValueError(f"tf: the only variable is 's', got tf({num!r}, {den!r})")
+        return UncertainTF([1.0, 0.0], [1.0])
+    if den is None:
+        raise ValueError("tf: give the denominator's coefficients")
+    return UncertainTF(num, den)
+
+
+def _integrate(H: UncertainSystem, n: int) -> UncertainSystem:
+    """Close the first n outputs of the static map H over [x; u] -> [x'; y] through n
+    integrators back into its first n inputs."""
+    integ = _ss(ct.ss(np.zeros((n, n)), np.eye(n), np.eye(n), np.zeros((n, n))))
+    nu, ny = H.ninputs - n, H.noutputs - n
+    Q = [[i + 1, H.noutputs + i + 1] for i in range(n)] + [[H.ninputs + i + 1, i + 1] for i in range(n)]
+    return connect([H, integ], Q, inputs=list(range(n + 1, n + nu + 1)), outputs=list(range(n + 1, n + ny + 1)))
+
+
+def lft(P, K, nu: int | None = None, ny: int | None = None) -> UncertainSystem:
+    """The lower LFT F_l(P, K): the last ``nu`` inputs of P fed by K from the last ``ny``
+    outputs of P, u = K y with no sign (python-control's ``StateSpace.lft``, MATLAB's
+    ``lft(P, K)``), for uncertain P or K.
+
+    Parameters
+    ----------
+    P : UncertainSystem, control.StateSpace, control.TransferFunction or UncertainTF
+        The plant, inputs [w; u], outputs [z; y] (its certain channels).
+    K : UncertainSystem, control.StateSpace, control.TransferFunction, UncertainTF or array-like
+        The controller, y -> u.
+    nu, ny : int, optional
+        The sizes of u and y; by default K's outputs and inputs.
+
+    Returns
+    -------
+    UncertainSystem
+        w -> z, with the atoms of both.
+
+    Raises
+    ------
+    ValueError
+        When K's size is not ny -> nu, or P has fewer channels than that.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> a = ureal("a", 1.0, plusminus=0.5)
+    >>> P = block([[0.0, 1.0], [1.0, a * ct.tf([1.0], [1.0, 1.0])]])    # y = w + a/(s+1) u
+    >>> usubs(lft(P, -2.0), a=1.5).poles().real.round(6).tolist()       # 1 + 2 a / (s + 1) = 0
+    [-4.0]
+    """
+    p, k = _as_uss(P), _as_uss(K)
+    nu = k.noutputs if nu is None else int(nu)
+    ny = k.ninputs if ny is None else int(ny)
+    if (k.noutputs, k.ninputs) != (nu, ny):
+        raise ValueError(f"lft: K maps {k.ninputs} inputs to {k.noutputs} outputs, not ny = {ny} to nu = {nu}")
+    if p.ninputs < nu or p.noutputs < ny:
+        raise ValueError(f"lft: P has {p.ninputs} inputs and {p.noutputs} outputs: fewer than nu = {nu}, ny = {ny}")
+    nin, nout = p.ninputs - nu, p.noutputs - ny
+    Q = [[nin + i + 1, p.noutputs + i + 1] for i in range(nu)] + \
+        [[p.ninputs + j + 1, nout + j + 1] for j in range(ny)]
+    return connect([p, k], Q, inputs=list(range(1, nin + 1)), outputs=list(range(1, nout + 1)))
 
 
 # -- analysis ---------------------------------------------------------------------------
@@ -865,15 +1322,21 @@ def lftdata(sys, reduce: bool = True):
         iw, iz = iw + nw, iz + nz
     for a in atoms:
         if a.kind != "real" and len(wpos[a.name]) != a.shape[0]:
-            raise ValueError(f"lftdata: the LTI uncertainty {a.name!r} occurs more than once")
+            raise ValueError(f"lftdata: the LTI uncertainty {a.name!r} occurs more than once, and a repeated "
+                             f"full block is not a structure mu handles. Write the system so that it enters "
+                             f"once: build the certain part with an input for {a.name!r}'s output and an output "
+                             f"for its input (connect, or ct.interconnect), multiply {a.name!r} in there, and "
+                             f"close the rest around it with feedback, series or lft")
     worder = [i for a in atoms for i in wpos[a.name]] + list(range(s.nw, s.P.ninputs))
     zorder = [i for a in atoms for i in zpos[a.name]] + list(range(s.nz, s.P.noutputs))
     M = _sub(s.P, zorder, worder)
     widths = [len(wpos[a.name]) if a.kind == "real" else None for a in atoms]
     if reduce:
         M, widths = _reduce(M, atoms, [len(wpos[a.name]) for a in atoms], [len(zpos[a.name]) for a in atoms])
-    blk = [[-widths[k], 0] if a.kind == "real" else [a.shape[0], a.shape[1]] for k, a in enumerate(atoms)]
-    return M, np.array(blk, dtype=int).reshape(-1, 2), atoms
+    # a parameter that the reduction shows does not enter the system (0 * k, say) is dropped
+    kept = [k for k, a in enumerate(atoms) if a.kind != "real" or widths[k] > 0]
+    blk = [[-widths[k], 0] if atoms[k].kind == "real" else list(atoms[k].shape) for k in kept]
+    return M, np.array(blk, dtype=int).reshape(-1, 2), [atoms[k] for k in kept]
 
 
 def _reduce(M: ct.StateSpace, atoms, nws, nzs, sweeps: int = 6, hidden: list | None = None):
@@ -1112,12 +1575,19 @@ def as_m_delta(M, blk, who: str):
 
     Raises
     ------
+    NoUncertaintyError
+        When the system has no uncertainty channels (an empty ``blk``).
     ValueError
         When an uncertain system is given together with a ``blk`` that differs from its own.
     """
-    if not isinstance(M, UncertainSystem):
+    if not isinstance(M, (UncertainSystem, UncertainTF)):
+        if blk is not None and np.size(blk) == 0:
+            raise NoUncertaintyError(f"{who}: blk is empty: the system has no loop through Delta")
         return M, blk
     P, b, _ = lftdata(M)
+    if b.size == 0:
+        raise NoUncertaintyError(f"{who}: the system has no loop through Delta (no uncertain element enters it), "
+                                 f"so there is nothing to analyse; check its nominal stability instead")
     if blk is not None and not np.array_equal(np.asarray(blk), b):
         raise ValueError(f"{who}: the uncertain system has the structure {b.tolist()}; do not pass another blk")
     # stability is the loop seen by Delta (w -> z); the certain channels take no part in it

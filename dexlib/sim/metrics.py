@@ -12,6 +12,11 @@ SETTLING_THRESHOLD = 0.05
 def settling_time(t, y, y_final=None, y_start=None, threshold: float = SETTLING_THRESHOLD) -> float:
     """Time after which |y - y_final| stays within ``threshold`` of the step size.
 
+    python-control's ``step_info(..., SettlingTimeThreshold=0.05)`` measures the band as a
+    fraction of the final value, which is the step size only for a step from 0; the hand's
+    steps start from a pose, so the band here is taken from ``y_start`` to ``y_final``.  For a
+    step from 0 the two agree (tests/sim/test_metrics.py).
+
     Parameters
     ----------
     t : array (N,)

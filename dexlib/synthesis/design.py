@@ -30,8 +30,8 @@ from dexlib.robust import (
     spectral_abscissa,
 )
 from dexlib.robust.blocks import parse_blk
-from dexlib.robust.interconnect import discretize
 from dexlib.robust.io import SIZE_KEYS
+from dexlib.robust.lti import discretize
 from dexlib.robust.mu import default_omega
 
 from . import plant as pl
@@ -161,7 +161,7 @@ def nominal_performance(d: RobustDesign, K: ct.StateSpace | None = None) -> floa
     normalization), for the reduced controller (or ``K``)."""
     s = d.sizes
     CL = pl.lft_lower(d.P, d.K if K is None else K, s["ny"], s["nu"])
-    return hinfnorm(CL[s["nz"]:, s["nw"]:])[0] / d.perf_scale
+    return hinfnorm(CL[s["nz"]:, s["nw"]:], unstable="inf")[0] / d.perf_scale
 
 
 def synthesis_table(d: RobustDesign, controllers: dict, timeout: float | None = None) -> pd.DataFrame:

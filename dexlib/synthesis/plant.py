@@ -20,7 +20,7 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
-from dexlib.robust.interconnect import lft_lower
+from dexlib.robust.lti import lft_lower
 
 from .weights import PAPER_WEIGHTS, from_spec
 

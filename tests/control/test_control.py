@@ -8,7 +8,7 @@ from dexlib.model import lft
 from dexlib.model.dynamics import GraspTerms
 from dexlib.paths import MODELS
 from dexlib.robust import load_controller
-from dexlib.robust.interconnect import discretize
+from dexlib.robust.lti import discretize
 from dexlib.sim import metrics
 from dexlib.synthesis import design
 

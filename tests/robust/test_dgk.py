@@ -8,7 +8,7 @@ from dexlib.robust import dk, dksyn, freqresp, gscale, mussv
 from dexlib.robust.certify import certified_upper
 from dexlib.robust.examples import two_mass_spring
 from dexlib.robust.hinf import hinfsyn
-from dexlib.robust.interconnect import lft_lower
+from dexlib.robust.lti import lft_lower
 from dexlib.robust.mu import _Scaling, _upper_fast
 
 MIXED = [[-1, 0], [2, 2]]      # the real stiffness, then the performance block

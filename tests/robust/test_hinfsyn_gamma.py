@@ -16,7 +16,7 @@ import pytest
 from dexlib.robust import hinfsyn
 from dexlib.robust.examples import distillation_column
 from dexlib.robust.hinf import hinfnorm
-from dexlib.robust.interconnect import lft_lower
+from dexlib.robust.lti import lft_lower
 
 GTOL = 1e-3
 

@@ -24,7 +24,7 @@ from dexlib.robust.dk import scaled_plant, search_gain, split_blk
 from dexlib.robust.dscale import fit_magnitude
 from dexlib.robust.examples import distillation_column
 from dexlib.robust.hinf import HinfResult, hinfnorm
-from dexlib.robust.interconnect import lft_lower
+from dexlib.robust.lti import lft_lower
 
 
 def test_parse_blk_matlab_rows():
@@ -348,7 +348,7 @@ def test_controller_file_rebuilds_the_loop(tmp_path):
     assert (tmp_path / "K.mat").exists() and not list(tmp_path.glob("*.tmp*"))
     f = load_controller(tmp_path / "K.npz")
     CL = closed_loop(f)
-    from dexlib.robust.interconnect import lft_lower
+    from dexlib.robust.lti import lft_lower
     ref = lft_lower(P, K, 1, 1)
     om = [0.0, 1.0, 10.0]
     assert np.allclose(freqresp(CL, om), freqresp(ref, om))

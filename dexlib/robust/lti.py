@@ -29,6 +29,11 @@ def as_statespace(sys, who: str) -> ct.StateSpace:
 def lft_lower(P: ct.StateSpace, K: ct.StateSpace, ny: int, nu: int) -> ct.StateSpace:
     """Lower LFT of state-space systems, with well-posedness checked.
 
+    The same loop as python-control's ``StateSpace.lft`` (tests/robust/test_interop.py); it is
+    kept written out because D-K on the planar plant depends on rounding, and the saved
+    designs and ensembles are reproduced by this order of operations.  For uncertain systems,
+    :func:`dexlib.robust.lft`.
+
     Raises
     ------
     ValueError
