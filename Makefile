@@ -10,7 +10,7 @@ ENSEMBLE := figures/data/ensemble_2d.csv
 ENSEMBLE_3D := figures/data/ensemble_3d.csv
 
 # make smoke: in under a minute, that the install works (dexlib.tools.smoke)
-.PHONY: smoke env test figures pipeline check-outputs notebooks bench clean keyframes redesign atlas ensemble
+.PHONY: smoke env peer-env test figures pipeline check-outputs notebooks bench clean keyframes redesign atlas ensemble
 
 env: $(STAMP)
 
@@ -129,6 +129,14 @@ smoke: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) -m dexlib.tools.bench --page BENCHMARKS.md
+
+# dkpy 0.1.9 in a venv of its own, for the peer rows of make bench (never in environment.txt)
+peer-env: .venv-dkpy/.stamp-env
+
+.venv-dkpy/.stamp-env: environment-dkpy.txt
+	test -x .venv-dkpy/bin/python || python3 -m venv .venv-dkpy
+	.venv-dkpy/bin/python -m pip install --quiet --only-binary=:all: -r environment-dkpy.txt
+	touch $@
 
 keyframes: $(STAMP)
 	$(PY) -m dexlib.tools.keyframes

@@ -27,6 +27,42 @@ def distillation_column() -> ct.StateSpace:
                                  inputs=ins, outputs=outs))
 
 
+def mass_spring_damper(m_percentage: float = 20.0, controller=None) -> U.UncertainSystem:
+    """1 / (m s^2 + c s + k) in unit feedback with ``controller``, written the way a
+    python-control user writes it: m = ``ureal('m', 1, percentage=m_percentage)``,
+    k = ``ureal('k', 4, percentage=30)``, c = 0.5; by default the filtered PID
+    20 + 10 / s + 5 s / (0.01 s + 1).  At the defaults the exact robust stability margin is 5
+    (the mass reaches 0 first; tests/robust/test_small_systems.py derives it from the
+    characteristic polynomial).
+
+    Parameters
+    ----------
+    m_percentage : float
+        The mass's uncertainty, in percent of its nominal 1 kg.
+    controller : control.LTI or float, optional
+        The controller in the forward path (default: the filtered PID above).
+
+    Returns
+    -------
+    UncertainSystem
+        The closed loop from the reference to the position.
+
+    Examples
+    --------
+    >>> from dexlib.robust import robstab
+    >>> r = robstab(mass_spring_damper())
+    >>> print(f"{r.lower:.3f} <= k <= {r.upper:.3f}, certified: {r.certified}")
+    4.973 <= k <= 5.000, certified: True
+    """
+    m = U.ureal("m", 1.0, percentage=m_percentage)
+    k = U.ureal("k", 4.0, percentage=30)
+    s = U.tf("s")
+    if controller is None:
+        p = ct.tf("s")
+        controller = 20.0 + 10.0 / p + 5.0 * p / (0.01 * p + 1.0)
+    return U.feedback(U.series(controller, 1 / (m * s ** 2 + 0.5 * s + k)), 1)
+
+
 def two_mass_spring(k_unc: float = 0.6) -> ct.StateSpace:
     """Two unit masses joined by a spring k = 1 + ``k_unc`` delta (delta real, |delta| <= 1),
     the first also held by a unit spring to the ground, both lightly damped (0.01 N s/m): the

@@ -527,13 +527,19 @@ def _upper_full(M, fsc: _FullScaling, starts, maxiter: int = 60, stages: int = 2
     return float(np.sqrt(max(best_v, 0.0))), best_x
 
 
-def upper_lmi(M, blocks, beta_hi: float | None = None, rtol: float = 1e-3, max_iter: int = 40,
-              guard=None):
+#: The LMI bisection's relative tolerance.
+LMI_RTOL = 1e-3
+
+
+def upper_lmi(M, blocks, beta_hi: float | None = None, rtol: float = LMI_RTOL, max_iter: int = 40,
+              guard=None, beta_lo: float = 0.0):
     """The D-G upper bound with full Hermitian D_i, G_i on repeated scalar blocks, by
     bisection on beta of an LMI feasibility problem (cvxpy + Clarabel).
 
     A solver's "feasible" is not taken on trust: the bound returned is the one that the
-    scalings it returned give, evaluated here (largest generalized eigenvalue).
+    scalings it returned give, evaluated here (largest generalized eigenvalue).  The
+    bisection starts from [``beta_lo``, ``beta_hi``]; a lower bound of mu is a valid
+    ``beta_lo``, since no scaling certifies a level below mu.
 
     Returns
     -------
@@ -591,7 +597,7 @@ def upper_lmi(M, blocks, beta_hi: float | None = None, rtol: float = 1e-3, max_i
         # mu(Ms) <= sigma_max(Ms) = 1; for a tiny M, beta_hi's absolute slack over its norm
         # would overflow beta^2
         hi = 1.0 + 1e-9
-    lo = 0.0
+    lo = min(max(beta_lo / scale, 0.0), hi)
     for _ in range(max_iter):
         if hi - lo <= rtol * hi:
             break
@@ -669,6 +675,7 @@ class _Perturbation:
             self.sl.append(slice(k, k + n))
             k += n
         self.n = k
+        self.complex_only = all(b.kind != "real" for b in blocks)
 
     def values(self, x):
         vals = []
@@ -868,16 +875,119 @@ def _single_block(M, pert: _Perturbation):
     return best, xb
 
 
-def _lower(M, pert, rng, x_warm=None, mu_up=None, starts: int = 2):
+def _align(pert: _Perturbation, rr, a, w, lam: complex = 1.0):
+    """The parameter vector of Q / lam, Q the unit-norm structured matrix that maximizes
+    Re(w^H Q a) block by block: w_i a_i^H / (||w_i|| ||a_i||) for a full block, the phase
+    conj(w_i^H a_i) / |w_i^H a_i| for a complex scalar."""
+    x = np.zeros(pert.n)
+    for b, (r, c), sl in zip(pert.blocks, rr, pert.sl):
+        ai, wi = a[c], w[r]
+        if b.kind == "full":
+            u = wi / max(np.linalg.norm(wi), 1e-300) / lam
+            v = ai / max(np.linalg.norm(ai), 1e-300)
+            x[sl] = np.concatenate([u.real, u.imag, v.real, v.imag])
+        else:
+            t = np.vdot(wi, ai)
+            q = (np.conj(t) / abs(t) if abs(t) > 1e-300 else 1.0) / lam
+            x[sl] = [q.real, q.imag]
+    return x
+
+
+def _aligned(blocks, rr, a, w, Q):
+    """:func:`_align`'s Q itself, written into ``Q`` (the power iteration's inner step)."""
+    for b, (r, c) in zip(blocks, rr):
+        ai, wi = a[c], w[r]
+        if b.kind == "full":
+            Q[r, c] = np.outer(wi / max(np.linalg.norm(wi), 1e-300), ai.conj() / max(np.linalg.norm(ai), 1e-300))
+        else:
+            t = np.vdot(wi, ai)
+            Q[r, c] = (np.conj(t) / abs(t) if abs(t) > 1e-300 else 1.0) * np.eye(b.rows)
+    return Q
+
+
+def _lower_power(M, pert: _Perturbation, rng, starts: int = 2, maxiter: int = 100, d=None):
+    """The power iteration of Packard and Doyle (Automatica 1993, Sec. 7) for a structure of
+    complex blocks: alternate M b = beta a, b = Q a, M^H Q^H w = beta w with Q aligned to
+    (a, w), whose fixed points are the local maxima of rho(Q M) over unit-norm structured Q.
+
+    Each start ends with Q from its last iterate; Delta = Q / lambda, lambda the eigenvalue
+    of Q M of largest modulus, makes I - M Delta singular whether or not the iteration has
+    converged, so 1 / ||Delta|| = |lambda| is a lower bound after the same check of
+    det(I - M Delta) as :func:`_lower_local`'s.  Starts: M's top right singular vector, then
+    ``starts`` random pairs (b, w).
+
+    Returns
+    -------
+    (float, ndarray or None)
+        The lower bound (0 without one) and its parameter vector.
+    """
+    rr = bl.ranges(pert.blocks)
+    n = M.shape[1]
+    Mh = M.conj().T
+    I = np.eye(M.shape[0])
+    tol = 1e-8 * max(1.0, np.abs(M).max())
+    inits = []
+    if d is not None:   # the upper bound's scalings: top singular pair of Dz^1/2 M Dw^-1/2
+        sz, sw = np.ones(M.shape[0]), np.ones(n)
+        for di, (r, c) in zip(d, rr):
+            sz[c], sw[r] = np.sqrt(di), np.sqrt(di)
+        _, _, Vh = np.linalg.svd(sz[:, None] * M / sw[None, :])
+        inits.append((Vh[0].conj() / sw, Vh[0].conj() * sw))
+    v0 = np.linalg.svd(M)[2][0].conj()
+    inits += [(v0, v0)] + [tuple(rng.normal(size=(2, n)) + 1j * rng.normal(size=(2, n))) for _ in range(starts)]
     best, xb = 0.0, None
+    Q = np.zeros((n, M.shape[0]), complex)
+    for b, w in inits:
+        b, w = b / np.linalg.norm(b), w / np.linalg.norm(w)
+        beta_old = 0.0
+        for _ in range(maxiter):
+            a = M @ b
+            aq, wq = a, w                 # Q's own pair, for Delta = Q / lambda below
+            Q = _aligned(pert.blocks, rr, a, w, Q)
+            b, w = Q @ a, Mh @ (Q.conj().T @ w)
+            beta, nw = np.linalg.norm(b), np.linalg.norm(w)
+            if beta <= 1e-300 or nw <= 1e-300:
+                break
+            b, w = b / beta, w / nw
+            if abs(beta - beta_old) <= 1e-9 * beta:
+                break
+            beta_old = beta
+        ev = np.linalg.eigvals(Q @ M)
+        lam = ev[np.argmax(np.abs(ev))]
+        if abs(lam) <= max(best, 1e-300):
+            continue
+        x = _align(pert, rr, aq, wq, lam)
+        if abs(_det_adj(I - M @ bl.assemble(pert.blocks, pert.values(x)))[0]) < tol:
+            best, xb = float(abs(lam)), x
+    return best, xb
+
+
+#: With complex blocks only, a lower bound within this fraction of the upper bound ends the
+#: search after the power iteration (polished by one local search from its Delta); a wider
+#: gap falls back to the local searches from random starts.
+POWER_GAP = 0.01
+
+
+def _lower(M, pert, rng, x_warm=None, mu_up=None, starts: int = 2, d=None):
+    best, xb = 0.0, None
+    if pert.complex_only:
+        best, xb = _lower_power(M, pert, rng, starts=2 if starts > 1 else 0, d=d)
+        if mu_up is not None and xb is not None and best < (1 - LMI_RTOL) * mu_up:
+            # the power iteration stops at a local maximum of rho(Q M); the local search
+            # from its Delta often leaves it (seen: 5.379 -> 5.823, upper bound 5.862)
+            mu, x = _lower_local(M, pert, xb)
+            if mu > best:
+                best, xb = mu, x
+        if mu_up is not None and best >= (1 - POWER_GAP) * mu_up:
+            return best, xb
     # Along the frequency axis (starts <= 1) a short search suffices: where a real solution
     # exists the neighbour's is close; where none exists, more iterations do not find one.
     maxiter = 30 if starts <= 1 else 100
     if x_warm is not None and starts <= 1:
         mu, x = _lower_local(M, pert, x_warm, maxiter)
         if mu > 0:
-            return mu, x
-    cands = [] if x_warm is None else [x_warm]
+            return (mu, x) if mu >= best else (best, xb)
+    cands = [x for x in (x_warm, xb) if x is not None]
     scale = 1.0 / mu_up if mu_up and mu_up > 0 else 1.0
     # The D-G bound can sit far above real mu, so start at norms from 1/3 to 30 times 1/mu_up.
     cands += [pert.random(rng, scale * 10 ** rng.uniform(-0.5, 1.5)) for _ in range(starts)]
@@ -1060,14 +1170,20 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
         up, x = _upper_fast(M, sc)
         if fsc is not None:
             up = min(up, _upper_full(M, fsc, [fsc.from_scalar(x, sc)], guard=guard)[0])
-        if refine:
+        # With complex blocks alone the lower bound comes first: where it meets the upper
+        # bound to the LMI's own tolerance the LMI cannot tighten it, and elsewhere it
+        # brackets the LMI's bisection from below.
+        lmi_first = refine and not (lower and pert.complex_only)
+        if lmi_first:
             up = min(up, upper_lmi(M, blocks, beta_hi=up * (1 + 1e-9) + 1e-14, guard=guard))
         lo, xl = (0.0, None)
         if lower:
-            lo, xl = _lower(M, pert, rng, mu_up=up, starts=24)
+            lo, xl = _lower(M, pert, rng, mu_up=up, starts=24, d=sc.unpack(x)[0])
             l1, x1 = _single_block(M, pert)
             if l1 > lo:
                 lo, xl = l1, x1
+        if refine and not lmi_first and up - lo > LMI_RTOL * up:
+            up = min(up, upper_lmi(M, blocks, beta_hi=up * (1 + 1e-9) + 1e-14, guard=guard, beta_lo=lo))
         up = max(up, lo)  # see the note in the system branch
         delta = bl.assemble(blocks, pert.values(xl)) if lo > 0 else None
         return MuResult(None, np.array([up]), np.array([lo]), float(up), float(lo), None, delta, None,
@@ -1097,12 +1213,12 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
         if lower == "peak":  # only where it matters: near the largest upper bounds
             for k in np.argsort(up)[::-1][:3]:
                 guard.check()
-                lo[k], xs[k] = _lower(H[k], pert, rng, None, up[k], starts=4)
+                lo[k], xs[k] = _lower(H[k], pert, rng, None, up[k], starts=4, d=ds[k])
         elif lower:
             xw = None
             for k in range(len(omega)):
                 guard.check()
-                lo[k], xk = _lower(H[k], pert, rng, xw, up[k], starts=1)
+                lo[k], xk = _lower(H[k], pert, rng, xw, up[k], starts=1, d=ds[k])
                 if lo[k] > 0:
                     xw = xk
                     xs[k] = xk
@@ -1121,7 +1237,7 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
         # Look harder near the largest upper bounds, and between grid points around them.
         for k in np.argsort(up)[::-1][:3]:
             guard.check()
-            l2, x2 = _lower(H[k], pert, rng, xs[k], up[k], starts=12)
+            l2, x2 = _lower(H[k], pert, rng, xs[k], up[k], starts=12, d=ds[k])
             if l2 > lo[k]:
                 lo[k], xs[k] = l2, x2
         lo_extra, w_extra, x_extra = _refine_peak(M, omega, up, lo, xs, pert, rng)

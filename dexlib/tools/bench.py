@@ -13,9 +13,11 @@ both ends: the host is shared, and every wall-clock row moves with its load.
 """
 from __future__ import annotations
 
+import json
 import os
 import platform
 import re
+import subprocess
 import sys
 import tempfile
 import time
@@ -36,11 +38,13 @@ from dexlib.model import hand, lft, reference
 from dexlib.model.dynamics import NominalModel
 from dexlib.paths import MODELS
 from dexlib.robust import dksyn, load_controller, mussv, robstab
-from dexlib.robust.examples import distillation_column, two_mass_spring
+from dexlib.robust.examples import distillation_column, mass_spring_damper, two_mass_spring
 from dexlib.robust.io import SIZE_KEYS
 from dexlib.robust.mu import default_omega
+from dexlib.robust.uncertain import as_m_delta
 from dexlib.synthesis import plant as pl
 from dexlib.synthesis.design import nominal_floor, scale_performance, uncertainty_loop
+from dexlib.tools.dkpy_peer import RANDOM_BLK, random_matrices
 
 
 def _timed(f, repeat: int = 1):
@@ -130,6 +134,98 @@ def tuning_benchmarks() -> list[tuple[str, float, int]]:
     return [("nominal_design_planar", _median(lambda: tuning.nominal_design(G, step=step), 3), 3)]
 
 
+#: Where ``make peer-env`` builds dkpy's own venv; ``DKPY_PYTHON`` names another.
+PEER_VENV = Path(__file__).resolve().parents[2] / ".venv-dkpy"
+PEER_SCRIPT = Path(__file__).with_name("dkpy_peer.py")
+
+
+def peer_python() -> Path | None:
+    """The interpreter that has dkpy: ``$DKPY_PYTHON``, else ``.venv-dkpy``'s; None when
+    neither exists (the peer's rows are then left out)."""
+    env = os.environ.get("DKPY_PYTHON")
+    cand = Path(env) if env else PEER_VENV / "bin" / "python"
+    return cand if cand.exists() else None
+
+
+def _peer(python: Path, *args) -> dict:
+    """One workload of :mod:`dexlib.tools.dkpy_peer` in dkpy's venv; its JSON line."""
+    out = subprocess.run([str(python), str(PEER_SCRIPT), *map(str, args)], capture_output=True,
+                         text=True, timeout=1800, check=False)
+    if out.returncode:
+        raise RuntimeError(f"dkpy peer {args[0]} failed ({out.returncode}): {out.stderr.strip()[-2000:]}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def _save_ss(path: Path, sys, **extra) -> None:
+    np.savez(path, A=sys.A, B=sys.B, C=sys.C, D=sys.D, **extra)
+
+
+def peer_benchmarks(python: Path | None, rounds: int = 2) -> list[tuple[str, float, int]]:
+    """dexlib beside dkpy 0.1.9 (issue's item 2), alternating workload by workload in one run:
+
+    - ``mussv`` on the 60 random 7x7 matrices of :func:`dexlib.tools.dkpy_peer.random_matrices`
+      (seconds per matrix): dexlib with both bounds, dexlib's upper bound alone, dkpy's
+      ``SsvLmiBisection`` (one process), ``rounds`` times each;
+    - D-K on the distillation column: ``dksyn`` at its defaults, dkpy's documented
+      ``DkIterFixedOrder`` (3 iterations, 4th-order fits);
+    - case A (:func:`~dexlib.robust.examples.mass_spring_damper`): the certified ``robstab``,
+      and dkpy's grid mu of the same loop over 200 frequencies (dkpy 0.1.9 has no real blocks,
+      so its bound is the complex one).
+
+    Without ``python`` (no dkpy) only dexlib's rows are measured.  The printed lines give the
+    numbers each call returned, so that speed is read beside the answer."""
+    rows = []
+    Ms = random_matrices(7, 60)
+    up_d, lo_d = [], []
+    for _ in range(rounds):
+        for name, lower in (("mussv_random_7x7", True), ("mussv_random_7x7_upper_only", False)):
+            t, rs = _timed(lambda: [mussv(M, RANDOM_BLK, lower=lower) for M in Ms])
+            rows.append((name, t / len(Ms), len(Ms)))
+            if lower:
+                up_d, lo_d = np.array([r.peak_upper for r in rs]), np.array([r.peak_lower for r in rs])
+        if python is not None:
+            pk = _peer(python, "mussv_random", 7, len(Ms))
+            rows.append(("dkpy_mussv_random_7x7", pk["seconds"] / len(Ms), len(Ms)))
+    gap = (up_d - lo_d) / up_d
+    line = (f"mussv, 60 random 7x7 matrices, blk {RANDOM_BLK}: both bounds {_mean(rows, 'mussv_random_7x7') * 1e3:.1f} ms "
+            f"a matrix, upper alone {_mean(rows, 'mussv_random_7x7_upper_only') * 1e3:.1f} ms; bracket "
+            f"median {100 * np.median(gap):.2g}%, max {100 * gap.max():.2g}%")
+    if python is not None:
+        rel = (np.array(pk["upper"]) - up_d) / up_d
+        line += (f"; dkpy upper alone {_mean(rows, 'dkpy_mussv_random_7x7') * 1e3:.1f} ms, its bound minus "
+                 f"dexlib's: median {np.median(rel):+.1e}, min {rel.min():+.1e}, max {rel.max():+.1e} (relative)")
+    print(line)
+    Pd = distillation_column()
+    t_dd, rd = _timed(lambda: dksyn(Pd, 2, 2, [[1, 0], [1, 0]], progress=False, verbose=False))
+    rows.append(("dk_defaults_distillation", t_dd, 1))
+    line = (f"D-K at its defaults, distillation column: {t_dd:.1f} s; peak mu {rd.mu_peak:.4f} "
+            f"(iteration {rd.best_iteration} of {len(rd.history)}), K order {rd.K.nstates}   "
+            f"target <= 1.00, faster than dkpy")
+    with tempfile.TemporaryDirectory() as tmp:
+        if python is not None:
+            _save_ss(Path(tmp) / "P.npz", Pd, nmeas=2, ncon=2)
+            pk = _peer(python, "dksyn", Path(tmp) / "P.npz")
+            rows.append(("dkpy_dk_documented_distillation", pk["seconds"], 1))
+            line += f"; dkpy's documented D-K: {pk['seconds']:.1f} s, mu {pk['mu']:.4f}, K order {pk['K_order']}"
+        print(line)
+        loop = mass_spring_damper()
+        t_a, ra = _timed(lambda: robstab(loop))
+        rows.append(("robstab_case_a", t_a, 1))
+        line = f"case A, certified robstab: {t_a:.2f} s; {ra.lower:.4f} <= k <= {ra.upper:.4f} (exact 5)   target < 10 s, gap < 1%"
+        if python is not None:
+            M, blk = as_m_delta(loop, None, "bench")     # the loop that Delta sees
+            _save_ss(Path(tmp) / "M.npz", M, blk=np.asarray(blk), omega=default_omega(M, 200))
+            pk = _peer(python, "mu_grid", Path(tmp) / "M.npz")
+            rows.append(("dkpy_mu_grid_case_a", pk["seconds"], 1))
+            line += f"; dkpy, complex mu on 200 frequencies: {pk['seconds']:.2f} s, margin {1 / pk['peak']:.4f}"
+        print(line)
+    return rows
+
+
+def _mean(rows, name):
+    return float(np.mean([r[1] for r in rows if r[0] == name]))
+
+
 def main():
 
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
@@ -165,12 +261,9 @@ def main():
         print(f"mussv, 7x7 complex constant matrix, blk {blk7}{'' if lower else ', upper bound only'}: "
               f"{t7 * 1e3:.1f} ms (upper {r7.peak_upper:.4f}, lower {r7.peak_lower:.4f})")
         rows.append((name, t7, 5))
-    Pd = distillation_column()
-    t_dd, rd = _timed(lambda: dksyn(Pd, 2, 2, [[1, 0], [1, 0]], progress=False, verbose=False))
-    print(f"D-K at its defaults, distillation column: {t_dd:.1f} s; peak mu {rd.mu_peak:.4f} "
-          f"(iteration {rd.best_iteration} of {len(rd.history)}), K order {rd.K.nstates}   "
-          f"target <= 1.00 in < 10 s")
-    rows.append(("dk_defaults_distillation", t_dd, 1))
+    python = peer_python()
+    print("dkpy beside dexlib: " + (f"{python}" if python else "not installed (make peer-env), its rows left out"))
+    rows += peer_benchmarks(python)
     t_dp, rp = _timed(lambda: dksyn(P, s["ny"], s["nu"], G["blk"], progress=False, verbose=False))
     print(f"D-K at its defaults, planar hand: {t_dp:.1f} s; peak mu {rp.mu_peak:.4g}, "
           f"K order {rp.K.nstates}")
@@ -225,7 +318,13 @@ ROWS = {
     "mussv_planar_200_freq_upper_only": "the same, upper bound only",
     "mussv_7x7_constant": "mussv of a 7x7 complex constant matrix, mixed blocks, both bounds",
     "mussv_7x7_constant_upper_only": "the same, upper bound only",
-    "dk_defaults_distillation": "dksyn at its defaults, distillation column (target <= 1.00 in < 10 s)",
+    "mussv_random_7x7": "mussv, both bounds, one of 60 random 7x7 matrices, five complex full blocks (seconds a matrix)",
+    "mussv_random_7x7_upper_only": "the same, upper bound only",
+    "dkpy_mussv_random_7x7": "dkpy 0.1.9's SsvLmiBisection (upper bound only, one process) on the same matrices",
+    "dk_defaults_distillation": "dksyn at its defaults, distillation column (target <= 1.00, faster than dkpy)",
+    "dkpy_dk_documented_distillation": "dkpy 0.1.9's documented DkIterFixedOrder (3 iterations, 4th-order fits), same plant",
+    "robstab_case_a": "certified robstab of case A, the mass-spring-damper under a PID (target < 10 s, within 1%)",
+    "dkpy_mu_grid_case_a": "dkpy 0.1.9: complex mu of case A's loop on 200 frequencies (no real blocks in dkpy)",
     "dk_defaults_planar": "dksyn at its defaults, planar plant",
     "dgk_defaults_planar": "D-G-K (mixed=True) at its defaults, planar plant",
     "dgk_defaults_two_mass": "D-G-K at its defaults, two-mass spring",
