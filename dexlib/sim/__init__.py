@@ -1,6 +1,7 @@
 """Closed-loop simulation in MuJoCo at 2 ms (Sec. VI): scenario -> run -> DataFrame.
 
-- :mod:`.scenario`  :class:`Scenario` (plain data, validated), run ids, grids of scenarios.
+- :mod:`.scenario`  :class:`Scenario` (plain data, validated), run ids, grids of scenarios, and
+  :data:`WORLD_FIELDS`, the true world's axes (a new axis is a field and one entry there).
 - :mod:`.world`     the simulated truth: the object's mass and MoI, friction, contact softness.
 - :mod:`.sensing`   pose noise and delay, contact forces, the object's wrench, fingertip readings.
 - :mod:`.loop`      the stages of a step, :func:`run` and :func:`save_run`.
@@ -28,9 +29,12 @@ from .scenario import (
                    POSE_2D,
                    POSE_3D,
                    QP_WEIGHTS,
+                   WORLD_FIELDS,
                    WRENCH_2D,
                    WRENCH_3D,
                    Scenario,
+                   WorldField,
+                   apply_world,
                    controller_names,
                    grid,
                    pose_names,
@@ -42,6 +46,6 @@ from .world import set_contact_softness, set_true_friction, set_true_object
 __all__ = ["metrics", "DROP_DISTANCE", "LOST_CONTACT_S", "QP_FAILURES", "SATURATED_S", "Actuation",
            "Recorder", "Run", "Watchdog", "check_scenario", "make_controller", "run", "save_run",
            "summarize", "DEFAULTS", "ID_TAGS", "POSE_2D", "POSE_3D", "QP_WEIGHTS", "WRENCH_2D",
-           "WRENCH_3D", "Scenario", "controller_names", "grid", "pose_names", "row_key", "Sensing",
+           "WRENCH_3D", "WORLD_FIELDS", "WorldField", "apply_world", "Scenario", "controller_names", "grid", "pose_names", "row_key", "Sensing",
            "contact_readings", "object_contact_forces", "object_wrench", "set_contact_softness",
            "set_true_friction", "set_true_object"]

@@ -34,9 +34,9 @@ from dexlib.model.dynamics import NominalModel, anchor_contacts
 from dexlib.model.trajectory import track_anchors
 from dexlib.paths import MODELS, output
 
-from .scenario import DEFAULTS, POSE_2D, POSE_3D, WRENCH_2D, WRENCH_3D, Scenario
+from .scenario import POSE_2D, POSE_3D, WRENCH_2D, WRENCH_3D, Scenario, apply_world
 from .sensing import Sensing, _palm_contact, contact_readings, object_contact_forces, object_wrench
-from .world import set_contact_softness, set_true_friction, set_true_object
+from .world import check_timeconst
 
 #: A run ends as ``dropped`` when a fingertip has been off the object this long (s) ...
 LOST_CONTACT_S = 0.02
@@ -83,6 +83,7 @@ def check_scenario(sc: Scenario, h: hand_mod.Hand) -> None:
         if len(getattr(sc, what)) != h.n_x:
             raise ValueError(f"Scenario.{what} has {len(getattr(sc, what))} values, but {sc.model} "
                              f"has the {h.n_x} pose coordinates {names}")
+    check_timeconst(h, sc.contact_timeconst)
     dt = h.model.opt.timestep
     if sc.duration < dt:
         raise ValueError(f"Scenario.duration must be at least one control step ({dt:g} s), got {sc.duration:g}")
@@ -263,10 +264,7 @@ def run(sc: Scenario, progress=None) -> Run:
     h = hand_mod.load(MODELS / sc.model)
     check_scenario(sc, h)
     nom = NominalModel(hand_mod.load(MODELS / sc.model))
-    set_true_object(h, sc.mass_scale, sc.moi_scale)
-    if sc.friction != DEFAULTS["friction"]:
-        set_true_friction(h, sc.friction)
-    set_contact_softness(h, sc.impratio, sc.contact_timeconst)
+    apply_world(h, sc)
     m, d = h.model, h.reset()
     dt = m.opt.timestep
     n_x, n_c, n_q = h.n_x, len(h.fingers), h.n_q

@@ -5,13 +5,17 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+from collections.abc import Callable
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
 
 from dexlib.control import registry
+from dexlib.model.hand import Hand
 from dexlib.model.reference import PLANAR_GOAL, PLANAR_START
+
+from . import world
 
 POSE_2D = ("x", "y", "theta")
 WRENCH_2D = ("F_x", "F_y", "M_z")
@@ -81,14 +85,12 @@ class Scenario:
 
     def __post_init__(self):
         # canonical values (floats, tuples), so that equal scenarios are equal and get one run_id
-        for name in ("mass_scale", "moi_scale", "duration", "ramp", "friction", "impratio", "contact_timeconst"):
+        for w in WORLD_FIELDS:
+            setattr(self, w.name, w.check(w.name, getattr(self, w.name)))
+        for name in ("duration", "ramp"):
             setattr(self, name, _finite(name, getattr(self, name)))
-        for name in ("impratio", "contact_timeconst"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"Scenario.{name} must be 0 (the model's) or positive, got {getattr(self, name)!r}")
-        for name in ("mass_scale", "moi_scale", "duration", "friction"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"Scenario.{name} must be positive, got {getattr(self, name)!r}")
+        if not self.duration > 0:
+            raise ValueError(f"Scenario.duration must be positive, got {self.duration!r}")
         if self.ramp < 0:
             raise ValueError(f"Scenario.ramp must be 0 (the paper's step) or a positive duration in s, got {self.ramp!r}")
         self.noise = _vector("noise", self.noise, 2)
@@ -98,11 +100,7 @@ class Scenario:
         if len(self.start) != len(self.goal):
             raise ValueError(f"Scenario.goal must have as many values as Scenario.start ({len(self.start)}), "
                              f"got {len(self.goal)}")
-        for name in ("seed", "delay"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
-                raise ValueError(f"Scenario.{name} must be a non-negative integer, got {v!r}")
-            setattr(self, name, int(v))
+        self.seed = _count("seed", self.seed)
         if self.controller not in controller_names():
             raise ValueError(f"Scenario.controller must be one of {controller_names()}, got {self.controller!r}")
         self.gains = _vector("gains", self.gains) if len(self.gains) else ()
@@ -169,6 +167,72 @@ def _short(v) -> str:
     return f"{v:g}" if isinstance(v, float) else str(v)
 
 
+def _positive(name, v) -> float:
+    x = _finite(name, v)
+    if not x > 0:
+        raise ValueError(f"Scenario.{name} must be positive, got {x!r}")
+    return x
+
+
+def _model_or_positive(name, v) -> float:
+    x = _finite(name, v)
+    if x < 0:
+        raise ValueError(f"Scenario.{name} must be 0 (the model's) or positive, got {x!r}")
+    return x
+
+
+def _count(name, v) -> int:
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
+        raise ValueError(f"Scenario.{name} must be a non-negative integer, got {v!r}")
+    return int(v)
+
+
+@dataclass(frozen=True)
+class WorldField:
+    """One axis of the simulated truth: a :class:`Scenario` field that the controller does not
+    know.
+
+    Attributes
+    ----------
+    name : str
+        The :class:`Scenario` field.
+    check : callable
+        ``check(name, value)`` -> the canonical value, or ValueError naming the field.
+    tag : callable
+        ``tag(value)`` -> the run id's tag where the value differs from its default ("": the
+        value is in the hash only, as the mass and MoI are in the id's prefix).
+    apply : callable or None
+        ``apply(hand, value)``: the edit of the true MuJoCo model; None for a field that acts
+        elsewhere (``delay``: :class:`~dexlib.sim.sensing.Sensing`).
+    model_value : object
+        The value that leaves the model as it is (``apply`` is not called); None: always applied.
+    hashed_if_set : bool
+        Hashed only where it differs from its default (:data:`HASHED_IF_SET`): a field added
+        after runs were stored keeps their ids.
+    """
+
+    name: str
+    check: Callable
+    tag: Callable
+    apply: Callable | None
+    model_value: object = None
+    hashed_if_set: bool = True
+
+
+#: The true world's axes, in the order of their run-id tags.  A new axis is a field of
+#: :class:`Scenario` and one entry here: its check, its tag, and its edit of the model.
+WORLD_FIELDS = (
+    WorldField("mass_scale", _positive, lambda v: "", world.scale_true_mass, hashed_if_set=False),
+    WorldField("moi_scale", _positive, lambda v: "", world.scale_true_inertia, hashed_if_set=False),
+    WorldField("friction", _positive, lambda v: f"mu{v:g}", world.set_true_friction, model_value=1.0),
+    WorldField("delay", _count, lambda v: f"delay{v}", None),
+    WorldField("impratio", _model_or_positive, lambda v: f"impratio{v:g}", world.set_true_impratio,
+               model_value=0.0),
+    WorldField("contact_timeconst", _model_or_positive, lambda v: f"tc{1e3 * v:g}ms",
+               world.set_contact_timeconst, model_value=0.0),
+)
+
+
 #: The readable tag in run ids of a field that differs from its default, in this order (the
 #: mass and MoI are always in the prefix, the model before it; a tag of "": the field is in
 #: the hash only). A field not listed is written ``<name><value>`` after these.
@@ -182,15 +246,21 @@ ID_TAGS = {
     "wrench": lambda sc: f"wrench{sc.wrench[1]:g}s",
     "duration": lambda sc: f"{sc.duration:g}s",
     "tag": lambda sc: sc.tag,
-    "friction": lambda sc: f"mu{sc.friction:g}",
-    "delay": lambda sc: f"delay{sc.delay}",
-    "impratio": lambda sc: f"impratio{sc.impratio:g}",
-    "contact_timeconst": lambda sc: f"tc{1e3 * sc.contact_timeconst:g}ms",
+    **{w.name: (lambda sc, w=w: w.tag(getattr(sc, w.name))) for w in WORLD_FIELDS},
     "saturation_stop": lambda sc: "nostop",
 }
 #: Fields hashed only where they differ from their default (:meth:`Scenario.digest`): at its
 #: default such a field leaves the run id as it is without the field.
-HASHED_IF_SET = ("friction", "delay", "impratio", "contact_timeconst", "saturation_stop")
+HASHED_IF_SET = tuple(w.name for w in WORLD_FIELDS if w.hashed_if_set) + ("saturation_stop",)
+
+
+def apply_world(h: Hand, sc: Scenario) -> None:
+    """Edit the MuJoCo model ``h`` into the scenario's true world, field by field of
+    :data:`WORLD_FIELDS` (the controller keeps the nominal object)."""
+    for w in WORLD_FIELDS:
+        v = getattr(sc, w.name)
+        if w.apply is not None and v != w.model_value:
+            w.apply(h, v)
 
 
 def controller_names() -> tuple:

@@ -11,10 +11,20 @@ def set_true_object(h: hand_mod.Hand, mass_scale: float, moi_scale: float) -> No
     """Change the object's mass and inertia in the MuJoCo model (the simulated truth)."""
     if not (mass_scale > 0 and moi_scale > 0):
         raise ValueError(f"mass and MoI scales must be positive, got {mass_scale}, {moi_scale}")
-    m, b = h.model, h.object_body
-    m.body_mass[b] *= mass_scale
-    m.body_inertia[b] *= moi_scale
-    mujoco.mj_setConst(m, h.data)
+    scale_true_mass(h, mass_scale)
+    scale_true_inertia(h, moi_scale)
+
+
+def scale_true_mass(h: hand_mod.Hand, scale: float) -> None:
+    """The object's true mass times ``scale`` (and MuJoCo's derived constants with it)."""
+    h.model.body_mass[h.object_body] *= scale
+    mujoco.mj_setConst(h.model, h.data)
+
+
+def scale_true_inertia(h: hand_mod.Hand, scale: float) -> None:
+    """The object's true moments of inertia times ``scale`` (and MuJoCo's derived constants)."""
+    h.model.body_inertia[h.object_body] *= scale
+    mujoco.mj_setConst(h.model, h.data)
 
 
 def set_true_friction(h: hand_mod.Hand, mu: float) -> None:
@@ -41,12 +51,28 @@ def set_contact_softness(h: hand_mod.Hand, impratio: float = 0.0, timeconst: flo
     ValueError
         For a time constant below two time steps (MuJoCo would silently raise it to that).
     """
+    check_timeconst(h, timeconst)
+    if impratio:
+        set_true_impratio(h, impratio)
+    if timeconst:
+        set_contact_timeconst(h, timeconst)
+
+
+def check_timeconst(h: hand_mod.Hand, timeconst: float) -> None:
+    """Refuse a contact time constant that MuJoCo would silently raise to two time steps."""
     m = h.model
     if timeconst and timeconst < 2 * m.opt.timestep:
         raise ValueError(f"contact time constant {timeconst:g} s is below two time steps ({2 * m.opt.timestep:g} s), "
                          f"where MuJoCo clamps it")
-    if impratio:
-        m.opt.impratio = impratio
-    if timeconst:
-        for i in _object_pairs(h):
-            m.pair_solref[i, 0] = timeconst
+
+
+def set_true_impratio(h: hand_mod.Hand, impratio: float) -> None:
+    """MuJoCo's ``impratio`` of the true world."""
+    h.model.opt.impratio = impratio
+
+
+def set_contact_timeconst(h: hand_mod.Hand, timeconst: float) -> None:
+    """The time constant of ``solref`` of every contact pair with the object."""
+    check_timeconst(h, timeconst)
+    for i in _object_pairs(h):
+        h.model.pair_solref[i, 0] = timeconst
