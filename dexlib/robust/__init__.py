@@ -5,7 +5,8 @@ Knows nothing of hands.  Names and meanings follow MATLAB's Robust Control Toolb
 - :func:`mussv`      bounds of the structured singular value (real, complex, mixed blocks)
 - :func:`robstab`    robust stability margin of an M-Delta loop
 - :func:`hinfsyn`    H-infinity synthesis with the standard assumptions checked first
-- :func:`dksyn`      D-K iteration (alias :func:`musyn`); ``mixed=True`` for D-G-K
+- :func:`dksyn`      D-K iteration (alias :func:`musyn`); ``mixed=True`` for D-G-K; :class:`DKIteration`
+                    the same with its strategies passed in (K-step, mu-step, D-fit, stopping)
 - :func:`rp_table`   robust performance of controllers side by side (complex / mixed mu)
 - :func:`balred`     balanced truncation, unstable part kept whole
 - :func:`save_controller`, :func:`load_controller`  controller files (.npz / .mat)
@@ -19,7 +20,7 @@ Block structures are MATLAB ``blk`` rows: ``[-k, 0]`` real repeated scalar, ``[k
 complex repeated scalar, ``[p, q]`` full complex p x q block.
 """
 from .blocks import Block, NoUncertaintyError, parse_blk
-from .dk import DKResult, dksyn, musyn, rp_table
+from .dk import DKIteration, DKResult, DScaleFit, HinfKStep, MuStep, Plateau, dksyn, musyn, rp_table
 from .hinf import AssumptionError, HinfResult, UnstableError, check_assumptions, hinfnorm, hinfsyn
 from .io import closed_loop, load_controller, save_controller, uncertain_closed_loop
 from .mu import MuResult, freqresp, mussv
@@ -49,7 +50,7 @@ from .uncertain import (
                         vstack,
 )
 
-__all__ = ["Block", "NoUncertaintyError", "UnstableError", "UncertainTF", "tf", "lft", "interconnect", "parse_blk", "DKResult", "dksyn", "musyn", "rp_table", "AssumptionError", "HinfResult",
+__all__ = ["Block", "NoUncertaintyError", "UnstableError", "UncertainTF", "tf", "lft", "interconnect", "parse_blk", "DKResult", "DKIteration", "HinfKStep", "MuStep", "DScaleFit", "Plateau", "dksyn", "musyn", "rp_table", "AssumptionError", "HinfResult",
            "check_assumptions", "hinfnorm", "hinfsyn", "closed_loop", "load_controller",
            "save_controller", "uncertain_closed_loop", "MuResult", "freqresp", "mussv",
            "Reduction", "balred", "RobstabResult", "robstab", "spectral_abscissa",

@@ -19,6 +19,7 @@ K-step that follows is sensitive to their level relative to the performance bloc
 """
 from __future__ import annotations
 
+import inspect
 from dataclasses import dataclass, field, replace
 
 import control as ct
@@ -486,11 +487,295 @@ def search_gain(P, fits, unc, nd, ne, nmeas, ncon, syn_one=None, max_syn: int = 
     return float(np.exp(lc)), syn, Pk, f
 
 
-def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_iter: int = 10,
-          fit_order: int = 5, tol: float = 0.005, window: int = 3, auto_order: bool = True,
-          fit_tol: float = 0.02, mixed: bool = False, g_order: int = 2, progress: bool = True,
-          verbose: bool = True, lower: bool = False, legacy: bool = False,
-          perf_block: bool | None = None, gain_search: bool = True, d_fit: str = "lsq") -> DKResult:
+# -- the iteration as strategies ------------------------------------------------------------
+@dataclass(frozen=True)
+class HinfKStep:
+    """The K-step: H-infinity synthesis on the D-scaled plant (:func:`~dexlib.robust.hinf.hinfsyn`).
+
+    Attributes
+    ----------
+    verify : bool
+        Check SB10AD's gamma against its closed loop's norm (False: taken on trust, as the
+        saved designs were made).
+    """
+
+    verify: bool = True
+
+    def __call__(self, Pk, nmeas: int, ncon: int, gamma_known=None):
+        return hinfsyn(Pk, nmeas, ncon, verify=self.verify, gamma_known=gamma_known)
+
+
+@dataclass(frozen=True)
+class MuStep:
+    """The mu-step: :func:`~dexlib.robust.mu.mussv`'s fast upper bound on the grid (no LMI).
+
+    Attributes
+    ----------
+    lower : bool
+        Also lower bounds near the peak, for the table.
+    """
+
+    lower: bool = False
+
+    def __call__(self, CL, blk, omega):
+        return mussv(CL, blk, omega, refine=False, lower="peak" if self.lower else False)
+
+    def at(self, CL, blk, w: float):
+        """The upper bound at the one frequency ``w`` (the off-grid check of a fit)."""
+        return mussv(CL, blk, np.array([w]), refine=False, lower=False, peak_search=False)
+
+
+@dataclass(frozen=True)
+class DScaleFit:
+    """The D-step: fit the D-scales (and with D-G-K the G-scales) and scale the plant.
+
+    Attributes
+    ----------
+    order : int
+        Largest fit order (pole/zero pairs); with ``auto_order`` False, every fit's order.
+    auto_order : bool
+        Choose each block's order (:func:`fit_dscales`), and check the fits off the grid.
+    tol : float
+        How close to the unfitted mu bound the fitted scalings keep the scaled bound.
+    method : {"lsq", "magfit"}
+        The D-fit (see :func:`dksyn`'s ``d_fit``).
+    exact_jac : bool
+        Analytic Jacobian of the least-squares fit (False: finite differences).
+    check : bool
+        With ``auto_order``, check the fits off the grid and redo them where the scaled loop's
+        norm exceeds the level the grid promised.
+    g_order : int
+        Largest order of a real block's G-scaling (D-G-K).
+    """
+
+    order: int = 5
+    auto_order: bool = True
+    tol: float = 0.02
+    method: str = "lsq"
+    exact_jac: bool = True
+    check: bool = True
+    g_order: int = 2
+
+
+@dataclass(frozen=True)
+class Plateau:
+    """When to stop: after ``max_iter`` K-steps beyond the first, or when the last ``window``
+    K-steps together improved the best peak mu by less than the fraction ``tol``.
+
+    Attributes
+    ----------
+    max_iter : int
+        At most this many K-steps after the first.
+    tol : float
+        The relative improvement over ``window`` K-steps below which the iteration stops.
+    window : int
+        How many K-steps the improvement is measured over.
+    """
+
+    max_iter: int = 10
+    tol: float = 0.005
+    window: int = 3
+
+    def done(self, it: int, peaks) -> bool:
+        """Whether K-step ``it`` (0-based), with ``peaks`` the peak mu of every K-step so far, ends it."""
+        bests = np.minimum.accumulate(peaks)
+        return bool((it >= self.window and bests[-1] > bests[-1 - self.window] * (1 - self.tol))
+                    or it == self.max_iter)
+
+
+@dataclass
+class _State:
+    """What one K-step hands the next."""
+
+    Pk: ct.StateSpace
+    omega: np.ndarray | None
+    g_old: float | None = None
+    gain: float = 1.0
+    pending: object = None         # the next K-step, when the gain search ran it
+    fits: list = field(default_factory=list)
+    orders: list = field(default_factory=list)
+    rows: list = field(default_factory=list)
+    best: tuple | None = None      # (K, peak mu, its MuResult, its fits, its 1-based iteration)
+
+
+@dataclass(frozen=True)
+class DKIteration:
+    """D-K (or D-G-K) iteration as strategies, in the way of dkpy's ``DkIteration``: the
+    K-step, the mu-step, the D-fit and the stopping rule are passed in.  :func:`dksyn` builds
+    one from its settings (:meth:`from_settings`) and runs :meth:`synthesize`.
+
+    Attributes
+    ----------
+    controller_synthesis : HinfKStep
+        The K-step.
+    structured_singular_value : MuStep
+        The mu-step.
+    d_scale_fit : DScaleFit
+        The D-step and its order policy.
+    stopping : Plateau
+        When to stop.
+    mixed : bool
+        D-G-K (real blocks stay real, see :func:`dksyn`).
+    gain_search : bool
+        The common D gain before each K-step after the first (:func:`search_gain`; D-K only,
+        ignored with ``mixed``).
+
+    Examples
+    --------
+    >>> from dexlib.robust.examples import distillation_column
+    >>> it = DKIteration(stopping=Plateau(max_iter=1), d_scale_fit=DScaleFit(order=2, auto_order=False))
+    >>> r = it.synthesize(distillation_column(), 2, 2, [[1, 0], [1, 0]], omega=np.logspace(-3, 3, 41),
+    ...                   progress=False, verbose=False)
+    >>> r.history["mu_upper"].round(3).tolist()
+    [1.179, 1.039]
+    """
+
+    controller_synthesis: HinfKStep = HinfKStep()
+    structured_singular_value: MuStep = MuStep()
+    d_scale_fit: DScaleFit = DScaleFit()
+    stopping: Plateau = Plateau()
+    mixed: bool = False
+    gain_search: bool = True
+
+    @classmethod
+    def from_settings(cls, max_iter: int = 10, fit_order: int = 5, tol: float = 0.005, window: int = 3,
+                      auto_order: bool = True, fit_tol: float = 0.02, mixed: bool = False, g_order: int = 2,
+                      lower: bool = False, legacy: bool = False, gain_search: bool = True,
+                      d_fit: str = "lsq") -> DKIteration:
+        """The iteration of :func:`dksyn`'s settings (documented there), validated.
+
+        Returns
+        -------
+        DKIteration
+            ``legacy`` becomes the K-step and D-fit of the saved designs: SB10AD's gamma on
+            trust, finite-difference fits, no off-grid check, no gain search.
+
+        Raises
+        ------
+        ValueError
+            For a setting out of range (see :func:`dksyn`).
+        """
+        for name, v, lo in (("max_iter", max_iter, 0), ("fit_order", fit_order, 0), ("window", window, 1),
+                            ("g_order", g_order, 0)):
+            require_count("dksyn", name, v, lo)
+        if not (np.isfinite(tol) and tol >= 0):
+            raise ValueError(f"dksyn: tol must be a non-negative number, got {tol!r}")
+        if d_fit not in D_FITS:
+            raise ValueError(f"dksyn: d_fit must be one of {D_FITS}, got {d_fit!r}")
+        return cls(HinfKStep(verify=not legacy), MuStep(lower=lower),
+                   DScaleFit(fit_order, auto_order, fit_tol, d_fit, exact_jac=not legacy,
+                             check=not legacy, g_order=g_order),
+                   Plateau(max_iter, tol, window), mixed, gain_search and not (legacy or mixed))
+
+    def synthesize(self, P, nmeas: int, ncon: int, blk=None, omega=None, perf_block: bool | None = None,
+                   progress: bool = True, verbose: bool = True) -> DKResult:
+        """Run the iteration on the generalized plant P (see :func:`dksyn` for P, ``blk``,
+        ``omega``, ``perf_block``, ``progress`` and ``verbose``).
+
+        Returns
+        -------
+        DKResult
+            The controller with the smallest peak mu over the K-steps.
+        """
+        P, blk = _plant_and_blk(P, blk)
+        unc, nd, ne = _channels(P, blk, nmeas, ncon, perf_block)
+        blk_an = analysis_blk(unc, nd, ne, self.mixed)
+        st = _State(P, None if omega is None else np.asarray(omega, float), orders=[0] * len(unc))
+        try:
+            bar = tqdm(total=self.stopping.max_iter + 1, desc="D-K iteration", disable=not progress)
+        except ImportError:  # pragma: no cover
+            bar = None
+        for it in range(self.stopping.max_iter + 1):
+            K, CL, mu = self._k_and_mu_step(P, nmeas, ncon, blk_an, st, it)
+            if verbose:
+                _print_row(st.rows, it, self.structured_singular_value.lower)
+            if bar is not None:
+                bar.update(1)
+            if self.stopping.done(it, [r["mu_upper"] for r in st.rows]):
+                break
+            self._d_step(P, K, CL, mu, (unc, nd, ne, nmeas, ncon), blk_an, st)
+        if bar is not None:
+            bar.close()
+        K, mu_peak, mu, used, best_it = st.best
+        hist = pd.DataFrame(st.rows)
+        hist["best"] = hist["iteration"] == best_it
+        if verbose:
+            tqdm.write(f"best controller: iteration {best_it}, peak mu {mu_peak:.4g}")
+        return DKResult(K=K, mu_peak=mu_peak, history=hist, omega=st.omega, mu_upper=mu.upper,
+                        dscales=mu.dscales, fits=used, best_iteration=best_it, CL=lft_lower(P, K, nmeas, ncon))
+
+    def _k_and_mu_step(self, P, nmeas, ncon, blk_an, st: _State, it: int):
+        """K-step ``it`` (or the one the gain search ran), its mu-step, and its history row."""
+        syn = st.pending if st.pending is not None else self.controller_synthesis(st.Pk, nmeas, ncon, st.g_old)
+        st.pending = None
+        K = syn.K
+        CL = lft_lower(P, K, nmeas, ncon)
+        if np.linalg.eigvals(CL.A).real.max() >= 0:
+            raise RuntimeError(f"D-K iteration {it}: the controller does not stabilize the unscaled plant")
+        if st.omega is None:
+            st.omega = loop_omega(CL, blk_an)
+        mu = self.structured_singular_value(CL, blk_an, st.omega)
+        if st.best is None or mu.peak_upper < st.best[1]:
+            st.best = (K, mu.peak_upper, mu, list(st.fits), it + 1)
+        st.rows.append(dict(iteration=it + 1, gamma=syn.gamma, mu_upper=mu.peak_upper,
+                            mu_lower=mu.peak_lower if self.structured_singular_value.lower else np.nan,
+                            fit_order=",".join(str(o) for o in st.orders) if it else "0",
+                            K_order=K.nstates, d_gain=st.gain))
+        return K, CL, mu
+
+    def _d_step(self, P, K, CL, mu, sizes, blk_an, st: _State) -> None:
+        """The D-step after ``K``: fit, check the fits off the grid, then the gain search."""
+        unc, nd, ne, nmeas, ncon = sizes
+        f = self.d_scale_fit
+        # with chosen fit orders the fits are also checked off the grid: the scaled loop of the
+        # current K must keep its H-infinity norm near the level the grid promised, and where
+        # it does not, that frequency joins the grid and the fit is redone
+        for attempt in range(4):
+            if self.mixed:
+                st.Pk, st.orders, _ = dg_step(P, CL, st.omega, unc, nd, ne, nmeas, ncon, mu.peak_upper,
+                                              max_order=f.order, g_order=f.g_order, fit_tol=f.tol)
+                st.fits, level = [], 1.0
+            else:
+                st.Pk, st.fits, st.orders = d_step(P, CL, st.omega, mu, unc, nd, ne, nmeas, ncon, f.order,
+                                                   f.tol, f.auto_order, exact_jac=f.exact_jac, method=f.method)
+                level = mu.peak_upper
+            if not (f.check and f.auto_order):
+                break
+            st.g_old, w_old = hinfnorm(lft_lower(st.Pk, K, nmeas, ncon), unstable="inf")
+            if attempt == 3 or st.g_old <= level * (1 + f.tol):
+                break
+            om = st.omega
+            w_new = w_old if 0 < w_old < 1e3 * om.max() else (10 * om.max() if w_old > 0 else om[1] / 10)
+            mu = _with_frequency(mu, self.structured_singular_value.at(CL, blk_an, w_new))
+            st.omega = mu.omega
+        if self.gain_search and not self.mixed:
+            one = hinfsyn(st.Pk, nmeas, ncon, gamma_known=st.g_old)   # the K-step without the search
+            st.gain, st.pending, st.Pk, st.fits = search_gain(P, st.fits, unc, nd, ne, nmeas, ncon, syn_one=one)
+
+
+def _plant_and_blk(P, blk):
+    """P as a StateSpace and its block structure (an uncertain P brings its own)."""
+    if isinstance(P, (UncertainSystem, UncertainTF)):
+        if blk is not None:
+            raise ValueError("dksyn: an uncertain P carries its block structure; do not pass blk")
+        P, blk, _ = lftdata(P)
+    if blk is None:
+        raise ValueError("dksyn: give the block structure blk (or an uncertain P, which carries it)")
+    return as_statespace(P, "dksyn"), blk
+
+
+def _print_row(rows, it: int, lower: bool) -> None:
+    """One line of the iteration table as musyn prints it (beside tqdm's bar, not over it)."""
+    r = rows[-1]
+    if it == 0:
+        tqdm.write(f"{'Iter':>4} {'gamma':>10} {'peak mu (upper)':>16} {'peak mu (lower)':>16} "
+                   f"{'D-fit order':>11} {'K order':>7}")
+    lo = f"{r['mu_lower']:16.4g}" if lower else f"{'-':>16}"
+    tqdm.write(f"{r['iteration']:4d} {r['gamma']:10.4g} {r['mu_upper']:16.4g} {lo} "
+               f"{r['fit_order']:>11} {r['K_order']:7d}")
+
+
+def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, **settings) -> DKResult:
     """D-K iteration on the generalized plant P.
 
     Parameters
@@ -508,6 +793,13 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_ite
     omega : array, optional
         Frequency grid of the mu-step, rad/s (default: chosen from the first closed loop,
         :func:`loop_omega`).
+    **settings
+        The iteration's settings, all keywords, below (:meth:`DKIteration.from_settings` turns
+        them into strategies; ``perf_block``, ``progress`` and ``verbose`` go to
+        :meth:`DKIteration.synthesize`).
+
+    Other Parameters
+    ----------------
     max_iter : int
         At most this many K-steps after the first.
     fit_order : int
@@ -560,6 +852,8 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_ite
 
     Raises
     ------
+    TypeError
+        For a setting that does not exist.
     ValueError
         When ``blk`` is missing (or given beside an uncertain P), does not fit P's sizes or
         is ambiguous, or a setting is out of range (``max_iter`` < 0, ``fit_order`` < 0,
@@ -587,97 +881,11 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, max_ite
     >>> r.history["mu_upper"].round(3).tolist()
     [1.179, 1.058]
     """
-    if isinstance(P, (UncertainSystem, UncertainTF)):
-        if blk is not None:
-            raise ValueError("dksyn: an uncertain P carries its block structure; do not pass blk")
-        P, blk, _ = lftdata(P)
-    if blk is None:
-        raise ValueError("dksyn: give the block structure blk (or an uncertain P, which carries it)")
-    P = as_statespace(P, "dksyn")
-    for name, v, lo in (("max_iter", max_iter, 0), ("fit_order", fit_order, 0), ("window", window, 1),
-                        ("g_order", g_order, 0)):
-        require_count("dksyn", name, v, lo)
-    if not (np.isfinite(tol) and tol >= 0):
-        raise ValueError(f"dksyn: tol must be a non-negative number, got {tol!r}")
-    if d_fit not in D_FITS:
-        raise ValueError(f"dksyn: d_fit must be one of {D_FITS}, got {d_fit!r}")
-    unc, nd, ne = _channels(P, blk, nmeas, ncon, perf_block)
-    blk_an = analysis_blk(unc, nd, ne, mixed)
-    omega = None if omega is None else np.asarray(omega, float)
-    try:
-        bar = tqdm(total=max_iter + 1, desc="D-K iteration", disable=not progress)
-    except ImportError:  # pragma: no cover
-        bar = None
-    rows = []
-    best = None
-    fits, orders = [], [0] * len(unc)
-    Pk, g_old = P, None
-    use_gain = gain_search and not (legacy or mixed)
-    gain, pending = 1.0, None      # pending: the next K-step, when the gain search ran it
-    for it in range(max_iter + 1):
-        syn = pending if pending is not None else hinfsyn(Pk, nmeas, ncon, verify=not legacy,
-                                                          gamma_known=g_old)
-        pending = None
-        K = syn.K
-        CL = lft_lower(P, K, nmeas, ncon)
-        if np.linalg.eigvals(CL.A).real.max() >= 0:
-            raise RuntimeError(f"D-K iteration {it}: the controller does not stabilize the unscaled plant")
-        if omega is None:
-            omega = loop_omega(CL, blk_an)
-        mu = mussv(CL, blk_an, omega, refine=False, lower="peak" if lower else False)
-        if best is None or mu.peak_upper < best[1]:
-            best = (K, mu.peak_upper, mu, list(fits), it + 1)
-        rows.append(dict(iteration=it + 1, gamma=syn.gamma, mu_upper=mu.peak_upper,
-                         mu_lower=mu.peak_lower if lower else np.nan,
-                         fit_order=",".join(str(o) for o in orders) if it else "0",
-                         K_order=K.nstates, d_gain=gain))
-        if verbose:
-            r = rows[-1]
-            if it == 0:
-                tqdm.write(f"{'Iter':>4} {'gamma':>10} {'peak mu (upper)':>16} {'peak mu (lower)':>16} "
-                           f"{'D-fit order':>11} {'K order':>7}")
-            lo = f"{r['mu_lower']:16.4g}" if lower else f"{'-':>16}"
-            tqdm.write(f"{r['iteration']:4d} {r['gamma']:10.4g} {r['mu_upper']:16.4g} {lo} "
-                       f"{r['fit_order']:>11} {r['K_order']:7d}")
-        if bar is not None:
-            bar.update(1)
-        bests = np.minimum.accumulate([r["mu_upper"] for r in rows])
-        if (it >= window and bests[-1] > bests[-1 - window] * (1 - tol)) or it == max_iter:
-            break
-        # D-step; with chosen fit orders the fits are also checked off the grid: the scaled
-        # loop of the current K must keep its H-infinity norm near the level the grid
-        # promised, and where it does not, that frequency joins the grid and the fit is redone
-        check_fits = auto_order and not legacy
-        for attempt in range(4):
-            if mixed:
-                Pk, orders, _ = dg_step(P, CL, omega, unc, nd, ne, nmeas, ncon, mu.peak_upper,
-                                        max_order=fit_order, g_order=g_order, fit_tol=fit_tol)
-                fits, level = [], 1.0
-            else:
-                Pk, fits, orders = d_step(P, CL, omega, mu, unc, nd, ne, nmeas, ncon, fit_order,
-                                          fit_tol, auto_order, exact_jac=not legacy, method=d_fit)
-                level = mu.peak_upper
-            if not check_fits:
-                break
-            g_old, w_old = hinfnorm(lft_lower(Pk, K, nmeas, ncon), unstable="inf")
-            if attempt == 3 or g_old <= level * (1 + fit_tol):
-                break
-            w_new = w_old if 0 < w_old < 1e3 * omega.max() else (10 * omega.max() if w_old > 0 else omega[1] / 10)
-            mu = _with_frequency(mu, mussv(CL, blk_an, np.array([w_new]), refine=False,
-                                           lower=False, peak_search=False))
-            omega = mu.omega
-        if use_gain:
-            one = hinfsyn(Pk, nmeas, ncon, gamma_known=g_old)   # the K-step without the search
-            gain, pending, Pk, fits = search_gain(P, fits, unc, nd, ne, nmeas, ncon, syn_one=one)
-    if bar is not None:
-        bar.close()
-    K, mu_peak, mu, used, best_it = best
-    hist = pd.DataFrame(rows)
-    hist["best"] = hist["iteration"] == best_it
-    if verbose:
-        tqdm.write(f"best controller: iteration {best_it}, peak mu {mu_peak:.4g}")
-    return DKResult(K=K, mu_peak=mu_peak, history=hist, omega=omega, mu_upper=mu.upper,
-                    dscales=mu.dscales, fits=used, best_iteration=best_it, CL=lft_lower(P, K, nmeas, ncon))
+    run = {k: settings.pop(k) for k in ("perf_block", "progress", "verbose") if k in settings}
+    unknown = sorted(set(settings) - set(inspect.signature(DKIteration.from_settings).parameters))
+    if unknown:
+        raise TypeError(f"dksyn: unknown settings {unknown}; see the Other Parameters of its docstring")
+    return DKIteration.from_settings(**settings).synthesize(P, nmeas, ncon, blk, omega, **run)
 
 
 def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk, omega=None,

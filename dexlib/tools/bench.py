@@ -219,7 +219,14 @@ def peer_benchmarks(python: Path | None, rounds: int = 2) -> list[tuple[str, flo
             rows.append(("dkpy_mu_grid_case_a", pk["seconds"], 1))
             line += f"; dkpy, complex mu on 200 frequencies: {pk['seconds']:.2f} s, margin {1 / pk['peak']:.4f}"
         print(line)
-    return rows
+    return _by_name(rows)
+
+
+def _by_name(rows):
+    """One row per benchmark: the median over its rounds, the runs added up."""
+    names = list(dict.fromkeys(r[0] for r in rows))
+    return [(k, float(np.median([r[1] for r in rows if r[0] == k])), sum(r[2] for r in rows if r[0] == k))
+            for k in names]
 
 
 def _mean(rows, name):

@@ -200,3 +200,19 @@ def test_lft_lower_is_python_controls_lft():
     ours, theirs = lft_lower(P, K, 2, 1), P.lft(K, nu=1, ny=2)
     for x in (0.0, 0.5, 4.0):
         np.testing.assert_allclose(ours(1j * x), theirs(1j * x), rtol=1e-10, atol=1e-12)
+
+
+def test_dk_iteration_with_strategies_is_dksyn():
+    """DKIteration built by hand (dkpy's way: strategies passed in) and dksyn with the same
+    settings give the same iteration, bit for bit; an unknown setting is named."""
+    from dexlib.robust.examples import distillation_column
+    P, om = distillation_column(), np.logspace(-3, 3, 41)
+    it = R.DKIteration(stopping=R.Plateau(max_iter=1), d_scale_fit=R.DScaleFit(order=2, auto_order=False))
+    a = it.synthesize(P, 2, 2, [[1, 0], [1, 0]], omega=om, progress=False, verbose=False)
+    b = R.dksyn(P, 2, 2, [[1, 0], [1, 0]], omega=om, max_iter=1, fit_order=2, auto_order=False,
+                progress=False, verbose=False)
+    assert a.history.equals(b.history)
+    for X, Y in zip((a.K.A, a.K.B, a.K.C, a.K.D), (b.K.A, b.K.B, b.K.C, b.K.D)):
+        assert np.array_equal(X, Y)
+    with pytest.raises(TypeError, match="max_iters"):
+        R.dksyn(P, 2, 2, [[1, 0], [1, 0]], max_iters=1)
