@@ -16,6 +16,19 @@ class Measurement:
     ``q``: joint encoders; ``contacts``: fingertip contact points and frames (the tactile
     sensors); ``xd_o``: object velocity, which only the full-state baselines (DOB, MIC) read,
     taken from the simulator (the paper's hands measure no velocity).
+
+    Attributes
+    ----------
+    t : float
+        Time, s.
+    x_o : numpy.ndarray
+        The object pose from the vision system (m, rad).
+    q : numpy.ndarray
+        The joint angles, rad.
+    contacts : list
+        The fingertip contacts (points and frames).
+    xd_o : numpy.ndarray or None
+        The object velocity, for the full-state baselines only.
     """
 
     t: float
@@ -36,7 +49,15 @@ class Reference:
 @dataclass
 class StepReference(Reference):
     """A step from ``start`` to ``goal`` at t = 0 (Sec. VI-D), or, with ``T`` > 0, a
-    minimum-jerk move over T seconds (the smoothed step)."""
+    minimum-jerk move over T seconds (the smoothed step).
+
+    Attributes
+    ----------
+    start, goal : numpy.ndarray
+        The object poses (m, rad).
+    T : float
+        0 for the step; the duration of the minimum-jerk move otherwise, s.
+    """
 
     start: np.ndarray
     goal: np.ndarray

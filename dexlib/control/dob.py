@@ -65,6 +65,18 @@ def solve_nare(A, P, tol: float = 1e-8):
 def dob_gains(k1=K1, k2=K2, Q=Q_DOB) -> list[DOBChannel]:
     """P and K_o per channel for the gains of Sec. VI-C.
 
+    Parameters
+    ----------
+    k1, k2 : array-like
+        The error gains per channel.
+    Q : array-like
+        The diagonal of Q, two entries per channel.
+
+    Returns
+    -------
+    list of DOBChannel
+        One per channel.
+
     Raises
     ------
     ValueError
@@ -175,6 +187,21 @@ class DOB:
 
     Measures the object pose and velocity (DOB assumes full state feedback; the velocity is
     taken from the simulator).
+
+    Parameters
+    ----------
+    reference : Reference
+        The object pose to track.
+    k1, k2 : array-like
+        The error gains per pose coordinate (Sec. VI-C).
+    Q : array-like
+        The diagonal of Q in A^T P + P A = -Q, two entries per coordinate.
+    law : {"printed", "stable"}
+        The observer law (above).
+    dt : float
+        The control period, s.
+    units : {"force", "acceleration"}
+        How u becomes the wrench (above).
     """
 
     #: whether the simulation hands it the object velocity (Measurement.xd_o)

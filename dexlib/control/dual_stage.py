@@ -75,9 +75,14 @@ class DualStage:
 
     Parameters
     ----------
-    K : control.StateSpace or path of a controller file (``models/controllers/K_2d.npz``)
+    K : control.StateSpace or path
+        The robust controller, or its file (``models/controllers/K_2d.npz``).
     reference : Reference
-    dt : control period, s;  method : discretization of K ("tustin" or "zoh")
+        The object pose to track.
+    dt : float
+        The control period, s.
+    method : {"tustin", "zoh"}
+        How K is discretized.
     """
 
     #: whether the simulation hands it the object velocity (Measurement.xd_o)

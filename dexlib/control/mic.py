@@ -22,6 +22,15 @@ class MIC:
 
     (the inertial terms cancel, so no acceleration is measured).  Measures the object pose
     and its velocity (taken from the simulator: the impedance needs e_dot).
+
+    Parameters
+    ----------
+    reference : Reference
+        The object pose to track.
+    K_d, B_d, I_d : array-like
+        The stiffness, damping and integral gains per pose coordinate (Sec. VI-C).
+    dt : float
+        The control period, s.
     """
 
     #: whether the simulation hands it the object velocity (Measurement.xd_o)

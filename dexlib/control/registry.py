@@ -89,6 +89,31 @@ def register(name: str, factory, *, family: str, label: str, change: str = "", g
              paper: bool = True, default_gains=None) -> Spec:
     """Add a controller (or replace the one of that name); returns its :class:`Spec`.
 
+    Parameters
+    ----------
+    name : str
+        The controller's name (Scenario.controller).
+    factory : callable
+        ``factory(build)`` -> the controller, from a :class:`Build` (the reference, the control
+        period, the hand's suffix, the nominal terms at the start, the gains).
+    family : str
+        The comparison's family ("dual_stage", "dob", ...).
+    label : str
+        The name tables and figures show.
+    change : str
+        What it changes from the paper ("" for the paper's own).
+    gain_groups : int
+        The number of gains per pose coordinate it takes from ``Scenario.gains`` (0: none).
+    paper : bool
+        Whether it is a row of the paper's comparison.
+    default_gains : sequence, optional
+        Its searched gains, for a grid that names it without any.
+
+    Returns
+    -------
+    Spec
+        The registered entry.
+
     Raises
     ------
     ValueError

@@ -19,6 +19,19 @@ class RobustNoFL:
     N_bar follows the configuration.
 
     Measures what :class:`DualStage` measures (pose only, no velocity).
+
+    Parameters
+    ----------
+    K : control.StateSpace or path
+        The robust controller, or its file.
+    reference : Reference
+        The object pose to track.
+    u_0 : array-like
+        The constant gravity compensation N_bar(x_eq).
+    dt : float
+        The control period, s.
+    method : {"tustin", "zoh"}
+        How K is discretized.
     """
 
     #: whether the simulation hands it the object velocity (Measurement.xd_o)

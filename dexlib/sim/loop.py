@@ -50,7 +50,17 @@ QP_FAILURES = 10
 
 @dataclass
 class Run:
-    """A finished run: its data, how it ended, and the scenario."""
+    """A finished run: its data, how it ended, and the scenario.
+
+    Attributes
+    ----------
+    scenario : Scenario
+        What was run.
+    df : pandas.DataFrame
+        One row per 2 ms step (the columns of :func:`run`).
+    status : str
+        How it ended: "ok", or the watchdog's reason (the statuses of :mod:`dexlib.sim.loop`).
+    """
 
     scenario: Scenario
     df: pd.DataFrame
@@ -59,7 +69,24 @@ class Run:
 
 def make_controller(sc: Scenario, nominal: NominalModel, terms0, dt: float):
     """The controller a scenario names (:mod:`dexlib.control.registry`), built from the nominal
-    model and its saved design."""
+    model and its saved design.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The run (its controller, start, goal, ramp and gains).
+    nominal : dexlib.model.dynamics.NominalModel
+        The controller's model of the hand and the nominal object.
+    terms0 : dexlib.model.dynamics.GraspTerms
+        The nominal terms at the start.
+    dt : float
+        The control step, s.
+
+    Returns
+    -------
+    dexlib.control.Controller
+        Reset to the start, ready for its first step.
+    """
     ref = StepReference(np.asarray(sc.start, float), np.asarray(sc.goal, float), sc.ramp)
     n = len(sc.start)
     gains = np.asarray(sc.gains, float).reshape(-1, n)
@@ -69,6 +96,13 @@ def make_controller(sc: Scenario, nominal: NominalModel, terms0, dt: float):
 
 def check_scenario(sc: Scenario, h: hand_mod.Hand) -> None:
     """Refuse, before simulating, a scenario that cannot run on the hand ``h``.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The run.
+    h : dexlib.model.hand.Hand
+        The hand it would run on (not changed).
 
     Raises
     ------
@@ -106,7 +140,17 @@ def check_scenario(sc: Scenario, h: hand_mod.Hand) -> None:
 
 class Actuation:
     """Actuation stage: the desired wrench F -> fingertip forces (QP (19)) -> joint torques in
-    MuJoCo's ``ctrl``; and the scenario's external wrench on the object."""
+    MuJoCo's ``ctrl``; and the scenario's external wrench on the object.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The run (its ``qp_weight`` and ``wrench``).
+    h : dexlib.model.hand.Hand
+        The true hand.
+    terms0 : dexlib.model.dynamics.GraspTerms
+        The nominal terms at the start (the QP's sizes and first warm start).
+    """
 
     def __init__(self, sc: Scenario, h: hand_mod.Hand, terms0):
         m = h.model
@@ -143,7 +187,19 @@ class Actuation:
 
 class Watchdog:
     """Decides how a run ends (the statuses of the module docstring): each check returns
-    whether the run goes on, and ``status`` says why it stopped."""
+    whether the run goes on, and ``status`` says why it stopped.
+
+    Parameters
+    ----------
+    dt : float
+        The control step, s.
+    n_c : int
+        The number of fingertips.
+    nt : int
+        The number of translation channels (2 planar, 3 in 3D).
+    saturation_stop : bool
+        Whether a torque held at its limit for :data:`SATURATED_S` ends the run.
+    """
 
     def __init__(self, dt: float, n_c: int, nt: int, saturation_stop: bool = True):
         self.dt, self.n_c, self.nt, self.saturation_stop = dt, n_c, nt, saturation_stop
@@ -201,7 +257,13 @@ def _all_finite(*arrays) -> bool:
 class Recorder:
     """The run's log: each step's values are given with their column names, together
     (``record(k, [(names, values), ...])``); the first step fixes the columns, a later step
-    that names them otherwise is refused."""
+    that names them otherwise is refused.
+
+    Parameters
+    ----------
+    n_steps : int
+        The rows to hold (the run's steps).
+    """
 
     def __init__(self, n_steps: int):
         self.n_steps = n_steps

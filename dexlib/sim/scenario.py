@@ -26,6 +26,8 @@ WRENCH_3D = ("F_x", "F_y", "F_z", "M_x", "M_y", "M_z")
 class Scenario:
     """One closed-loop run, as plain data.
 
+    Attributes
+    ----------
     controller : a name in :mod:`dexlib.control.registry` (:func:`controller_names`):
         "dual_stage" (K_2d.npz / K_3d.npz), "dual_stage_dksyn" (K_2d_dksyn.npz: the
         ``dksyn``-defaults design, saved by the classical iteration, ``gain_search=False``),
@@ -44,6 +46,9 @@ class Scenario:
     qp_weight : "paper" (QP (19) as printed: alpha_3 on every entry of Psi) or "per_channel"
         (ours: the moment residual priced at a 25 mm lever)
     start, goal : object poses (m, rad); Sec. VI-D by default
+    model : the hand's MuJoCo model, a file of :data:`dexlib.paths.MODELS`
+        ("planar_hand.xml"; "hand3d.xml" for the 3D hand, with 6 pose coordinates)
+    tag : a label of ours, in the run id only
     gains : the retuned baselines' gains, flat: DOB (k1, k2, Q) = 3 + 3 + 6 numbers, MIC (K^d,
         B^d, I^d) = 3 + 3 + 3 (planar); empty for every other controller
     wrench : an external wrench on the object's centre of mass, world frame: (t_0, duration,
@@ -256,7 +261,15 @@ HASHED_IF_SET = tuple(w.name for w in WORLD_FIELDS if w.hashed_if_set) + ("satur
 
 def apply_world(h: Hand, sc: Scenario) -> None:
     """Edit the MuJoCo model ``h`` into the scenario's true world, field by field of
-    :data:`WORLD_FIELDS` (the controller keeps the nominal object)."""
+    :data:`WORLD_FIELDS` (the controller keeps the nominal object).
+
+    Parameters
+    ----------
+    h : dexlib.model.hand.Hand
+        A freshly loaded hand, edited in place.
+    sc : Scenario
+        The run whose world it becomes.
+    """
     for w in WORLD_FIELDS:
         v = getattr(sc, w.name)
         if w.apply is not None and v != w.model_value:
@@ -264,12 +277,29 @@ def apply_world(h: Hand, sc: Scenario) -> None:
 
 
 def controller_names() -> tuple:
-    """Every registered controller (:mod:`dexlib.control.registry`)."""
+    """Every registered controller (:mod:`dexlib.control.registry`).
+
+    Returns
+    -------
+    tuple of str
+        Their names, in registration order.
+    """
     return registry.names()
 
 
 def pose_names(sc: Scenario) -> tuple:
-    """The pose coordinates of the scenario's hand (planar: x, y, theta)."""
+    """The pose coordinates of the scenario's hand (planar: x, y, theta).
+
+    Parameters
+    ----------
+    sc : Scenario
+        The run.
+
+    Returns
+    -------
+    tuple of str
+        :data:`POSE_2D` or :data:`POSE_3D`.
+    """
     return POSE_2D if len(sc.start) == 3 else POSE_3D
 
 
@@ -277,6 +307,18 @@ def grid(base: Scenario, axes: dict) -> list:
     """Every combination of ``axes`` ({field: values}) on the scenario ``base``, the last axis
     fastest.  Any field of :class:`Scenario` can be an axis; a controller that takes gains and
     has none gets its searched ones (``Spec.default_gains``).
+
+    Parameters
+    ----------
+    base : Scenario
+        The fields that do not vary.
+    axes : dict
+        {field name: sequence of values}.
+
+    Returns
+    -------
+    list of Scenario
+        One per combination.
 
     Raises
     ------
@@ -332,5 +374,16 @@ DEFAULTS = dict(Scenario().__dict__)
 
 def row_key(sc: Scenario) -> str:
     """The comparison's row of a scenario: its controller, with ``+psi`` where QP (19) weighs Psi
-    per channel (:data:`dexlib.experiments.comparison.ROWS`)."""
+    per channel (:data:`dexlib.experiments.comparison.ROWS`).
+
+    Parameters
+    ----------
+    sc : Scenario
+        The run.
+
+    Returns
+    -------
+    str
+        The row's key.
+    """
     return sc.controller + ("+psi" if sc.qp_weight == "per_channel" else "")

@@ -25,7 +25,22 @@ def object_contact_forces(h: hand_mod.Hand, d: mujoco.MjData, table: hand_mod.Co
     """Every contact with the object, read once a step: {its row in ``data.contact``: (sign,
     normal force, tangential force 1, tangential force 2)} in MuJoCo's contact frame (N), the
     sign +1 where the object is geom2 (the force acts on it), -1 where it is geom1.  ``table``:
-    :func:`dexlib.model.hand.contact_table` of ``d``, read now if not given."""
+    :func:`dexlib.model.hand.contact_table` of ``d``, read now if not given.
+
+    Parameters
+    ----------
+    h : dexlib.model.hand.Hand
+        The true hand.
+    d : mujoco.MjData
+        Its state now.
+    table : dexlib.model.hand.ContactTable, optional
+        The contact table of ``d``.
+
+    Returns
+    -------
+    dict
+        {contact row: (sign, normal, tangential 1, tangential 2)}.
+    """
     out = {}
     if d.ncon:
         m, c6 = h.model, np.zeros(6)
@@ -44,7 +59,24 @@ def object_wrench(h: hand_mod.Hand, d: mujoco.MjData, forces: dict | None = None
     """Net contact force (N) and moment about the object's centre of mass (N m) on the object,
     world frame, from MuJoCo's contact forces (``forces``: :func:`object_contact_forces`, and
     ``table``, both of the state now in ``d``, read now if not given; for analysis only, like
-    Fig. 6c's sensor)."""
+    Fig. 6c's sensor).
+
+    Parameters
+    ----------
+    h : dexlib.model.hand.Hand
+        The true hand.
+    d : mujoco.MjData
+        Its state now.
+    forces : dict, optional
+        :func:`object_contact_forces` of ``d``.
+    table : dexlib.model.hand.ContactTable, optional
+        The contact table of ``d``.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        The force (N) and the moment (N m), world frame.
+    """
     tab = hand_mod.contact_table(d) if table is None and d.ncon else table
     forces = object_contact_forces(h, d, tab) if forces is None else forces
     Fx = Fy = Fz = Tx = Ty = Tz = 0.0
@@ -79,7 +111,15 @@ class Sensing:
     """Sensing stage: the true state -> what the controller measures.  Pose noise (seeded by
     the scenario; one draw per step, only when ``noise`` is set) and a measurement delay of
     ``delay`` control steps on the object pose and velocity (before the first ``delay`` steps
-    the controller sees the start)."""
+    the controller sees the start).
+
+    Parameters
+    ----------
+    sc : Scenario
+        The run (its ``noise``, ``seed`` and ``delay``).
+    h : dexlib.model.hand.Hand
+        The true hand.
+    """
 
     def __init__(self, sc: Scenario, h: hand_mod.Hand):
         nt = 2 if h.planar else 3
@@ -100,7 +140,28 @@ def contact_readings(h: hand_mod.Hand, d: mujoco.MjData, contacts, slip: np.ndar
     """Per fingertip: normal force (N), friction use |f_t| / f_n, and ``slip`` (m) advanced by
     this step's tangential velocity of the tip's material point relative to the object's at
     the contact (so rolling is not slip).  ``forces``: :func:`object_contact_forces` of the
-    state now in ``d``, read now if not given.  For analysis only, like Fig. 6c's sensor."""
+    state now in ``d``, read now if not given.  For analysis only, like Fig. 6c's sensor.
+
+    Parameters
+    ----------
+    h : dexlib.model.hand.Hand
+        The true hand.
+    d : mujoco.MjData
+        Its state now.
+    contacts : list
+        The fingertip contacts (:meth:`dexlib.model.hand.Hand.contacts`).
+    slip : numpy.ndarray
+        Each tip's slip so far, m; advanced in place.
+    dt : float
+        The step, s.
+    forces : dict, optional
+        :func:`object_contact_forces` of ``d``.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        Per fingertip the normal force (N) and the friction use.
+    """
     m = h.model
     forces = object_contact_forces(h, d) if forces is None else forces
     n_c = len(h.fingers)

@@ -8,7 +8,20 @@ from dexlib.model import hand as hand_mod
 
 
 def set_true_object(h: hand_mod.Hand, mass_scale: float, moi_scale: float) -> None:
-    """Change the object's mass and inertia in the MuJoCo model (the simulated truth)."""
+    """Change the object's mass and inertia in the MuJoCo model (the simulated truth).
+
+    Parameters
+    ----------
+    h : dexlib.model.hand.Hand
+        Edited in place.
+    mass_scale, moi_scale : float
+        The true mass and moments of inertia as multiples of the model's.
+
+    Raises
+    ------
+    ValueError
+        For a scale that is not positive.
+    """
     if not (mass_scale > 0 and moi_scale > 0):
         raise ValueError(f"mass and MoI scales must be positive, got {mass_scale}, {moi_scale}")
     scale_true_mass(h, mass_scale)
@@ -29,7 +42,20 @@ def scale_true_inertia(h: hand_mod.Hand, scale: float) -> None:
 
 def set_true_friction(h: hand_mod.Hand, mu: float) -> None:
     """Set the friction coefficient of every contact pair with the object (the simulated truth;
-    the force optimizer keeps its design value)."""
+    the force optimizer keeps its design value).
+
+    Parameters
+    ----------
+    h : dexlib.model.hand.Hand
+        Edited in place.
+    mu : float
+        The friction coefficient (both tangential directions).
+
+    Raises
+    ------
+    ValueError
+        For a coefficient that is not positive.
+    """
     if not mu > 0:
         raise ValueError(f"friction coefficient must be positive, got {mu}")
     for i in _object_pairs(h):
@@ -45,6 +71,15 @@ def _object_pairs(h: hand_mod.Hand) -> list:
 def set_contact_softness(h: hand_mod.Hand, impratio: float = 0.0, timeconst: float = 0.0) -> None:
     """The true world's soft contacts: MuJoCo's ``impratio`` and the time constant of ``solref``
     of every contact pair with the object (0 keeps the model's value).
+
+    Parameters
+    ----------
+    h : dexlib.model.hand.Hand
+        Edited in place.
+    impratio : float
+        MuJoCo's ``impratio`` (0: the model's).
+    timeconst : float
+        The ``solref`` time constant, s (0: the model's).
 
     Raises
     ------

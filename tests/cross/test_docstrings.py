@@ -1,7 +1,8 @@
-"""Every public function and class of dexlib.robust documents its parameters (numpydoc).
+"""Every public function and class of dexlib.robust, dexlib.sim and dexlib.control documents
+its parameters (numpydoc).
 
-In the manner of python-control's ``control/tests/docstrings_test.py``: for each name in
-``dexlib.robust.__all__`` the docstring must have a ``Parameters`` section (functions, and
+In the manner of python-control's ``control/tests/docstrings_test.py``: for each name in the
+packages' ``__all__`` the docstring must have a ``Parameters`` section (functions, and
 classes whose ``__init__`` takes parameters) or an ``Attributes`` section (dataclasses) with an
 entry ``name : type`` for every parameter of the signature or every field, and no entry for a
 name that does not exist (a stale entry).  Entries may be combined (``a, b : float``); ``*args``
@@ -14,13 +15,23 @@ import re
 
 import pytest
 
+import dexlib.control as control
 import dexlib.robust as robust
+import dexlib.sim as sim
 
 # Names whose docstrings are being rewritten elsewhere: skipped until that work lands (remove a
 # name from this set once its docstring follows the rules above).
 PENDING: set = set()
 
-PUBLIC = [n for n in robust.__all__ if inspect.isfunction(getattr(robust, n)) or inspect.isclass(getattr(robust, n))]
+#: The packages held to these rules; the others follow as their docstrings are brought in.
+PACKAGES = {"robust": robust, "sim": sim, "control": control}
+PUBLIC = [f"{p}.{n}" for p, mod in PACKAGES.items() for n in mod.__all__
+          if inspect.isfunction(getattr(mod, n)) or inspect.isclass(getattr(mod, n))]
+
+
+def _get(qualname):
+    pkg, name = qualname.split(".", 1)
+    return getattr(PACKAGES[pkg], name)
 
 # a numpydoc entry: names (``a, b``, ``*systems``) at the section's indentation, then " : "
 # and the type; ``*args`` / ``**kwargs`` may stand alone
@@ -57,8 +68,8 @@ def documented(obj):
         props = [n for n, v in vars(obj).items() if isinstance(v, property) and not n.startswith("_")]
         return "Attributes", fields, set(fields) | set(props)
     target = obj.__init__ if inspect.isclass(obj) else obj
-    if inspect.isclass(obj) and "__init__" not in vars(obj):
-        return None, [], set()                  # an inherited constructor (an exception, say)
+    if inspect.isclass(obj) and ("__init__" not in vars(obj) or getattr(obj, "_is_protocol", False)):
+        return None, [], set()                  # an inherited constructor (an exception, say), or a protocol
     params = [p for n, p in inspect.signature(target).parameters.items() if n != "self"]
     var = (inspect.Parameter.VAR_POSITIONAL, inspect.Parameter.VAR_KEYWORD)
     return ("Parameters" if params else None, [p.name for p in params if p.kind not in var],
@@ -69,7 +80,7 @@ def documented(obj):
 def test_parameters_documented(name):
     if name in PENDING:
         pytest.skip("docstring pending (see PENDING)")
-    obj = getattr(robust, name)
+    obj = _get(name)
     doc = inspect.getdoc(obj)
     assert doc, f"{name} has no docstring"
     title, required, allowed = documented(obj)
@@ -90,11 +101,11 @@ def test_parameters_documented(name):
         assert not cls_stale, f"{name}: Attributes documents {cls_stale}, which {name} does not have"
 
 
-@pytest.mark.parametrize("name", [n for n in PUBLIC if inspect.isfunction(getattr(robust, n))])
+@pytest.mark.parametrize("name", [n for n in PUBLIC if inspect.isfunction(_get(n))])
 def test_returns_documented(name):
     if name in PENDING:
         pytest.skip("docstring pending (see PENDING)")
-    obj = getattr(robust, name)
+    obj = _get(name)
     if inspect.signature(obj).return_annotation in (None, "None"):
         return                                  # returns nothing
     assert "Returns" in sections(inspect.getdoc(obj)), f"{name}: no Returns section"
