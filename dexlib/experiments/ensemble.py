@@ -140,9 +140,9 @@ def design_member(plant: dict, s: DesignSettings) -> RobustDesign:
         P = perturbed(P, s.perturb, s.seed)
     sz, blk = pl.sizes(P), np.asarray(plant["blk"])
     if s.defaults:
-        res = dksyn(P, sz["ny"], sz["nu"], blk, progress=False, verbose=False, gain_search=False)
+        res = dksyn(P, sz.ny, sz.nu, blk, progress=False, verbose=False, gain_search=False)
     else:
-        res = dksyn(P, sz["ny"], sz["nu"], blk, omega=default_omega(P, s.n_omega), max_iter=s.max_iter,
+        res = dksyn(P, sz.ny, sz.nu, blk, omega=default_omega(P, s.n_omega), max_iter=s.max_iter,
                     fit_order=s.fit_order, auto_order=False, tol=0.005, window=1, legacy=True,
                     progress=False, verbose=False)
     red, K, err = None, res.K, 0.0

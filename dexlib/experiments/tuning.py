@@ -35,7 +35,7 @@ def nominal_design(G: dict, specs: dict | None = None, step=None, T: float = 3.0
     default) and the nominal loop's response to a reference step ``step`` (m, m, rad)."""
     specs = {**PAPER_WEIGHTS, **(specs or {})}
     P = pl.generalized_plant(G, specs)
-    res = hinfsyn(pl.nominal(P), pl.sizes(P)["ny"], pl.sizes(P)["nu"])
+    res = hinfsyn(pl.nominal(P), pl.sizes(P).ny, pl.sizes(P).nu)
     nx = G["C2"].shape[0]
     step = np.ones(nx) if step is None else np.asarray(step, float)
     t, y, u = pl.tracking_step(G, res.K, step, T, dt)

@@ -22,7 +22,7 @@ complex repeated scalar, ``[p, q]`` full complex p x q block.
 from .blocks import Block, NoUncertaintyError, parse_blk
 from .dk import DKIteration, DKResult, DScaleFit, HinfKStep, MuStep, Plateau, dksyn, musyn, rp_table
 from .hinf import AssumptionError, HinfResult, UnstableError, check_assumptions, hinfnorm, hinfsyn
-from .io import closed_loop, load_controller, save_controller, uncertain_closed_loop
+from .io import Sizes, closed_loop, load_controller, save_controller, uncertain_closed_loop
 from .mu import MuResult, freqresp, mussv
 from .reduce import Reduction, balred
 from .robstab import RobstabResult, robstab, spectral_abscissa
@@ -50,7 +50,7 @@ from .uncertain import (
                         vstack,
 )
 
-__all__ = ["Block", "NoUncertaintyError", "UnstableError", "UncertainTF", "tf", "lft", "interconnect", "parse_blk", "DKResult", "DKIteration", "HinfKStep", "MuStep", "DScaleFit", "Plateau", "dksyn", "musyn", "rp_table", "AssumptionError", "HinfResult",
+__all__ = ["Block", "NoUncertaintyError", "UnstableError", "UncertainTF", "tf", "lft", "interconnect", "parse_blk", "Sizes", "DKResult", "DKIteration", "HinfKStep", "MuStep", "DScaleFit", "Plateau", "dksyn", "musyn", "rp_table", "AssumptionError", "HinfResult",
            "check_assumptions", "hinfnorm", "hinfsyn", "closed_loop", "load_controller",
            "save_controller", "uncertain_closed_loop", "MuResult", "freqresp", "mussv",
            "Reduction", "balred", "RobstabResult", "robstab", "spectral_abscissa",

@@ -3,6 +3,7 @@ for, so that anyone can rebuild F_u(F_l(P, K), Delta) from the file alone (.npz,
 twin for MATLAB users)."""
 from __future__ import annotations
 
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import control as ct
@@ -17,7 +18,63 @@ from .lti import lft_lower
 SIZE_KEYS = ("nw", "nd", "nu", "nz", "ne", "ny")
 
 
-def save_controller(path: str | Path, K: ct.StateSpace, P: ct.StateSpace, sizes: dict, blk,
+@dataclass(frozen=True)
+class Sizes:
+    """The channel sizes of a generalized plant P: inputs [w, d, u], outputs [z, e, y].
+
+    Attributes
+    ----------
+    nw, nz : int
+        The uncertainty inputs and outputs.
+    nd, nu : int
+        The performance and control inputs.
+    ne, ny : int
+        The performance and measured outputs.
+
+    Examples
+    --------
+    >>> s = Sizes.of(dict(nw=3, nd=9, nu=3, nz=3, ne=6, ny=3))
+    >>> s.ny, s.nz + s.ne + s.ny
+    (3, 12)
+    """
+
+    # in the order the controller files store them
+    nw: int
+    nz: int
+    nd: int
+    nu: int
+    ne: int
+    ny: int
+
+    @classmethod
+    def of(cls, sizes) -> Sizes:
+        """A :class:`Sizes`, from one or from any mapping with every key of :data:`SIZE_KEYS`
+        (a dict, a loaded controller file).
+
+        Parameters
+        ----------
+        sizes : Sizes or mapping
+            The sizes.
+
+        Returns
+        -------
+        Sizes
+            The same sizes, as ints.
+
+        Raises
+        ------
+        ValueError
+            When a key of :data:`SIZE_KEYS` is missing.
+        """
+        if isinstance(sizes, cls):
+            return sizes
+        missing = [k for k in SIZE_KEYS if k not in sizes]
+        if missing:
+            raise ValueError(f"sizes must give {', '.join(missing)}")
+        return cls(**{k: int(sizes[k]) for k in SIZE_KEYS})
+
+
+def save_controller(path: str | Path, K: ct.StateSpace, P: ct.StateSpace, sizes, blk,
                     margin_lower: float, margin_upper: float, **extra) -> None:
     """Write K (continuous time) and P (inputs [w, d, u], outputs [z, e, y]) to ``path``
     (.npz) and its .mat twin, atomically (temporary files, then rename).
@@ -31,9 +88,8 @@ def save_controller(path: str | Path, K: ct.StateSpace, P: ct.StateSpace, sizes:
         The controller, continuous time: inputs y, outputs u.
     P : control.StateSpace
         The generalized plant it was designed for: inputs [w, d, u], outputs [z, e, y].
-    sizes : dict of str to int
-        The channel sizes of P, at least every key of :data:`SIZE_KEYS` (``nw``, ``nd``,
-        ``nu``, ``nz``, ``ne``, ``ny``); every entry is stored, as an int.
+    sizes : Sizes or mapping
+        The channel sizes of P (:meth:`Sizes.of`); each is stored, as an int.
     blk : array-like
         The uncertainty structure of w, z (MATLAB rows).
     margin_lower, margin_upper : float
@@ -56,7 +112,7 @@ def save_controller(path: str | Path, K: ct.StateSpace, P: ct.StateSpace, sizes:
     >>> from dexlib.paths import MODELS
     >>> d = load_controller(MODELS / "controllers" / "K_2d.npz")
     >>> out = pathlib.Path(tempfile.mkdtemp()) / "K.npz"
-    >>> save_controller(out, d["K"], d["P"], {k: d[k] for k in SIZE_KEYS}, d["blk"], d["margin_lower"], d["margin_upper"])
+    >>> save_controller(out, d["K"], d["P"], Sizes.of(d), d["blk"], d["margin_lower"], d["margin_upper"])
     >>> e = load_controller(out)
     >>> bool(np.array_equal(e["K_A"], d["K_A"])), e["K"].nstates, sorted(p.name for p in out.parent.iterdir())
     (True, 29, ['K.mat', 'K.npz'])
@@ -67,10 +123,7 @@ def save_controller(path: str | Path, K: ct.StateSpace, P: ct.StateSpace, sizes:
                 K_D=np.asarray(K.D, float), P_A=np.asarray(P.A, float), P_B=np.asarray(P.B, float),
                 P_C=np.asarray(P.C, float), P_D=np.asarray(P.D, float), blk=np.asarray(blk),
                 margin_lower=float(margin_lower), margin_upper=float(margin_upper),
-                **{k: int(v) for k, v in sizes.items()}, **extra)
-    for k in SIZE_KEYS:
-        if k not in data:
-            raise ValueError(f"sizes must give {k}")
+                **asdict(Sizes.of(sizes)), **extra)
     if data["P_B"].shape[1] != data["nw"] + data["nd"] + data["nu"] or \
             data["P_C"].shape[0] != data["nz"] + data["ne"] + data["ny"]:
         raise ValueError("P's input/output sizes do not add up to nw + nd + nu / nz + ne + ny")

@@ -30,7 +30,7 @@ from dexlib.robust import (
     spectral_abscissa,
 )
 from dexlib.robust.blocks import parse_blk
-from dexlib.robust.io import SIZE_KEYS
+from dexlib.robust.io import Sizes
 from dexlib.robust.lti import discretize
 from dexlib.robust.mu import default_omega
 
@@ -45,7 +45,7 @@ SLOW = 1e-2
 @dataclass
 class RobustDesign:
     P: ct.StateSpace
-    sizes: dict
+    sizes: Sizes
     blk: np.ndarray
     dk: DKResult
     K_full: ct.StateSpace
@@ -58,12 +58,14 @@ class RobustDesign:
 
 
 def uncertainty_loop(P, K, sizes) -> ct.StateSpace:
-    """M = the closed loop seen by Delta (w -> z) of F_l(P, K)."""
-    CL = pl.lft_lower(P, K, sizes["ny"], sizes["nu"])
-    return CL[: sizes["nz"], : sizes["nw"]]
+    """M = the closed loop seen by Delta (w -> z) of F_l(P, K); ``sizes`` a :class:`Sizes`
+    or a mapping of them (a loaded controller file)."""
+    sizes = Sizes.of(sizes)
+    CL = pl.lft_lower(P, K, sizes.ny, sizes.nu)
+    return CL[: sizes.nz, : sizes.nw]
 
 
-def reduce_controller(P: ct.StateSpace, K: ct.StateSpace, order: int, sizes: dict):
+def reduce_controller(P: ct.StateSpace, K: ct.StateSpace, order: int, sizes: Sizes):
     """Balanced truncation of K to ``order`` states (slow and unstable modes kept whole),
     checked against the full K: returns (Reduction, largest relative change of K(j w) over
     1e-4..1e6 rad/s, whether the reduced K still stabilizes the nominal loop)."""
@@ -71,7 +73,7 @@ def reduce_controller(P: ct.StateSpace, K: ct.StateSpace, order: int, sizes: dic
     om = np.logspace(-4, 6, 400)
     Hf, Hr = freqresp(K, om), freqresp(red.K, om)
     change = float((np.linalg.norm(Hf - Hr, axis=(1, 2)) / np.linalg.norm(Hf, axis=(1, 2))).max())
-    CL = pl.lft_lower(P, red.K, sizes["ny"], sizes["nu"])
+    CL = pl.lft_lower(P, red.K, sizes.ny, sizes.nu)
     return red, change, bool(np.linalg.eigvals(CL.A).real.max() < 0)
 
 
@@ -82,14 +84,14 @@ def nominal_floor(P: ct.StateSpace) -> float:
     s = pl.sizes(P)
     # SB10AD's gamma, as the stored designs were normalized with (the central controller's
     # own norm is within its 1e-3 bisection tolerance of it)
-    return hinfsyn(pl.nominal(P), s["ny"], s["nu"], verify=False).gamma
+    return hinfsyn(pl.nominal(P), s.ny, s.nu, verify=False).gamma
 
 
 def scale_performance(P: ct.StateSpace, alpha: float) -> ct.StateSpace:
     """P_general with its performance outputs (w_perf, w_u) multiplied by ``alpha``."""
     s = pl.sizes(P)
     S = np.ones(P.noutputs)
-    S[s["nz"]: s["nz"] + s["ne"]] = alpha
+    S[s.nz: s.nz + s.ne] = alpha
     return ct.ss(P.A, P.B, S[:, None] * np.asarray(P.C), S[:, None] * np.asarray(P.D),
                  inputs=P.input_labels, outputs=P.output_labels)
 
@@ -104,7 +106,7 @@ def dk_fixed(P: ct.StateSpace, blk, fit_order: int = 2, max_iter: int = 4, lower
     grid and the fit orders themselves (compared in notebook 03).
     """
     s = pl.sizes(P)
-    return dksyn(P, s["ny"], s["nu"], np.asarray(blk), omega=default_omega(P, 120), max_iter=max_iter,
+    return dksyn(P, s.ny, s.nu, np.asarray(blk), omega=default_omega(P, 120), max_iter=max_iter,
                  fit_order=fit_order, auto_order=False, tol=0.005, window=1, lower=lower, legacy=True,
                  progress=progress, verbose=verbose)
 
@@ -160,8 +162,8 @@ def nominal_performance(d: RobustDesign, K: ct.StateSpace | None = None) -> floa
     """H-infinity norm of the nominal closed loop d -> e with the paper's weights (undoing the
     normalization), for the reduced controller (or ``K``)."""
     s = d.sizes
-    CL = pl.lft_lower(d.P, d.K if K is None else K, s["ny"], s["nu"])
-    return hinfnorm(CL[s["nz"]:, s["nw"]:], unstable="inf")[0] / d.perf_scale
+    CL = pl.lft_lower(d.P, d.K if K is None else K, s.ny, s.nu)
+    return hinfnorm(CL[s.nz:, s.nw:], unstable="inf")[0] / d.perf_scale
 
 
 def synthesis_table(d: RobustDesign, controllers: dict, timeout: float | None = None) -> pd.DataFrame:
@@ -169,7 +171,7 @@ def synthesis_table(d: RobustDesign, controllers: dict, timeout: float | None = 
     mixed mu, :func:`dexlib.robust.rp_table`), the certified real-mu stability margin, the
     nominal performance with the paper's weights, and the order."""
     s = d.sizes
-    tab = rp_table(d.P, controllers, s["ny"], s["nu"], d.blk)
+    tab = rp_table(d.P, controllers, s.ny, s.nu, d.blk)
     margins = [robstab(uncertainty_loop(d.P, K, s), d.blk, timeout=timeout)
                for K in controllers.values()]
     tab.insert(len(tab.columns) - 1, "certified margin",
@@ -285,12 +287,12 @@ def order_table(path: str | Path, orders=(29, 21, 17, 13)) -> pd.DataFrame:
     and the certified margin (:func:`dexlib.robust.robstab`) of the reduced controller
     (``figures/data/orders_2d.csv``)."""
     f = load_controller(path)
-    s = {k: f[k] for k in SIZE_KEYS}
+    s = Sizes.of(f)
     rows = []
     for order in orders:
         if order >= f["K"].nstates:
             K, err = f["K"], 0.0
-            stable = bool(np.linalg.eigvals(pl.lft_lower(f["P"], K, s["ny"], s["nu"]).A).real.max() < 0)
+            stable = bool(np.linalg.eigvals(pl.lft_lower(f["P"], K, s.ny, s.nu).A).real.max() < 0)
         else:
             red, err, stable = reduce_controller(f["P"], f["K"], order, s)
             K = red.K
@@ -393,7 +395,7 @@ def design_hinf(plant: dict, weights: dict | None = None, certify: bool = True):
     Returns (K, gamma, RobstabResult or None, P_general, sizes)."""
     P = pl.generalized_plant(plant, weights)
     s = pl.sizes(P)
-    res = hinfsyn(pl.nominal(P), s["ny"], s["nu"])
+    res = hinfsyn(pl.nominal(P), s.ny, s.nu)
     m = robstab(uncertainty_loop(P, res.K, s), np.asarray(plant["blk"])) if certify else None
     return res.K, res.gamma, m, P, s
 

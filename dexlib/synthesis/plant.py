@@ -20,6 +20,7 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
+from dexlib.robust.io import Sizes
 from dexlib.robust.lti import lft_lower
 
 from .weights import PAPER_WEIGHTS, from_spec
@@ -67,19 +68,19 @@ def generalized_plant(plant: dict, weights: dict | None = None) -> ct.StateSpace
     return ct.ss(P)
 
 
-def sizes(P: ct.StateSpace) -> dict:
+def sizes(P: ct.StateSpace) -> Sizes:
     """Channel sizes of a P_general: nw (= nz), nd (r, u_dis, n), nu, ne (w_perf, w_u), ny."""
     nw = sum(1 for s in P.input_labels if s.startswith("w["))
     nu = sum(1 for s in P.input_labels if s.startswith("u["))
     ny = sum(1 for s in P.output_labels if s.startswith("e["))
-    return dict(nw=nw, nz=nw, nd=P.ninputs - nw - nu, nu=nu, ne=P.noutputs - nw - ny, ny=ny)
+    return Sizes(nw=nw, nz=nw, nd=P.ninputs - nw - nu, nu=nu, ne=P.noutputs - nw - ny, ny=ny)
 
 
 def nominal(P: ct.StateSpace) -> ct.StateSpace:
     """P_general with the uncertainty channels removed (Delta = 0): inputs [r, u_dis, n, u],
     outputs [w_perf, w_u, e]."""
     s = sizes(P)
-    return P[s["nz"]:, s["nw"]:]
+    return P[s.nz:, s.nw:]
 
 
 def close_lower(P: ct.StateSpace, K: ct.StateSpace, nmeas: int | None = None,
@@ -87,7 +88,7 @@ def close_lower(P: ct.StateSpace, K: ct.StateSpace, nmeas: int | None = None,
     """F_l(P, K): close the last ``nmeas`` outputs (e) to the last ``ncon`` inputs (u) of P
     through K (Fig. 3)."""
     s = sizes(P)
-    return lft_lower(P, K, s["ny"] if nmeas is None else nmeas, s["nu"] if ncon is None else ncon)
+    return lft_lower(P, K, s.ny if nmeas is None else nmeas, s.nu if ncon is None else ncon)
 
 
 def tracking_loop(plant: dict, K: ct.StateSpace) -> ct.StateSpace:

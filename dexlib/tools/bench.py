@@ -39,7 +39,7 @@ from dexlib.model.dynamics import NominalModel
 from dexlib.paths import MODELS
 from dexlib.robust import dksyn, load_controller, mussv, robstab
 from dexlib.robust.examples import distillation_column, mass_spring_damper, two_mass_spring
-from dexlib.robust.io import SIZE_KEYS
+from dexlib.robust.io import Sizes
 from dexlib.robust.mu import default_omega
 from dexlib.robust.uncertain import as_m_delta
 from dexlib.synthesis import plant as pl
@@ -243,13 +243,13 @@ def main():
     P = pl.generalized_plant(G)
     P = scale_performance(P, 1.0 / nominal_floor(P))   # as dexlib.synthesis.design.design does
     s = pl.sizes(P)
-    t_dk, res = _timed(lambda: dksyn(P, s["ny"], s["nu"], G["blk"], omega=default_omega(P, 120),
+    t_dk, res = _timed(lambda: dksyn(P, s.ny, s.nu, G["blk"], omega=default_omega(P, 120),
                                      max_iter=4, fit_order=2, auto_order=False, tol=0.005, window=1, lower=True, legacy=True,
                                      progress=False, verbose=False))
     print(f"D-K iteration, planar hand, the paper's settings (as dexlib.synthesis.design): {t_dk:.1f} s ({len(res.history)} K-steps, peak mu "
           f"{res.mu_peak:.4g}, K order {res.K.nstates})   target < 60 s")
     f = load_controller(MODELS / "controllers" / "K_2d.npz")
-    M = uncertainty_loop(f["P"], f["K"], {k: f[k] for k in SIZE_KEYS})
+    M = uncertainty_loop(f["P"], f["K"], Sizes.of(f))
     om = default_omega(M, 200)
     t_mu, r = _timed(lambda: mussv(M, f["blk"], om), repeat=2)
     gap = (r.peak_upper - r.peak_lower) / r.peak_upper
@@ -271,11 +271,11 @@ def main():
     python = peer_python()
     print("dkpy beside dexlib: " + (f"{python}" if python else "not installed (make peer-env), its rows left out"))
     rows += peer_benchmarks(python)
-    t_dp, rp = _timed(lambda: dksyn(P, s["ny"], s["nu"], G["blk"], progress=False, verbose=False))
+    t_dp, rp = _timed(lambda: dksyn(P, s.ny, s.nu, G["blk"], progress=False, verbose=False))
     print(f"D-K at its defaults, planar hand: {t_dp:.1f} s; peak mu {rp.mu_peak:.4g}, "
           f"K order {rp.K.nstates}")
     rows.append(("dk_defaults_planar", t_dp, 1))
-    t_dg, rg = _timed(lambda: dksyn(P, s["ny"], s["nu"], G["blk"], mixed=True, progress=False,
+    t_dg, rg = _timed(lambda: dksyn(P, s.ny, s.nu, G["blk"], mixed=True, progress=False,
                                     verbose=False))
     print(f"D-G-K (mixed=True) at its defaults, planar hand: {t_dg:.1f} s; peak mixed mu "
           f"{rg.mu_peak:.4g}, K order {rg.K.nstates}")
@@ -287,7 +287,7 @@ def main():
     rows.append(("dgk_defaults_two_mass", t_dt, 1))
     for name in ("K_2d", "K_3d"):
         f = load_controller(MODELS / "controllers" / f"{name}.npz")
-        M = uncertainty_loop(f["P"], f["K"], {k: f[k] for k in SIZE_KEYS})
+        M = uncertainty_loop(f["P"], f["K"], Sizes.of(f))
         t_rs, r = _timed(lambda: robstab(M, f["blk"]))
         print(f"certified robstab, {name}: {t_rs:.1f} s; {r.lower:.4f} <= k <= {r.upper:.4f} "
               f"(gap {r.gap:.4f}, {r.intervals} intervals, {r.boxes} boxes)   target < 30 s")

@@ -5,7 +5,7 @@ import pytest
 
 from dexlib.model import hand, lft
 from dexlib.model.dynamics import composite_dynamics
-from dexlib.robust import hinf
+from dexlib.robust import Sizes, hinf
 from dexlib.synthesis import plant as pl
 from dexlib.synthesis import weights as wt
 from dexlib.ui.panel import weight_panel
@@ -118,7 +118,7 @@ def test_generalized_plant_structure_and_assumptions(model2d):
     _, unc, M, G = model2d
     P = pl.generalized_plant(G)
     assert P.nstates == 21          # 6 plant + 6 W_perf + 6 W_dis + 3 W_n (Sec. VI-C)
-    assert pl.sizes(P) == dict(nw=3, nz=3, nd=9, nu=3, ne=6, ny=3)
+    assert pl.sizes(P) == Sizes(nw=3, nz=3, nd=9, nu=3, ne=6, ny=3)
     Pn = pl.nominal(P)
     info = hinf.check_assumptions(Pn, 3, 3)
     assert info["sigma_min_D12"] > 0 and info["sigma_min_D21"] > 0
