@@ -161,7 +161,7 @@ def _save_ss(path: Path, sys, **extra) -> None:
 
 
 def peer_benchmarks(python: Path | None, rounds: int = 2) -> list[tuple[str, float, int]]:
-    """dexlib beside dkpy 0.1.9 (issue's item 2), alternating workload by workload in one run:
+    """dexlib beside dkpy 0.1.9, alternating workload by workload in one run:
 
     - ``mussv`` on the 60 random 7x7 matrices of :func:`dexlib.tools.dkpy_peer.random_matrices`
       (seconds per matrix): dexlib with both bounds, dexlib's upper bound alone, dkpy's

@@ -20,9 +20,10 @@ import json
 import sys
 import time
 
+import control as ct
 import numpy as np
 
-#: The issue's structure of the random constant matrices: complex full blocks.
+#: The structure of the random constant matrices: five complex full blocks.
 RANDOM_BLK = [[1, 1], [2, 2], [2, 2], [1, 1], [1, 1]]
 
 
@@ -34,7 +35,6 @@ def random_matrices(seed: int, count: int) -> list[np.ndarray]:
 
 
 def _ss(path: str):
-    import control as ct
     f = np.load(path)
     return ct.ss(f["A"], f["B"], f["C"], f["D"]), f
 
@@ -42,7 +42,7 @@ def _ss(path: str):
 def mussv_random(seed: int, count: int) -> dict:
     """dkpy's ``SsvLmiBisection`` (one process, its default tolerances) on the random
     matrices, all in one call (each matrix one "frequency")."""
-    import dkpy
+    import dkpy  # optional: it lives in its own venv (make peer-env), not in environment.txt
     N = np.stack(random_matrices(seed, count), axis=-1)
     t = time.perf_counter()
     mu = dkpy.SsvLmiBisection(n_jobs=None).compute_ssv(N, RANDOM_BLK)[0]
@@ -53,7 +53,7 @@ def dksyn(path: str) -> dict:
     """dkpy's documented D-K iteration (``DkIterFixedOrder``: 3 iterations, 4th-order fits,
     61 frequencies from 1e-3 to 1e3 rad/s, the column's complex blocks) on the plant in
     ``path`` (A, B, C, D, nmeas, ncon)."""
-    import dkpy
+    import dkpy  # optional, as above
     P, f = _ss(path)
     it = dkpy.DkIterFixedOrder(controller_synthesis=dkpy.HinfSynSlicot(),
                                structured_singular_value=dkpy.SsvLmiBisection(),
@@ -67,7 +67,7 @@ def dksyn(path: str) -> dict:
 def mu_grid(path: str) -> dict:
     """dkpy's ``SsvLmiBisection`` over the system's grid (``omega``) with the structure
     ``blk``: dkpy 0.1.9 has no real blocks, so a real scalar is bounded as a complex one."""
-    import dkpy
+    import dkpy  # optional, as above
     M, f = _ss(path)
     blk = [[abs(int(r[0])), int(r[1])] for r in f["blk"]]
     t = time.perf_counter()
