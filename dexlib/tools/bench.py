@@ -114,7 +114,7 @@ def closed_loop_benchmarks() -> list[tuple[str, float, int]]:
 
 
 def atlas_benchmarks() -> list[tuple[str, float, int]]:
-    """The atlas's speed (issue 17): a 6 s planar run (target 0.5 s wall), and runs per minute
+    """The atlas's speed: a 6 s planar run (target 0.5 s wall), and runs per minute
     of full-length 6 s runs (the dual-stage controller on 8 mass changes, all of which settle)
     serial and on a pool of 2 processes, into a temporary store."""
     out = [("closed_loop_run_6s_planar", _median(lambda: sim.run(sim.Scenario(duration=6.0)), 3), 3)]
