@@ -189,12 +189,51 @@ def loop_omega(CL: ct.StateSpace, blk_an, n: int = 60, n_peak: int = 30) -> np.n
     return np.concatenate([[0.0], grid])
 
 
-def _channels(P: ct.StateSpace, blk, nmeas: int, ncon: int, perf_block: bool | None = None):
-    """The uncertainty blocks of ``blk`` (:func:`split_blk`) and the sizes nd, ne of P's
-    performance channels."""
-    unc = split_blk(blk, P.ninputs, P.noutputs, nmeas, ncon, perf_block)
-    nr, nc = bl.dims(unc)                 # Delta: nr x nc, so w has nr, z has nc entries
-    return unc, P.ninputs - nr - ncon, P.noutputs - nc - nmeas
+@dataclass(frozen=True)
+class Channels:
+    """The channels of a generalized plant P as the D-K steps see them: inputs [w, d, u],
+    outputs [z, e, y].
+
+    Attributes
+    ----------
+    unc : list of Block
+        The uncertainty blocks (w, z).
+    nd, ne : int
+        The performance inputs and outputs.
+    nmeas, ncon : int
+        The measurements y and the controls u.
+    """
+
+    unc: list
+    nd: int
+    ne: int
+    nmeas: int
+    ncon: int
+
+    @classmethod
+    def of(cls, P: ct.StateSpace, blk, nmeas: int, ncon: int, perf_block: bool | None = None) -> Channels:
+        """P's channels, from the uncertainty structure ``blk`` (:func:`split_blk`) and the
+        sizes of y and u.
+
+        Parameters
+        ----------
+        P : control.StateSpace
+            The generalized plant.
+        blk : array-like
+            The uncertainty structure (MATLAB rows), with or without the performance block.
+        nmeas, ncon : int
+            The sizes of y and u.
+        perf_block : bool, optional
+            Whether ``blk`` ends with the performance block (None: the sizes tell).
+
+        Returns
+        -------
+        Channels
+            The blocks and the sizes.
+        """
+        unc = split_blk(blk, P.ninputs, P.noutputs, nmeas, ncon, perf_block)
+        nr, nc = bl.dims(unc)                 # Delta: nr x nc, so w has nr, z has nc entries
+        return cls(unc, P.ninputs - nr - ncon, P.noutputs - nc - nmeas, nmeas, ncon)
 
 
 def _scaled(H, mags, unc, nd, ne):
@@ -301,8 +340,7 @@ def _dg_fitted_bound(H, beta, dmag, gvals, cmag, unc, nd, ne):
     return _sigma_max(N)
 
 
-def dg_step(P, CL, omega, unc, nd, ne, nmeas, ncon, beta, max_order: int = 5,
-            g_order: int = 2, fit_tol: float = 0.02):
+def dg_step(P, CL, omega, ch: Channels, beta, fit: DScaleFit | None = None):
     """The D-G step of mixed-mu synthesis: D and G scalings of the closed loop CL at the level
     ``beta`` (:func:`dexlib.robust.gscale.scalings_at_level`), fitted (orders raised one
     scaling at a time until the fitted bound is within ``fit_tol`` of the unfitted one), and
@@ -310,8 +348,12 @@ def dg_step(P, CL, omega, unc, nd, ne, nmeas, ncon, beta, max_order: int = 5,
 
     Returns (Pk, orders, bound): orders of the D fits, then of the G fits of the real blocks;
     the fitted scaled bound of CL on the grid's positive frequencies (sigma_max of the scaled
-    loop there, :func:`_dg_fitted_bound`).
+    loop there, :func:`_dg_fitted_bound`).  ``fit``: the fits' orders (``order`` for D,
+    ``g_order`` for G) and ``tol``.
     """
+    fit = DScaleFit() if fit is None else fit
+    unc, nd, ne, nmeas, ncon = ch.unc, ch.nd, ch.ne, ch.nmeas, ch.ncon
+    max_order, g_order, fit_tol = fit.order, fit.g_order, fit.tol
     blocks = list(unc) + [bl.Block("full", nd, ne)]
     H = freqresp(CL, omega)
     d, gt, bound = gs.scalings_at_level(H, blocks, beta)
@@ -391,17 +433,16 @@ def _with_frequency(mu, extra):
                    peak_upper=max(mu.peak_upper, extra.peak_upper))
 
 
-def d_step(P, CL, omega, mu, unc, nd, ne, nmeas, ncon, fit_order, fit_tol, auto_order,
-           exact_jac=True, method="lsq"):
-    """The D-step of D-K: fit sqrt(d_i) (d_i scales z^H D z) of each uncertainty block and
-    scale the plant.  Returns (Pk, fits, orders)."""
+def d_step(P, CL, omega, mu, ch: Channels, fit: DScaleFit):
+    """The D-step of D-K: fit sqrt(d_i) (d_i scales z^H D z) of each uncertainty block as
+    ``fit`` says and scale the plant.  Returns (Pk, fits, orders)."""
     H = freqresp(CL, omega)
-    fits, orders = fit_dscales(omega, mu.dscales, mu.upper, H, unc, nd, ne, max_order=fit_order,
-                               fit_tol=fit_tol, auto=auto_order, exact_jac=exact_jac, method=method)
-    return scaled_plant(P, fits, unc, nd, ne, nmeas, ncon), fits, orders
+    fits, orders = fit_dscales(omega, mu.dscales, mu.upper, H, ch.unc, ch.nd, ch.ne, max_order=fit.order,
+                               fit_tol=fit.tol, auto=fit.auto_order, exact_jac=fit.exact_jac, method=fit.method)
+    return scaled_plant(P, fits, ch), fits, orders
 
 
-def scaled_plant(P, fits, unc, nd, ne, nmeas, ncon) -> ct.StateSpace:
+def scaled_plant(P, fits, ch: Channels) -> ct.StateSpace:
     """D P D^-1 with the fitted D-scales ``fits`` of the uncertainty blocks (the performance
     block's scaling is 1, the control channels are not scaled).
 
@@ -413,11 +454,12 @@ def scaled_plant(P, fits, unc, nd, ne, nmeas, ncon) -> ct.StateSpace:
     >>> import control as ct
     >>> from dexlib.robust.examples import distillation_column
     >>> P = distillation_column()
-    >>> unc = split_blk([[1, 0], [1, 0]], P.ninputs, P.noutputs, 2, 2)
-    >>> Pk = scaled_plant(P, [ct.ss([], [], [], [[2.0]]), ct.ss([], [], [], [[0.5]])], unc, 2, 2, 2, 2)
+    >>> ch = Channels.of(P, [[1, 0], [1, 0]], 2, 2)
+    >>> Pk = scaled_plant(P, [ct.ss([], [], [], [[2.0]]), ct.ss([], [], [], [[0.5]])], ch)
     >>> Pk.nstates == P.nstates, bool(np.allclose(Pk.C[:2], np.diag([2.0, 0.5]) @ P.C[:2]))
     (True, True)
     """
+    unc, nd, ne, nmeas, ncon = ch.unc, ch.nd, ch.ne, ch.nmeas, ch.ncon
     one = ct.ss([], [], [], [[1.0]])
     Dz = scaling_system(fits + [one], [b.cols for b in unc] + [ne])
     Dw = scaling_system(fits + [one], [b.rows for b in unc] + [nd])
@@ -430,8 +472,7 @@ def _with_gain(fits, c: float):
     return [ct.ss(f.A, f.B, c * np.asarray(f.C), c * np.asarray(f.D)) for f in fits]
 
 
-def search_gain(P, fits, unc, nd, ne, nmeas, ncon, syn_one=None, max_syn: int = 12,
-                log_range: float = 1.0):
+def search_gain(P, fits, ch: Channels, syn_one=None, max_syn: int = 12, log_range: float = 1.0):
     """The common gain c of the fitted D-scales (c D_i(s) for every uncertainty block, the
     performance block's scaling kept at 1) that minimizes the next K-step's gamma.
 
@@ -458,8 +499,7 @@ def search_gain(P, fits, unc, nd, ne, nmeas, ncon, syn_one=None, max_syn: int = 
     >>> P = distillation_column()
     >>> r = dksyn(P, 2, 2, [[1, 0], [1, 0]], omega=np.logspace(-3, 3, 61), max_iter=1, fit_order=4,
     ...           auto_order=False, gain_search=False, progress=False, verbose=False)
-    >>> unc = split_blk([[1, 0], [1, 0]], P.ninputs, P.noutputs, 2, 2)
-    >>> c, syn, Pk, fits = search_gain(P, r.fits, unc, 2, 2, 2, 2)
+    >>> c, syn, Pk, fits = search_gain(P, r.fits, Channels.of(P, [[1, 0], [1, 0]], 2, 2))
     >>> round(float(r.history["gamma"].iloc[1]), 3), round(c, 2), round(syn.gamma, 3)
     (1.035, 0.87, 0.995)
     """
@@ -469,9 +509,9 @@ def search_gain(P, fits, unc, nd, ne, nmeas, ncon, syn_one=None, max_syn: int = 
         lc = float(lc)
         if lc not in tried:
             f = _with_gain(fits, np.exp(lc))
-            Pk = scaled_plant(P, f, unc, nd, ne, nmeas, ncon)
+            Pk = scaled_plant(P, f, ch)
             try:
-                syn = syn_one if (lc == 0.0 and syn_one is not None) else hinfsyn(Pk, nmeas, ncon)
+                syn = syn_one if (lc == 0.0 and syn_one is not None) else hinfsyn(Pk, ch.nmeas, ch.ncon)
             except (RuntimeError, AssumptionError, np.linalg.LinAlgError):
                 syn = None
             tried[lc] = (np.inf if syn is None else syn.gamma, syn, Pk, f)
@@ -678,9 +718,9 @@ class DKIteration:
             The controller with the smallest peak mu over the K-steps.
         """
         P, blk = _plant_and_blk(P, blk)
-        unc, nd, ne = _channels(P, blk, nmeas, ncon, perf_block)
-        blk_an = analysis_blk(unc, nd, ne, self.mixed)
-        st = _State(P, None if omega is None else np.asarray(omega, float), orders=[0] * len(unc))
+        ch = Channels.of(P, blk, nmeas, ncon, perf_block)
+        blk_an = analysis_blk(ch.unc, ch.nd, ch.ne, self.mixed)
+        st = _State(P, None if omega is None else np.asarray(omega, float), orders=[0] * len(ch.unc))
         try:
             bar = tqdm(total=self.stopping.max_iter + 1, desc="D-K iteration", disable=not progress)
         except ImportError:  # pragma: no cover
@@ -693,7 +733,7 @@ class DKIteration:
                 bar.update(1)
             if self.stopping.done(it, [r["mu_upper"] for r in st.rows]):
                 break
-            self._d_step(P, K, CL, mu, (unc, nd, ne, nmeas, ncon), blk_an, st)
+            self._d_step(P, K, CL, mu, ch, blk_an, st)
         if bar is not None:
             bar.close()
         K, mu_peak, mu, used, best_it = st.best
@@ -723,21 +763,19 @@ class DKIteration:
                             K_order=K.nstates, d_gain=st.gain))
         return K, CL, mu
 
-    def _d_step(self, P, K, CL, mu, sizes, blk_an, st: _State) -> None:
+    def _d_step(self, P, K, CL, mu, ch: Channels, blk_an, st: _State) -> None:
         """The D-step after ``K``: fit, check the fits off the grid, then the gain search."""
-        unc, nd, ne, nmeas, ncon = sizes
+        nmeas, ncon = ch.nmeas, ch.ncon
         f = self.d_scale_fit
         # with chosen fit orders the fits are also checked off the grid: the scaled loop of the
         # current K must keep its H-infinity norm near the level the grid promised, and where
         # it does not, that frequency joins the grid and the fit is redone
         for attempt in range(4):
             if self.mixed:
-                st.Pk, st.orders, _ = dg_step(P, CL, st.omega, unc, nd, ne, nmeas, ncon, mu.peak_upper,
-                                              max_order=f.order, g_order=f.g_order, fit_tol=f.tol)
+                st.Pk, st.orders, _ = dg_step(P, CL, st.omega, ch, mu.peak_upper, f)
                 st.fits, level = [], 1.0
             else:
-                st.Pk, st.fits, st.orders = d_step(P, CL, st.omega, mu, unc, nd, ne, nmeas, ncon, f.order,
-                                                   f.tol, f.auto_order, exact_jac=f.exact_jac, method=f.method)
+                st.Pk, st.fits, st.orders = d_step(P, CL, st.omega, mu, ch, f)
                 level = mu.peak_upper
             if not (f.check and f.auto_order):
                 break
@@ -750,7 +788,7 @@ class DKIteration:
             st.omega = mu.omega
         if self.gain_search and not self.mixed:
             one = hinfsyn(st.Pk, nmeas, ncon, gamma_known=st.g_old)   # the K-step without the search
-            st.gain, st.pending, st.Pk, st.fits = search_gain(P, st.fits, unc, nd, ne, nmeas, ncon, syn_one=one)
+            st.gain, st.pending, st.Pk, st.fits = search_gain(P, st.fits, ch, syn_one=one)
 
 
 def _plant_and_blk(P, blk):
@@ -949,7 +987,8 @@ def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk, om
     >>> row["controller"], round(float(row["RP mu, complex"]), 2), round(float(row["RP mixed mu, upper"]), 2), int(row["K order"])
     ('H-infinity', 1.18, 1.18, 6)
     """
-    unc, nd, ne = _channels(P, blk, nmeas, ncon, perf_block)
+    ch = Channels.of(P, blk, nmeas, ncon, perf_block)
+    unc, nd, ne = ch.unc, ch.nd, ch.ne
     rows_c, rows_m = analysis_blk(unc, nd, ne), analysis_blk(unc, nd, ne, mixed=True)
     out = []
     for name, K in controllers.items():

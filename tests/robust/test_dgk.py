@@ -70,7 +70,7 @@ def test_dg_scaled_plant_matches_the_fitted_bound():
     unc = bl.parse_blk([[-1, 0]])
     omega = np.concatenate([[0.0], np.logspace(-2, 2, 60)])
     beta = mussv(CL, MIXED, omega, lower=False, refine=False).peak_upper
-    Pk, orders, fitted = dk.dg_step(P, CL, omega, unc, 2, 2, 1, 1, beta)
+    Pk, orders, fitted = dk.dg_step(P, CL, omega, dk.Channels(unc, 2, 2, 1, 1), beta)
     assert orders[1] > 0                       # a G-scaling was fitted
     S = np.linalg.svd(freqresp(lft_lower(Pk, K, 1, 1), omega[1:]), compute_uv=False)[:, 0]
     assert S == pytest.approx(fitted, rel=1e-6)

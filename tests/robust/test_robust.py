@@ -20,7 +20,7 @@ from dexlib.robust import (
     uncertain_closed_loop,
 )
 from dexlib.robust import blocks as bl
-from dexlib.robust.dk import scaled_plant, search_gain, split_blk
+from dexlib.robust.dk import Channels, scaled_plant, search_gain
 from dexlib.robust.dscale import fit_magnitude
 from dexlib.robust.examples import distillation_column
 from dexlib.robust.hinf import HinfResult, hinfnorm
@@ -261,14 +261,15 @@ def test_gain_search_never_worsens_the_k_step():
     assert on.history["gamma"].iloc[0] == pytest.approx(off.history["gamma"].iloc[0], rel=1e-9)
     assert on.history["gamma"].iloc[1] < off.history["gamma"].iloc[1] - 0.02
     assert 0.5 < on.history["d_gain"].iloc[1] < 0.95
-    unc, nd, ne = split_blk([[1, 0], [1, 0]], P.ninputs, P.noutputs, 2, 2), 2, 2
-    c, syn, Pk, fits = search_gain(P, off.fits, unc, nd, ne, 2, 2)
-    one = hinfsyn(scaled_plant(P, off.fits, unc, nd, ne, 2, 2), 2, 2)
+    ch = Channels.of(P, [[1, 0], [1, 0]], 2, 2)
+    assert (ch.nd, ch.ne, ch.nmeas, ch.ncon) == (2, 2, 2, 2)
+    c, syn, Pk, fits = search_gain(P, off.fits, ch)
+    one = hinfsyn(scaled_plant(P, off.fits, ch), 2, 2)
     assert syn.gamma <= one.gamma
     assert hinfnorm(lft_lower(Pk, syn.K, 2, 2))[0] == pytest.approx(syn.gamma, rel=1e-5)
     # a c = 1 K-step that beats every other gain (its gamma set below any reachable one) is kept
     best = HinfResult(one.K, one.CL, 0.5, one.rcond)
-    c1, syn1, _, fits1 = search_gain(P, off.fits, unc, nd, ne, 2, 2, syn_one=best)
+    c1, syn1, _, fits1 = search_gain(P, off.fits, ch, syn_one=best)
     assert c1 == 1.0 and syn1 is best
     assert all(np.array_equal(a.D, b.D) for a, b in zip(fits1, off.fits))
 
