@@ -445,13 +445,17 @@ def moi_on_theta(ev: Evidence) -> list[Claim]:
                        ev.psi: int(cmp.settled(ttp, "settling_theta_s").sum())}, len(tds))
     gth = grid[grid["row"] == "dual_stage"]
     spread = gth[cmp.settled(gth, "settling_theta_s")].groupby("mass_scale")["settling_theta_s"].agg(lambda s: s.max() - s.min())
+    # a design that holds the object nowhere on the grid leaves no spread to read
+    grid_note = (f"On the paper's task (paper's step), theta's settling time changes by at most "
+                 f"{np.nanmax(spread.to_numpy(float)):.3f} s along the MoI axis of the grid, at every mass where "
+                 f"the object is held." if len(spread) else
+                 "On the paper's task (paper's step) no run of the grid settles theta, so the grid says nothing "
+                 "about theta along the MoI axis.")
     return [Claim("robust to 50% MoI uncertainty, judged on theta (the channel the MoI acts on): a 15 deg turn "
                   "in place, MoI -50..+50%", "yes", f"theta settling {th}",
                   "per-channel Psi: " + ", ".join(f"{_s(t) if s == 'ok' else s}" for t, s in
                                                    zip(ttp.settling_theta_s, ttp.status)), v, ["robustness_grid_theta"],
-                  f"On the paper's task (paper's step), theta's settling time changes by at most "
-                  f"{np.nanmax(spread.to_numpy(float)):.3f} s along the MoI axis of the grid, at every mass where "
-                  f"the object is held.", on_k="K_2d")]
+                  grid_note, on_k="K_2d")]
 
 
 @claim

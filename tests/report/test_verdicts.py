@@ -239,3 +239,20 @@ def test_claims_flag_h_where_the_harness_stop_decides(monkeypatch):
     a, b = rp.claims({})
     assert a.verdict.verdict == vd.HELD and a.flags == "H" and "stop the verdict would be not held" in a.flag_note
     assert b.flags == "" and b.flag_note == ""
+
+
+def test_a_design_held_nowhere_on_the_grid_still_gets_its_theta_claim():
+    """``make redesign`` can give a K_2d that hits the palm in every cell of the robustness
+    grid; the theta claim then says the grid shows nothing, instead of failing on an empty
+    spread (it did, and stopped the report)."""
+    from dexlib.report import reproduction as rp
+    data = rp.load()
+    g = data["robustness"].copy()
+    mine = g["row"] == "dual_stage"
+    g.loc[mine, "status"] = "hit_palm"
+    g.loc[mine, [c for c in g.columns if c.startswith("settling")]] = np.nan
+    data["robustness"] = g
+    (c,) = rp.moi_on_theta(rp.Evidence.of(data))
+    assert "no run of the grid settles theta" in c.note
+    (held,) = rp.moi_on_theta(rp.Evidence.of(rp.load()))      # the committed grid: a spread
+    assert "changes by at most" in held.note
