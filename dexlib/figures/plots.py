@@ -71,7 +71,18 @@ def fig08_d_lti(csv: str | Path = DATA / "fig08_d_lti.csv"):
     """Fig. 8: d_LTI of Eq. (20) along the reference motion, (a) in time (forces in N on the
     left, moments in N mm dashed on the right: the moment is a thousand times smaller), (b)
     its spectrum with the mean removed and a Hann window (the constant the move ends with would
-    otherwise fill the lowest bins, and the record's ends would leak into every bin)."""
+    otherwise fill the lowest bins, and the record's ends would leak into every bin).
+
+    Parameters
+    ----------
+    csv : str or Path
+        The table of d_LTI along the motion (notebook 01's ``fig08_d_lti.csv``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     df = pd.read_csv(csv)
     cols = [c for c in df.columns if c.startswith("d_LTI[")]
     labels = [("F_x", "N"), ("F_y", "N"), ("M_z", "N m")] if len(cols) == 3 else [(c, "") for c in cols]
@@ -106,7 +117,22 @@ def fig08_d_lti(csv: str | Path = DATA / "fig08_d_lti.csv"):
 
 
 def plot_weights(W: dict, ax=None, omega=None):
-    """Magnitude of each channel of each weighting function (Eq. 18) against frequency."""
+    """Magnitude of each channel of each weighting function (Eq. 18) against frequency.
+
+    Parameters
+    ----------
+    W : dict
+        Name -> weighting function (a python-control system).
+    ax : sequence of matplotlib.axes.Axes, optional
+        One per weighting function (default: a new figure).
+    omega : numpy.ndarray, optional
+        Frequencies, rad/s.
+
+    Returns
+    -------
+    sequence of matplotlib.axes.Axes
+        The axes drawn on, one per weighting function.
+    """
     omega = np.logspace(-4, 5, 400) if omega is None else omega
     if ax is None:
         ncols = min(len(W), 2)
@@ -126,7 +152,26 @@ def plot_weights(W: dict, ax=None, omega=None):
 
 
 def plot_pose_response(t, y, ref, ax=None, title: str = "", channels=CHANNELS_2D):
-    """Pose response: translations in mm, rotations in degrees."""
+    """Pose response: translations in mm, rotations in degrees.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Time, s.
+    y, ref : numpy.ndarray
+        The pose and its reference per time (m, rad), one column per channel.
+    ax : sequence of matplotlib.axes.Axes, optional
+        One per channel (default: a new figure).
+    title : str
+        The axes' title.
+    channels : sequence of str
+        The channels' names (a name starting with R is a rotation).
+
+    Returns
+    -------
+    sequence of matplotlib.axes.Axes
+        The axes drawn on, one per channel.
+    """
     y, ref = np.asarray(y), np.broadcast_to(np.asarray(ref), np.shape(y))
     if ax is None:
         _, ax = plt.subplots(1, len(channels), figsize=(PRINT_WIDTH_IN, 2.3))
@@ -143,7 +188,28 @@ def plot_pose_response(t, y, ref, ax=None, title: str = "", channels=CHANNELS_2D
 
 
 def plot_mu(omega, upper, lower=None, ax=None, label: str = "mu", title: str = ""):
-    """Bounds of mu against frequency (omega = 0 drawn at the left edge)."""
+    """Bounds of mu against frequency (omega = 0 drawn at the left edge).
+
+    Parameters
+    ----------
+    omega : numpy.ndarray
+        Frequencies, rad/s.
+    upper : numpy.ndarray
+        The upper bound per frequency.
+    lower : numpy.ndarray, optional
+        The lower bound per frequency.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure).
+    label : str
+        The legend's name of the bound.
+    title : str
+        The axes' title.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+    """
     omega = np.asarray(omega, float)
     w = np.where(omega > 0, omega, np.nan)
     if ax is None:
@@ -155,7 +221,28 @@ def plot_mu(omega, upper, lower=None, ax=None, label: str = "mu", title: str = "
 
 
 def plot_dscales(omega, dscales, fits, names, ax=None, title: str = ""):
-    """D-scales found by the mu upper bound (sqrt of the z^H D z scalings) and their fits."""
+    """D-scales found by the mu upper bound (sqrt of the z^H D z scalings) and their fits.
+
+    Parameters
+    ----------
+    omega : numpy.ndarray
+        Frequencies, rad/s.
+    dscales : numpy.ndarray
+        The scalings per frequency and block.
+    fits : list of control.StateSpace
+        The fitted D_i(s).
+    names : list of str
+        The blocks' names.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure).
+    title : str
+        The axes' title.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+    """
     omega = np.asarray(omega, float)
     k = omega > 0
     if ax is None:
@@ -234,7 +321,18 @@ def fig_robstab_mu(mu, complex_mu, margin, title: str):
 
 def fig_tuning_sweeps(designs: dict):
     """Notebook 02's sweeps (:func:`dexlib.experiments.tuning.sweep_table`'s designs): per swept parameter
-    a row, the X channel of the nominal step response (mm) and the control signal u_X."""
+    a row, the X channel of the nominal step response (mm) and the control signal u_X.
+
+    Parameters
+    ----------
+    designs : dict
+        Swept parameter -> its designs, as :func:`dexlib.experiments.tuning.sweep_table` gives them.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     fig, ax = plt.subplots(len(designs), 2, figsize=(PRINT_WIDTH_IN, 1.75 * len(designs) + 0.3), squeeze=False,
                            sharex=True)
     for k, ((wname, field), pairs) in enumerate(designs.items()):
@@ -255,7 +353,13 @@ def fig_tuning_sweeps(designs: dict):
 def align_zeros(a, b) -> None:
     """Set the y-limits of two twin axes so that their zeros sit at the same height: each axis
     is scaled by its largest extent, and both take the largest negative and the largest positive
-    share, so that neither spans more than twice its data."""
+    share, so that neither spans more than twice its data.
+
+    Parameters
+    ----------
+    a, b : matplotlib.axes.Axes
+        The twin axes.
+    """
     ext, norm = [], []
     for x in (a, b):
         lo, hi = x.get_ylim()
@@ -269,7 +373,17 @@ def align_zeros(a, b) -> None:
 
 
 def legend_below(a, handles, labels, ncol: int = 3) -> None:
-    """A legend under the axes, off the data."""
+    """A legend under the axes, off the data.
+
+    Parameters
+    ----------
+    a : matplotlib.axes.Axes
+        The axes.
+    handles, labels : list
+        What the legend shows.
+    ncol : int
+        Its columns.
+    """
     a.legend(handles, labels, fontsize=MIN_PRINT_PT, loc="upper center", bbox_to_anchor=(0.5, -0.34), ncol=ncol,
              frameon=False, handlelength=1.5, columnspacing=0.8)
 
@@ -279,7 +393,22 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
     wrench on the object, with the true composite gravity dashed, (c) the measured wrench on
     the object (analysis sensor).  Positions in mm and forces in N on the left axes,
     orientations in degrees and moments in N mm on the right.  Planar or 3D, from the
-    columns present."""
+    columns present.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A run (:func:`dexlib.sim.run`'s ``df``).
+    title : str
+        The figure's title.
+    t_max : float, optional
+        The end of the time axis, s (default: the run's).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     planar = "theta" in df.columns
     trans = ["x", "y"] if planar else ["x", "y", "z"]
     rots = ["theta"] if planar else ["rx", "ry", "rz"]
@@ -362,7 +491,30 @@ def render_frames(df: pd.DataFrame, times, model: str = "planar_hand.xml", camer
     angles and object pose logged in its CSV (kinematics only, no simulation).  Needs
     ``MUJOCO_GL=egl`` (or osmesa) without a screen.  ``crop``: (top, bottom, left, right)
     fractions of the image kept; with ``goal`` the object at the goal pose (the reference's
-    last value) is drawn as a translucent green ghost."""
+    last value) is drawn as a translucent green ghost.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A run with its logged configuration (``q_*`` and the pose).
+    times : sequence of float
+        When, s.
+    model : str
+        The hand's MuJoCo model.
+    camera : str
+        The model's camera.
+    size : tuple of int
+        (height, width) in pixels.
+    crop : tuple of float
+        (top, bottom, left, right) fractions kept.
+    goal : bool
+        Draw the goal pose as a ghost.
+
+    Returns
+    -------
+    list of numpy.ndarray
+        One RGB image per time.
+    """
     h = hand_mod.load(MODELS / model)
     d = h.reset()
     q_cols = [c for c in df.columns if c.startswith("q_")]
@@ -394,7 +546,22 @@ def render_frames(df: pd.DataFrame, times, model: str = "planar_hand.xml", camer
 
 
 def fig_strip(frames, times, title: str = ""):
-    """A strip of rendered frames, each labelled with its time (Fig. 5)."""
+    """A strip of rendered frames, each labelled with its time (Fig. 5).
+
+    Parameters
+    ----------
+    frames : list of numpy.ndarray
+        The images (:func:`render_frames`).
+    times : sequence of float
+        Their times, s.
+    title : str
+        The figure's title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     w = min(PRINT_WIDTH_IN, 1.6 * len(frames))
     h0, w0 = frames[0].shape[:2]
     fig, ax = plt.subplots(1, len(frames), figsize=(w, w / len(frames) * h0 / w0 + 0.6))
@@ -410,7 +577,13 @@ def fig_strip(frames, times, title: str = ""):
 
 def fig04_hands():
     """Fig. 4: offscreen renders of the 3D hand (left) and the planar hand (right) holding the
-    object in their ``grasp`` keyframes."""
+    object in their ``grasp`` keyframes.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     imgs = []
     for path, cam, crop in ((hand_mod.HAND_3D, "oblique", (0.05, 0.95, 0.1, 0.9)),
                             (hand_mod.PLANAR_HAND, "front", (0.2, 0.8, 0.12, 0.88))):
@@ -435,7 +608,34 @@ def save_animation(df: pd.DataFrame, stem: str, model: str = "planar_hand.xml",
                    camera: str = "front", t_end: float = 2.0, fps: int = 20,
                    size=(240, 320), crop=(0.28, 0.78, 0.22, 0.78), directory: str | Path | None = None) -> Path:
     """A GIF of a run (``<directory>/<stem>.gif``, ``paths.output()`` by default) from its logged configurations, rendered
-    offscreen at ``fps`` frames per second of simulated time up to ``t_end``, looping."""
+    offscreen at ``fps`` frames per second of simulated time up to ``t_end``, looping.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A run with its logged configuration.
+    stem : str
+        The file's name without ``.gif``.
+    model : str
+        The hand's MuJoCo model.
+    camera : str
+        The model's camera.
+    t_end : float
+        The last simulated time shown, s.
+    fps : int
+        Frames per second of simulated time.
+    size : tuple of int
+        (height, width) in pixels.
+    crop : tuple of float
+        (top, bottom, left, right) fractions kept.
+    directory : str or Path, optional
+        Where to write (default: ``paths.output()``).
+
+    Returns
+    -------
+    pathlib.Path
+        The GIF written.
+    """
     import imageio.v3 as iio  # optional: only animations need imageio
     times = np.arange(0.0, t_end + 1e-9, 1.0 / fps)
     frames = render_frames(df, times, model=model, camera=camera, size=size, crop=crop)
@@ -444,7 +644,7 @@ def save_animation(df: pd.DataFrame, stem: str, model: str = "planar_hand.xml",
                         lambda p: iio.imwrite(p, np.stack(frames), duration=1000.0 / fps, loop=0))
 
 
-def main():
+def main() -> None:
     """``python -m dexlib.figures``: the figures drawn from code and models alone (Figs. 1-4)."""
     matplotlib.use("Agg")
     apply_style()
@@ -470,7 +670,24 @@ def fig_robustness(grids: dict, column: str = "settling_time_s", vmax: float = 6
     a row, one block of rows per grid (``grids``: title -> summary DataFrame of
     :func:`dexlib.experiments.comparison.run_many`). The colour is ``column`` (s); failed runs are filled
     with their status's colour and hatch, runs that never settle light grey (legend: only the
-    statuses present)."""
+    statuses present).
+
+    Parameters
+    ----------
+    grids : dict
+        Title -> summary DataFrame.
+    column : str
+        The settling-time column shown (s).
+    vmax : float
+        The top of the colour scale, s.
+    ncols : int
+        Panels per row.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     rows = row_order(k for g in grids.values() for k in g["row"])
     per = -(-len(rows) // ncols)
     fig, axes = plt.subplots(per * len(grids), ncols, figsize=(PRINT_WIDTH_IN, 1.9 * per * len(grids) + 1.4),
@@ -523,7 +740,22 @@ def fig_disturbance(panels: dict, title: str = "", band=None):
     """Deviation of the held object from its pose under the external wrench: y (mm) and theta
     (deg) against time, one row of panels per kind of wrench (``panels``: its title -> {label:
     run DataFrame}), one line per run; ``band`` (y in m, theta in rad): the recovery band,
-    dotted."""
+    dotted.
+
+    Parameters
+    ----------
+    panels : dict
+        Title -> {label: run DataFrame}.
+    title : str
+        The figure's title.
+    band : tuple, optional
+        The recovery band (y in m, theta in rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     fig, ax = plt.subplots(len(panels), 2, figsize=(PRINT_WIDTH_IN, 2.4 * len(panels) + 0.6), squeeze=False)
     styles = ["-", "--", "-.", ":", (0, (5, 1))]
     for r, (kind, runs) in enumerate(panels.items()):
@@ -565,7 +797,28 @@ def fig_atlas(rows: pd.DataFrame, column: str = "settling_time_s", title: str = 
     ``"status"``: every run by how it ended.  Failed runs get their status's colour
     (:data:`STATUS_STYLE`).  ``boxes``: label -> (mass_lo, mass_hi, moi_lo, moi_hi) in scales,
     drawn as outlines (the first solid white, the others dashed black).  Each panel is one
-    RGBA image (no patch per cell), so a 13 x 9 map of ten controllers draws in a second."""
+    RGBA image (no patch per cell), so a 13 x 9 map of ten controllers draws in a second.
+
+    Parameters
+    ----------
+    rows : pandas.DataFrame
+        The atlas's rows (:func:`dexlib.experiments.atlas.sweep`).
+    column : str
+        What colours the cells (above).
+    title : str
+        The figure's title.
+    boxes : dict, optional
+        Outlines to draw (above).
+    ncols : int
+        Panels per row.
+    vmax : float, optional
+        The top of the colour scale (default: the largest value shown).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     ctrls = [c for c in registry.names() if c in set(rows["controller"])]
     nrows = -(-len(ctrls) // ncols)
     fig, axes = plt.subplots(nrows, ncols, figsize=(PRINT_WIDTH_IN, 2.0 * nrows + 1.0), squeeze=False)

@@ -18,7 +18,18 @@ STYLE = {"font.size": 8.0, "axes.titlesize": 8.5, "axes.labelsize": 8.0, "xtick.
 def print_text_sizes(fig) -> list[tuple[float, str]]:
     """Every visible, non-empty text of ``fig`` with its size (pt) when the figure (its saved,
     tight extent) is printed :data:`PRINT_WIDTH_IN` wide, or at its own width if narrower;
-    smallest first."""
+    smallest first.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+
+    Returns
+    -------
+    list of (float, str)
+        (printed size in pt, text), smallest first.
+    """
     fig.canvas.draw()
     width = fig.get_tightbbox(fig.canvas.get_renderer()).width       # inches
     scale = min(1.0, PRINT_WIDTH_IN / width)
@@ -31,7 +42,15 @@ def print_text_sizes(fig) -> list[tuple[float, str]]:
 
 def check_print_size(fig, stem: str = "figure") -> None:
     """Raise ``ValueError`` when some text of ``fig`` prints below :data:`MIN_PRINT_PT`
-    (:func:`print_text_sizes`), naming the text and its size."""
+    (:func:`print_text_sizes`), naming the text and its size.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure, as it will be saved.
+    stem : str
+        Its name, for the message.
+    """
     small = [(pt, txt) for pt, txt in print_text_sizes(fig) if pt < MIN_PRINT_PT - 1e-9]
     if small:
         pt, txt = small[0]

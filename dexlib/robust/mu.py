@@ -1076,7 +1076,11 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
     complex one), then the LMI at the largest bounds (``refine``).  The lower bound at each
     frequency is an actual Delta that makes I - M Delta singular; every frequency gets at
     least the smallest one-block destabilizer (exact, and independent of the grid around
-    it), and the searches from neighbouring frequencies can only raise it.
+    it), and the searches from neighbouring frequencies can only raise it.  With complex
+    blocks only, the search is the power iteration of Packard and Doyle (1993), polished by
+    one local search from its Delta; random local searches run only where the bracket stays
+    wider than 1%.  For a constant M with complex blocks the lower bound comes first, and the
+    LMI runs only where the bracket is wider than the LMI's own tolerance.
 
     For real parameters, use :func:`~dexlib.robust.robstab` for the robust stability margin,
     not the peak of this grid: real mu is discontinuous in frequency (it jumps where M(jw)

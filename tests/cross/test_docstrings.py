@@ -1,5 +1,5 @@
-"""Every public function and class of dexlib.robust, dexlib.sim and dexlib.control documents
-its parameters (numpydoc).
+"""Every public function and class of dexlib.robust, dexlib.sim, dexlib.control and
+dexlib.figures documents its parameters (numpydoc).
 
 In the manner of python-control's ``control/tests/docstrings_test.py``: for each name in the
 packages' ``__all__`` the docstring must have a ``Parameters`` section (functions, and
@@ -16,6 +16,7 @@ import re
 import pytest
 
 import dexlib.control as control
+import dexlib.figures as figures
 import dexlib.robust as robust
 import dexlib.sim as sim
 
@@ -24,7 +25,7 @@ import dexlib.sim as sim
 PENDING: set = set()
 
 #: The packages held to these rules; the others follow as their docstrings are brought in.
-PACKAGES = {"robust": robust, "sim": sim, "control": control}
+PACKAGES = {"robust": robust, "sim": sim, "control": control, "figures": figures}
 PUBLIC = [f"{p}.{n}" for p, mod in PACKAGES.items() for n in mod.__all__
           if inspect.isfunction(getattr(mod, n)) or inspect.isclass(getattr(mod, n))]
 
