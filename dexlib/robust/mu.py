@@ -875,20 +875,26 @@ def _single_block(M, pert: _Perturbation):
     return best, xb
 
 
+def _block_alignment(b, ai, wi):
+    """Block ``b``'s part of the unit-norm Q that maximizes Re(w_i^H Q_i a_i): the unit
+    vectors (w_i / ||w_i||, a_i / ||a_i||) of Q_i = w_i a_i^H / (||w_i|| ||a_i||) for a full
+    block, the phase conj(w_i^H a_i) / |w_i^H a_i| for a complex scalar."""
+    if b.kind == "full":
+        return wi / max(np.linalg.norm(wi), 1e-300), ai / max(np.linalg.norm(ai), 1e-300)
+    t = np.vdot(wi, ai)
+    return np.conj(t) / abs(t) if abs(t) > 1e-300 else 1.0
+
+
 def _align(pert: _Perturbation, rr, a, w, lam: complex = 1.0):
-    """The parameter vector of Q / lam, Q the unit-norm structured matrix that maximizes
-    Re(w^H Q a) block by block: w_i a_i^H / (||w_i|| ||a_i||) for a full block, the phase
-    conj(w_i^H a_i) / |w_i^H a_i| for a complex scalar."""
+    """The parameter vector of Q / lam, Q aligned to (a, w) block by block (:func:`_block_alignment`)."""
     x = np.zeros(pert.n)
     for b, (r, c), sl in zip(pert.blocks, rr, pert.sl):
-        ai, wi = a[c], w[r]
+        al = _block_alignment(b, a[c], w[r])
         if b.kind == "full":
-            u = wi / max(np.linalg.norm(wi), 1e-300) / lam
-            v = ai / max(np.linalg.norm(ai), 1e-300)
+            u, v = al[0] / lam, al[1]
             x[sl] = np.concatenate([u.real, u.imag, v.real, v.imag])
         else:
-            t = np.vdot(wi, ai)
-            q = (np.conj(t) / abs(t) if abs(t) > 1e-300 else 1.0) / lam
+            q = al / lam
             x[sl] = [q.real, q.imag]
     return x
 
@@ -896,12 +902,8 @@ def _align(pert: _Perturbation, rr, a, w, lam: complex = 1.0):
 def _aligned(blocks, rr, a, w, Q):
     """:func:`_align`'s Q itself, written into ``Q`` (the power iteration's inner step)."""
     for b, (r, c) in zip(blocks, rr):
-        ai, wi = a[c], w[r]
-        if b.kind == "full":
-            Q[r, c] = np.outer(wi / max(np.linalg.norm(wi), 1e-300), ai.conj() / max(np.linalg.norm(ai), 1e-300))
-        else:
-            t = np.vdot(wi, ai)
-            Q[r, c] = (np.conj(t) / abs(t) if abs(t) > 1e-300 else 1.0) * np.eye(b.rows)
+        al = _block_alignment(b, a[c], w[r])
+        Q[r, c] = np.outer(al[0], al[1].conj()) if b.kind == "full" else al * np.eye(b.rows)
     return Q
 
 
