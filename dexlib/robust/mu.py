@@ -527,8 +527,11 @@ def _upper_full(M, fsc: _FullScaling, starts, maxiter: int = 60, stages: int = 2
     return float(np.sqrt(max(best_v, 0.0))), best_x
 
 
-#: The LMI bisection's relative tolerance.
+#: The LMI bisection's relative tolerance on a frequency grid, where it runs at many points.
 LMI_RTOL = 1e-3
+#: The same for one constant matrix, where one bisection is the whole call: dkpy's
+#: ``SsvLmiBisection`` default, so that the two bounds compare at equal accuracy.
+CONSTANT_RTOL = 1e-4
 
 
 def upper_lmi(M, blocks, beta_hi: float | None = None, rtol: float = LMI_RTOL, max_iter: int = 40,
@@ -1181,7 +1184,7 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
         # brackets the LMI's bisection from below.
         lmi_first = refine and not (lower and pert.complex_only)
         if lmi_first:
-            up = min(up, upper_lmi(M, blocks, beta_hi=up * (1 + 1e-9) + 1e-14, guard=guard))
+            up = min(up, upper_lmi(M, blocks, beta_hi=up * (1 + 1e-9) + 1e-14, guard=guard, rtol=CONSTANT_RTOL))
         lo, xl = (0.0, None)
         if lower:
             lo, xl = _lower(M, pert, rng, mu_up=up, starts=24, d=sc.unpack(x)[0])
@@ -1189,7 +1192,7 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
             if l1 > lo:
                 lo, xl = l1, x1
         if refine and not lmi_first and up - lo > LMI_RTOL * up:
-            up = min(up, upper_lmi(M, blocks, beta_hi=up * (1 + 1e-9) + 1e-14, guard=guard, beta_lo=lo))
+            up = min(up, upper_lmi(M, blocks, beta_hi=up * (1 + 1e-9) + 1e-14, guard=guard, beta_lo=lo, rtol=CONSTANT_RTOL))
         up = max(up, lo)  # see the note in the system branch
         delta = bl.assemble(blocks, pert.values(xl)) if lo > 0 else None
         return MuResult(None, np.array([up]), np.array([lo]), float(up), float(lo), None, delta, None,

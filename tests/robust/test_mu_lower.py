@@ -64,3 +64,18 @@ def test_five_block_random_matrices_bracket_within_one_percent():
         r = mussv(M, blk)
         _check_delta(M, r)
         assert r.peak_lower >= 0.99 * r.peak_upper, (r.peak_lower, r.peak_upper)
+
+
+def test_constant_upper_bound_is_the_lmi_optimum_to_its_stated_tolerance():
+    """Where the bracket stays open, the constant-matrix upper bound is the D-G LMI's optimum
+    to 1e-4 relative (dkpy's default bisection tolerance): the same LMI bisected 100x more
+    finely is no more than that below it.  Matrix 8 of the bench's draw is the one whose
+    bracket stays widest (0.64%); at a tolerance of 1e-3 this fails."""
+    from dexlib.robust.mu import CONSTANT_RTOL, upper_lmi
+    from dexlib.tools.dkpy_peer import RANDOM_BLK, random_matrices
+    M = random_matrices(7, 9)[8]
+    r = mussv(M, RANDOM_BLK)
+    assert r.peak_upper - r.peak_lower > 1e-3 * r.peak_upper     # the LMI ran
+    fine = upper_lmi(M, bl.parse_blk(RANDOM_BLK), rtol=CONSTANT_RTOL / 100)
+    assert fine <= r.peak_upper * (1 + 1e-9)
+    assert r.peak_upper <= fine * (1 + 1e-4)
