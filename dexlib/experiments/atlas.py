@@ -16,20 +16,17 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import multiprocessing as mp
-from concurrent import futures
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from tqdm.auto import tqdm
 
 from dexlib import sim
-from dexlib.io.atomic import atomic_write
 from dexlib.paths import ATLAS, output
-from dexlib.sim import metrics
+from dexlib.sim.summary import DISTURBANCES, summarize_scenario
 
 from . import comparison as cmp
+from .runner import Execution, PartStore, run_scenarios
 
 #: the main map: mass -60..+60% (13 values) x MoI -60..+100% (9 values)
 MASS = tuple(round(0.4 + 0.1 * k, 10) for k in range(13))
@@ -80,7 +77,7 @@ def slice_maps(controllers=SLICE_CONTROLLERS, masses=COARSE_MASS, mois=COARSE_MO
         for ch in changes:
             out += [cmp.scenario(c, m, i, **ch) for c in controllers for m in masses for i in mois]
     start = tuple(sim.Scenario().start)
-    for t0, dur in cmp.DISTURBANCES.values():
+    for t0, dur in DISTURBANCES.values():
         out += [cmp.scenario(c, m, i, goal=start, duration=cmp.DISTURBANCE_DURATION, wrench=(t0, dur) + cmp.WRENCH)
                 for c in controllers for m in masses for i in mois]
     return out
@@ -98,130 +95,67 @@ def plan() -> dict:
     return {"main": main_map(), "slices": slice_maps(), "hand3d": map_3d()}
 
 
-# -- one run ---------------------------------------------------------------------------------
-
-def describe(sc: sim.Scenario) -> dict:
-    """The scenario as flat columns (the axes tables and heat maps read)."""
-    kind = cmp.disturbance_kind(sc) if sc.wrench else ""
-    return dict(run_id=sc.run_id, controller=sc.controller, model=Path(sc.model).stem, mass_scale=sc.mass_scale,
-                moi_scale=sc.moi_scale, ramp_s=sc.ramp, qp_weight=sc.qp_weight, friction=sc.friction,
-                noise_pos_m=sc.noise[0], noise_rot_rad=sc.noise[1], seed=sc.seed, delay=sc.delay,
-                disturbance=kind, duration_s=sc.duration)
-
+# -- one run and the store ---------------------------------------------------------------------
 
 def summary_row(sc: sim.Scenario) -> dict:
-    """Run one scenario and return its summary: the scenario's columns, the end status, the
-    per-channel settling times, slip, peak torque (:func:`dexlib.sim.metrics.run_metrics`; for a
-    hold under a disturbance also :func:`dexlib.sim.metrics.disturbance_metrics`).  Never raises: a
-    scenario that cannot run, or a run that fails in code, gives status ``error`` and its
-    message in ``error``."""
-    row = describe(sc)
-    try:
-        r = sim.run(sc)
-        m = metrics.run_metrics(r.df, sim.pose_names(sc), sc.start, sc.goal, ok=r.status == "ok")
-        row.update(status=r.status, error="", t_end_s=float(r.df["t"].iloc[-1]) if len(r.df) else 0.0)
-        if sc.wrench:      # a hold: no step to settle from, the response to the wrench instead
-            row.update({k: m[k] for k in ("peak_tau_Nm", "slip_max_m", "cone_max", "saturated_steps")})
-            row.update(cmp.disturbance_response(r))
-        else:
-            row.update(m)
-    except Exception as e:  # noqa: BLE001 - recorded, never lost
-        row.update(status="error", error=f"{type(e).__name__}: {e}", t_end_s=0.0)
-    return row
+    """Run one scenario and return its row (:func:`dexlib.sim.summary.summarize_scenario`: the
+    schema every run table shares).  Never raises: a scenario that cannot run, or a run that
+    fails in code, gives status ``error`` and its message in ``error``."""
+    return summarize_scenario(sc)
 
 
-# -- the store -------------------------------------------------------------------------------
+def _summary_row_task(sc: sim.Scenario) -> dict:
+    # looked up when called, so that a replaced summary_row (the tests' failing runs) is used
+    return summary_row(sc)
+
 
 def load(store: str | Path = ATLAS) -> pd.DataFrame:
     """Every stored row (compacted sections and parts of an interrupted sweep), one per run_id."""
-    store = Path(store)
-    # parts first: a run done again (``retry_errors``) replaces its compacted row
-    files = sorted((store / "parts").glob("*.parquet")) + sorted(store.glob("*.parquet"))
-    if not files:
-        return pd.DataFrame(columns=["run_id"])
-    df = pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
-    return df.drop_duplicates("run_id", keep="first").reset_index(drop=True)
-
-
-def _append(row: dict, store: Path) -> None:
-    parts = store / "parts"
-    parts.mkdir(parents=True, exist_ok=True)
-    atomic_write(parts / f"{row['run_id']}.parquet", lambda p: pd.DataFrame([row]).to_parquet(p, index=False))
-
-
-def _compact(section: str, run_ids: list, store: Path) -> None:
-    """Fold this sweep's rows into ``<section>.parquet`` (atomically) and drop their parts."""
-    rows = load(store).set_index("run_id", drop=False)
-    keep = [r for r in run_ids if r in rows.index]
-    out = rows.loc[keep].reset_index(drop=True)
-    atomic_write(store / f"{section}.parquet", lambda p: out.to_parquet(p, index=False))
-    for r in keep:
-        (store / "parts" / f"{r}.parquet").unlink(missing_ok=True)
-
-
-def _tasks(todo, client, workers):
-    """Yield summary rows as they finish: on a Dask cluster (``client``), a local process pool
-    (``workers`` > 1) or in this process."""
-    if client is not None:
-        from distributed import as_completed  # optional: the atlas extra (Dask)
-        for f in as_completed(client.map(summary_row, todo, pure=False)):
-            yield f.result()
-    elif workers > 1 and len(todo) > 1:
-        with futures.ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as ex:
-            for f in futures.as_completed([ex.submit(summary_row, sc) for sc in todo]):
-                yield f.result()
-    else:
-        for sc in todo:
-            yield summary_row(sc)
+    return PartStore(Path(store)).load()
 
 
 def sweep(scenarios, section: str = "sweep", store: str | Path | None = None, client=None, workers: int = 2,
           progress: bool = True, retry_errors: bool = False, limit: int | None = None) -> pd.DataFrame:
-    """Run the scenarios not yet in ``store`` and return every one's row, in their order.
+    """Run the scenarios not yet in ``store`` and return every one's row, in their order
+    (:func:`dexlib.experiments.runner.run_scenarios` with a :class:`~dexlib.experiments.runner.PartStore`).
 
     Parameters
     ----------
-    scenarios : the sweep (duplicates are run once)
-    section : the name of the compacted file, ``<store>/<section>.parquet``
-    client : a ``dask.distributed.Client`` (or a scheduler address: a client made for it is
-        closed on return): run on that cluster
-    workers : local processes when there is no client (1: in this process)
-    retry_errors : run again the stored runs whose status is ``error``
-    limit : run at most this many new runs and return without compacting (for a partial
-        sweep; the next call resumes)
+    scenarios : iterable of Scenario
+        The sweep (duplicates are run once).
+    section : str
+        The name of the compacted file, ``<store>/<section>.parquet``.
+    store : str or Path, optional
+        The store's folder (default ``paths.output("data", "atlas")``).
+    client : dask.distributed.Client or str, optional
+        Run on that cluster; for a scheduler address, a client is made for it and closed on return.
+    workers : int
+        Local processes when there is no client (1: in this process).
+    progress : bool
+        Show a tqdm bar with the count of errors.
+    retry_errors : bool
+        Run again the stored runs whose status is ``error``.
+    limit : int, optional
+        Run at most this many new runs and return without compacting (for a partial sweep;
+        the next call resumes).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One stored row per scenario.
     """
     store = output("data", "atlas") if store is None else Path(store)
     scenarios = list({sc.run_id: sc for sc in scenarios}.values())
-    done = load(store)
-    have = set(done["run_id"]) if not retry_errors else set(done.loc[done["status"] != "error", "run_id"])
-    missing = [sc for sc in scenarios if sc.run_id not in have]
-    todo = missing if limit is None else missing[:limit]
     own = None
     if isinstance(client, str):
         from distributed import Client  # optional: the atlas extra (Dask)
         client = own = Client(client)
     try:
-        _run_into(store, section, todo, client, workers, progress)
+        how = Execution(workers=workers, client=client, progress=progress, desc=f"atlas {section}")
+        return run_scenarios(scenarios, _summary_row_task, PartStore(store, section, retry_errors), how, limit)
     finally:
         if own is not None:        # a client made here is closed here
             own.close()
-    ids = [sc.run_id for sc in scenarios]
-    if len(todo) == len(missing):
-        _compact(section, ids, store)
-    rows = load(store).set_index("run_id", drop=False)
-    return rows.loc[[i for i in ids if i in rows.index]].reset_index(drop=True)
-
-
-def _run_into(store: Path, section: str, todo: list, client, workers: int, progress: bool) -> None:
-    """Append each new run's row to ``store`` as it finishes, with a tqdm bar of its errors."""
-    bar = tqdm(total=len(todo), desc=f"atlas {section}", disable=not progress or not todo, unit="run")
-    failed = 0
-    for row in _tasks(todo, client, workers):
-        _append(row, store)
-        failed += row["status"] == "error"
-        bar.update(1)
-        bar.set_postfix(errors=failed, refresh=False)
-    bar.close()
 
 
 # -- tables ----------------------------------------------------------------------------------

@@ -24,6 +24,7 @@ from dexlib.control.dob import K1, K2, Q_DOB
 from dexlib.control.mic import B_D, I_D, K_D
 
 from .comparison import run_many
+from .runner import Execution
 
 N_GLOBAL = 40
 N_LOCAL = 20
@@ -87,7 +88,7 @@ def search(controller: str, n_global: int = N_GLOBAL, n_local: int = N_LOCAL, wo
 
     def evaluate(stage, F):
         scs = [sim.Scenario(controller, 1.0, 1.0, gains=gains_of(controller, f)) for f in F]
-        out = run_many(scs, save_runs=False, progress=progress, workers=workers)
+        out = run_many(scs, save_runs=False, how=Execution(workers=workers, progress=progress))
         out.insert(0, "stage", stage)
         for j, name in enumerate(FACTOR_NAMES[controller]):
             out[f"log10_{name}"] = F[:, j]

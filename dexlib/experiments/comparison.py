@@ -3,27 +3,24 @@ the table of each claim beside our number.  Runs come from :mod:`dexlib.sim`, me
 :mod:`dexlib.sim.metrics`; this module only composes them."""
 from __future__ import annotations
 
-import multiprocessing as mp
 from collections.abc import Mapping
-from concurrent.futures import ProcessPoolExecutor
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from tqdm.auto import tqdm
 
 from dexlib import sim
 from dexlib.control import registry
 from dexlib.io.artifacts import recompute_requested
-from dexlib.io.atomic import atomic_write
 from dexlib.model import hand as hand_mod
 from dexlib.model.reference import HAND3D_GOAL, HAND3D_START
 from dexlib.paths import DATA, MODELS, output
-from dexlib.sim import metrics
-from dexlib.sim.metrics import summarize
 from dexlib.sim.scenario import row_key
+from dexlib.sim.summary import DISTURBANCES, disturbance_kind, settling_band, summarize
 from dexlib.synthesis import plant as pl
+
+from .runner import CsvStore, Execution, run_scenarios
 
 #: the controllers whose rows come twice: as printed, and with QP (19) weighing Psi per channel
 #: (the baselines too, so that a comparison with that change gives it to every method)
@@ -113,7 +110,6 @@ GRID_MOI = (0.5, 1.0, 1.5)
 #: rejection, design goal 2 of Sec. IV): 1 N down and 20 N mm about z, from t = 0.5 s, for
 #: 0.1 s (pulse) or to the end (push).
 WRENCH = (0.0, -1.0, 0.02)
-DISTURBANCES = {"pulse": (0.5, 0.1), "push": (0.5, 5.5)}
 DISTURBANCE_DURATION = 6.0
 
 #: The 1.62x box (beyond the design box): mass +-65%, MoI +-81% (1.62 x 40% and 50%).
@@ -123,11 +119,6 @@ BEYOND_MOI = (0.19, 1.0, 1.81)
 #: A task where theta is the binding channel: a 15 deg turn in place (x and y stay).
 THETA_TASK_DEG = 15.0
 THETA_MOI = (0.5, 0.75, 1.0, 1.25, 1.5)
-
-
-def settling_band(start, goal) -> np.ndarray:
-    """Per channel, the 5% band (footnote 1) of the paper's step from ``start`` to ``goal``."""
-    return metrics.SETTLING_THRESHOLD * np.abs(np.asarray(goal, float) - np.asarray(start, float))
 
 
 #: The DOB rows run again without the harness's saturation stop (:data:`dexlib.sim.loop.SATURATED_S`):
@@ -147,32 +138,6 @@ def disturbance_scenarios(rows=None) -> list:
     start = tuple(sim.Scenario().start)
     return [scenario(k, 1.0, 1.0, goal=start, duration=DISTURBANCE_DURATION, wrench=(t0, dur) + WRENCH)
             for k in (rows or [r for r in ROWS]) for t0, dur in DISTURBANCES.values()]
-
-
-def disturbance_kind(sc: sim.Scenario) -> str:
-    """The :data:`DISTURBANCES` profile of the scenario's wrench ("wrench" for another one)."""
-    return next((k for k, v in DISTURBANCES.items() if v == tuple(sc.wrench[:2])), "wrench")
-
-
-def disturbance_response(r: sim.Run) -> dict:
-    """:func:`dexlib.sim.metrics.disturbance_metrics` of a run under an external wrench, with the
-    bands of the paper's task (5% of its step per channel)."""
-    sc = r.scenario
-    t0, dur = sc.wrench[0], sc.wrench[1]
-    band = settling_band(sim.Scenario().start, sim.Scenario().goal)
-    # a pulse is recovered from once it has ended, a push (to the end of the record) while it acts
-    t_from = t0 + dur if disturbance_kind(sc) == "pulse" else t0
-    return metrics.disturbance_metrics(r.df, sim.pose_names(sc), sc.goal, t0, t_from, band, ok=r.status == "ok")
-
-
-def disturbance_summary(r: sim.Run) -> dict:
-    """One row of ``disturbance.csv``: the run's status and :func:`disturbance_response`."""
-    sc = r.scenario
-    row = dict(run_id=sc.run_id, row=row_key(sc), disturbance=disturbance_kind(sc), status=r.status,
-               t_end_s=float(r.df["t"].iloc[-1]) if len(r.df) else 0.0,
-               saturated_steps=int(r.df["saturated"].sum()) if len(r.df) else 0)
-    row.update(disturbance_response(r))
-    return row
 
 
 def theta_task_scenarios(rows=("dual_stage", "dual_stage+psi", "dob_retuned", "mic", "mic_retuned")) -> list:
@@ -237,54 +202,54 @@ def slip_summary(r: sim.Run) -> dict:
                 slip_hold_m=float((S[-1] - S[k]).max()), hold_s=float(df["t"].iloc[-1] - df["t"].iloc[k]))
 
 
-def _run_one(sc: sim.Scenario, save, summary=None) -> dict:
-    r = sim.run(sc)
-    if save:
-        sim.save_run(r)
-    return (summary or summarize)(r)
+@dataclass(frozen=True)
+class SimTask:
+    """One run of a scenario as a task of :func:`dexlib.experiments.runner.run_scenarios`: the
+    run, saved (its CSV, :func:`dexlib.sim.save_run`) when ``save`` is True or holds its run
+    id, and summarized by ``summary`` (:func:`dexlib.sim.summarize` when None)."""
+
+    save: bool | frozenset = False
+    summary: object = None
+
+    def __call__(self, sc: sim.Scenario) -> dict:
+        r = sim.run(sc)
+        if self.save is True or (not isinstance(self.save, bool) and sc.run_id in self.save):
+            sim.save_run(r)
+        return (self.summary or summarize)(r)
 
 
-def run_many(scenarios, save_runs: bool = True, progress: bool = True,
-             cache: str | Path | None = None, rerun: bool = True, workers: int = 1, summary=None) -> pd.DataFrame:
-    """Run each scenario (tqdm progress), save each run's CSV when ``save_runs``, and return
-    one ``summary(run)`` row per run (:func:`summarize` by default), in the order of
-    ``scenarios``.
+def run_many(scenarios, save_runs: bool | set = True, progress: bool = True, cache: str | Path | None = None,
+             rerun: bool = True, how: Execution | None = None, summary=None) -> pd.DataFrame:
+    """Run each scenario and return one ``summary(run)`` row per run, in their order.
 
-    With a ``cache`` (a CSV of earlier summaries) and ``rerun`` False, scenarios whose run_id
-    is in the cache are taken from it instead of being simulated; with ``rerun`` True every
-    scenario is simulated and the cache is rewritten.  ``workers`` > 1 simulates in that many
-    processes; every run is independent and seeded by its scenario, so the rows are the same.
+    Parameters
+    ----------
+    scenarios : iterable of Scenario
+        The runs (every run is independent and seeded by its scenario).
+    save_runs : bool or set of str
+        Save each run's CSV (True), none (False), or those whose run id is in the set.
+    progress : bool
+        Show a tqdm bar (unless ``how`` says otherwise).
+    cache : str or Path, optional
+        A CSV table of summaries (:class:`dexlib.experiments.runner.CsvStore`): with ``rerun``
+        False the scenarios it holds are read from it, else every scenario is simulated; it is
+        rewritten when a row was computed.
+    rerun : bool
+        Simulate every scenario even when ``cache`` holds it.
+    how : Execution, optional
+        Where the runs execute (default: in this process).
+    summary : callable, optional
+        ``summary(run)`` -> dict, :func:`dexlib.sim.summarize` by default.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per scenario.
     """
-    scenarios = list(scenarios)
-
-    def keep(sc):
-        return save_runs if isinstance(save_runs, bool) else sc.run_id in save_runs
-    cached = None
-    if cache is not None and not rerun and Path(cache).exists():
-        cached = pd.read_csv(cache).set_index("run_id", drop=False)
-    rows = [None] * len(scenarios)
-    todo = []
-    for k, sc in enumerate(scenarios):
-        if cached is not None and sc.run_id in cached.index:
-            rows[k] = cached.loc[sc.run_id].to_dict()
-        else:
-            todo.append(k)
-    bar = tqdm(total=len(todo), disable=not progress or not todo, desc="runs")
-    if workers > 1 and len(todo) > 1:
-        with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as ex:
-            futs = {k: ex.submit(_run_one, scenarios[k], keep(scenarios[k]), summary) for k in todo}
-            for k, f in futs.items():
-                rows[k] = f.result()
-                bar.update(1)
-    else:
-        for k in todo:
-            rows[k] = _run_one(scenarios[k], keep(scenarios[k]), summary)
-            bar.update(1)
-    bar.close()
-    out = pd.DataFrame(rows)
-    if cache is not None and (rerun or cached is None or len(cached) != len(out)):
-        atomic_write(cache, lambda p: out.to_csv(p, index=False))
-    return out
+    how = how or Execution(progress=progress)
+    store = CsvStore(cache, reuse=not rerun) if cache is not None else None
+    save = save_runs if isinstance(save_runs, bool) else frozenset(save_runs)
+    return run_scenarios(scenarios, SimTask(save, summary), store, how)
 
 
 def run_set(name: str, scenarios, save_runs=False, summary=None) -> pd.DataFrame:
@@ -312,8 +277,8 @@ def run_set(name: str, scenarios, save_runs=False, summary=None) -> pd.DataFrame
     stored = DATA / f"{name}.csv"
     rerun = full or not stored.exists()
     cache = output("data") / f"{name}.csv" if rerun else stored
-    return run_many(scenarios, save_runs=save_runs, cache=cache, rerun=rerun, workers=2 if full else 1,
-                    summary=summary)
+    return run_many(scenarios, save_runs=save_runs, cache=cache, rerun=rerun,
+                    how=Execution(workers=2 if full else 1), summary=summary)
 
 
 def grid_scenarios(rows=GRID_ROWS, masses=GRID_MASS, mois=GRID_MOI, **kw):

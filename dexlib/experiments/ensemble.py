@@ -19,9 +19,7 @@ The headline design is chosen by a rule stated before any MuJoCo result is seen
 from __future__ import annotations
 
 import argparse
-import multiprocessing as mp
 import os
-from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -34,6 +32,7 @@ from tqdm.auto import tqdm
 from dexlib import sim
 from dexlib.control import DualStage, registry
 from dexlib.experiments.comparison import SCENARIO_3D
+from dexlib.experiments.runner import Execution, execute
 from dexlib.io.atomic import atomic_write
 from dexlib.model import lft
 from dexlib.model.reference import min_jerk
@@ -275,13 +274,12 @@ def build(plant: dict, settings, out_dir: str | Path, table: str | Path, workers
     for i, s in enumerate(settings):
         groups.setdefault(s.blas_threads, []).append(i)
     rows = [None] * len(jobs)
-    with tqdm(total=len(jobs), desc="ensemble designs", disable=not progress) as bar:
-        for n, idx in groups.items():
-            ctx = mp.get_context("spawn" if n else "fork")
-            with _blas_threads(n), ProcessPoolExecutor(workers, mp_context=ctx) as ex:
-                for i, row in zip(idx, ex.map(_member_job, [jobs[i] for i in idx])):
-                    rows[i] = row
-                    bar.update(1)
+    for n, idx in groups.items():
+        how = Execution(workers=workers, context="spawn" if n else "fork", progress=progress,
+                        desc=f"ensemble designs{f' ({n} BLAS thread)' if n else ''}")
+        with _blas_threads(n):
+            for k, row in execute(_member_job, [jobs[i] for i in idx], how):
+                rows[idx[k]] = row
     df = pd.DataFrame(rows)
     atomic_write(table, lambda p: df.to_csv(p, index=False))
     return df

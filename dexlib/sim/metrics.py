@@ -3,8 +3,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from .scenario import pose_names, row_key
-
 #: Footnote 1 of the paper: "5% threshold is used for all settling time calculations".
 SETTLING_THRESHOLD = 0.05
 
@@ -171,28 +169,3 @@ def disturbance_metrics(df, pose_names, goal, t_on: float, t_from: float, bands,
         rec.append(r)
     out["recovery_s"] = max(rec)
     return out
-
-
-def summarize(r) -> dict:
-    """A run's summary row (one row of ``settling_times.csv``): the scenario, how it ended, and
-    the run's metrics (:func:`run_metrics`).
-
-    Parameters
-    ----------
-    r : dexlib.sim.Run
-        A finished run.
-
-    Returns
-    -------
-    dict
-        ``run_id``, ``row``, the scenario's object and noise, ``status``, ``t_end_s``, and the
-        settling time of each pose coordinate and their maximum (s), overshoot and error.
-    """
-    sc = r.scenario
-    pose = pose_names(sc)
-    row = dict(run_id=sc.run_id, row=row_key(sc), controller=sc.controller, mass_scale=sc.mass_scale,
-               moi_scale=sc.moi_scale, qp_weight=sc.qp_weight, noise_pos_m=sc.noise[0],
-               noise_rot_rad=sc.noise[1], ramp_s=sc.ramp, duration_s=sc.duration,
-               status=r.status, t_end_s=float(r.df["t"].iloc[-1]) if len(r.df) else 0.0)
-    row.update(run_metrics(r.df, pose, sc.start, sc.goal, ok=r.status == "ok"))
-    return row

@@ -74,7 +74,7 @@ def test_boxes_and_shares():
 def test_retried_error_replaces_the_stored_row(tmp_path, monkeypatch):
     scs = _grid()[:2]
     real = atlas.summary_row
-    monkeypatch.setattr(atlas, "summary_row", lambda sc: {**atlas.describe(sc), "status": "error", "error": "boom"})
+    monkeypatch.setattr(atlas, "summary_row", lambda sc: {**sim.scenario_columns(sc), "status": "error", "error": "boom"})
     atlas.sweep(scs, "t", store=tmp_path, workers=1, progress=False)
     monkeypatch.setattr(atlas, "summary_row", real)
     rows = atlas.sweep(scs, "t", store=tmp_path, workers=1, progress=False, retry_errors=True)
