@@ -14,6 +14,7 @@ from dexlib import sim
 from dexlib.control import registry
 from dexlib.io.artifacts import recompute_requested
 from dexlib.model import hand as hand_mod
+from dexlib.model.lft import Plant
 from dexlib.model.reference import HAND3D_GOAL, HAND3D_START
 from dexlib.paths import DATA, MODELS, output
 from dexlib.sim.scenario import row_key
@@ -358,13 +359,13 @@ def disturbances_shown(scenarios) -> dict:
             for kind in DISTURBANCES}
 
 
-def d_lti_effect(plant: dict, K, d_lti: pd.DataFrame) -> pd.DataFrame:
+def d_lti_effect(plant: Plant, K, d_lti: pd.DataFrame) -> pd.DataFrame:
     """The linear loop's response to d_LTI of Eq. (20) along the reference (notebook 01's
     ``fig08_d_lti.csv``): per pose channel, its peak error beside the 5% settling band.
 
     Parameters
     ----------
-    plant : dict
+    plant : Plant
         The planar plant (:func:`dexlib.model.lft.load_plant`).
     K : control.StateSpace
         The controller.

@@ -35,6 +35,7 @@ from dexlib.experiments.comparison import SCENARIO_3D
 from dexlib.experiments.runner import Execution, execute
 from dexlib.io.atomic import atomic_write
 from dexlib.model import lft
+from dexlib.model.lft import Plant
 from dexlib.model.reference import min_jerk
 from dexlib.paths import CONTROLLERS, output
 from dexlib.robust import dksyn, load_controller, robstab
@@ -129,7 +130,7 @@ def perturbed(P: ct.StateSpace, rel: float, seed: int) -> ct.StateSpace:
     return ct.ss(A, B, C, D, inputs=P.input_labels, outputs=P.output_labels)
 
 
-def design_member(plant: dict, s: DesignSettings) -> RobustDesign:
+def design_member(plant: Plant, s: DesignSettings) -> RobustDesign:
     """The dual-stage design of ``s`` on the LFT ``plant``: P_general normalized by the
     nominal floor (as K_2d), D-K, reduction, the certified margin of the controller that runs."""
     P = pl.generalized_plant(plant)
@@ -137,7 +138,7 @@ def design_member(plant: dict, s: DesignSettings) -> RobustDesign:
     P = scale_performance(P, alpha)
     if s.perturb:
         P = perturbed(P, s.perturb, s.seed)
-    sz, blk = pl.sizes(P), np.asarray(plant["blk"])
+    sz, blk = pl.sizes(P), np.asarray(plant.blk)
     if s.defaults:
         res = dksyn(P, sz.ny, sz.nu, blk, progress=False, verbose=False, gain_search=False)
     else:
@@ -155,18 +156,18 @@ def design_member(plant: dict, s: DesignSettings) -> RobustDesign:
     return RobustDesign(P, sz, blk, res, res.K, K, red, m, m, err, alpha)
 
 
-def linear_metrics(plant: dict, K: ct.StateSpace, step) -> dict:
+def linear_metrics(plant: Plant, K: ct.StateSpace, step) -> dict:
     """The nominal linear loop on the reference step ``step``: each channel's overshoot (%)
     and the peak wrench it asks for, M_nom u (N, N m; gravity compensation not included)."""
     names = ("x", "y", "theta")[: len(step)]
     _, y, u = pl.tracking_step(plant, K, step)
-    F = u @ np.asarray(plant["M_nom"], float).T
+    F = u @ np.asarray(plant.M_nom, float).T
     out = {f"linear overshoot {p} [%]": 100 * metrics.overshoot(y[:, i], step[i], 0.0) for i, p in enumerate(names)}
     out.update({f"linear peak F_{p}": float(np.abs(F[:, i]).max()) for i, p in enumerate(names)})
     return out
 
 
-def linear_overshoot(plant: dict, K: ct.StateSpace, step, ramp: float, T: float = 3.0,
+def linear_overshoot(plant: Plant, K: ct.StateSpace, step, ramp: float, T: float = 3.0,
                      dt: float = 0.002) -> float:
     """The nominal linear loop's largest overshoot over the channels (a fraction of each
     channel's step) when the reference is a minimum-jerk move over ``ramp`` seconds."""
@@ -179,7 +180,7 @@ def linear_overshoot(plant: dict, K: ct.StateSpace, step, ramp: float, T: float 
     return max(metrics.overshoot(y[:, i], step[i], 0.0) for i in range(nx) if step[i] != 0)
 
 
-def prefilter_ramp(plant: dict, K: ct.StateSpace, step) -> float:
+def prefilter_ramp(plant: Plant, K: ct.StateSpace, step) -> float:
     """The design-time prefilter rule (:data:`PREFILTER_T`, :data:`PREFILTER_OVERSHOOT`): the
     shortest ramp whose linear overshoot is within the limit (the longest one tried if none)."""
     for T in PREFILTER_T:
@@ -212,7 +213,7 @@ def a_moves(sc: sim.Scenario, p: str) -> bool:
     return len(names) == 3 or sc.start[names.index(p)] != sc.goal[names.index(p)]
 
 
-def designed_row(plant: dict, s: DesignSettings, out_dir: Path) -> tuple:
+def designed_row(plant: Plant, s: DesignSettings, out_dir: Path) -> tuple:
     """Design ``s``, save it as ``out_dir/<name>.npz``: (the design, the start of its table row:
     the settings, RP mu, the certified margin, the nominal norm, K's order)."""
     d = design_member(plant, s)
@@ -222,7 +223,7 @@ def designed_row(plant: dict, s: DesignSettings, out_dir: Path) -> tuple:
                    nominal_perf=float(nominal_performance(d)), K_order=int(d.K.nstates))
 
 
-def member_row(plant: dict, s: DesignSettings, out_dir: Path) -> dict:
+def member_row(plant: Plant, s: DesignSettings, out_dir: Path) -> dict:
     """Design ``s``, save it as ``out_dir/<name>.npz``, and measure it: one table row."""
     d, row = designed_row(plant, s, out_dir)
     step = np.asarray(sim.Scenario().goal) - np.asarray(sim.Scenario().start)
@@ -235,7 +236,7 @@ def member_row(plant: dict, s: DesignSettings, out_dir: Path) -> dict:
     return row
 
 
-def member_row_3d(plant: dict, s: DesignSettings, out_dir: Path) -> dict:
+def member_row_3d(plant: Plant, s: DesignSettings, out_dir: Path) -> dict:
     """Design ``s`` on the 3D plant, save it as ``out_dir/<name>.npz``, and measure it: RP mu,
     the certified margin, the nominal norm, and in MuJoCo Fig. 12's task on :data:`CASES_3D`,
     with QP (19) as printed and with per-channel Psi."""
@@ -255,11 +256,11 @@ def file_stem(name: str) -> str:
 
 def _member_job(args):
     plant, s, out_dir = args
-    planar = np.shape(plant["M_nom"])[0] == 3
+    planar = plant.planar
     return (member_row if planar else member_row_3d)(plant, s, Path(out_dir))
 
 
-def build(plant: dict, settings, out_dir: str | Path, table: str | Path, workers: int = 2,
+def build(plant: Plant, settings, out_dir: str | Path, table: str | Path, workers: int = 2,
           progress: bool = True) -> pd.DataFrame:
     """Every member of ``settings``: designs saved under ``out_dir``, the table written
     atomically to ``table`` (CSV), in the order of ``settings``; a planar ``plant`` gets

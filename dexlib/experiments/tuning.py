@@ -11,6 +11,7 @@ from tqdm.auto import tqdm
 
 from dexlib import sim
 from dexlib.control import DualStage, registry
+from dexlib.model.lft import Plant
 from dexlib.robust.hinf import hinfsyn
 from dexlib.sim import metrics
 from dexlib.sim.metrics import settling_time
@@ -29,21 +30,21 @@ class NominalDesign:
     settling: float              #: largest 5% settling time over the channels, s
 
 
-def nominal_design(G: dict, specs: dict | None = None, step=None, T: float = 3.0,
+def nominal_design(G: Plant, specs: dict | None = None, step=None, T: float = 3.0,
                    dt: float = 0.002) -> NominalDesign:
     """H-infinity design on P_general with Delta = 0 for the weights ``specs`` (paper's by
     default) and the nominal loop's response to a reference step ``step`` (m, m, rad)."""
     specs = {**PAPER_WEIGHTS, **(specs or {})}
     P = pl.generalized_plant(G, specs)
     res = hinfsyn(pl.nominal(P), pl.sizes(P).ny, pl.sizes(P).nu)
-    nx = G["C2"].shape[0]
+    nx = G.nx
     step = np.ones(nx) if step is None else np.asarray(step, float)
     t, y, u = pl.tracking_step(G, res.K, step, T, dt)
     return NominalDesign(res.gamma, res.K, t, y, u,
                          settling_time(t, y, y_final=step, y_start=np.zeros(nx)))
 
 
-def sweep(G: dict, weight: str, field: str, values, step=None) -> list[NominalDesign]:
+def sweep(G: Plant, weight: str, field: str, values, step=None) -> list[NominalDesign]:
     """Nominal designs with one parameter of one weight varied (the paper's tuning rules).  A
     constant weight (G_l = G_h, as W_u) moves as one: its ``G_l`` sets both."""
     return [nominal_design(G, {weight: changed(weight, field, v)}, step) for v in values]
@@ -67,7 +68,7 @@ SWEEPS = {
 }
 
 
-def sweep_table(G: dict, sweeps: dict = SWEEPS, step=None):
+def sweep_table(G: Plant, sweeps: dict = SWEEPS, step=None):
     """Every sweep of ``sweeps``: ``(designs, table)``, designs as (weight, parameter) ->
     [(value, NominalDesign)], the table one row per design (gamma, largest settling time, peak
     |u_X|), each number to 3 significant digits (the rules' input, :func:`rule_verdicts`)."""
@@ -100,7 +101,7 @@ RULES = [
 MUJOCO_SWEEPS = {("W_u", "G_l"): [1e-5, 1e-4, 1e-3], ("W_dis", "G_l"): [20.0, 80.0, 300.0]}
 
 
-def robust_sweep(G: dict, sweeps: dict = MUJOCO_SWEEPS, progress: bool = True) -> dict:
+def robust_sweep(G: Plant, sweeps: dict = MUJOCO_SWEEPS, progress: bool = True) -> dict:
     """The robust design of each sweep value: D-K with K_2d's settings (outputs normalized by
     the nominal floor, :func:`dexlib.synthesis.design.dk_fixed`) on the paper's weights with one
     parameter changed, full order.  The nominal designs of :func:`sweep` cannot be run in
@@ -113,13 +114,13 @@ def robust_sweep(G: dict, sweeps: dict = MUJOCO_SWEEPS, progress: bool = True) -
         for v in vals:
             P = pl.generalized_plant(G, {**PAPER_WEIGHTS, wname: changed(wname, field, v)})
             P = scale_performance(P, 1.0 / nominal_floor(P))
-            out[wname, field].append((v, dk_fixed(P, G["blk"])))
+            out[wname, field].append((v, dk_fixed(P, G.blk)))
             bar.update(1)
     bar.close()
     return out
 
 
-def mujoco_table(designs: dict, task: dict | None = None, plant: dict | None = None):
+def mujoco_table(designs: dict, task: dict | None = None, plant: Plant | None = None):
     """Each design (``designs``: (weight, parameter) -> [(value, a result with ``.K``)]) as
     the K of the dual-stage loop in MuJoCo (:func:`dexlib.sim.run`, registered only for its
     run) on ``task`` (:class:`dexlib.sim.Scenario` fields; default the paper's case of Fig. 6:

@@ -10,7 +10,7 @@ delta in [-1, 1].  After feedback linearization with the nominal model,
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from itertools import product
 from pathlib import Path
 
@@ -101,14 +101,70 @@ def feedback_linearize(comp: Composite, u) -> np.ndarray:
     return comp.M @ np.asarray(u, float) + comp.Cxd + comp.N
 
 
-def uncertain_plant(M_nom: np.ndarray, unc: Uncertainty, E_eq=None) -> dict:
-    """Matrices of Eq. (15) at the equilibrium, with L_1, R_1 of Eq. (11) (2D) or (9) (3D).
+#: The matrices of Eq. (15), in the order a plant file stores them.
+MATRICES = ("A", "B1", "B2", "C1", "D11", "D12", "C2")
+
+
+@dataclass(frozen=True, eq=False)
+class Plant:
+    """Eq. (15) at the equilibrium, with what the design and the checks need to know about it.
+
+    ``B1 = L_1``, ``B2 = B_F``, ``C1 = R_1 A``, ``D11 = R_1 L_1``, ``D12 = R_1 B_F``, ``C2 = [I, 0]``
+    (:func:`uncertain_plant`); the uncertainty's structure ``blk`` (real, delta_m repeated per
+    translation, then one delta_I per moment), the nominal composite inertia ``M_nom``, the
+    uncertainty's scales ``dM`` and its object (``m_nom``, ``I_nom``, ``frac_m``, ``frac_I``);
+    a saved plant (:func:`load_plant`) also has the equilibrium (``q_eq``, ``x_eq``).
+    """
+
+    A: np.ndarray
+    B1: np.ndarray
+    B2: np.ndarray
+    C1: np.ndarray
+    D11: np.ndarray
+    D12: np.ndarray
+    C2: np.ndarray
+    M_nom: np.ndarray
+    dM: np.ndarray
+    blk: np.ndarray
+    m_nom: float
+    I_nom: np.ndarray
+    frac_m: float
+    frac_I: float
+    q_eq: np.ndarray | None = None
+    x_eq: np.ndarray | None = None
+
+    @property
+    def nx(self) -> int:
+        """The pose's dimension n_x (3 planar, 6 in 3D)."""
+        return int(np.shape(self.C2)[0])
+
+    @property
+    def planar(self) -> bool:
+        """Whether this is the planar hand's plant."""
+        return self.nx == 3
+
+    def uncertainty(self) -> Uncertainty:
+        """The object's nominal parameters and ranges this plant was built from."""
+        return Uncertainty(float(self.m_nom), np.asarray(self.I_nom, float), float(self.frac_m), float(self.frac_I))
+
+
+def uncertain_plant(M_nom: np.ndarray, unc: Uncertainty, E_eq=None) -> Plant:
+    """Eq. (15) at the equilibrium, with L_1, R_1 of Eq. (11) (2D) or (9) (3D).
+
+    Parameters
+    ----------
+    M_nom : array (n_x, n_x)
+        The nominal composite inertia at the grasp (kg, kg m^2).
+    unc : Uncertainty
+        The object and its ranges.
+    E_eq : array (3,), optional
+        The object's Euler angles at the equilibrium (3D; zero by default), rad.
 
     Returns
     -------
-    dict
-        ``A, B1, B2, C1, D11, D12, C2`` with B1 = L_1, B2 = B_F, C1 = R_1 A, D11 = R_1 L_1,
-        D12 = R_1 B_F.
+    Plant
+        B1 = L_1, B2 = B_F, C1 = R_1 A, D11 = R_1 L_1, D12 = R_1 B_F, C2 = [I, 0], and the
+        uncertainty's structure; no equilibrium (``q_eq``, ``x_eq`` None).
     """
     nx = M_nom.shape[0]
     if nx != (3 if unc.planar else 6):
@@ -126,7 +182,9 @@ def uncertain_plant(M_nom: np.ndarray, unc: Uncertainty, E_eq=None) -> dict:
         QR = QL.T
     L1 = np.vstack([Z, Minv @ QL])
     R1 = -np.diag(unc.dM) @ np.hstack([Z, QR])
-    return dict(A=A, B1=L1, B2=B_F, C1=R1 @ A, D11=R1 @ L1, D12=R1 @ B_F, C2=np.hstack([I, Z]))
+    return Plant(A=A, B1=L1, B2=B_F, C1=R1 @ A, D11=R1 @ L1, D12=R1 @ B_F, C2=np.hstack([I, Z]),
+                 M_nom=np.asarray(M_nom, float), dM=unc.dM, blk=unc.blk, m_nom=unc.m_nom, I_nom=unc.I_nom,
+                 frac_m=unc.frac_m, frac_I=unc.frac_I)
 
 
 def uncertain_model(M_nom: np.ndarray, unc: Uncertainty, E_eq=None):
@@ -155,7 +213,7 @@ def uncertain_model(M_nom: np.ndarray, unc: Uncertainty, E_eq=None):
     return integrators @ G_acc
 
 
-def lft_agreement(plant: dict, model, n: int = 20, seed: int = 0) -> float:
+def lft_agreement(plant: Plant, model, n: int = 20, seed: int = 0) -> float:
     """Largest entry-wise difference between the closed systems (A, B of x_dot = A x + B u) of
     :func:`uncertain_plant`'s ``plant`` and of the uncertain ``model`` over ``n`` random Deltas
     of the box and its vertices (mass first, then each moment)."""
@@ -163,7 +221,7 @@ def lft_agreement(plant: dict, model, n: int = 20, seed: int = 0) -> float:
     rng = np.random.default_rng(seed)
     k = len(atoms)
     samples = [np.array(v, float) for v in product((-1.0, 1.0), repeat=k)] + list(rng.uniform(-1, 1, (n, k)))
-    nt = -int(plant["blk"][0][0])                    # delta_m's repetitions: 2 in 2D, 3 in 3D
+    nt = -int(plant.blk[0][0])                    # delta_m's repetitions: 2 in 2D, 3 in 3D
     worst = 0.0
     for d in samples:
         A0, B0 = close_upper(plant, np.diag(np.concatenate([np.full(nt, d[0]), d[1:]])))
@@ -172,7 +230,7 @@ def lft_agreement(plant: dict, model, n: int = 20, seed: int = 0) -> float:
     return worst
 
 
-def close_upper(plant: dict, Delta: np.ndarray):
+def close_upper(plant: Plant, Delta: np.ndarray):
     """F_u(G, Delta): the plant of Eq. (15) with w = Delta z closed, as (A, B) of
     x_dot = A x + B u.
 
@@ -181,7 +239,7 @@ def close_upper(plant: dict, Delta: np.ndarray):
     ValueError
         When I - Delta D11 is singular (the LFT is ill-posed for this Delta).
     """
-    A, B1, B2, C1, D11, D12 = (plant[k] for k in ("A", "B1", "B2", "C1", "D11", "D12"))
+    A, B1, B2, C1, D11, D12 = plant.A, plant.B1, plant.B2, plant.C1, plant.D11, plant.D12
     X = np.eye(D11.shape[0]) - Delta @ D11
     if np.linalg.cond(X) > 1e12:
         raise ValueError("I - Delta D11 is singular: the LFT is ill-posed for this Delta")
@@ -206,14 +264,51 @@ def d_LTI(M_bar: np.ndarray, M_eq: np.ndarray, xdd_o: np.ndarray, M_tilde_o: np.
     return d
 
 
-def save_plant(path: str | Path, plant: dict, unc: Uncertainty, M_nom, q_eq, x_eq) -> None:
-    """Write Eq. (15) and its context to an .npz (atomically: a temporary file, then rename)."""
-    atomic_write(path, lambda p: np.savez(p, **plant, M_nom=M_nom, dM=unc.dM, blk=unc.blk, q_eq=q_eq,
+def save_plant(path: str | Path, plant: Plant, unc: Uncertainty, M_nom, q_eq, x_eq) -> None:
+    """Write Eq. (15) and its context to an .npz (atomically: a temporary file, then rename).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    plant : Plant
+        Eq. (15) (:func:`uncertain_plant`).
+    unc : Uncertainty
+        The object and its ranges.
+    M_nom : array (n_x, n_x)
+        The nominal composite inertia at the grasp.
+    q_eq, x_eq : array
+        The equilibrium: the hand's joint angles and the object's pose (m, rad).
+    """
+    mats = {k: getattr(plant, k) for k in MATRICES}
+    atomic_write(path, lambda p: np.savez(p, **mats, M_nom=M_nom, dM=unc.dM, blk=unc.blk, q_eq=q_eq,
                                           x_eq=x_eq, m_nom=unc.m_nom, I_nom=unc.I_nom,
                                           frac_m=unc.frac_m, frac_I=unc.frac_I))
 
 
-def load_plant(path: str | Path) -> dict:
-    """Read what :func:`save_plant` wrote."""
+def load_plant(path: str | Path) -> Plant:
+    """Read what :func:`save_plant` wrote.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Returns
+    -------
+    Plant
+        The plant with its equilibrium.
+
+    Raises
+    ------
+    ValueError
+        When the file lacks a field of :class:`Plant`, or has one it does not know.
+    """
     with np.load(path) as f:
-        return {k: f[k] for k in f.files}
+        data = {k: f[k] for k in f.files}
+    names = {fl.name for fl in fields(Plant)}
+    missing = sorted(names - set(data) - {"q_eq", "x_eq"})
+    extra = sorted(set(data) - names)
+    if missing or extra:
+        raise ValueError(f"{path}: not a plant file (missing {missing}, unknown {extra})")
+    return Plant(**data)

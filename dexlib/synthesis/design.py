@@ -5,7 +5,7 @@ of robust stability over the uncertainty box.  Glue between :mod:`dexlib.synthes
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import product
 from pathlib import Path
 
@@ -13,7 +13,7 @@ import control as ct
 import numpy as np
 import pandas as pd
 
-from dexlib.model.lft import close_upper
+from dexlib.model.lft import Plant, close_upper
 from dexlib.robust import (
     DKResult,
     Reduction,
@@ -111,7 +111,7 @@ def dk_fixed(P: ct.StateSpace, blk, fit_order: int = 2, max_iter: int = 4, lower
                  progress=progress, verbose=verbose)
 
 
-def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: int = 4,
+def design(plant: Plant, order: int | None = 29, fit_order: int = 2, max_iter: int = 4,
            progress: bool = True, verbose: bool = True, weights: dict | None = None,
            normalize: bool = True, certify_full: bool = True,
            timeout: float | None = None) -> RobustDesign:
@@ -142,7 +142,7 @@ def design(plant: dict, order: int | None = 29, fit_order: int = 2, max_iter: in
     if normalize:
         P = scale_performance(P, alpha)
     s = pl.sizes(P)
-    blk = np.asarray(plant["blk"])
+    blk = np.asarray(plant.blk)
     res = dk_fixed(P, blk, fit_order, max_iter, lower=True, progress=progress, verbose=verbose)
     m_full = robstab(uncertainty_loop(P, res.K, s), blk, timeout=timeout,
                      certify=certify_full or order is None or order >= res.K.nstates)
@@ -304,44 +304,41 @@ def order_table(path: str | Path, orders=(29, 21, 17, 13)) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def plant_without_fl(plant: dict) -> dict:
+def plant_without_fl(plant: Plant) -> Plant:
     """Eq. (12) at the equilibrium: the LFT model of :func:`dexlib.model.lft.uncertain_plant`
     without feedback linearization.  The input is then the force F - u_0 (N, N m) instead of
     the acceleration u: B_2 = M_aug^-1 B_F = [0; M_bar^-1] and D_12 = R_1 M_aug^-1 B_F.  At
     rest C_bar = 0, so A and C_1 = R_1 A are those of Eq. (15)."""
-    out = dict(plant)
-    Minv = np.linalg.inv(np.asarray(plant["M_nom"], float))
-    out["B2"] = np.asarray(plant["B2"], float) @ Minv
-    out["D12"] = np.asarray(plant["D12"], float) @ Minv
-    return out
+    Minv = np.linalg.inv(np.asarray(plant.M_nom, float))
+    return replace(plant, B2=np.asarray(plant.B2, float) @ Minv, D12=np.asarray(plant.D12, float) @ Minv)
 
 
-def weights_without_fl(plant: dict, weights: dict | None = None) -> dict:
+def weights_without_fl(plant: Plant, weights: dict | None = None) -> dict:
     """The weights of Fig. 2 carried over to the plant without feedback linearization: the
     disturbance and the control signal are forces there, so W_dis -> M_bar W_dis and
     W_u -> W_u M_bar^-1 (W_perf and W_n act on poses and are unchanged).  With these, the
     design problem is the FL one in force units (K_noFL = M_bar(x_eq) K is an equivalent
     controller); what differs in closed loop is only that M_bar and N_bar stay those of the
     equilibrium."""
-    nx = np.asarray(plant["C2"]).shape[0]
+    nx = plant.nx
     W = {k: (v if isinstance(v, ct.StateSpace) else from_spec(v, nx))
          for k, v in {**PAPER_WEIGHTS, **(weights or {})}.items()}
-    M = np.asarray(plant["M_nom"], float)
+    M = np.asarray(plant.M_nom, float)
     W["W_dis"] = ct.ss(W["W_dis"].A, W["W_dis"].B, M @ W["W_dis"].C, M @ W["W_dis"].D)
     Minv = np.linalg.inv(M)
     W["W_u"] = ct.ss(W["W_u"].A, W["W_u"].B @ Minv, W["W_u"].C, W["W_u"].D @ Minv)
     return W
 
 
-def sampled_loop_radius(plant: dict, K: ct.StateSpace, dt: float, Delta=None,
+def sampled_loop_radius(plant: Plant, K: ct.StateSpace, dt: float, Delta=None,
                         method: str = "tustin", delay: int = 0) -> float:
     """Spectral radius of the sampled loop of Fig. 1: the plant of Eq. (15) with w = Delta z
     closed (Delta = 0: nominal), held by a zero-order hold and sampled at ``dt``, under K
     discretized by ``method``, with ``delay`` steps of computational delay; < 1 is stable."""
-    nx = np.asarray(plant["C2"]).shape[0]
-    nd = np.asarray(plant["B1"]).shape[1]
+    nx = plant.nx
+    nd = np.asarray(plant.B1).shape[1]
     A, B = close_upper(plant, np.zeros((nd, nd)) if Delta is None else np.asarray(Delta, float))
-    C = np.asarray(plant["C2"], float)
+    C = np.asarray(plant.C2, float)
     Gd = ct.sample_system(ct.ss(A, B, C, np.zeros((nx, nx))), dt, "zoh")
     Kd = discretize(K, dt, method)
     L = ct.series(Kd, Gd)
@@ -351,17 +348,17 @@ def sampled_loop_radius(plant: dict, K: ct.StateSpace, dt: float, Delta=None,
     return float(np.abs(np.linalg.eigvals(CL.A)).max())
 
 
-def sampled_brute_force(plant: dict, K: ct.StateSpace, dt: float, scale: float,
+def sampled_brute_force(plant: Plant, K: ct.StateSpace, dt: float, scale: float,
                         n_random: int = 200, seed: int = 0, method: str = "tustin",
                         delay: int = 0) -> dict:
     """:func:`brute_force` for the sampled loop: how many vertices and random points of the
     box ``scale`` * [-1, 1]^n leave :func:`sampled_loop_radius` below 1."""
-    return _box_check(np.asarray(plant["blk"]), scale, n_random, seed,
+    return _box_check(np.asarray(plant.blk), scale, n_random, seed,
                       lambda Delta: sampled_loop_radius(plant, K, dt, Delta, method, delay),
                       stable_below=1.0)
 
 
-def sampled_margin(plant: dict, K: ct.StateSpace, dt: float, method: str = "tustin",
+def sampled_margin(plant: Plant, K: ct.StateSpace, dt: float, method: str = "tustin",
                    delay: int = 0, n_random: int = 50, seed: int = 0, hi: float = 2.125,
                    tol: float = 1e-3) -> float:
     """The largest box scale (bisection to ``tol``, at most ``hi``) at which the sampled loop
@@ -382,13 +379,13 @@ def sampled_margin(plant: dict, K: ct.StateSpace, dt: float, method: str = "tust
     return lo
 
 
-def design_without_fl(plant: dict, **kw) -> RobustDesign:
+def design_without_fl(plant: Plant, **kw) -> RobustDesign:
     """The robust controller of Fig. 7: :func:`design` on :func:`plant_without_fl` with
     :func:`weights_without_fl` (keyword arguments as :func:`design`)."""
     return design(plant_without_fl(plant), weights=weights_without_fl(plant, kw.pop("weights", None)), **kw)
 
 
-def design_hinf(plant: dict, weights: dict | None = None, certify: bool = True):
+def design_hinf(plant: Plant, weights: dict | None = None, certify: bool = True):
     """The plain H-infinity controller on the same weights (beyond the paper): gamma-optimal
     for P_general with Delta = 0 (no D-scales, no mu), and its real-mu margin over the design
     box (:func:`dexlib.robust.robstab` at its count budgets; skipped with ``certify`` False).
@@ -396,11 +393,11 @@ def design_hinf(plant: dict, weights: dict | None = None, certify: bool = True):
     P = pl.generalized_plant(plant, weights)
     s = pl.sizes(P)
     res = hinfsyn(pl.nominal(P), s.ny, s.nu)
-    m = robstab(uncertainty_loop(P, res.K, s), np.asarray(plant["blk"])) if certify else None
+    m = robstab(uncertainty_loop(P, res.K, s), np.asarray(plant.blk)) if certify else None
     return res.K, res.gamma, m, P, s
 
 
-def save_hinf(path: str | Path, plant: dict, K: ct.StateSpace, gamma: float, margin: RobstabResult, P, sizes):
+def save_hinf(path: str | Path, plant: Plant, K: ct.StateSpace, gamma: float, margin: RobstabResult, P, sizes):
     """Save :func:`design_hinf`'s controller like the D-K designs (``K_2d_hinf.npz``)."""
-    save_controller(path, K, P, sizes, np.asarray(plant["blk"]), margin.lower, margin.upper, gamma=float(gamma))
+    save_controller(path, K, P, sizes, np.asarray(plant.blk), margin.lower, margin.upper, gamma=float(gamma))
 

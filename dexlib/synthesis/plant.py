@@ -20,6 +20,8 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
+from dexlib.model import lft
+from dexlib.model.lft import Plant
 from dexlib.robust.io import Sizes
 from dexlib.robust.lti import lft_lower
 
@@ -30,27 +32,26 @@ def _names(prefix: str, k: int) -> list[str]:
     return [f"{prefix}[{i}]" for i in range(k)]
 
 
-def generalized_plant(plant: dict, weights: dict | None = None) -> ct.StateSpace:
+def generalized_plant(plant: Plant, weights: dict | None = None) -> ct.StateSpace:
     """P_general of Fig. 2 as one state-space system with named signals.
 
     Parameters
     ----------
-    plant : dict
+    plant : Plant
         Eq. (15) as from :func:`dexlib.model.lft.uncertain_plant` (or ``load_plant``).
     weights : dict, optional
         ``W_perf, W_u, W_dis, W_n`` as StateSpace or :class:`WeightSpec` (the paper's table
         by default).
     """
-    nx = plant["C2"].shape[0]
-    nzw = plant["B1"].shape[1]
+    nx = plant.nx
+    nzw = plant.B1.shape[1]
     W = {}
     for k in ("W_perf", "W_u", "W_dis", "W_n"):
         v = (weights or {}).get(k, PAPER_WEIGHTS[k])
         W[k] = v if isinstance(v, ct.StateSpace) else from_spec(v, nx)
         if W[k].ninputs != nx or W[k].noutputs != nx:
             raise ValueError(f"{k} must be {nx}x{nx}, got {W[k].noutputs}x{W[k].ninputs}")
-    A, B1, B2, C1, D11, D12, C2 = (np.asarray(plant[k], float) for k in
-                                   ("A", "B1", "B2", "C1", "D11", "D12", "C2"))
+    A, B1, B2, C1, D11, D12, C2 = (np.asarray(getattr(plant, k), float) for k in lft.MATRICES)
     G = ct.ss(A, np.hstack([B1, B2]), np.vstack([C1, C2]),
               np.block([[D11, D12], [np.zeros((nx, nzw)), np.zeros((nx, nx))]]),
               inputs=_names("w", nzw) + _names("ud", nx), outputs=_names("z", nzw) + _names("y", nx),
@@ -91,7 +92,7 @@ def close_lower(P: ct.StateSpace, K: ct.StateSpace, nmeas: int | None = None,
     return lft_lower(P, K, s.ny if nmeas is None else nmeas, s.nu if ncon is None else ncon)
 
 
-def tracking_loop(plant: dict, K: ct.StateSpace) -> ct.StateSpace:
+def tracking_loop(plant: Plant, K: ct.StateSpace) -> ct.StateSpace:
     """The nominal loop of Fig. 1 (Delta = 0, no noise): x_ddot = u + d, e = r - y, u = K e.
 
     Returns
@@ -99,8 +100,8 @@ def tracking_loop(plant: dict, K: ct.StateSpace) -> ct.StateSpace:
     control.StateSpace
         Inputs [r, d], outputs [y, u] (pose and control signal).
     """
-    nx = plant["C2"].shape[0]
-    Gn = ct.ss(plant["A"], plant["B2"], plant["C2"], np.zeros((nx, nx)),
+    nx = plant.nx
+    Gn = ct.ss(plant.A, plant.B2, plant.C2, np.zeros((nx, nx)),
                inputs=_names("ud", nx), outputs=_names("y", nx), name="G")
     Kn = ct.ss(K, inputs=_names("e", nx), outputs=_names("u", nx), name="K")
     sum_u = ct.summing_junction(inputs=["u", "d"], output="ud", dimension=nx, name="sum_u")
@@ -110,12 +111,12 @@ def tracking_loop(plant: dict, K: ct.StateSpace) -> ct.StateSpace:
                                  inputs=ins, outputs=outs, name="tracking"))
 
 
-def tracking_step(plant: dict, K: ct.StateSpace, step, T: float = 3.0, dt: float = 0.002):
+def tracking_step(plant: Plant, K: ct.StateSpace, step, T: float = 3.0, dt: float = 0.002):
     """The response of the nominal loop (:func:`tracking_loop`) to a reference step ``step``
     (m, rad per pose coordinate): ``(t, y, u)``, y the pose (len(t), n_x), u the control
     signal (acceleration command)."""
     loop = tracking_loop(plant, K)
-    nx = plant["C2"].shape[0]
+    nx = plant.nx
     t = np.arange(0.0, T, dt)
     U = np.zeros((2 * nx, len(t)))
     U[:nx] = np.asarray(step, float)[:, None]
@@ -123,12 +124,12 @@ def tracking_step(plant: dict, K: ct.StateSpace, step, T: float = 3.0, dt: float
     return t, out[:nx].T, out[nx:].T
 
 
-def disturbance_response(plant: dict, K: ct.StateSpace, t, d_force) -> np.ndarray:
+def disturbance_response(plant: Plant, K: ct.StateSpace, t, d_force) -> np.ndarray:
     """The pose error of the nominal loop of Fig. 1 (:func:`tracking_loop`, r = 0) driven by a
     disturbance force ``d_force`` (N, N m; shape (len(t), n_x)), e.g. d_LTI of Eq. (20): it
     enters as the acceleration M_nom^-1 d.  Returns y (len(t), n_x), m and rad."""
     t = np.asarray(t, float)
-    d = np.linalg.solve(np.asarray(plant["M_nom"], float), np.asarray(d_force, float).T)
+    d = np.linalg.solve(np.asarray(plant.M_nom, float), np.asarray(d_force, float).T)
     nx = d.shape[0]
     loop = tracking_loop(plant, K)
     U = np.vstack([np.zeros((nx, len(t))), d])

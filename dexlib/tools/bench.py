@@ -243,7 +243,7 @@ def main():
     P = pl.generalized_plant(G)
     P = scale_performance(P, 1.0 / nominal_floor(P))   # as dexlib.synthesis.design.design does
     s = pl.sizes(P)
-    t_dk, res = _timed(lambda: dksyn(P, s.ny, s.nu, G["blk"], omega=default_omega(P, 120),
+    t_dk, res = _timed(lambda: dksyn(P, s.ny, s.nu, G.blk, omega=default_omega(P, 120),
                                      max_iter=4, fit_order=2, auto_order=False, tol=0.005, window=1, lower=True, legacy=True,
                                      progress=False, verbose=False))
     print(f"D-K iteration, planar hand, the paper's settings (as dexlib.synthesis.design): {t_dk:.1f} s ({len(res.history)} K-steps, peak mu "
@@ -271,11 +271,11 @@ def main():
     python = peer_python()
     print("dkpy beside dexlib: " + (f"{python}" if python else "not installed (make peer-env), its rows left out"))
     rows += peer_benchmarks(python)
-    t_dp, rp = _timed(lambda: dksyn(P, s.ny, s.nu, G["blk"], progress=False, verbose=False))
+    t_dp, rp = _timed(lambda: dksyn(P, s.ny, s.nu, G.blk, progress=False, verbose=False))
     print(f"D-K at its defaults, planar hand: {t_dp:.1f} s; peak mu {rp.mu_peak:.4g}, "
           f"K order {rp.K.nstates}")
     rows.append(("dk_defaults_planar", t_dp, 1))
-    t_dg, rg = _timed(lambda: dksyn(P, s.ny, s.nu, G["blk"], mixed=True, progress=False,
+    t_dg, rg = _timed(lambda: dksyn(P, s.ny, s.nu, G.blk, mixed=True, progress=False,
                                     verbose=False))
     print(f"D-G-K (mixed=True) at its defaults, planar hand: {t_dg:.1f} s; peak mixed mu "
           f"{rg.mu_peak:.4g}, K order {rg.K.nstates}")

@@ -8,16 +8,17 @@ import matplotlib.pyplot as plt
 
 from dexlib.experiments.tuning import nominal_design
 from dexlib.figures import plot_pose_response, plot_weights
+from dexlib.model.lft import Plant
 from dexlib.synthesis.weights import PAPER_WEIGHTS, WeightSpec, from_spec
 
 
-def weight_panel(G: dict, step=None):
+def weight_panel(G: Plant, step=None):
     """ipywidgets panel: sliders for every weight's omega_c, G_l, G_h, a_i, n; the magnitude
     plots and the nominal closed loop redraw as they move.
 
     Parameters
     ----------
-    G : dict
+    G : Plant
         The planar plant (:func:`dexlib.model.lft.load_plant`).
     step : array_like, optional
         The reference step of the nominal loop's response (the paper's step by default).

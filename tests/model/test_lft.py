@@ -5,6 +5,7 @@ import pytest
 
 from dexlib.model import hand, lft
 from dexlib.model.dynamics import composite_dynamics
+from dexlib.paths import MODELS
 from dexlib.robust import Sizes, hinf
 from dexlib.synthesis import plant as pl
 from dexlib.synthesis import weights as wt
@@ -42,7 +43,7 @@ def test_upper_lft_reproduces_true_plant(which, request, rng):
         expected = np.linalg.solve(M + Mt, M)
         assert np.allclose(B_d[nx:], expected, atol=1e-9, rtol=0)
         assert np.allclose(B_d[:nx], 0, atol=1e-12)
-        assert np.allclose(A_d, G["A"], atol=1e-9)   # A x only integrates (Eq. 14)
+        assert np.allclose(A_d, G.A, atol=1e-9)   # A x only integrates (Eq. 14)
         # the true object really has these parameters: M_tilde_o is a mass/MoI change
         comp = composite_dynamics(h, m_o=unc.m_nom + dm * unc.delta_m_max,
                                   I_o=np.diag(np.resize(unc.I_nom, 3) +
@@ -56,7 +57,7 @@ def test_blk_and_dM(model2d, model3d):
     assert u2.blk.tolist() == [[-2, 0], [-1, 0]]
     assert u3.blk.tolist() == [[-3, 0], [-1, 0], [-1, 0], [-1, 0]]
     assert np.allclose(u2.dM, [0.2, 0.2, 0.5 * u2.I_nom[0]])
-    assert G2["B1"].shape == (6, 3) and G3["B1"].shape == (12, 6)
+    assert G2.B1.shape == (6, 3) and G3.B1.shape == (12, 6)
 
 
 def test_feedback_linearization_cancels_nominal_dynamics(model2d, rng):
@@ -179,3 +180,20 @@ def test_nominal_design_step_settles(model2d):
     assert des.gamma == pytest.approx(16.28, rel=1e-2)
     assert np.allclose(des.y[-1], [0.011, -0.01, 0.087], rtol=1e-3, atol=1e-6)
     assert 0 < des.settling < 3.0
+
+
+@pytest.mark.parametrize("name", ["plant_2d", "plant_3d"])
+def test_a_plant_file_round_trips_byte_for_byte(tmp_path, name):
+    """load_plant -> Plant -> save_plant writes the same file: the record holds every field."""
+    import filecmp
+    src = MODELS / "controllers" / f"{name}.npz"
+    G = lft.load_plant(src)
+    assert G.nx == (3 if name == "plant_2d" else 6) and G.planar == (name == "plant_2d")
+    lft.save_plant(tmp_path / "p.npz", G, G.uncertainty(), G.M_nom, G.q_eq, G.x_eq)
+    assert filecmp.cmp(src, tmp_path / "p.npz", shallow=False)
+
+
+def test_load_plant_names_a_file_that_is_not_a_plant(tmp_path):
+    np.savez(tmp_path / "k.npz", K=np.eye(2))
+    with pytest.raises(ValueError, match="not a plant file"):
+        lft.load_plant(tmp_path / "k.npz")

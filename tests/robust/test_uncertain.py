@@ -61,13 +61,13 @@ def test_paper_lft_rebuilt_from_the_physics_matches_the_saved_plants():
     the same closed system for every Delta of the box (vertices and 20 random), to 1e-12."""
     for name in ("plant_2d", "plant_3d"):
         G = lft.load_plant(MODELS / "controllers" / f"{name}.npz")
-        unc = lft.Uncertainty(float(G["m_nom"]), G["I_nom"], float(G["frac_m"]), float(G["frac_I"]))
-        model = lft.uncertain_model(G["M_nom"], unc, G["x_eq"][3:6] if name == "plant_3d" else None)
-        assert U.lftdata(model)[1].tolist() == G["blk"].tolist()
+        unc = G.uncertainty()
+        model = lft.uncertain_model(G.M_nom, unc, G.x_eq[3:6] if name == "plant_3d" else None)
+        assert U.lftdata(model)[1].tolist() == G.blk.tolist()
         assert lft.lft_agreement(G, model) < 1e-12
         # and the agreement test can fail: 41% mass instead of 40%
-        wrong = lft.uncertain_model(G["M_nom"], lft.Uncertainty(unc.m_nom, unc.I_nom, 0.41, unc.frac_I),
-                                    G["x_eq"][3:6] if name == "plant_3d" else None)
+        wrong = lft.uncertain_model(G.M_nom, lft.Uncertainty(unc.m_nom, unc.I_nom, 0.41, unc.frac_I),
+                                    G.x_eq[3:6] if name == "plant_3d" else None)
         assert lft.lft_agreement(G, wrong) > 1e-6
 
 
