@@ -4,7 +4,7 @@ the table of each claim beside our number.  Runs come from :mod:`dexlib.sim`, me
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -18,10 +18,10 @@ from dexlib.model.lft import Plant
 from dexlib.model.reference import HAND3D_GOAL, HAND3D_START
 from dexlib.paths import DATA, MODELS, output
 from dexlib.sim.scenario import row_key
-from dexlib.sim.summary import DISTURBANCES, disturbance_kind, settling_band, summarize
+from dexlib.sim.summary import DISTURBANCES, disturbance_kind, settling_band
 from dexlib.synthesis import plant as pl
 
-from .runner import CsvStore, Execution, run_scenarios
+from .runner import CsvStore, Execution, SimTask, run_scenarios
 
 #: the controllers whose rows come twice: as printed, and with QP (19) weighing Psi per channel
 #: (the baselines too, so that a comparison with that change gives it to every method)
@@ -201,22 +201,6 @@ def slip_summary(r: sim.Run) -> dict:
                 cone_max=float(df[[c for c in df.columns if c.startswith("cone_")]].max().max()),
                 slip_max_m=float(S[-1].max()), slip_motion_m=float(S[k].max()),
                 slip_hold_m=float((S[-1] - S[k]).max()), hold_s=float(df["t"].iloc[-1] - df["t"].iloc[k]))
-
-
-@dataclass(frozen=True)
-class SimTask:
-    """One run of a scenario as a task of :func:`dexlib.experiments.runner.run_scenarios`: the
-    run, saved (its CSV, :func:`dexlib.sim.save_run`) when ``save`` is True or holds its run
-    id, and summarized by ``summary`` (:func:`dexlib.sim.summarize` when None)."""
-
-    save: bool | frozenset = False
-    summary: object = None
-
-    def __call__(self, sc: sim.Scenario) -> dict:
-        r = sim.run(sc)
-        if self.save is True or (not isinstance(self.save, bool) and sc.run_id in self.save):
-            sim.save_run(r)
-        return (self.summary or summarize)(r)
 
 
 def run_many(scenarios, save_runs: bool | set = True, progress: bool = True, cache: str | Path | None = None,

@@ -30,9 +30,8 @@ import pandas as pd
 from tqdm.auto import tqdm
 
 from dexlib import sim
-from dexlib.control import DualStage, registry
 from dexlib.experiments.comparison import SCENARIO_3D
-from dexlib.experiments.runner import Execution, execute
+from dexlib.experiments.runner import Execution, execute, run_design
 from dexlib.io.atomic import atomic_write
 from dexlib.model import lft
 from dexlib.model.lft import Plant
@@ -195,10 +194,8 @@ def mujoco_metrics(K: ct.StateSpace, mass_scale: float, moi_scale: float, **scen
     task's ``model``, ``start``, ``goal``, ``duration``) says otherwise: status, settling time per
     channel and their maximum, peak joint torque, saturated steps, and the steps with a
     fingertip off the object."""
-    with registry.temporary("ensemble_member", lambda b: DualStage(K, b.reference, b.dt),
-                            family="dual_stage", label="ensemble member", paper=False):
-        sc = sim.Scenario(controller="ensemble_member", mass_scale=mass_scale, moi_scale=moi_scale, **scenario)
-        r = sim.run(sc)
+    r = run_design(K, "ensemble_member", "ensemble member", mass_scale=mass_scale, moi_scale=moi_scale, **scenario)
+    sc = r.scenario
     names = sim.pose_names(sc)
     m = metrics.run_metrics(r.df, names, sc.start, sc.goal, ok=r.status == "ok")
     out = dict(status=r.status, settling_s=m["settling_time_s"], peak_tau_Nm=m["peak_tau_Nm"],

@@ -8,7 +8,8 @@ that lets an interrupted set resume.
   :class:`CsvStore` (one CSV table, the comparison's run sets) or :class:`PartStore` (one
   Parquet part per finished run, compacted per section, the atlas's).
 - :func:`run_scenarios` runs the scenarios a store does not hold yet and returns every row, in
-  the order of the scenarios.
+  the order of the scenarios; :class:`SimTask` is its task for a run set (run, save, summarize).
+- :func:`run_design` runs the dual-stage loop with a controller that is not saved to a file.
 
 Every task is seeded by what it is given (a scenario's seed, a design's settings), so the rows
 do not depend on where or in which order the tasks run.
@@ -26,6 +27,7 @@ import pandas as pd
 from tqdm.auto import tqdm
 
 from dexlib import sim
+from dexlib.control import DualStage, registry
 from dexlib.io.atomic import atomic_write
 
 
@@ -33,7 +35,7 @@ from dexlib.io.atomic import atomic_write
 class Execution:
     """Where and how tasks run.
 
-    Parameters
+    Attributes
     ----------
     workers : int
         Local processes when there is no ``client`` (1: in this process).
@@ -241,3 +243,52 @@ def run_scenarios(scenarios: Iterable[sim.Scenario], task: Callable[[sim.Scenari
     for _, row in execute(task, todo, how, failed=lambda r: r.get("status") == "error"):
         store.add(row)
     return store.finish([sc.run_id for sc in scenarios], complete=len(todo) == len(missing))
+
+
+@dataclass(frozen=True)
+class SimTask:
+    """One run of a scenario as a task of :func:`run_scenarios`: simulated, saved (its CSV,
+    :func:`dexlib.sim.save_run`) when ``save`` is True or holds its run id, and summarized.
+
+    Attributes
+    ----------
+    save : bool or frozenset of str
+        Which runs to save.
+    summary : callable, optional
+        ``summary(run)`` -> dict; :func:`dexlib.sim.summarize` when None.
+    """
+
+    save: bool | frozenset = False
+    summary: Callable | None = None
+
+    def __call__(self, sc: sim.Scenario) -> dict:
+        r = sim.run(sc)
+        if self.save is True or (not isinstance(self.save, bool) and sc.run_id in self.save):
+            sim.save_run(r)
+        return (self.summary or sim.summarize)(r)
+
+
+def run_design(K, name: str, label: str, **scenario) -> sim.Run:
+    """The dual-stage loop with the controller ``K`` in MuJoCo, for a design that is not saved
+    to a file: registered as ``name`` for this run only.
+
+    Parameters
+    ----------
+    K : control.StateSpace
+        The robust controller of the dual-stage loop.
+    name : str
+        The controller's name in the registry during the run (it starts the run id).
+    label : str
+        Its label in tables.
+    **scenario
+        The other fields of :class:`dexlib.sim.Scenario`.
+
+    Returns
+    -------
+    dexlib.sim.Run
+        The run; ``run.scenario`` is the scenario it ran.
+    """
+    with registry.temporary(name, lambda b: DualStage(K, b.reference, b.dt), family="dual_stage", label=label,
+                            paper=False):
+        return sim.run(sim.Scenario(controller=name, **scenario))
+

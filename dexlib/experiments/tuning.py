@@ -10,7 +10,6 @@ import pandas as pd
 from tqdm.auto import tqdm
 
 from dexlib import sim
-from dexlib.control import DualStage, registry
 from dexlib.model.lft import Plant
 from dexlib.robust.hinf import hinfsyn
 from dexlib.sim import metrics
@@ -18,6 +17,8 @@ from dexlib.sim.metrics import settling_time
 from dexlib.synthesis import plant as pl
 from dexlib.synthesis.design import dk_fixed, nominal_floor, scale_performance
 from dexlib.synthesis.weights import PAPER_WEIGHTS, WeightSpec
+
+from .runner import run_design
 
 
 @dataclass
@@ -132,10 +133,8 @@ def mujoco_table(designs: dict, task: dict | None = None, plant: Plant | None = 
     rows = []
     for (wname, field), pairs in designs.items():
         for v, des in pairs:
-            with registry.temporary("tuning_probe", lambda b, K=des.K: DualStage(K, b.reference, b.dt),
-                                    family="dual_stage", label=f"{wname} {field} = {v:.3g}", paper=False):
-                sc = sim.Scenario(controller="tuning_probe", **(task or {}))
-                r = sim.run(sc)
+            r = run_design(des.K, "tuning_probe", f"{wname} {field} = {v:.3g}", **(task or {}))
+            sc = r.scenario
             names = sim.pose_names(sc)
             m = metrics.run_metrics(r.df, names, sc.start, sc.goal, ok=r.status == "ok")
             row = dict(weight=wname, parameter=field, value=v, order=des.K.nstates, status=r.status,
