@@ -142,7 +142,7 @@ def design_member(plant: Plant, s: DesignSettings) -> RobustDesign:
         res = dksyn(P, sz.ny, sz.nu, blk, progress=False, verbose=False, gain_search=False)
     else:
         res = dksyn(P, sz.ny, sz.nu, blk, omega=default_omega(P, s.n_omega), max_iter=s.max_iter,
-                    fit_order=s.fit_order, auto_order=False, tol=0.005, window=1, legacy=True,
+                    fit_order=s.fit_order, auto_order=False, tol=0.005, window=1, verify=False,
                     progress=False, verbose=False)
     red, K, err = None, res.K, 0.0
     if s.order is not None and s.order < res.K.nstates:

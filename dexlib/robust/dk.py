@@ -680,14 +680,14 @@ class DKIteration:
     @classmethod
     def from_settings(cls, max_iter: int = 10, fit_order: int = 5, tol: float = 0.005, window: int = 3,
                       auto_order: bool = True, fit_tol: float = 0.02, mixed: bool = False, g_order: int = 2,
-                      lower: bool = False, legacy: bool = False, gain_search: bool = True,
+                      lower: bool = False, verify: bool = True, gain_search: bool = True,
                       d_fit: str = "lsq") -> DKIteration:
         """The iteration of :func:`dksyn`'s settings (documented there), validated.
 
         Returns
         -------
         DKIteration
-            ``legacy`` becomes the K-step and D-fit of the saved designs: SB10AD's gamma on
+            ``verify=False`` gives the K-step and D-fit of the saved designs: SB10AD's gamma on
             trust, finite-difference fits, no off-grid check, no gain search.
 
         Raises
@@ -702,10 +702,9 @@ class DKIteration:
             raise ValueError(f"dksyn: tol must be a non-negative number, got {tol!r}")
         if d_fit not in D_FITS:
             raise ValueError(f"dksyn: d_fit must be one of {D_FITS}, got {d_fit!r}")
-        return cls(HinfKStep(verify=not legacy), MuStep(lower=lower),
-                   DScaleFit(fit_order, auto_order, fit_tol, d_fit, exact_jac=not legacy,
-                             check=not legacy, g_order=g_order),
-                   Plateau(max_iter, tol, window), mixed, gain_search and not (legacy or mixed))
+        return cls(HinfKStep(verify=verify), MuStep(lower=lower),
+                   DScaleFit(fit_order, auto_order, fit_tol, d_fit, exact_jac=verify, check=verify, g_order=g_order),
+                   Plateau(max_iter, tol, window), mixed, gain_search and verify and not mixed)
 
     def synthesize(self, P, nmeas: int, ncon: int, blk=None, omega=None, perf_block: bool | None = None,
                    progress: bool = True, verbose: bool = True) -> DKResult:
@@ -864,17 +863,19 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, **setti
     lower : bool
         Also compute mu lower bounds near the peak for the table (off by default: on the
         distillation column they took three quarters of the time).
-    legacy : bool
-        The iteration as it designed ``K_2d.npz`` and ``K_3d.npz`` (kept to reproduce them):
-        D-fits with a finite-difference Jacobian (:func:`dexlib.robust.dscale.fit_magnitude`)
-        and SB10AD's gamma taken on trust (``hinfsyn(verify=False)``).
+    verify : bool
+        Check each step: the K-step's gamma against its closed loop (``hinfsyn(verify=True)``),
+        the D-fits with their exact Jacobian and off the grid, and the gain search.  False is
+        the iteration that designed ``K_2d.npz`` and ``K_3d.npz`` (it reproduces them):
+        D-fits with a finite-difference Jacobian (:func:`dexlib.robust.dscale.fit_magnitude`),
+        no off-grid check, SB10AD's gamma on trust, no gain search.
     perf_block : bool, optional
         Whether ``blk`` ends with the performance block (None: the sizes tell, see
         :func:`split_blk`).
     gain_search : bool
         Before each K-step after the first, give the fitted D-scales the common gain that
         minimizes that K-step's gamma (:func:`search_gain`, at most 12 more syntheses a step;
-        the history's ``d_gain``).  D-K only: off with ``mixed`` and with ``legacy``.  False
+        the history's ``d_gain``).  D-K only: off with ``mixed`` and with ``verify=False``.  False
         is the classical iteration (the mu toolbox's, S&P's Table 8.2).
     d_fit : {"lsq", "magfit"}
         How the D-scales are fitted: least squares in log magnitude, weighted by mu relative to

@@ -36,7 +36,7 @@ def fit_magnitude(omega, mag, order: int, weight=None, exact_jac: bool = True) -
     exact_jac : bool
         Give the least-squares its exact Jacobian.  False: finite differences within the same
         evaluation limit, which often stop before convergence; the stored controllers
-        ``K_2d.npz`` and ``K_3d.npz`` were designed that way (``dksyn(legacy=True)``).
+        ``K_2d.npz`` and ``K_3d.npz`` were designed that way (``dksyn(verify=False)``).
     """
     omega, mag = _magnitude_data(omega, mag)
     w = np.ones_like(mag) if weight is None else np.asarray(weight, float)

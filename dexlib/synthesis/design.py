@@ -107,7 +107,7 @@ def dk_fixed(P: ct.StateSpace, blk, fit_order: int = 2, max_iter: int = 4, lower
     """
     s = pl.sizes(P)
     return dksyn(P, s.ny, s.nu, np.asarray(blk), omega=default_omega(P, 120), max_iter=max_iter,
-                 fit_order=fit_order, auto_order=False, tol=0.005, window=1, lower=lower, legacy=True,
+                 fit_order=fit_order, auto_order=False, tol=0.005, window=1, lower=lower, verify=False,
                  progress=progress, verbose=verbose)
 
 

@@ -244,7 +244,7 @@ def main():
     P = scale_performance(P, 1.0 / nominal_floor(P))   # as dexlib.synthesis.design.design does
     s = pl.sizes(P)
     t_dk, res = _timed(lambda: dksyn(P, s.ny, s.nu, G.blk, omega=default_omega(P, 120),
-                                     max_iter=4, fit_order=2, auto_order=False, tol=0.005, window=1, lower=True, legacy=True,
+                                     max_iter=4, fit_order=2, auto_order=False, tol=0.005, window=1, lower=True, verify=False,
                                      progress=False, verbose=False))
     print(f"D-K iteration, planar hand, the paper's settings (as dexlib.synthesis.design): {t_dk:.1f} s ({len(res.history)} K-steps, peak mu "
           f"{res.mu_peak:.4g}, K order {res.K.nstates})   target < 60 s")
