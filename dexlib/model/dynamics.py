@@ -31,7 +31,39 @@ from .hand import Hand, Q_euler, euler_zyx_to_R
 
 @dataclass
 class Composite:
-    """The terms of Eqs. (1)-(4) at one state (SI units, pose parameterization of the hand)."""
+    """The terms of Eqs. (1)-(4) at one state (SI units, pose parameterization of the hand).
+
+    Attributes
+    ----------
+    M_h : numpy.ndarray
+        Hand inertia, n_q x n_q (armature included).
+    h_h : numpy.ndarray
+        C_h q_dot (Coriolis, centrifugal and joint damping), n_q.
+    N_h : numpy.ndarray
+        Hand gravity and joint-spring torque, n_q.
+    J_h : numpy.ndarray
+        Hand Jacobian in contact frames, (d_c n_c) x n_q.
+    G : numpy.ndarray
+        Grasp map, n_x x (d_c n_c).
+    M_o : numpy.ndarray
+        Object inertia in the pose parameterization, n_x x n_x.
+    C_o : numpy.ndarray
+        Object Coriolis matrix, n_x x n_x (zero in 2D).
+    N_o : numpy.ndarray
+        Object gravity, n_x.
+    M : numpy.ndarray
+        Composite inertia, Eq. (4), n_x x n_x.
+    Cxd : numpy.ndarray
+        Composite C x_dot, Eq. (4), n_x.
+    N : numpy.ndarray
+        Composite gravity, Eq. (4), n_x.
+    GJinvT : numpy.ndarray
+        G J_h^-T, the map from tau to the object wrench in Eq. (3), n_x x n_q.
+    x_o : numpy.ndarray
+        Object pose (m, rad).
+    xd_o : numpy.ndarray
+        Object velocity (pose rates: m/s, rad/s).
+    """
 
     M_h: np.ndarray      #: hand inertia, n_q x n_q (armature included)
     h_h: np.ndarray      #: C_h q_dot (Coriolis, centrifugal and joint damping), n_q
@@ -55,6 +87,23 @@ class Composite:
 
 def object_inertia(hand: Hand, m_o: float | None = None, I_o=None):
     """Object mass and body-frame inertia matrix, from the model unless given.
+
+    Parameters
+    ----------
+    hand : Hand
+        The hand-object model.
+    m_o : float, optional
+        Object mass, kg (the model's by default).
+    I_o : numpy.ndarray, optional
+        Body-frame inertia, kg m^2: 3x3, or its 3 diagonal entries (by default the model's,
+        rotated from its principal axes into the body frame).
+
+    Returns
+    -------
+    m_o : float
+        The mass, kg.
+    I_o : numpy.ndarray
+        The body-frame inertia, 3x3, kg m^2.
 
     Raises
     ------
@@ -89,6 +138,33 @@ def object_terms(hand: Hand, x_o, xd_o, m_o: float | None = None, I_o=None):
     2D: x_o = (x, y, theta): M_o = diag(m, m, I_zz), C_o = 0.  3D: x_o = (p, E) with Z-Y-X
     Euler angles: M_o = diag(m I, Q_E^T I_b Q_E), C_o = diag(0, Q_E^T I_b Q_E_dot
     + Q_E^T (Q_E E_dot)^ I_b Q_E).  N_o = -m g (gravity as a generalized force on the left).
+
+    Parameters
+    ----------
+    hand : Hand
+        The hand-object model (planar or 3D, and gravity).
+    x_o : array_like
+        Object pose, n_x (m, rad); in 3D only its Euler angles enter.
+    xd_o : array_like
+        Object pose rates, n_x (m/s, rad/s); in 3D only the Euler rates enter.
+    m_o : float, optional
+        Object mass, kg (the model's by default).
+    I_o : numpy.ndarray, optional
+        Body-frame inertia, kg m^2, 3x3 or its diagonal (the model's by default).
+
+    Returns
+    -------
+    M_o : numpy.ndarray
+        Object inertia, n_x x n_x.
+    C_o : numpy.ndarray
+        Object Coriolis matrix, n_x x n_x (zero in 2D).
+    N_o : numpy.ndarray
+        Object gravity, n_x (N; zero torque).
+
+    Raises
+    ------
+    ValueError
+        As :func:`object_inertia`.
     """
     m_o, I_b = object_inertia(hand, m_o, I_o)
     g = hand.model.opt.gravity
@@ -120,7 +196,24 @@ def _object_rotation(hand: Hand, d: mujoco.MjData) -> np.ndarray:
 def anchor_contacts(hand: Hand, d: mujoco.MjData, contacts):
     """Express each contact point in the tip body and the object body, and its frame in the
     object body, so the same material points can be followed to nearby states (Eq. 2 holds
-    the contacts fixed on both bodies)."""
+    the contacts fixed on both bodies).
+
+    Parameters
+    ----------
+    hand : Hand
+        The hand-object model.
+    d : mujoco.MjData
+        The state the contacts were read at (after kinematics).
+    contacts : list of Contact
+        One per finger, in finger order (:meth:`Hand.contacts`).
+
+    Returns
+    -------
+    list of tuple
+        Per contact, (the point in the tip body's frame, the point in the object body's frame,
+        both shape (3,), m; the contact frame in the object body's frame, 3x3, a planar frame
+        completed by the z axis).
+    """
     R_o = _object_rotation(hand, d)
     p_o = d.xpos[hand.object_body]
     anchors = []
@@ -189,6 +282,18 @@ def fast_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     on the control loop's 4x4 systems.  A result that is not finite (``a`` singular, or an
     overflow) is computed again by ``np.linalg.solve``, which raises or warns as it does.
 
+    Parameters
+    ----------
+    a : numpy.ndarray
+        The matrix, n x n, float.
+    b : numpy.ndarray
+        The right-hand sides, n x k, float.
+
+    Returns
+    -------
+    numpy.ndarray
+        x with a x = b, n x k.
+
     Raises
     ------
     numpy.linalg.LinAlgError
@@ -222,13 +327,22 @@ def composite_dynamics(hand: Hand, data: mujoco.MjData | None = None, m_o: float
     Parameters
     ----------
     hand : Hand
+        The hand-object model.
     data : mujoco.MjData, optional
         A state after ``mj_forward`` in which every fingertip touches the object.
-    m_o, I_o : optional
-        Object mass (kg) and body-frame inertia (kg m^2, 3x3 or its diagonal) to use for the
-        object terms instead of the model's, e.g. the nominal values of Eq. (5).
+    m_o : float, optional
+        Object mass (kg) to use for the object terms instead of the model's, e.g. the nominal
+        value of Eq. (5).
+    I_o : numpy.ndarray, optional
+        Object body-frame inertia (kg m^2, 3x3 or its diagonal) to use instead of the model's,
+        e.g. the nominal value of Eq. (5).
     contacts : list of Contact, optional
         Contacts to use instead of those MuJoCo found in ``data``.
+
+    Returns
+    -------
+    Composite
+        The terms of Eqs. (1)-(4) at that state.
 
     Raises
     ------
@@ -297,7 +411,21 @@ def _rate_of(hand: Hand, d: mujoco.MjData, anchors, X0, eps: float = 1e-6) -> np
 @dataclass
 class GraspTerms:
     """The nominal terms a controller needs at one configuration (no velocities): J_h, G and
-    the composite M and N of Eq. (4); what :class:`NominalModel` returns each control step."""
+    the composite M and N of Eq. (4); what :class:`NominalModel` returns each control step.
+
+    Attributes
+    ----------
+    J_h : numpy.ndarray
+        Hand Jacobian in contact frames, (d_c n_c) x n_q.
+    G : numpy.ndarray
+        Grasp map, n_x x (d_c n_c).
+    M : numpy.ndarray
+        M_bar (nominal object), Eq. (5), n_x x n_x.
+    N : numpy.ndarray
+        N_bar (nominal object), Eq. (5), n_x.
+    x_o : numpy.ndarray
+        The object pose they were evaluated at (m, rad).
+    """
 
     J_h: np.ndarray
     G: np.ndarray
@@ -314,6 +442,21 @@ class NominalModel:
     MjData.  :meth:`terms` is the lean path of the control loop (kinematics, one Jacobian per
     contact, the mass matrix and gravity at zero velocity); it gives the same J_h, G, M and N
     as :func:`composite_dynamics` at zero velocity (tested), several times faster.
+
+    Parameters
+    ----------
+    hand : Hand
+        The hand-object model (only its ``model`` is used: the nominal model has its own
+        MjData, ``self.data``).
+    m_o : float, optional
+        The nominal object mass, kg (the model's by default).
+    I_o : numpy.ndarray, optional
+        The nominal body-frame inertia, kg m^2, 3x3 or its diagonal (the model's by default).
+
+    Raises
+    ------
+    ValueError
+        As :func:`object_inertia`.
     """
 
     def __init__(self, hand: Hand, m_o: float | None = None, I_o=None):

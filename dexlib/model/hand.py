@@ -27,6 +27,20 @@ class Contact:
     ``frame`` holds the contact frame as columns: the normal (pointing from the fingertip into
     the object, the direction in which the finger pushes) first, then the tangents.  In 2D the
     frame is 2x2 in the plane; in 3D 3x3.
+
+    Attributes
+    ----------
+    finger : str
+        The finger's name (its fingertip geom is ``tip_<finger>``).
+    pos : numpy.ndarray
+        The contact point, world coordinates, shape (3,), m.
+    frame : numpy.ndarray
+        The contact frame as columns, normal first: (d_c, d_c), 2x2 in the plane, 3x3 in 3D.
+    dist : float
+        MuJoCo's signed distance between the fingertip and the object, m (negative:
+        penetration).
+    index : int
+        Its row in ``data.contact`` when it was read (-1: not from MuJoCo).
     """
 
     finger: str
@@ -40,7 +54,19 @@ class Contact:
 class ContactTable:
     """MuJoCo's contact arrays of one state (``data.contact``), read once, as lists of Python
     numbers: what the control loop's readers of one step share (numpy's per-call cost
-    dominates on these few rows)."""
+    dominates on these few rows).
+
+    Attributes
+    ----------
+    geom1, geom2 : list of int
+        Per row, the two geoms in contact (MuJoCo's normal points from geom1 to geom2).
+    dist : list of float
+        Per row, the signed distance, m (negative: penetration).
+    frame : list of list of float
+        Per row, the 9 entries of the frame (rows: normal, tangent 1, tangent 2).
+    pos : list of list of float
+        Per row, the contact point (world, m).
+    """
 
     geom1: list
     geom2: list
@@ -50,7 +76,18 @@ class ContactTable:
 
 
 def contact_table(d: mujoco.MjData) -> ContactTable:
-    """:class:`ContactTable` of the state in ``d``."""
+    """:class:`ContactTable` of the state in ``d``.
+
+    Parameters
+    ----------
+    d : mujoco.MjData
+        A state after collision detection (``mj_forward`` or a step).
+
+    Returns
+    -------
+    ContactTable
+        Its ``data.contact`` rows, as lists of Python numbers.
+    """
     con = d.contact
     return ContactTable(con.geom1.tolist(), con.geom2.tolist(), con.dist.tolist(),
                         con.frame.tolist(), con.pos.tolist())
@@ -58,7 +95,18 @@ def contact_table(d: mujoco.MjData) -> ContactTable:
 
 def contiguous(index: np.ndarray):
     """``slice(a, b)`` when ``index`` is a run a, a + 1, ..., b - 1, else ``index`` itself: the
-    same entries, a view (no copy) where it can be."""
+    same entries, a view (no copy) where it can be.
+
+    Parameters
+    ----------
+    index : numpy.ndarray
+        Integer indices (into ``qpos`` or ``qvel``, say).
+
+    Returns
+    -------
+    slice or numpy.ndarray
+        ``slice(a, b)`` for a contiguous run, else ``index`` as an int array.
+    """
     index = np.asarray(index, int)
     if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):
         return slice(int(index[0]), int(index[0]) + index.size)
@@ -67,7 +115,51 @@ def contiguous(index: np.ndarray):
 
 @dataclass
 class Hand:
-    """A hand-object MuJoCo model with the named handles the rest of dexlib needs."""
+    """A hand-object MuJoCo model with the named handles the rest of dexlib needs.
+
+    Built by :func:`load` or :func:`from_model`.  After construction ``hand_dofs_ix``,
+    ``hand_qpos_ix``, ``object_dofs_ix`` and ``object_qpos_ix`` hold the same indices as the
+    index arrays, as slices where they are contiguous (:func:`contiguous`).
+
+    Attributes
+    ----------
+    model : mujoco.MjModel
+        The model.
+    data : mujoco.MjData
+        Its state: the one the methods read and write when given no ``data``.
+    planar : bool
+        Whether the object is planar (slide x, slide y, hinge z) rather than free.
+    object_body : int
+        The id of the body ``object``.
+    object_geoms : list of int
+        The geoms of the object body.
+    fingers : list of str
+        The fingers' names, in the order of their ``tip_<finger>`` geoms in the model.
+    tip_geoms : list of int
+        The fingertip geoms, in finger order.
+    tip_bodies : list of int
+        The bodies of the fingertip geoms, in finger order.
+    object_dofs : numpy.ndarray
+        The object's dof indices (into ``qvel``): 3 planar, 6 free.
+    object_qpos : numpy.ndarray
+        The object's ``qpos`` indices: 3 planar, 7 free (position, then quaternion).
+    hand_dofs : numpy.ndarray
+        The hand joints' dof indices (into ``qvel``).
+    hand_qpos : numpy.ndarray
+        The hand joints' ``qpos`` indices.
+    path : Path or None
+        The XML file it was loaded from (None for a model built in memory).
+    _scratch : mujoco.MjData or None
+        Internal: the MjData :meth:`scratch` returns, made on first use.
+    _geom_lookup : tuple or None
+        Internal: what :meth:`geom_lookup` returns, made on first use.
+    n_x : int
+        Dimension of the object's pose (3 in 2D, 6 in 3D).
+    d_c : int
+        Dimension of one contact force (2 in 2D, 3 in 3D).
+    n_q : int
+        Number of hand joints.
+    """
 
     model: mujoco.MjModel
     data: mujoco.MjData
@@ -235,7 +327,28 @@ def load(path: str | Path) -> Hand:
 
 
 def from_model(model: mujoco.MjModel, path: Path | None = None) -> Hand:
-    """Like :func:`load`, for a model already in memory."""
+    """Like :func:`load`, for a model already in memory.
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+        A hand-object model: a body ``object`` and fingertip geoms ``tip_<finger>``.
+    path : Path, optional
+        The file it came from: kept as :attr:`Hand.path` and named in the errors.
+
+    Returns
+    -------
+    Hand
+        The model with its named handles and a fresh MjData.
+
+    Raises
+    ------
+    ValueError
+        When the model has no body ``object`` (or one without a geom, or of non-positive mass),
+        no ``tip_<finger>`` geoms, an object joint layout that is neither planar (slide x,
+        slide y, hinge z) nor free, a hand joint that is neither hinge nor slide, or too few
+        fingertips for its joints (J_h must be square).
+    """
     name = path.name if path is not None else "model"
     obj = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "object")
     if obj < 0:
@@ -297,7 +410,18 @@ def cross3(a, b) -> np.ndarray:
 # E = (phi, theta, psi) about X, Y, Z (the RX, RY, RZ channels), R = Rz(psi) Ry(theta) Rx(phi).
 
 def euler_zyx_to_R(E) -> np.ndarray:
-    """Rotation matrix of Z-Y-X Euler angles E = (phi, theta, psi)."""
+    """Rotation matrix of Z-Y-X Euler angles E = (phi, theta, psi).
+
+    Parameters
+    ----------
+    E : array_like
+        (phi, theta, psi), the angles about X, Y and Z, rad.
+
+    Returns
+    -------
+    numpy.ndarray
+        R = Rz(psi) Ry(theta) Rx(phi), 3x3.
+    """
     phi, th, psi = E
     cx, sx, cy, sy, cz, sz = np.cos(phi), np.sin(phi), np.cos(th), np.sin(th), np.cos(psi), np.sin(psi)
     Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
@@ -307,14 +431,36 @@ def euler_zyx_to_R(E) -> np.ndarray:
 
 
 def euler_zyx_to_quat(E) -> np.ndarray:
-    """MuJoCo quaternion (w, x, y, z) of Z-Y-X Euler angles."""
+    """MuJoCo quaternion (w, x, y, z) of Z-Y-X Euler angles.
+
+    Parameters
+    ----------
+    E : array_like
+        (phi, theta, psi), rad.
+
+    Returns
+    -------
+    numpy.ndarray
+        The unit quaternion (w, x, y, z), shape (4,).
+    """
     q = np.zeros(4)
     mujoco.mju_mat2Quat(q, euler_zyx_to_R(E).ravel())
     return q
 
 
 def quat_to_euler_zyx(quat) -> np.ndarray:
-    """Z-Y-X Euler angles (phi, theta, psi) of a MuJoCo quaternion."""
+    """Z-Y-X Euler angles (phi, theta, psi) of a MuJoCo quaternion.
+
+    Parameters
+    ----------
+    quat : array_like
+        A unit quaternion (w, x, y, z).
+
+    Returns
+    -------
+    numpy.ndarray
+        (phi, theta, psi), rad, with theta in [-pi/2, pi/2].
+    """
     R = np.zeros(9)
     mujoco.mju_quat2Mat(R, np.asarray(quat, float))
     R = R.reshape(3, 3)
@@ -323,7 +469,18 @@ def quat_to_euler_zyx(quat) -> np.ndarray:
 
 
 def Q_euler(E) -> np.ndarray:
-    """Q_E of Eq. (9): body-frame angular velocity omega_b = Q_E E_dot for Z-Y-X angles."""
+    """Q_E of Eq. (9): body-frame angular velocity omega_b = Q_E E_dot for Z-Y-X angles.
+
+    Parameters
+    ----------
+    E : array_like
+        (phi, theta, psi), rad (psi does not enter).
+
+    Returns
+    -------
+    numpy.ndarray
+        Q_E, 3x3.
+    """
     phi, th, _ = E
     return np.array([[1.0, 0.0, -np.sin(th)],
                      [0.0, np.cos(phi), np.sin(phi) * np.cos(th)],
@@ -333,12 +490,26 @@ def Q_euler(E) -> np.ndarray:
 def hold_test(hand: Hand, seconds: float = 2.0, key: str = "grasp") -> dict:
     """Reset to ``key``, hold its ``ctrl`` constant for ``seconds`` and measure what moved.
 
+    Parameters
+    ----------
+    hand : Hand
+        The model (simulated on a fresh MjData: ``hand.data`` is not changed).
+    seconds : float
+        How long to hold, s.
+    key : str
+        The keyframe to start from.
+
     Returns
     -------
     dict
         ``drift`` (largest distance of the object's centre from its start, m), ``rot_drift``
         (largest rotation, rad), ``min_contacts`` (fewest fingertips touching the object at any
         step), ``slip`` (largest displacement of a contact point on the object's surface, m).
+
+    Raises
+    ------
+    ValueError
+        When the model has no keyframe ``key``, or a finger does not touch the object there.
     """
     m = hand.model
     d = mujoco.MjData(m)

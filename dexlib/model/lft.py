@@ -26,7 +26,35 @@ from .hand import Q_euler
 
 @dataclass(frozen=True)
 class Uncertainty:
-    """Nominal object parameters and their maximal uncertainties (Eq. 5, Sec. VI-A)."""
+    """Nominal object parameters and their maximal uncertainties (Eq. 5, Sec. VI-A).
+
+    Attributes
+    ----------
+    m_nom : float
+        Nominal mass, kg.
+    I_nom : numpy.ndarray
+        Nominal principal moments (I_zz alone in 2D), kg m^2.
+    frac_m : float
+        Delta m / m_nom (paper: 40%).
+    frac_I : float
+        Delta I / I_nom (paper: 50%).
+    planar : bool
+        Whether the object is planar (one moment, I_zz).
+    delta_m_max : float
+        Delta m, kg.
+    delta_I_max : numpy.ndarray
+        Delta I (per principal axis), kg m^2.
+    dM : numpy.ndarray
+        Maximal uncertainty of each diagonal entry of Delta, in blk order (kg, kg m^2).
+    blk : numpy.ndarray
+        MATLAB-style block structure: delta_m repeated (2x in 2D, 3x in 3D), then each
+        delta_I, all real.
+
+    Raises
+    ------
+    ValueError
+        For a non-positive nominal mass or moment, or a relative uncertainty outside [0, 1).
+    """
 
     m_nom: float            #: nominal mass, kg
     I_nom: np.ndarray       #: nominal principal moments (I_zz alone in 2D), kg m^2
@@ -44,6 +72,7 @@ class Uncertainty:
 
     @property
     def planar(self) -> bool:
+        """Whether the object is planar (one moment, I_zz)."""
         return np.size(self.I_nom) == 1
 
     @property
@@ -85,7 +114,27 @@ class Uncertainty:
 
 
 def uncertainty_of(hand, frac_m: float = 0.4, frac_I: float = 0.5) -> Uncertainty:
-    """Nominal parameters taken from the hand's model (its object is the nominal object)."""
+    """Nominal parameters taken from the hand's model (its object is the nominal object).
+
+    Parameters
+    ----------
+    hand : Hand
+        The hand-object model (:func:`dexlib.model.hand.load`).
+    frac_m : float
+        Delta m / m_nom (paper: 40%).
+    frac_I : float
+        Delta I / I_nom (paper: 50%).
+
+    Returns
+    -------
+    Uncertainty
+        The model's object mass and principal moments (I_zz alone in 2D) with these ranges.
+
+    Raises
+    ------
+    ValueError
+        As :func:`dexlib.model.dynamics.object_inertia` and :class:`Uncertainty`.
+    """
     m_o, I_b = object_inertia(hand)
     I_nom = np.array([I_b[2, 2]]) if hand.planar else np.diag(I_b).copy()
     return Uncertainty(m_o, I_nom, frac_m, frac_I)
@@ -97,6 +146,19 @@ def feedback_linearize(comp: Composite, u) -> np.ndarray:
     With M_aug = diag(I, M_bar) the pseudo-inverse is [0, M_bar], so F = M_bar u + C_bar x_dot
     + N_bar, with ``comp`` the *nominal* composite terms (object terms from the nominal mass
     and MoI).
+
+    Parameters
+    ----------
+    comp : Composite
+        The nominal composite terms (:func:`dexlib.model.dynamics.composite_dynamics` with the
+        nominal mass and MoI).
+    u : array_like
+        The acceleration command, n_x (m/s^2, rad/s^2).
+
+    Returns
+    -------
+    numpy.ndarray
+        F, the desired object wrench, n_x (N, N m).
     """
     return comp.M @ np.asarray(u, float) + comp.Cxd + comp.N
 
@@ -114,6 +176,47 @@ class Plant:
     translation, then one delta_I per moment), the nominal composite inertia ``M_nom``, the
     uncertainty's scales ``dM`` and its object (``m_nom``, ``I_nom``, ``frac_m``, ``frac_I``);
     a saved plant (:func:`load_plant`) also has the equilibrium (``q_eq``, ``x_eq``).
+
+    Attributes
+    ----------
+    A : numpy.ndarray
+        The double integrator, 2 n_x x 2 n_x.
+    B1 : numpy.ndarray
+        L_1, 2 n_x x n_w (n_w = len(dM), the size of Delta).
+    B2 : numpy.ndarray
+        B_F, 2 n_x x n_x.
+    C1 : numpy.ndarray
+        R_1 A, n_w x 2 n_x.
+    D11 : numpy.ndarray
+        R_1 L_1, n_w x n_w.
+    D12 : numpy.ndarray
+        R_1 B_F, n_w x n_x.
+    C2 : numpy.ndarray
+        [I, 0], n_x x 2 n_x.
+    M_nom : numpy.ndarray
+        The nominal composite inertia at the grasp, n_x x n_x (kg, kg m^2).
+    dM : numpy.ndarray
+        The uncertainty's scales: the maximal uncertainty of each diagonal entry of Delta,
+        in blk order (kg, kg m^2).
+    blk : numpy.ndarray
+        The uncertainty's structure, MATLAB rows: delta_m repeated per translation, then one
+        delta_I per moment, all real.
+    m_nom : float
+        The nominal mass, kg (a 0-d array when loaded).
+    I_nom : numpy.ndarray
+        The nominal principal moments (I_zz alone in 2D), kg m^2.
+    frac_m : float
+        Delta m / m_nom.
+    frac_I : float
+        Delta I / I_nom.
+    q_eq : numpy.ndarray or None
+        The hand's joint angles at the equilibrium, rad (None unless loaded).
+    x_eq : numpy.ndarray or None
+        The object's pose at the equilibrium, m and rad (None unless loaded).
+    nx : int
+        The pose's dimension n_x (3 planar, 6 in 3D).
+    planar : bool
+        Whether this is the planar hand's plant.
     """
 
     A: np.ndarray
@@ -153,18 +256,23 @@ def uncertain_plant(M_nom: np.ndarray, unc: Uncertainty, E_eq=None) -> Plant:
 
     Parameters
     ----------
-    M_nom : array (n_x, n_x)
-        The nominal composite inertia at the grasp (kg, kg m^2).
+    M_nom : numpy.ndarray
+        The nominal composite inertia at the grasp, (n_x, n_x) (kg, kg m^2).
     unc : Uncertainty
         The object and its ranges.
-    E_eq : array (3,), optional
-        The object's Euler angles at the equilibrium (3D; zero by default), rad.
+    E_eq : numpy.ndarray, optional
+        The object's Euler angles at the equilibrium, shape (3,) (3D; zero by default), rad.
 
     Returns
     -------
     Plant
         B1 = L_1, B2 = B_F, C1 = R_1 A, D11 = R_1 L_1, D12 = R_1 B_F, C2 = [I, 0], and the
         uncertainty's structure; no equilibrium (``q_eq``, ``x_eq`` None).
+
+    Raises
+    ------
+    ValueError
+        When ``M_nom``'s size does not match the uncertainty (n_x = 3 in 2D, 6 in 3D).
     """
     nx = M_nom.shape[0]
     if nx != (3 if unc.planar else 6):
@@ -194,7 +302,23 @@ def uncertain_model(M_nom: np.ndarray, unc: Uncertainty, E_eq=None):
     coordinates in 3D), and after feedback linearization x_ddot = M^-1 M_nom (u + d) drives the
     double integrator x = [x_o; x_o_dot].  Its :func:`~dexlib.robust.uncertain.lftdata` is the
     LFT of :func:`uncertain_plant` up to the scaling of w and z (the same closed loop for every
-    Delta, the same block structure)."""
+    Delta, the same block structure).
+
+    Parameters
+    ----------
+    M_nom : numpy.ndarray
+        The nominal composite inertia at the grasp, (n_x, n_x) (kg, kg m^2).
+    unc : Uncertainty
+        The object and its ranges.
+    E_eq : numpy.ndarray, optional
+        The object's Euler angles at the equilibrium, shape (3,) (3D; zero by default), rad.
+
+    Returns
+    -------
+    dexlib.robust.uncertain.UncertainSystem
+        Inputs u + d (n_x), outputs x = [x_o; x_o_dot] (2 n_x), with the ``ureal`` atoms
+        ``mass`` and ``I_zz`` (3D: ``I_xx``, ``I_yy``, ``I_zz``).
+    """
     nx = M_nom.shape[0]
     nt = 2 if unc.planar else 3
     m = U.ureal("mass", unc.m_nom, percentage=100 * unc.frac_m)
@@ -216,7 +340,24 @@ def uncertain_model(M_nom: np.ndarray, unc: Uncertainty, E_eq=None):
 def lft_agreement(plant: Plant, model, n: int = 20, seed: int = 0) -> float:
     """Largest entry-wise difference between the closed systems (A, B of x_dot = A x + B u) of
     :func:`uncertain_plant`'s ``plant`` and of the uncertain ``model`` over ``n`` random Deltas
-    of the box and its vertices (mass first, then each moment)."""
+    of the box and its vertices (mass first, then each moment).
+
+    Parameters
+    ----------
+    plant : Plant
+        Eq. (15) (:func:`uncertain_plant`).
+    model : dexlib.robust.uncertain.UncertainSystem
+        The same model built from the physics (:func:`uncertain_model`).
+    n : int
+        How many random Deltas, beside the vertices.
+    seed : int
+        Seed of the random Deltas.
+
+    Returns
+    -------
+    float
+        The largest entry-wise difference of A and B (zero up to rounding when they agree).
+    """
     atoms = U.lftdata(model)[2]
     rng = np.random.default_rng(seed)
     k = len(atoms)
@@ -233,6 +374,20 @@ def lft_agreement(plant: Plant, model, n: int = 20, seed: int = 0) -> float:
 def close_upper(plant: Plant, Delta: np.ndarray):
     """F_u(G, Delta): the plant of Eq. (15) with w = Delta z closed, as (A, B) of
     x_dot = A x + B u.
+
+    Parameters
+    ----------
+    plant : Plant
+        Eq. (15).
+    Delta : numpy.ndarray
+        The normalized perturbation, n_w x n_w (:meth:`Uncertainty.Delta`).
+
+    Returns
+    -------
+    A : numpy.ndarray
+        The closed state matrix, 2 n_x x 2 n_x.
+    B : numpy.ndarray
+        The closed input matrix, 2 n_x x n_x.
 
     Raises
     ------
@@ -256,6 +411,27 @@ def d_LTI(M_bar: np.ndarray, M_eq: np.ndarray, xdd_o: np.ndarray, M_tilde_o: np.
     The paper prints M_bar_o x_ddot in the first term; we use the uncertainty M~_o, the only
     reading under which d_LTI vanishes when the object is known exactly (with M_bar_o it would
     not).  The equilibrium part of N~_o is the constant disturbance u_dis of Eq. (12).
+
+    Parameters
+    ----------
+    M_bar : numpy.ndarray
+        The nominal composite inertia at this instant, n_x x n_x (kg, kg m^2).
+    M_eq : numpy.ndarray
+        The nominal composite inertia at the equilibrium (the LTI model's), n_x x n_x.
+    xdd_o : numpy.ndarray
+        The object's acceleration x_ddot, n_x (m/s^2, rad/s^2).
+    M_tilde_o : numpy.ndarray
+        The object inertia uncertainty M~_o, n_x x n_x (:meth:`Uncertainty.M_tilde_o`).
+    N_tilde_o : numpy.ndarray
+        The object gravity uncertainty N~_o, n_x (N, N m).
+    C_tilde_o_xd : numpy.ndarray, optional
+        C~_o x_dot, the Coriolis uncertainty times the velocity, n_x (N, N m); zero when
+        omitted.
+
+    Returns
+    -------
+    numpy.ndarray
+        d_LTI, n_x (N, N m).
     """
     X = M_eq @ np.linalg.inv(M_bar)
     d = (np.eye(len(M_eq)) - X) @ (M_tilde_o @ xdd_o + N_tilde_o)
@@ -275,9 +451,9 @@ def save_plant(path: str | Path, plant: Plant, unc: Uncertainty, M_nom, q_eq, x_
         Eq. (15) (:func:`uncertain_plant`).
     unc : Uncertainty
         The object and its ranges.
-    M_nom : array (n_x, n_x)
-        The nominal composite inertia at the grasp.
-    q_eq, x_eq : array
+    M_nom : numpy.ndarray
+        The nominal composite inertia at the grasp, (n_x, n_x) (kg, kg m^2).
+    q_eq, x_eq : numpy.ndarray
         The equilibrium: the hand's joint angles and the object's pose (m, rad).
     """
     mats = {k: getattr(plant, k) for k in MATRICES}

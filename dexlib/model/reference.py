@@ -10,7 +10,28 @@ PLANAR_GOAL = np.array([0.150, -0.010, np.deg2rad(5.0)])
 
 def min_jerk(x0, x1, T: float, t):
     """Minimum-jerk motion from x0 to x1 in T seconds: position, velocity, acceleration at the
-    times ``t`` (held at x1 after T).  Shapes (len(t), len(x0))."""
+    times ``t`` (held at x1 after T).  Shapes (len(t), len(x0)).
+
+    Parameters
+    ----------
+    x0, x1 : array_like
+        Start and goal pose (m, rad).
+    T : float
+        Duration, s.
+    t : numpy.ndarray
+        Times, s, 1-D.
+
+    Returns
+    -------
+    pos, vel, acc : numpy.ndarray
+        Position, velocity and acceleration, each (len(t), len(x0)); the velocity and
+        acceleration are zero outside [0, T].
+
+    Raises
+    ------
+    ValueError
+        When T is not positive.
+    """
     x0, x1 = np.asarray(x0, float), np.asarray(x1, float)
     if not T > 0:
         raise ValueError(f"duration T must be positive, got {T}")

@@ -25,6 +25,19 @@ def track_anchors(hand: Hand, d, anchors, iters: int = 50, tol: float = 1e-12) -
     """Move the hand joints (in place) so that each fingertip's anchored point meets the
     object's anchored point (damped least squares, at most ``iters`` steps).
 
+    Parameters
+    ----------
+    hand : Hand
+        The hand-object model.
+    d : mujoco.MjData
+        The state: its hand joints are moved, the object's pose is kept.
+    anchors : list of tuple
+        The contacts fixed on both bodies (:func:`dexlib.model.dynamics.anchor_contacts`).
+    iters : int
+        Most least-squares steps.
+    tol : float
+        Stop when the squared anchor error is below it, m^2.
+
     Raises
     ------
     RuntimeError
@@ -61,10 +74,33 @@ def follow_reference(hand: Hand, t, x_ref, xd_ref, xdd_ref, unc: Uncertainty,
     delta_I) is the true object's normalized deviation: the default (-0.5, 1) is the paper's
     -20% mass, +50% MoI for the 40% / 50% box.
 
+    Parameters
+    ----------
+    hand : Hand
+        The hand-object model (a fresh MjData is used: ``hand.data`` is not changed).
+    t : numpy.ndarray
+        The times, s.
+    x_ref, xd_ref, xdd_ref : numpy.ndarray
+        The object's reference pose, rate and acceleration at ``t``, each (len(t), n_x)
+        (m, rad; as :func:`dexlib.model.reference.min_jerk` gives them).
+    unc : Uncertainty
+        The nominal object and its ranges.
+    true_delta : tuple of float
+        (delta_m, delta_I), the true object's normalized deviation (+-1: the box's edge).
+    key : str
+        The keyframe to start from.
+
     Returns
     -------
     pandas.DataFrame
         Columns ``t``, ``x_o[i]``, ``d_LTI[i]`` (N or N m), ``M_bar[i,j]``.
+
+    Raises
+    ------
+    RuntimeError
+        When the fingers cannot follow the reference (:func:`track_anchors`).
+    ValueError
+        When a finger does not touch the object at ``key`` or J_h is singular.
     """
     d = mujoco.MjData(hand.model)
     hand.reset(key, d)
@@ -108,7 +144,22 @@ def follow_reference(hand: Hand, t, x_ref, xd_ref, xdd_ref, unc: Uncertainty,
 
 def spectrum(t, x):
     """One-sided amplitude spectrum of uniformly sampled signal(s): (frequency in Hz,
-    amplitude), columns per signal."""
+    amplitude), columns per signal.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        The sample times, uniform, s.
+    x : array_like
+        The signal(s): len(t), or (len(t), k) with one column per signal.
+
+    Returns
+    -------
+    f : numpy.ndarray
+        The frequencies, Hz.
+    A : numpy.ndarray
+        The amplitudes, (len(f), k), in the units of ``x``.
+    """
     t = np.asarray(t)
     x = np.atleast_2d(np.asarray(x, float).T).T
     dt = t[1] - t[0]
@@ -119,6 +170,21 @@ def spectrum(t, x):
 
 
 def spectrum_share_below(t, x, f_max: float) -> np.ndarray:
-    """Share of each signal's spectral energy (:func:`spectrum`) below ``f_max`` Hz."""
+    """Share of each signal's spectral energy (:func:`spectrum`) below ``f_max`` Hz.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        The sample times, uniform, s.
+    x : array_like
+        The signal(s): len(t), or (len(t), k).
+    f_max : float
+        The frequency, Hz.
+
+    Returns
+    -------
+    numpy.ndarray
+        Per signal, the share in [0, 1], shape (k,).
+    """
     f, A = spectrum(t, x)
     return (A[f < f_max] ** 2).sum(axis=0) / (A ** 2).sum(axis=0)

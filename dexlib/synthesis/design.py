@@ -44,6 +44,36 @@ SLOW = 1e-2
 
 @dataclass
 class RobustDesign:
+    """What :func:`design` returns: P_general, the D-K iteration, the full and the reduced
+    controller and their certified margins.
+
+    Attributes
+    ----------
+    P : control.StateSpace
+        The generalized plant designed on (its performance outputs scaled by ``perf_scale``).
+    sizes : dexlib.robust.io.Sizes
+        Its channel sizes.
+    blk : numpy.ndarray
+        The uncertainty structure (MATLAB rows).
+    dk : dexlib.robust.DKResult
+        The D-K iteration.
+    K_full : control.StateSpace
+        The full-order controller of the D-K iteration.
+    K : control.StateSpace
+        The reduced controller (``K_full`` when it was not reduced).
+    reduction : dexlib.robust.Reduction or None
+        The balanced truncation (None: not reduced).
+    margin_full : dexlib.robust.RobstabResult
+        The robust stability margin of ``K_full`` (only its upper bound, uncertified, when
+        :func:`design` ran with ``certify_full`` False and reduced the controller).
+    margin : dexlib.robust.RobstabResult
+        The margin of the reduced controller.
+    reduction_error : float
+        Max over frequency of ||K - K_r|| / ||K|| (0 when not reduced).
+    perf_scale : float
+        Factor on the performance outputs of P (1 / floor when normalized).
+    """
+
     P: ct.StateSpace
     sizes: Sizes
     blk: np.ndarray
@@ -59,7 +89,22 @@ class RobustDesign:
 
 def uncertainty_loop(P, K, sizes) -> ct.StateSpace:
     """M = the closed loop seen by Delta (w -> z) of F_l(P, K); ``sizes`` a :class:`Sizes`
-    or a mapping of them (a loaded controller file)."""
+    or a mapping of them (a loaded controller file).
+
+    Parameters
+    ----------
+    P : control.StateSpace
+        A generalized plant: inputs [w, d, u], outputs [z, e, y].
+    K : control.StateSpace
+        The controller: inputs y, outputs u.
+    sizes : dexlib.robust.io.Sizes or mapping
+        P's channel sizes.
+
+    Returns
+    -------
+    control.StateSpace
+        M, nz x nw.
+    """
     sizes = Sizes.of(sizes)
     CL = pl.lft_lower(P, K, sizes.ny, sizes.nu)
     return CL[: sizes.nz, : sizes.nw]
@@ -68,7 +113,28 @@ def uncertainty_loop(P, K, sizes) -> ct.StateSpace:
 def reduce_controller(P: ct.StateSpace, K: ct.StateSpace, order: int, sizes: Sizes):
     """Balanced truncation of K to ``order`` states (slow and unstable modes kept whole),
     checked against the full K: returns (Reduction, largest relative change of K(j w) over
-    1e-4..1e6 rad/s, whether the reduced K still stabilizes the nominal loop)."""
+    1e-4..1e6 rad/s, whether the reduced K still stabilizes the nominal loop).
+
+    Parameters
+    ----------
+    P : control.StateSpace
+        The generalized plant K was designed on.
+    K : control.StateSpace
+        The controller.
+    order : int
+        The reduced order.
+    sizes : dexlib.robust.io.Sizes
+        P's channel sizes.
+
+    Returns
+    -------
+    reduction : dexlib.robust.Reduction
+        The reduced controller (``reduction.K``) and its Hankel singular values.
+    change : float
+        The largest relative change of K(j w).
+    stable : bool
+        Whether the reduced K stabilizes the nominal loop F_l(P, K_r).
+    """
     red = balred(K, order, stab_tol=SLOW)
     om = np.logspace(-4, 6, 400)
     Hf, Hr = freqresp(K, om), freqresp(red.K, om)
@@ -80,7 +146,18 @@ def reduce_controller(P: ct.StateSpace, K: ct.StateSpace, order: int, sizes: Siz
 def nominal_floor(P: ct.StateSpace) -> float:
     """The optimal nominal H-infinity norm of P_general (Delta = 0): the best performance any
     controller reaches.  With the paper's weights it is 16.28, set by the noise path at
-    infinite frequency."""
+    infinite frequency.
+
+    Parameters
+    ----------
+    P : control.StateSpace
+        A P_general (:func:`dexlib.synthesis.plant.generalized_plant`), unscaled.
+
+    Returns
+    -------
+    float
+        The optimal gamma of the nominal H-infinity problem.
+    """
     s = pl.sizes(P)
     # SB10AD's gamma, as the stored designs were normalized with (the central controller's
     # own norm is within its 1e-3 bisection tolerance of it)
@@ -88,7 +165,20 @@ def nominal_floor(P: ct.StateSpace) -> float:
 
 
 def scale_performance(P: ct.StateSpace, alpha: float) -> ct.StateSpace:
-    """P_general with its performance outputs (w_perf, w_u) multiplied by ``alpha``."""
+    """P_general with its performance outputs (w_perf, w_u) multiplied by ``alpha``.
+
+    Parameters
+    ----------
+    P : control.StateSpace
+        A P_general with its signals named.
+    alpha : float
+        The factor.
+
+    Returns
+    -------
+    control.StateSpace
+        The scaled P_general, with P's signal names.
+    """
     s = pl.sizes(P)
     S = np.ones(P.noutputs)
     S[s.nz: s.nz + s.ne] = alpha
@@ -104,6 +194,26 @@ def dk_fixed(P: ct.StateSpace, blk, fit_order: int = 2, max_iter: int = 4, lower
     The paper's design as it was tuned: a fixed fit order on the grid from P's poles (K_2d.npz,
     and every closed-loop number downstream, come from it); dksyn's own defaults choose the
     grid and the fit orders themselves (compared in notebook 03).
+
+    Parameters
+    ----------
+    P : control.StateSpace
+        A P_general (scaled or not).
+    blk : array_like
+        The uncertainty structure (MATLAB rows).
+    fit_order : int
+        The order of every fitted D-scale.
+    max_iter : int
+        Most D-K iterations.
+    lower : bool
+        Also compute mu lower bounds near the peak, for the table.
+    progress, verbose : bool
+        Passed to :func:`dexlib.robust.dksyn`.
+
+    Returns
+    -------
+    dexlib.robust.DKResult
+        The best controller, its peak mu and the iteration table.
     """
     s = pl.sizes(P)
     return dksyn(P, s.ny, s.nu, np.asarray(blk), omega=default_omega(P, 120), max_iter=max_iter,
@@ -130,6 +240,32 @@ def design(plant: Plant, order: int | None = 29, fit_order: int = 2, max_iter: i
     ``timeout`` is only its hang guard); with ``certify_full`` False the full-order controller's margin, when it is reduced
     after, gets only its upper bound (lower 0, ``certified`` False): the 3D full-order loop
     takes minutes to certify, and the reduced controller is the one used.
+
+    Parameters
+    ----------
+    plant : Plant
+        Eq. (15) (:func:`dexlib.model.lft.uncertain_plant` or ``load_plant``).
+    order : int or None
+        The reduced controller's order (None: keep the full controller).
+    fit_order : int
+        The order of every fitted D-scale.
+    max_iter : int
+        Most D-K iterations.
+    progress, verbose : bool
+        Passed to :func:`dexlib.robust.dksyn`.
+    weights : dict, optional
+        As :func:`dexlib.synthesis.plant.generalized_plant` (the paper's table by default).
+    normalize : bool
+        Divide the performance outputs by :func:`nominal_floor` first.
+    certify_full : bool
+        Certify the full-order controller's margin too, when it is reduced after.
+    timeout : float, optional
+        The hang guard of :func:`dexlib.robust.robstab`, s.
+
+    Returns
+    -------
+    RobustDesign
+        The design, its controllers and their margins.
 
     Raises
     ------
@@ -160,7 +296,20 @@ def design(plant: Plant, order: int | None = 29, fit_order: int = 2, max_iter: i
 
 def nominal_performance(d: RobustDesign, K: ct.StateSpace | None = None) -> float:
     """H-infinity norm of the nominal closed loop d -> e with the paper's weights (undoing the
-    normalization), for the reduced controller (or ``K``)."""
+    normalization), for the reduced controller (or ``K``).
+
+    Parameters
+    ----------
+    d : RobustDesign
+        The design (its P and ``perf_scale``).
+    K : control.StateSpace, optional
+        The controller (the design's reduced ``K`` by default).
+
+    Returns
+    -------
+    float
+        The norm (inf when the loop is unstable).
+    """
     s = d.sizes
     CL = pl.lft_lower(d.P, d.K if K is None else K, s.ny, s.nu)
     return hinfnorm(CL[s.nz:, s.nw:], unstable="inf")[0] / d.perf_scale
@@ -169,7 +318,24 @@ def nominal_performance(d: RobustDesign, K: ct.StateSpace | None = None) -> floa
 def synthesis_table(d: RobustDesign, controllers: dict, timeout: float | None = None) -> pd.DataFrame:
     """Controllers of the design's P_general side by side: robust performance (complex and
     mixed mu, :func:`dexlib.robust.rp_table`), the certified real-mu stability margin, the
-    nominal performance with the paper's weights, and the order."""
+    nominal performance with the paper's weights, and the order.
+
+    Parameters
+    ----------
+    d : RobustDesign
+        The design whose P_general the controllers are compared on.
+    controllers : dict
+        Name -> controller (control.StateSpace, inputs e, outputs u).
+    timeout : float, optional
+        The hang guard of :func:`dexlib.robust.robstab`, s.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per controller: the columns of :func:`dexlib.robust.rp_table`, with
+        ``"certified margin"``, ``"nominal perf."``, ``"margin lower"`` (NaN when not
+        certified) and ``"margin upper"``.
+    """
     s = d.sizes
     tab = rp_table(d.P, controllers, s.ny, s.nu, d.blk)
     margins = [robstab(uncertainty_loop(d.P, K, s), d.blk, timeout=timeout)
@@ -183,7 +349,25 @@ def synthesis_table(d: RobustDesign, controllers: dict, timeout: float | None = 
 
 
 def expand_delta(blk, deltas) -> np.ndarray:
-    """Delta = diag(delta_i I_{k_i}) for the real repeated-scalar structure ``blk``."""
+    """Delta = diag(delta_i I_{k_i}) for the real repeated-scalar structure ``blk``.
+
+    Parameters
+    ----------
+    blk : array_like
+        The structure (MATLAB rows), real repeated scalars only.
+    deltas : array_like
+        One delta_i per block.
+
+    Returns
+    -------
+    numpy.ndarray
+        Delta, square, diagonal.
+
+    Raises
+    ------
+    ValueError
+        When ``blk`` has a block that is not a real repeated scalar.
+    """
     blocks = parse_blk(blk)
     if any(b.kind != "real" for b in blocks):
         raise ValueError("expand_delta is for real repeated-scalar structures")
@@ -193,6 +377,19 @@ def expand_delta(blk, deltas) -> np.ndarray:
 def brute_force(M: ct.StateSpace, blk, scale: float, n_random: int = 1000, seed: int = 0) -> dict:
     """Closed-loop stability at every vertex of the box scale * [-1, 1]^n and at ``n_random``
     uniform random points inside it (``seed`` for reproducibility).
+
+    Parameters
+    ----------
+    M : control.StateSpace
+        The loop Delta sees, z = M w (:func:`uncertainty_loop`).
+    blk : array_like
+        The uncertainty structure (MATLAB rows), real repeated scalars.
+    scale : float
+        The box's half-width, in units of the normalized Delta.
+    n_random : int
+        How many random points.
+    seed : int
+        Seed of the random points.
 
     Returns
     -------
@@ -220,7 +417,15 @@ def _box_check(blk, scale: float, n_random: int, seed: int, measure, stable_belo
 
 def save(d: RobustDesign, path: str | Path) -> None:
     """models/controllers/K_*.npz (+ .mat): the reduced K, the P it was designed on (its
-    performance outputs scaled by ``perf_scale``), sizes, blk, margins."""
+    performance outputs scaled by ``perf_scale``), sizes, blk, margins.
+
+    Parameters
+    ----------
+    d : RobustDesign
+        The design.
+    path : str or Path
+        The .npz file; its .mat twin goes beside it.
+    """
     save_controller(path, d.K, d.P, d.sizes, d.blk, d.margin.lower, d.margin.upper,
                     margin_full_lower=d.margin_full.lower, margin_full_upper=d.margin_full.upper,
                     K_full_order=d.K_full.nstates, mu_peak=d.dk.mu_peak, perf_scale=d.perf_scale)
@@ -243,6 +448,20 @@ def save_or_keep(path: str | Path, save_fn, K_new: ct.StateSpace) -> str:
     Why: the D-K iterates on this plant depend on floating-point rounding (BLAS kernels, thread
     count), so the same code gives a different controller on another machine; the saved file is
     the design every number downstream is measured on.
+
+    Parameters
+    ----------
+    path : str or Path
+        The controller file.
+    save_fn : callable
+        Writes the fresh design to the path it is given (``lambda p: save(d, p)``, say).
+    K_new : control.StateSpace
+        The freshly designed controller, compared with the saved one.
+
+    Returns
+    -------
+    str
+        What was done, for the notebook to print.
     """
     path = Path(path)
     if redesign_requested() or not path.exists():
@@ -259,7 +478,24 @@ def save_or_keep(path: str | Path, save_fn, K_new: ct.StateSpace) -> str:
 def save_synthesized(d: RobustDesign, K: ct.StateSpace, path: str | Path, **extra):
     """Save a controller synthesized on the design's P_general (``dksyn`` at its defaults,
     say) like :func:`save`: its certified margin from :func:`dexlib.robust.robstab` first.
-    Returns the margin (RobstabResult)."""
+    Returns the margin (RobstabResult).
+
+    Parameters
+    ----------
+    d : RobustDesign
+        The design whose P_general, sizes, blk and ``perf_scale`` are saved with K.
+    K : control.StateSpace
+        The controller: inputs y, outputs u.
+    path : str or Path
+        The .npz file.
+    **extra : float or array_like
+        More values to store, under their names (:func:`dexlib.robust.save_controller`).
+
+    Returns
+    -------
+    dexlib.robust.RobstabResult
+        The certified margin of K on the design's uncertainty.
+    """
     m = robstab(uncertainty_loop(d.P, K, d.sizes), d.blk)
     save_controller(path, K, d.P, d.sizes, d.blk, m.lower, m.upper, perf_scale=d.perf_scale, **extra)
     return m
@@ -269,7 +505,23 @@ def designs_table(raw: RobustDesign, syn: pd.DataFrame, fresh: RobustDesign | No
     """``figures/data/designs_2d.csv``: D-K on the weights as printed (``raw``: its peak mu and
     the margin of its full controller), ``fresh`` (this machine's run of the fixed settings that
     designed ``K_2d.npz``), and the rows of a :func:`synthesis_table` (robust-performance mu
-    with the real blocks as complex, Eq. (17); certified margin; order)."""
+    with the real blocks as complex, Eq. (17); certified margin; order).
+
+    Parameters
+    ----------
+    raw : RobustDesign
+        D-K on the weights as printed (``normalize=False``).
+    syn : pandas.DataFrame
+        A :func:`synthesis_table`.
+    fresh : RobustDesign, optional
+        This machine's run of the fixed settings.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``design``, ``rp_mu``, ``margin_lower``, ``margin_upper``, ``nominal_perf``,
+        ``order``.
+    """
     def row(name, d):
         return dict(design=name, rp_mu=float(d.dk.mu_peak), margin_lower=float(d.margin_full.lower),
                     margin_upper=float(d.margin_full.upper), nominal_perf=nominal_performance(d, d.K_full),
@@ -285,7 +537,21 @@ def designs_table(raw: RobustDesign, syn: pd.DataFrame, fresh: RobustDesign | No
 def order_table(path: str | Path, orders=(29, 21, 17, 13)) -> pd.DataFrame:
     """The saved controller reduced further: per order, the largest relative change of K(j w)
     and the certified margin (:func:`dexlib.robust.robstab`) of the reduced controller
-    (``figures/data/orders_2d.csv``)."""
+    (``figures/data/orders_2d.csv``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The saved controller file (``K_2d.npz``, say).
+    orders : sequence of int
+        The orders to reduce to (one at or above the saved order keeps the controller).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``order``, ``max_rel_change``, ``margin_lower``, ``margin_upper`` (NaN where
+        the reduced controller does not stabilize the nominal loop).
+    """
     f = load_controller(path)
     s = Sizes.of(f)
     rows = []
@@ -334,7 +600,28 @@ def sampled_loop_radius(plant: Plant, K: ct.StateSpace, dt: float, Delta=None,
                         method: str = "tustin", delay: int = 0) -> float:
     """Spectral radius of the sampled loop of Fig. 1: the plant of Eq. (15) with w = Delta z
     closed (Delta = 0: nominal), held by a zero-order hold and sampled at ``dt``, under K
-    discretized by ``method``, with ``delay`` steps of computational delay; < 1 is stable."""
+    discretized by ``method``, with ``delay`` steps of computational delay; < 1 is stable.
+
+    Parameters
+    ----------
+    plant : Plant
+        Eq. (15).
+    K : control.StateSpace
+        The continuous-time controller: inputs e, outputs u.
+    dt : float
+        The sampling period, s.
+    Delta : numpy.ndarray, optional
+        The normalized perturbation, n_w x n_w (:func:`expand_delta`); zero by default.
+    method : str
+        How K is discretized (:func:`dexlib.robust.lti.discretize`).
+    delay : int
+        Steps of computational delay.
+
+    Returns
+    -------
+    float
+        The spectral radius of the sampled closed loop.
+    """
     nx = plant.nx
     nd = np.asarray(plant.B1).shape[1]
     A, B = close_upper(plant, np.zeros((nd, nd)) if Delta is None else np.asarray(Delta, float))
@@ -352,7 +639,32 @@ def sampled_brute_force(plant: Plant, K: ct.StateSpace, dt: float, scale: float,
                         n_random: int = 200, seed: int = 0, method: str = "tustin",
                         delay: int = 0) -> dict:
     """:func:`brute_force` for the sampled loop: how many vertices and random points of the
-    box ``scale`` * [-1, 1]^n leave :func:`sampled_loop_radius` below 1."""
+    box ``scale`` * [-1, 1]^n leave :func:`sampled_loop_radius` below 1.
+
+    Parameters
+    ----------
+    plant : Plant
+        Eq. (15).
+    K : control.StateSpace
+        The continuous-time controller.
+    dt : float
+        The sampling period, s.
+    scale : float
+        The box's half-width, in units of the normalized Delta.
+    n_random : int
+        How many random points.
+    seed : int
+        Seed of the random points.
+    method : str
+        How K is discretized.
+    delay : int
+        Steps of computational delay.
+
+    Returns
+    -------
+    dict
+        As :func:`brute_force`'s, with ``worst`` the largest spectral radius met.
+    """
     return _box_check(np.asarray(plant.blk), scale, n_random, seed,
                       lambda Delta: sampled_loop_radius(plant, K, dt, Delta, method, delay),
                       stable_below=1.0)
@@ -364,7 +676,34 @@ def sampled_margin(plant: Plant, K: ct.StateSpace, dt: float, method: str = "tus
     """The largest box scale (bisection to ``tol``, at most ``hi``) at which the sampled loop
     is stable at every vertex and at ``n_random`` random points: a brute-force estimate of the
     robust stability margin of the 2 ms loop (an upper estimate: points between the samples
-    are not checked), beside the continuous-time real-mu margin."""
+    are not checked), beside the continuous-time real-mu margin.
+
+    Parameters
+    ----------
+    plant : Plant
+        Eq. (15).
+    K : control.StateSpace
+        The continuous-time controller.
+    dt : float
+        The sampling period, s.
+    method : str
+        How K is discretized.
+    delay : int
+        Steps of computational delay.
+    n_random : int
+        Random points per box checked.
+    seed : int
+        Seed of the random points.
+    hi : float
+        The largest scale tried (returned when it is stable).
+    tol : float
+        The bisection's tolerance.
+
+    Returns
+    -------
+    float
+        The largest stable scale found.
+    """
     def stable(s):
         b = sampled_brute_force(plant, K, dt, s, n_random, seed, method, delay)
         return b["vertices"] == b["n_vertices"] and b["random"] == b["n_random"]
@@ -381,7 +720,21 @@ def sampled_margin(plant: Plant, K: ct.StateSpace, dt: float, method: str = "tus
 
 def design_without_fl(plant: Plant, **kw) -> RobustDesign:
     """The robust controller of Fig. 7: :func:`design` on :func:`plant_without_fl` with
-    :func:`weights_without_fl` (keyword arguments as :func:`design`)."""
+    :func:`weights_without_fl` (keyword arguments as :func:`design`).
+
+    Parameters
+    ----------
+    plant : Plant
+        Eq. (15), with feedback linearization (converted by :func:`plant_without_fl`).
+    **kw
+        Keyword arguments of :func:`design`; ``weights`` is carried over by
+        :func:`weights_without_fl`.
+
+    Returns
+    -------
+    RobustDesign
+        The design on the plant without feedback linearization.
+    """
     return design(plant_without_fl(plant), weights=weights_without_fl(plant, kw.pop("weights", None)), **kw)
 
 

@@ -42,6 +42,17 @@ def generalized_plant(plant: Plant, weights: dict | None = None) -> ct.StateSpac
     weights : dict, optional
         ``W_perf, W_u, W_dis, W_n`` as StateSpace or :class:`WeightSpec` (the paper's table
         by default).
+
+    Returns
+    -------
+    control.StateSpace
+        P_general: inputs [w, r, u_dis, n, u], outputs [z, w_perf, w_u, e], each signal named
+        (``w[0]``, ``r[0]``, ...).
+
+    Raises
+    ------
+    ValueError
+        When a weight is not n_x x n_x.
     """
     nx = plant.nx
     nzw = plant.B1.shape[1]
@@ -70,7 +81,18 @@ def generalized_plant(plant: Plant, weights: dict | None = None) -> ct.StateSpac
 
 
 def sizes(P: ct.StateSpace) -> Sizes:
-    """Channel sizes of a P_general: nw (= nz), nd (r, u_dis, n), nu, ne (w_perf, w_u), ny."""
+    """Channel sizes of a P_general: nw (= nz), nd (r, u_dis, n), nu, ne (w_perf, w_u), ny.
+
+    Parameters
+    ----------
+    P : control.StateSpace
+        A P_general with its signals named (:func:`generalized_plant`).
+
+    Returns
+    -------
+    dexlib.robust.io.Sizes
+        Its channel sizes.
+    """
     nw = sum(1 for s in P.input_labels if s.startswith("w["))
     nu = sum(1 for s in P.input_labels if s.startswith("u["))
     ny = sum(1 for s in P.output_labels if s.startswith("e["))
@@ -79,7 +101,18 @@ def sizes(P: ct.StateSpace) -> Sizes:
 
 def nominal(P: ct.StateSpace) -> ct.StateSpace:
     """P_general with the uncertainty channels removed (Delta = 0): inputs [r, u_dis, n, u],
-    outputs [w_perf, w_u, e]."""
+    outputs [w_perf, w_u, e].
+
+    Parameters
+    ----------
+    P : control.StateSpace
+        A P_general (:func:`generalized_plant`).
+
+    Returns
+    -------
+    control.StateSpace
+        The nominal generalized plant.
+    """
     s = sizes(P)
     return P[s.nz:, s.nw:]
 
@@ -87,13 +120,37 @@ def nominal(P: ct.StateSpace) -> ct.StateSpace:
 def close_lower(P: ct.StateSpace, K: ct.StateSpace, nmeas: int | None = None,
                 ncon: int | None = None) -> ct.StateSpace:
     """F_l(P, K): close the last ``nmeas`` outputs (e) to the last ``ncon`` inputs (u) of P
-    through K (Fig. 3)."""
+    through K (Fig. 3).
+
+    Parameters
+    ----------
+    P : control.StateSpace
+        A P_general (:func:`generalized_plant`).
+    K : control.StateSpace
+        The controller: inputs e, outputs u.
+    nmeas : int, optional
+        How many outputs of P are measured (ny of :func:`sizes` by default).
+    ncon : int, optional
+        How many inputs of P are controls (nu of :func:`sizes` by default).
+
+    Returns
+    -------
+    control.StateSpace
+        F_l(P, K).
+    """
     s = sizes(P)
     return lft_lower(P, K, s.ny if nmeas is None else nmeas, s.nu if ncon is None else ncon)
 
 
 def tracking_loop(plant: Plant, K: ct.StateSpace) -> ct.StateSpace:
     """The nominal loop of Fig. 1 (Delta = 0, no noise): x_ddot = u + d, e = r - y, u = K e.
+
+    Parameters
+    ----------
+    plant : Plant
+        Eq. (15).
+    K : control.StateSpace
+        The controller: inputs e, outputs u (n_x each).
 
     Returns
     -------
@@ -114,7 +171,30 @@ def tracking_loop(plant: Plant, K: ct.StateSpace) -> ct.StateSpace:
 def tracking_step(plant: Plant, K: ct.StateSpace, step, T: float = 3.0, dt: float = 0.002):
     """The response of the nominal loop (:func:`tracking_loop`) to a reference step ``step``
     (m, rad per pose coordinate): ``(t, y, u)``, y the pose (len(t), n_x), u the control
-    signal (acceleration command)."""
+    signal (acceleration command).
+
+    Parameters
+    ----------
+    plant : Plant
+        Eq. (15).
+    K : control.StateSpace
+        The controller: inputs e, outputs u.
+    step : array_like
+        The reference step, n_x (m, rad).
+    T : float
+        Duration, s.
+    dt : float
+        Time step, s.
+
+    Returns
+    -------
+    t : numpy.ndarray
+        The times, s.
+    y : numpy.ndarray
+        The pose, (len(t), n_x) (m, rad).
+    u : numpy.ndarray
+        The control signal, (len(t), n_x) (m/s^2, rad/s^2).
+    """
     loop = tracking_loop(plant, K)
     nx = plant.nx
     t = np.arange(0.0, T, dt)
@@ -127,7 +207,24 @@ def tracking_step(plant: Plant, K: ct.StateSpace, step, T: float = 3.0, dt: floa
 def disturbance_response(plant: Plant, K: ct.StateSpace, t, d_force) -> np.ndarray:
     """The pose error of the nominal loop of Fig. 1 (:func:`tracking_loop`, r = 0) driven by a
     disturbance force ``d_force`` (N, N m; shape (len(t), n_x)), e.g. d_LTI of Eq. (20): it
-    enters as the acceleration M_nom^-1 d.  Returns y (len(t), n_x), m and rad."""
+    enters as the acceleration M_nom^-1 d.  Returns y (len(t), n_x), m and rad.
+
+    Parameters
+    ----------
+    plant : Plant
+        Eq. (15), with its nominal inertia ``M_nom``.
+    K : control.StateSpace
+        The controller: inputs e, outputs u.
+    t : numpy.ndarray
+        The times, s.
+    d_force : numpy.ndarray
+        The disturbance force, (len(t), n_x) (N, N m).
+
+    Returns
+    -------
+    numpy.ndarray
+        y, the pose (r = 0: the error is -y), (len(t), n_x) (m, rad).
+    """
     t = np.asarray(t, float)
     d = np.linalg.solve(np.asarray(plant.M_nom, float), np.asarray(d_force, float).T)
     nx = d.shape[0]

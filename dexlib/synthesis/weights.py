@@ -9,7 +9,21 @@ import numpy as np
 
 @dataclass(frozen=True)
 class WeightSpec:
-    """Parameters of one weighting function of Eq. (18)."""
+    """Parameters of one weighting function of Eq. (18).
+
+    Attributes
+    ----------
+    omega_c : float or None
+        Cross-over frequency, rad/s (None for a constant weight).
+    G_l : float
+        Low-frequency gain.
+    G_h : float
+        High-frequency gain.
+    a : tuple of float
+        Per-channel weights a_i.
+    n : int
+        Order.
+    """
 
     omega_c: float | None   #: cross-over frequency, rad/s (None for a constant weight)
     G_l: float              #: low-frequency gain
@@ -29,6 +43,18 @@ PAPER_WEIGHTS = {
 
 def pole(omega_c: float, G_l: float, G_h: float) -> float:
     """The pole p = sqrt((G_h^2 - 1) / (1 - G_l^2)) omega_c of Eq. (18) (checks the inputs).
+
+    Parameters
+    ----------
+    omega_c : float
+        Cross-over frequency, rad/s.
+    G_l, G_h : float
+        Low- and high-frequency gains.
+
+    Returns
+    -------
+    float
+        The pole p, rad/s.
 
     Raises
     ------
@@ -100,7 +126,25 @@ def weight(omega_c, G_l, G_h, a=(1.0, 1.0, 1.0), n: int = 1) -> ct.StateSpace:
 
 def from_spec(spec: WeightSpec, channels: int = 3) -> ct.StateSpace:
     """:func:`weight` from a :class:`WeightSpec`; ``a`` is cycled to ``channels`` entries
-    (the 3D hand's six channels reuse the translation/rotation pattern)."""
+    (the 3D hand's six channels reuse the translation/rotation pattern).
+
+    Parameters
+    ----------
+    spec : WeightSpec
+        The weight's parameters (:data:`PAPER_WEIGHTS`, say).
+    channels : int
+        The number of channels, n_x (3 planar, 6 in 3D).
+
+    Returns
+    -------
+    control.StateSpace
+        channels x channels diagonal weight.
+
+    Raises
+    ------
+    ValueError
+        As :func:`weight`.
+    """
     a = np.asarray(spec.a, float)
     if channels != len(a):
         a = np.concatenate([np.full(channels // 2, a[0]), np.full(channels - channels // 2, a[-1])])

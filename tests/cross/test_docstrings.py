@@ -1,5 +1,5 @@
-"""Every public function and class of dexlib.robust, dexlib.sim, dexlib.control and
-dexlib.figures documents its parameters (numpydoc).
+"""Every public function and class of dexlib.robust, dexlib.model, dexlib.synthesis,
+dexlib.control, dexlib.sim, dexlib.figures and dexlib.io documents its parameters (numpydoc).
 
 In the manner of python-control's ``control/tests/docstrings_test.py``: for each name in the
 packages' ``__all__`` the docstring must have a ``Parameters`` section (functions, and
@@ -17,15 +17,19 @@ import pytest
 
 import dexlib.control as control
 import dexlib.figures as figures
+import dexlib.io as dexio
+import dexlib.model as model
 import dexlib.robust as robust
 import dexlib.sim as sim
+import dexlib.synthesis as synthesis
 
 # Names whose docstrings are being rewritten elsewhere: skipped until that work lands (remove a
 # name from this set once its docstring follows the rules above).
 PENDING: set = set()
 
 #: The packages held to these rules; the others follow as their docstrings are brought in.
-PACKAGES = {"robust": robust, "sim": sim, "control": control, "figures": figures}
+PACKAGES = {"robust": robust, "sim": sim, "control": control, "figures": figures, "model": model,
+            "synthesis": synthesis, "io": dexio}
 PUBLIC = [f"{p}.{n}" for p, mod in PACKAGES.items() for n in mod.__all__
           if inspect.isfunction(getattr(mod, n)) or inspect.isclass(getattr(mod, n))]
 
