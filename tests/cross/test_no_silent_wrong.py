@@ -332,11 +332,10 @@ def test_failed_qp_logs_the_torque_actually_applied(monkeypatch):
 
 def test_summarize_reads_the_pose_from_the_run(tmp_path):
     """Another planar model file (any name) is summarized by its own columns."""
-    from dexlib.experiments import comparison
     xml = tmp_path / "my_planar.xml"
     xml.write_text((MODELS / "planar_hand.xml").read_text())
     r = sim.run(sim.Scenario(model=str(xml), duration=0.02))
-    row = comparison.summarize(r)
+    row = sim.summarize(r)
     assert row["status"] == r.status and "theta" in r.df.columns
 
 

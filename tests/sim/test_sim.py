@@ -3,7 +3,6 @@ import numpy as np
 import pytest
 
 from dexlib import sim
-from dexlib.experiments import comparison
 from dexlib.sim import metrics, sensing
 
 
@@ -58,7 +57,7 @@ def test_heavy_object_fails_cleanly():
     assert r.status in ("dropped", "hit_palm", "saturated")
     assert 0 < len(r.df) < 1000
     assert np.all(np.isfinite(r.df[["x", "y", "theta"]].to_numpy()))
-    row = comparison.summarize(r)
+    row = sim.summarize(r)
     assert row["status"] == r.status and row["settling_time_s"] == np.inf
 
 
