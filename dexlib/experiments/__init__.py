@@ -1,3 +1,56 @@
 """Experiments over many runs: the comparison of Sec. VI (:mod:`.comparison`), the baselines'
 gain search (:mod:`.baselines`), the weight-tuning sweeps (:mod:`.tuning`), the design
-ensemble (:mod:`.ensemble`) and the robustness atlas (:mod:`.atlas`)."""
+ensemble (:mod:`.ensemble`) and the robustness atlas (:mod:`.atlas`), all executed by one
+runner (:mod:`.runner`).
+
+The public API below is re-exported here; the modules stay importable as before (``from
+dexlib.experiments import comparison as cmp``).  Where two modules define the same name, one
+is re-exported at most: :func:`sweep` is the atlas's (:func:`.tuning.sweep`, the nominal designs of one weight
+parameter, is not); no module's ``main`` (its command line) is.
+"""
+from .atlas import certified_box, load, plan, share_table, slice_table, status_counts, summary_row, sweep
+from .baselines import search
+from .comparison import (
+                   beyond_box_scenarios,
+                   case_scenarios,
+                   d_lti_effect,
+                   describe_3d_run,
+                   disturbance_scenarios,
+                   disturbances_shown,
+                   grid_scenarios,
+                   no_stop_scenarios,
+                   paper_table,
+                   printed_weights_scenarios,
+                   robustness_counts,
+                   robustness_table,
+                   row_order,
+                   run_many,
+                   run_set,
+                   scenario,
+                   settled,
+                   slip_scenarios,
+                   slip_summary,
+                   theta_task_scenarios,
+)
+from .ensemble import file_stem, headline, predictors, settles
+from .runner import CsvStore, Execution, MemoryStore, PartStore, SimTask, Store, execute, run_design, run_scenarios
+from .tuning import mujoco_table, nominal_design, robust_sweep, rule_verdicts, sweep_table
+
+__all__ = [
+    # runner
+    "Execution", "execute", "Store", "MemoryStore", "CsvStore", "PartStore", "run_scenarios", "SimTask",
+    "run_design",
+    # comparison
+    "row_order", "scenario", "no_stop_scenarios", "disturbance_scenarios", "theta_task_scenarios",
+    "beyond_box_scenarios", "printed_weights_scenarios", "slip_scenarios", "slip_summary", "run_many", "run_set",
+    "grid_scenarios", "settled", "robustness_table", "robustness_counts", "case_scenarios", "paper_table",
+    "disturbances_shown", "d_lti_effect", "describe_3d_run",
+    # atlas
+    "certified_box", "plan", "summary_row", "load", "sweep", "share_table", "status_counts", "slice_table",
+    # ensemble
+    "file_stem", "settles", "headline", "predictors",
+    # baselines
+    "search",
+    # tuning
+    "nominal_design", "sweep_table", "robust_sweep", "mujoco_table", "rule_verdicts",
+]

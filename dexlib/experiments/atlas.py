@@ -53,7 +53,22 @@ DESIGN_BOX = (0.6, 1.4, 0.5, 1.5)
 
 
 def certified_box(margin: float, box=DESIGN_BOX) -> tuple:
-    """The design box scaled by a robust stability margin (1.62 x: mass 1 -+ 0.65, ...)."""
+    """The design box scaled by a robust stability margin (1.62 x: mass 1 -+ 0.65, ...).
+
+    Parameters
+    ----------
+    margin : float
+        The certified robust stability margin (a multiple of the design uncertainty).
+    box : tuple of float
+        (mass_lo, mass_hi, moi_lo, moi_hi) in scales of the nominal object
+        (:data:`DESIGN_BOX` by default).
+
+    Returns
+    -------
+    tuple of float
+        (mass_lo, mass_hi, moi_lo, moi_hi): the half-widths of ``box`` times ``margin``, about
+        the nominal object (1, 1).
+    """
     dm, di = (box[1] - box[0]) / 2, (box[3] - box[2]) / 2
     return (1 - margin * dm, 1 + margin * dm, 1 - margin * di, 1 + margin * di)
 
@@ -91,7 +106,14 @@ def map_3d(controllers=MAP_3D_CONTROLLERS, masses=COARSE_3D_MASS, mois=COARSE_3D
 
 
 def plan() -> dict:
-    """The atlas's sections: name -> scenarios."""
+    """The atlas's sections: name -> scenarios.
+
+    Returns
+    -------
+    dict of str to list of dexlib.sim.Scenario
+        ``"main"`` (every controller on mass x MoI, two steps), ``"slices"`` (friction, noise,
+        delay and disturbances on the coarse grid) and ``"hand3d"`` (Fig. 12's task).
+    """
     return {"main": main_map(), "slices": slice_maps(), "hand3d": map_3d()}
 
 
@@ -100,7 +122,18 @@ def plan() -> dict:
 def summary_row(sc: sim.Scenario) -> dict:
     """Run one scenario and return its row (:func:`dexlib.sim.summary.summarize_scenario`: the
     schema every run table shares).  Never raises: a scenario that cannot run, or a run that
-    fails in code, gives status ``error`` and its message in ``error``."""
+    fails in code, gives status ``error`` and its message in ``error``.
+
+    Parameters
+    ----------
+    sc : dexlib.sim.Scenario
+        The run.
+
+    Returns
+    -------
+    dict
+        Its row, with ``run_id`` and ``status``.
+    """
     return summarize_scenario(sc)
 
 
@@ -110,7 +143,19 @@ def _summary_row_task(sc: sim.Scenario) -> dict:
 
 
 def load(store: str | Path = ATLAS) -> pd.DataFrame:
-    """Every stored row (compacted sections and parts of an interrupted sweep), one per run_id."""
+    """Every stored row (compacted sections and parts of an interrupted sweep), one per run_id.
+
+    Parameters
+    ----------
+    store : str or Path
+        The store's folder (``figures/data/atlas`` by default).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows (a row run again, ``retry_errors``, replaces its compacted one); only a
+        ``run_id`` column when the store is empty.
+    """
     return PartStore(Path(store)).load()
 
 
@@ -121,7 +166,7 @@ def sweep(scenarios, section: str = "sweep", store: str | Path | None = None, cl
 
     Parameters
     ----------
-    scenarios : iterable of Scenario
+    scenarios : iterable of dexlib.sim.Scenario
         The sweep (duplicates are run once).
     section : str
         The name of the compacted file, ``<store>/<section>.parquet``.
@@ -168,7 +213,23 @@ def pivot(rows: pd.DataFrame, index: str, columns: str, values: str) -> pd.DataF
 def share_table(rows: pd.DataFrame, boxes: dict | None = None, margin: float | None = None) -> pd.DataFrame:
     """Per controller (rows, in the registry's order), the share of the runs inside each box
     that settle.  ``boxes``: name -> (mass_lo, mass_hi, moi_lo, moi_hi) in scales; by default
-    the design box and, given ``margin``, the certified box (:func:`certified_box`)."""
+    the design box and, given ``margin``, the certified box (:func:`certified_box`).
+
+    Parameters
+    ----------
+    rows : pandas.DataFrame
+        The atlas's rows (:func:`load`, :func:`sweep`).
+    boxes : dict of str to tuple of float, optional
+        The boxes, edges included.
+    margin : float, optional
+        The certified robust stability margin, for the default boxes.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per controller; per box, ``"<box>: settled"`` (the share, 0 to 1) and
+        ``"<box>: runs"``.
+    """
     if boxes is None:
         boxes = {"design box": DESIGN_BOX}
         if margin is not None:
@@ -188,14 +249,41 @@ def share_table(rows: pd.DataFrame, boxes: dict | None = None, margin: float | N
 
 
 def status_counts(rows: pd.DataFrame, by: str = "controller") -> pd.DataFrame:
-    """How each controller's runs ended (``not settled``: finished, never inside the band)."""
+    """How each controller's runs ended (``not settled``: finished, never inside the band).
+
+    Parameters
+    ----------
+    rows : pandas.DataFrame
+        The atlas's rows.
+    by : str
+        The column to count by.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Counts of runs, one row per value of ``by``, one column per way a run ended (its
+        status, with ``ok`` runs that never settle as ``not settled``).
+    """
     st = rows["status"].where(~((rows["status"] == "ok") & ~cmp.settled(rows)), "not settled")
     return pd.crosstab(rows[by], st)
 
 
 def slice_table(rows: pd.DataFrame) -> pd.DataFrame:
     """Per controller and slice (the field changed), the share of the coarse grid that settles
-    (holds: that stays within the band, for the disturbance slices)."""
+    (holds: that stays within the band, for the disturbance slices).
+
+    Parameters
+    ----------
+    rows : pandas.DataFrame
+        The rows of the ``slices`` section (with ``disturbance``, ``friction``,
+        ``noise_pos_m``, ``noise_rot_rad``, ``delay`` and, for a hold, ``recovery_s``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per controller (the registry's order), one column per slice (``"friction
+        0.7"``, ``"delay 1 steps"``, ...): the share, 0 to 1.
+    """
     def name(r):
         if r["disturbance"]:
             return f"disturbance: {r['disturbance']}"

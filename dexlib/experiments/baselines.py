@@ -68,9 +68,27 @@ def search(controller: str, n_global: int = N_GLOBAL, n_local: int = N_LOCAL, wo
            progress: bool = True) -> pd.DataFrame:
     """The stated search (module docstring) for ``"dob_retuned"`` or ``"mic_retuned"``.
 
+    Every candidate runs the paper's step on the nominal object (:func:`run_many`, no run
+    saved).
+
+    Parameters
+    ----------
+    controller : str
+        ``"dob_retuned"`` or ``"mic_retuned"``.
+    n_global : int
+        Points of the Latin hypercube over one decade either way (seed 0), after the printed
+        gains (:data:`N_GLOBAL` by default).
+    n_local : int
+        Points around the best so far, a quarter decade either way (seed 1); 0 for none
+        (:data:`N_LOCAL` by default).
+    workers : int
+        Local processes for the runs (1: in this process).
+    progress : bool
+        Show a tqdm bar per stage.
+
     Returns
     -------
-    DataFrame
+    pandas.DataFrame
         One row per candidate: stage ("printed", "global", "local"), the 6 log10-factors, the
         gains, the run's status and per-channel settling times, the objective, and ``best``
         (True on the chosen row).
@@ -78,7 +96,7 @@ def search(controller: str, n_global: int = N_GLOBAL, n_local: int = N_LOCAL, wo
     Raises
     ------
     ValueError
-        For another controller, or budgets below 1.
+        For another controller, or a budget too small (``n_global`` below 1, ``n_local`` below 0).
     """
 
     if controller not in PRINTED:

@@ -71,12 +71,47 @@ FAMILY = _Live(lambda: {k: registry.get(k.removesuffix("+psi")).family for k in 
 
 def row_order(present) -> list:
     """The rows of ``present`` in table order: :data:`ROWS`' order, then any other controller
-    (one outside the paper's comparison) in the order first seen."""
+    (one outside the paper's comparison) in the order first seen.
+
+    Parameters
+    ----------
+    present : iterable of str
+        Row keys (``"dual_stage"``, ``"dob+psi"``, ...); duplicates count once.
+
+    Returns
+    -------
+    list of str
+        The distinct keys of ``present``, in table order.
+    """
     present = list(dict.fromkeys(present))
     return [c for c in ROWS if c in present] + [c for c in present if c not in ROWS]
 def scenario(key: str, mass_scale: float = 0.8, moi_scale: float = 1.5, **kw) -> sim.Scenario:
     """The scenario of a :data:`ROWS` row on a true object (the paper's -20% mass, +50% MoI by
-    default); keyword arguments go to :class:`dexlib.sim.Scenario`."""
+    default); keyword arguments go to :class:`dexlib.sim.Scenario`.
+
+    Parameters
+    ----------
+    key : str
+        A row of :data:`ROWS` (a controller, with ``"+psi"`` for QP (19) weighing Psi per
+        channel) or any other registered controller.
+    mass_scale, moi_scale : float
+        The true object's mass and moment of inertia, as multiples of the nominal ones.
+    **kw
+        Other fields of :class:`dexlib.sim.Scenario`; without ``gains``, a controller with
+        searched gain groups gets its gains from the registry
+        (:func:`dexlib.control.registry.gains_for`).
+
+    Returns
+    -------
+    dexlib.sim.Scenario
+        The scenario, with ``qp_weight`` ``"per_channel"`` for a ``"+psi"`` row, else
+        ``"paper"``.
+
+    Raises
+    ------
+    ValueError
+        For a key that is neither a row nor a registered controller.
+    """
     if key not in ROWS and key not in registry.names():
         raise ValueError(f"unknown row {key!r}; the rows are {tuple(ROWS)}, the other controllers "
                          f"{tuple(k for k in registry.names() if k not in ROWS)}")
@@ -130,19 +165,56 @@ NO_STOP_ROWS = ("dob", "dob+psi", "dob_retuned", "dob_retuned+psi")
 
 def no_stop_scenarios(rows=NO_STOP_ROWS) -> list:
     """:data:`NO_STOP_ROWS` at the nominal object and on the paper's case, run to the end of
-    the record (``saturation_stop=False``)."""
+    the record (``saturation_stop=False``).
+
+    Parameters
+    ----------
+    rows : sequence of str
+        The row keys (:data:`NO_STOP_ROWS` by default).
+
+    Returns
+    -------
+    list of dexlib.sim.Scenario
+        Per row, the nominal object (1.0, 1.0) then the paper's case (0.8, 1.5).
+    """
     return [scenario(k, m, i, saturation_stop=False) for k in rows for m, i in ((1.0, 1.0), (0.8, 1.5))]
 
 
 def disturbance_scenarios(rows=None) -> list:
-    """Every row holding the nominal object at the start pose under each disturbance."""
+    """Every row holding the nominal object at the start pose under each disturbance.
+
+    The hold lasts :data:`DISTURBANCE_DURATION` (s); the wrench :data:`WRENCH` (N, N, N m)
+    starts and lasts as each profile of :data:`dexlib.sim.DISTURBANCES` says.
+
+    Parameters
+    ----------
+    rows : sequence of str, optional
+        The row keys (every row of :data:`ROWS` by default).
+
+    Returns
+    -------
+    list of dexlib.sim.Scenario
+        Per row, one scenario per disturbance profile.
+    """
     start = tuple(sim.Scenario().start)
     return [scenario(k, 1.0, 1.0, goal=start, duration=DISTURBANCE_DURATION, wrench=(t0, dur) + WRENCH)
             for k in (rows or [r for r in ROWS]) for t0, dur in DISTURBANCES.values()]
 
 
 def theta_task_scenarios(rows=("dual_stage", "dual_stage+psi", "dob_retuned", "mic", "mic_retuned")) -> list:
-    """The 15 deg turn in place on the nominal mass, along the MoI axis."""
+    """The 15 deg turn in place on the nominal mass, along the MoI axis.
+
+    Parameters
+    ----------
+    rows : sequence of str
+        The row keys.
+
+    Returns
+    -------
+    list of dexlib.sim.Scenario
+        Per row, one scenario per MoI scale of :data:`THETA_MOI`: the goal is the start pose
+        turned by :data:`THETA_TASK_DEG` (x and y stay).
+    """
     start = np.array(sim.Scenario().start)
     goal = start + np.array([0.0, 0.0, np.deg2rad(THETA_TASK_DEG)])
     return [scenario(k, 1.0, i, goal=tuple(goal)) for k in rows for i in THETA_MOI]
@@ -150,7 +222,19 @@ def theta_task_scenarios(rows=("dual_stage", "dual_stage+psi", "dob_retuned", "m
 
 def beyond_box_scenarios(rows=("dual_stage", "dual_stage+psi")) -> list:
     """The corners and edge midpoints of the 1.62x box, with the paper's step and with the
-    0.5 s smoothed step."""
+    0.5 s smoothed step.
+
+    Parameters
+    ----------
+    rows : sequence of str
+        The row keys.
+
+    Returns
+    -------
+    list of dexlib.sim.Scenario
+        Per row and step (``ramp`` 0 s, then 0.5 s), the 8 points of :data:`BEYOND_MASS` x
+        :data:`BEYOND_MOI` other than the nominal object.
+    """
     pts = [(m, i) for m in BEYOND_MASS for i in BEYOND_MOI if (m, i) != (1.0, 1.0)]
     return [scenario(k, m, i, ramp=ramp) for k in rows for ramp in (0.0, 0.5) for m, i in pts]
 
@@ -161,7 +245,13 @@ PRINTED_CASES = ((0.8, 1.5), (0.6, 1.5), (1.0, 1.0))
 
 
 def printed_weights_scenarios() -> list:
-    """The dual-stage loop with K_2d_printed.npz on :data:`PRINTED_CASES`, the paper's step."""
+    """The dual-stage loop with K_2d_printed.npz on :data:`PRINTED_CASES`, the paper's step.
+
+    Returns
+    -------
+    list of dexlib.sim.Scenario
+        One scenario of the ``dual_stage_printed`` controller per case.
+    """
     return [scenario("dual_stage_printed", m, i) for m, i in PRINTED_CASES]
 
 
@@ -178,7 +268,14 @@ SLIP_HOLD_FROM_S = 2.0
 
 def slip_scenarios() -> list:
     """The dual-stage row on the paper's case (planar) and on Fig. 12's task (3D), at each
-    impratio of :data:`SLIP_IMPRATIO` and each softer contact of :data:`SLIP_TIMECONST`."""
+    impratio of :data:`SLIP_IMPRATIO` and each softer contact of :data:`SLIP_TIMECONST`.
+
+    Returns
+    -------
+    list of dexlib.sim.Scenario
+        The planar scenarios, then the 3D ones; in each, one per impratio, then one per solref
+        time constant (s).
+    """
     out = []
     for base in (scenario("dual_stage"), SCENARIO_3D):
         out += [replace(base, impratio=ir) for ir in SLIP_IMPRATIO]
@@ -189,7 +286,20 @@ def slip_scenarios() -> list:
 def slip_summary(r: sim.Run) -> dict:
     """One row of ``slip.csv``: the soft-contact parameters in effect, the end status, the
     largest friction use, and the largest accumulated slip per fingertip over the run, before
-    :data:`SLIP_HOLD_FROM_S` (the motion) and after it (the hold), m."""
+    :data:`SLIP_HOLD_FROM_S` (the motion) and after it (the hold), m.
+
+    Parameters
+    ----------
+    r : dexlib.sim.Run
+        A run of :func:`slip_scenarios` (any run with ``slip_*`` and ``cone_*`` columns).
+
+    Returns
+    -------
+    dict
+        ``run_id``, ``hand``, ``status``, ``impratio``, ``contact_timeconst_s`` (s),
+        ``cone_max``, ``slip_max_m``, ``slip_motion_m``, ``slip_hold_m`` (m) and ``hold_s``
+        (s); a parameter the scenario leaves at 0 is the model's own value.
+    """
     sc, df = r.scenario, r.df
     S = df[[c for c in df.columns if c.startswith("slip_")]].to_numpy()
     k = int(np.searchsorted(df["t"].to_numpy(), SLIP_HOLD_FROM_S))
@@ -209,7 +319,7 @@ def run_many(scenarios, save_runs: bool | set = True, progress: bool = True, cac
 
     Parameters
     ----------
-    scenarios : iterable of Scenario
+    scenarios : iterable of dexlib.sim.Scenario
         The runs (every run is independent and seeded by its scenario).
     save_runs : bool or set of str
         Save each run's CSV (True), none (False), or those whose run id is in the set.
@@ -221,7 +331,7 @@ def run_many(scenarios, save_runs: bool | set = True, progress: bool = True, cac
         rewritten when a row was computed.
     rerun : bool
         Simulate every scenario even when ``cache`` holds it.
-    how : Execution, optional
+    how : dexlib.experiments.runner.Execution, optional
         Where the runs execute (default: in this process).
     summary : callable, optional
         ``summary(run)`` -> dict, :func:`dexlib.sim.summarize` by default.
@@ -246,7 +356,7 @@ def run_set(name: str, scenarios, save_runs=False, summary=None) -> pd.DataFrame
     name : str
         The set's table, ``<name>.csv``: read from ``figures/data``, written to
         ``paths.output("data")`` (the same folder under ``make``).
-    scenarios : iterable of Scenario
+    scenarios : iterable of dexlib.sim.Scenario
         The runs.
     save_runs : bool or set of str
         As :func:`run_many`'s.
@@ -267,7 +377,23 @@ def run_set(name: str, scenarios, save_runs=False, summary=None) -> pd.DataFrame
 
 
 def grid_scenarios(rows=GRID_ROWS, masses=GRID_MASS, mois=GRID_MOI, **kw):
-    """The robustness grid: every row on every mass x MoI change."""
+    """The robustness grid: every row on every mass x MoI change.
+
+    Parameters
+    ----------
+    rows : sequence of str
+        The row keys (:data:`GRID_ROWS` by default).
+    masses, mois : sequence of float
+        The true object's mass and MoI scales (:data:`GRID_MASS`, :data:`GRID_MOI`).
+    **kw
+        Other fields of :class:`dexlib.sim.Scenario` (``ramp=0.5``, say), the same for every
+        run.
+
+    Returns
+    -------
+    list of dexlib.sim.Scenario
+        Row by row, masses outer and MoIs inner.
+    """
     return [scenario(k, m, i, **kw) for k in rows for m in masses for i in mois]
 
 
@@ -276,14 +402,42 @@ def _case(m, i) -> str:
 
 
 def settled(g: pd.DataFrame, column: str = "settling_time_s") -> pd.Series:
-    """Whether each run finished and settled within its record."""
+    """Whether each run finished and settled within its record.
+
+    Parameters
+    ----------
+    g : pandas.DataFrame
+        Summary rows (:func:`dexlib.sim.summarize`), with ``status`` and ``column``.
+    column : str
+        The settling time read (s): the maximum over the channels by default.
+
+    Returns
+    -------
+    pandas.Series of bool
+        True where ``status`` is ``ok`` and ``column`` is finite.
+    """
     return (g["status"] == "ok") & np.isfinite(g[column].astype(float))
 
 
 def robustness_table(grid: pd.DataFrame, column: str = "settling_time_s") -> pd.DataFrame:
     """Settling time (s; ``column``: the maximum over the channels, or one channel's) per row
     of :data:`ROWS` and mass / MoI change; a failed run shows its status, one that does not
-    settle within the record '> T'."""
+    settle within the record '> T'.
+
+    Parameters
+    ----------
+    grid : pandas.DataFrame
+        The summaries of :func:`grid_scenarios`' runs (with ``row``, ``mass_scale``,
+        ``moi_scale``, ``status``, ``duration_s`` and ``column``).
+    column : str
+        The settling time shown (s).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per grid row, in :func:`row_order`; one column per case (``"m -20%, I +50%"``),
+        mass outer; cells are strings.
+    """
     def cell(r):
         if r["status"] != "ok":
             return r["status"]
@@ -299,7 +453,19 @@ def robustness_table(grid: pd.DataFrame, column: str = "settling_time_s") -> pd.
 
 
 def robustness_counts(grid: pd.DataFrame) -> pd.DataFrame:
-    """Per row: how many grid cases it finished, and how many it settled within the record."""
+    """Per row: how many grid cases it finished, and how many it settled within the record.
+
+    Parameters
+    ----------
+    grid : pandas.DataFrame
+        The summaries of :func:`grid_scenarios`' runs.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by row, in :func:`row_order`: ``ok`` (runs finished), ``settled`` (of those,
+        settled, :func:`settled`) and ``cases`` (runs).
+    """
     g = grid.assign(ok=grid["status"] == "ok", settled=settled(grid))
     out = g.groupby("row")[["ok", "settled"]].sum().astype(int)
     out["cases"] = g.groupby("row").size()
@@ -308,14 +474,39 @@ def robustness_counts(grid: pd.DataFrame) -> pd.DataFrame:
 
 def case_scenarios(rows=None) -> list:
     """Every row of :data:`ROWS` on the nominal object and on the paper's cases (-20% and
-    -40% mass, +50% MoI)."""
+    -40% mass, +50% MoI).
+
+    Parameters
+    ----------
+    rows : sequence of str, optional
+        The row keys (every row of :data:`ROWS` by default).
+
+    Returns
+    -------
+    list of dexlib.sim.Scenario
+        Per row, the three cases in that order.
+    """
     return [scenario(k, m, i) for k in (rows or list(ROWS)) for m, i in ((1.0, 1.0), (0.8, 1.5), (0.6, 1.5))]
 
 
 def paper_table(summary: pd.DataFrame) -> pd.DataFrame:
     """Each case of :data:`PAPER_CASES`: the paper's settling time, then every row of the same
     family (the paper's configuration first, then each labelled change) with its status and
-    per-channel settling times."""
+    per-channel settling times.
+
+    Parameters
+    ----------
+    summary : pandas.DataFrame
+        Summary rows with ``run_id`` (those of :func:`case_scenarios`); a row missing from it
+        is left out of the table.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One line per case and row: ``case``, ``figure``, ``paper_s``, ``row``, ``change``,
+        ``status``, the settling time of each channel of :data:`dexlib.sim.POSE_2D` and
+        ``max_s`` (s, to 1 ms).
+    """
     out = []
     by = summary.set_index("run_id")
     for case, key, m, paper, fig in PAPER_CASES:
@@ -338,7 +529,19 @@ DISTURBANCE_SHOWN = ("dual_stage", "dual_stage+psi", "dob_retuned", "mic", "mic_
 
 def disturbances_shown(scenarios) -> dict:
     """The disturbance scenarios of :data:`DISTURBANCE_SHOWN` (the figure's), by kind of
-    :data:`DISTURBANCES`: {"pulse": [...], "push": [...]}."""
+    :data:`DISTURBANCES`: {"pulse": [...], "push": [...]}.
+
+    Parameters
+    ----------
+    scenarios : iterable of dexlib.sim.Scenario
+        The disturbance scenarios (:func:`disturbance_scenarios`); read more than once, so a
+        list rather than an iterator.
+
+    Returns
+    -------
+    dict of str to list of dexlib.sim.Scenario
+        Kind -> the scenarios of that kind whose row is in :data:`DISTURBANCE_SHOWN`.
+    """
     return {kind: [sc for sc in scenarios if disturbance_kind(sc) == kind and row_key(sc) in DISTURBANCE_SHOWN]
             for kind in DISTURBANCES}
 
@@ -349,7 +552,7 @@ def d_lti_effect(plant: Plant, K, d_lti: pd.DataFrame) -> pd.DataFrame:
 
     Parameters
     ----------
-    plant : Plant
+    plant : dexlib.model.lft.Plant
         The planar plant (:func:`dexlib.model.lft.load_plant`).
     K : control.StateSpace
         The controller.

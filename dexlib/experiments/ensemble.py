@@ -246,7 +246,19 @@ def member_row_3d(plant: Plant, s: DesignSettings, out_dir: Path) -> dict:
 
 
 def file_stem(name: str) -> str:
-    """A design's file name from its settings' name ("fit order 1" -> "fit_order_1")."""
+    """A design's file name from its settings' name ("fit order 1" -> "fit_order_1").
+
+    Parameters
+    ----------
+    name : str
+        The name of a :class:`DesignSettings`.
+
+    Returns
+    -------
+    str
+        ``name`` with each run of characters that are not letters or digits made one ``_``,
+        none at either end (the design is ``<stem>.npz``).
+    """
     keep = "".join(ch if ch.isalnum() else "_" for ch in name)
     return "_".join(p for p in keep.split("_") if p)
 
@@ -329,14 +341,46 @@ def rerun_table(table: pd.DataFrame, designs: str | Path, path: str | Path, runs
 def settles(table: pd.DataFrame, case: str, limit_s: float, lower_s: float = 0.0) -> np.ndarray:
     """Per design: whether its MuJoCo run of ``case`` ended ``ok`` and settled (within the
     record) by ``limit_s`` and no sooner than ``lower_s`` (the report's two-sided rule for that
-    claim)."""
+    claim).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The ensemble's table, one row per design, with ``"<case> status"`` and
+        ``"<case> settling_s"``.
+    case : str
+        The MuJoCo case (``"fig06"``, ``"fig11"``, ``"fig06+psi"``, ...).
+    limit_s, lower_s : float
+        The settling times (s) that bound the rule, both included.
+
+    Returns
+    -------
+    numpy.ndarray of bool
+        One entry per design, in the table's order.
+    """
     ok = table[f"{case} status"].eq("ok").to_numpy()
     ts = table[f"{case} settling_s"].to_numpy(float)
     return ok & np.isfinite(ts) & (ts <= limit_s) & (ts >= lower_s)
 
 
 def headline(table: pd.DataFrame) -> pd.Series:
-    """The design :data:`SELECTION_RULE` picks (certified designs only)."""
+    """The design :data:`SELECTION_RULE` picks (certified designs only).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The ensemble's table, with ``certified`` and ``rp_mu``.
+
+    Returns
+    -------
+    pandas.Series
+        The row of the certified design of lowest RP mu (the first such, on a tie).
+
+    Raises
+    ------
+    ValueError
+        When no design has a certified margin.
+    """
     cand = table[table["certified"].astype(bool)]
     if cand.empty:
         raise ValueError("no design of the ensemble has a certified margin")
@@ -346,7 +390,24 @@ def headline(table: pd.DataFrame) -> pd.Series:
 def predictors(table: pd.DataFrame, case: str = "fig06", limit_s: float = np.inf) -> pd.DataFrame:
     """Each design property beside the MuJoCo outcome of ``case``: its median over the designs
     that settle within ``limit_s`` and over those that do not, so that a reader sees which
-    property separates them."""
+    property separates them.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The ensemble's table.
+    case : str
+        The MuJoCo case (:func:`settles`).
+    limit_s : float
+        The settling time (s) a design must reach (infinite: settling at all within the record).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per property (``rp_mu``, ``margin_lower``, ``nominal_perf`` and each ``linear
+        ...`` column): ``property``, ``settle`` and ``fail`` (NaN where no design is in the
+        group).
+    """
     ok = settles(table, case, limit_s)
     cols = ["rp_mu", "margin_lower", "nominal_perf"] + [c for c in table if c.startswith("linear ")]
     rows = [dict(property=c, settle=float(np.median(table.loc[ok, c])) if ok.any() else np.nan,

@@ -67,7 +67,7 @@ def execute(fn: Callable, items: list, how: Execution = Execution(),
         The task; module-level (or picklable) when it runs in other processes.
     items : list
         Its arguments, one task each.
-    how : Execution
+    how : dexlib.experiments.runner.Execution
         Where the tasks run.
     failed : callable, optional
         ``failed(result)`` is True for a result the bar counts as an error.
@@ -108,7 +108,18 @@ def _results(fn, items, how):
 
 
 class Store(Protocol):
-    """Finished rows keyed by ``run_id``."""
+    """Finished rows keyed by ``run_id``: what :func:`run_scenarios` asks of a store.
+
+    Methods
+    -------
+    held()
+        The run ids whose rows need not be computed again (a set of str).
+    add(row)
+        Keep one finished row (a dict with ``run_id``).
+    finish(run_ids, complete)
+        The rows of ``run_ids`` in that order (a pandas.DataFrame), after the set is done
+        (``complete``) or stopped early.
+    """
 
     def held(self) -> set:
         """The run ids whose rows need not be computed again."""
@@ -123,7 +134,13 @@ class Store(Protocol):
 
 @dataclass
 class MemoryStore:
-    """Rows kept in memory for one call: every run is computed."""
+    """Rows kept in memory for one call: every run is computed.
+
+    Attributes
+    ----------
+    rows : dict
+        The finished rows, ``run_id`` -> row (a dict), in the order they were added.
+    """
 
     rows: dict = field(default_factory=dict)
 
@@ -139,7 +156,21 @@ class MemoryStore:
 
 class CsvStore(MemoryStore):
     """One CSV table of finished rows: read at the start when ``reuse`` (its run ids are not run
-    again), written atomically at the end when a row was computed or the table is new."""
+    again), written atomically at the end when a row was computed or the table is new.
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV table (kept as ``path``, a Path); it need not exist yet.
+    reuse : bool
+        Read the rows the table holds (their count is kept as ``cached``) and do not run their
+        run ids again; False runs every scenario and rewrites the table.
+
+    Attributes
+    ----------
+    rows : dict
+        The rows, ``run_id`` -> row (a dict): those read from the table, then those computed.
+    """
 
     def __init__(self, path: str | Path, reuse: bool):
         super().__init__()
@@ -166,7 +197,17 @@ class PartStore:
     """A folder of Parquet rows: each finished run is written at once as
     ``parts/<run_id>.parquet``, so an interrupted set resumes where it stopped; a complete set
     folds its rows into ``<section>.parquet``.  With ``retry_errors`` the stored runs whose
-    status is ``error`` are run again."""
+    status is ``error`` are run again.
+
+    Attributes
+    ----------
+    root : str or Path
+        The store's folder (the parts under ``root/parts/``).
+    section : str
+        The name of the compacted file, ``root/<section>.parquet``.
+    retry_errors : bool
+        Count a stored run whose status is ``error`` as not held, so that it is run again.
+    """
 
     root: Path
     section: str = "sweep"
@@ -216,14 +257,14 @@ def run_scenarios(scenarios: Iterable[sim.Scenario], task: Callable[[sim.Scenari
 
     Parameters
     ----------
-    scenarios : iterable of Scenario
+    scenarios : iterable of dexlib.sim.Scenario
         The set; a run id that occurs twice is run once.
     task : callable
         ``task(scenario)`` -> the row (a dict with ``run_id``): :func:`dexlib.sim.summary.summarize_scenario`,
         say.
-    store : Store, optional
+    store : dexlib.experiments.runner.Store, optional
         Where rows are kept (:class:`MemoryStore` by default: nothing is kept).
-    how : Execution
+    how : dexlib.experiments.runner.Execution
         Where the runs execute.
     limit : int, optional
         Run at most this many new scenarios and return without completing the set (the next

@@ -34,7 +34,24 @@ class NominalDesign:
 def nominal_design(G: Plant, specs: dict | None = None, step=None, T: float = 3.0,
                    dt: float = 0.002) -> NominalDesign:
     """H-infinity design on P_general with Delta = 0 for the weights ``specs`` (paper's by
-    default) and the nominal loop's response to a reference step ``step`` (m, m, rad)."""
+    default) and the nominal loop's response to a reference step ``step`` (m, m, rad).
+
+    Parameters
+    ----------
+    G : dexlib.model.lft.Plant
+        The LFT plant of Eq. (15).
+    specs : dict of str to dexlib.synthesis.weights.WeightSpec, optional
+        Weights that replace the paper's (``{"W_u": ...}``); the others stay as printed.
+    step : array_like, optional
+        The reference step per pose coordinate (m, rad); 1 in every channel by default.
+    T, dt : float
+        The response's duration and sample time (s).
+
+    Returns
+    -------
+    dexlib.experiments.tuning.NominalDesign
+        gamma, K, and the step response: t (s), y, u, and the largest 5% settling time (s).
+    """
     specs = {**PAPER_WEIGHTS, **(specs or {})}
     P = pl.generalized_plant(G, specs)
     res = hinfsyn(pl.nominal(P), pl.sizes(P).ny, pl.sizes(P).nu)
@@ -72,7 +89,25 @@ SWEEPS = {
 def sweep_table(G: Plant, sweeps: dict = SWEEPS, step=None):
     """Every sweep of ``sweeps``: ``(designs, table)``, designs as (weight, parameter) ->
     [(value, NominalDesign)], the table one row per design (gamma, largest settling time, peak
-    |u_X|), each number to 3 significant digits (the rules' input, :func:`rule_verdicts`)."""
+    |u_X|), each number to 3 significant digits (the rules' input, :func:`rule_verdicts`).
+
+    Parameters
+    ----------
+    G : dexlib.model.lft.Plant
+        The LFT plant of Eq. (15).
+    sweeps : dict
+        (weight, parameter) -> the values (:data:`SWEEPS` by default).
+    step : array_like, optional
+        The reference step (m, rad), as :func:`nominal_design`'s.
+
+    Returns
+    -------
+    designs : dict
+        (weight, parameter) -> list of (value, dexlib.experiments.tuning.NominalDesign).
+    table : pandas.DataFrame
+        ``weight``, ``parameter``, ``value``, ``gamma``, ``settling [s]`` and
+        ``max |u_X| [m/s^2]``, one row per design.
+    """
     designs, rows = {}, []
     for (wname, field), vals in sweeps.items():
         designs[wname, field] = list(zip(vals, sweep(G, wname, field, vals, step)))
@@ -107,7 +142,23 @@ def robust_sweep(G: Plant, sweeps: dict = MUJOCO_SWEEPS, progress: bool = True) 
     the nominal floor, :func:`dexlib.synthesis.design.dk_fixed`) on the paper's weights with one
     parameter changed, full order.  The nominal designs of :func:`sweep` cannot be run in
     MuJoCo: with the paper's step they overshoot into the palm or drop the object.  Returns
-    (weight, parameter) -> [(value, DKResult)]."""
+    (weight, parameter) -> [(value, DKResult)].
+
+    Parameters
+    ----------
+    G : dexlib.model.lft.Plant
+        The LFT plant of Eq. (15) (its ``blk`` is the uncertainty structure).
+    sweeps : dict
+        (weight, parameter) -> the values (:data:`MUJOCO_SWEEPS` by default).
+    progress : bool
+        Show a tqdm bar over the designs.
+
+    Returns
+    -------
+    dict
+        (weight, parameter) -> list of (value, :class:`dexlib.robust.DKResult`), in the order
+        of ``sweeps``.
+    """
     out = {}
     bar = tqdm(total=sum(len(v) for v in sweeps.values()), desc="D-K designs", disable=not progress)
     for (wname, field), vals in sweeps.items():
@@ -129,7 +180,25 @@ def mujoco_table(designs: dict, task: dict | None = None, plant: Plant | None = 
     end status, each moving channel's settling time and their maximum (``settling [s]``, the
     column the settling rules read; infinite when the run fails or never settles); given the
     LFT ``plant``, also each channel's overshoot of the task's step in the nominal linear loop
-    (:func:`dexlib.synthesis.plant.tracking_step`), %."""
+    (:func:`dexlib.synthesis.plant.tracking_step`), %.
+
+    Parameters
+    ----------
+    designs : dict
+        (weight, parameter) -> list of (value, design), a design anything with a ``K``
+        (``control.StateSpace``): :func:`robust_sweep`'s.
+    task : dict, optional
+        :class:`dexlib.sim.Scenario` fields of the run (other than the controller).
+    plant : dexlib.model.lft.Plant, optional
+        The LFT plant, for the linear overshoot columns.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``weight``, ``parameter``, ``value``, ``order`` (K's states), ``status``,
+        ``settling <p> [s]`` per pose channel, ``settling [s]`` and, given ``plant``,
+        ``linear overshoot <p> [%]`` per pose channel.
+    """
     rows = []
     for (wname, field), pairs in designs.items():
         for v, des in pairs:
@@ -156,7 +225,24 @@ def rule_verdicts(table, resolution: float = 0.002, effort_rel: float = 0.01):
     control effort) moves it in the stated direction, ``contradicted`` when one moves it the
     other way, ``no effect`` when no step moves it that much, ``not testable`` when a value is
     not finite (a MuJoCo run that failed or never settled).  Rules whose column the table
-    does not have are left out."""
+    does not have are left out.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The sweep: :func:`sweep_table`'s table or :func:`mujoco_table`.
+    resolution : float
+        The smallest change of a settling time that counts (s).
+    effort_rel : float
+        The smallest relative change of the control effort that counts.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per rule tested: ``weight``, ``parameter``, ``paper`` (the rule in the
+        paper's words), ``measured`` (the column), ``values`` (along the parameter) and
+        ``verdict``.
+    """
     rows = []
     for weight, param, col, sign, words in RULES:
         t = table[(table["weight"] == weight) & (table["parameter"] == param)].sort_values("value")

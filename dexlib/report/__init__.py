@@ -1,2 +1,42 @@
 """The report: verdict rules (:mod:`.verdicts`), the claims and REPRODUCTION.md
-(:mod:`.reproduction`), and number formatting stable under nbval (:mod:`.fmt`)."""
+(:mod:`.reproduction`), and number formatting stable under nbval (:mod:`.fmt`).
+
+The public API below is re-exported here; the modules stay importable as before (``from
+dexlib.report import reproduction``).  Not re-exported: :func:`.fmt.fmt`, whose name is its
+module's (``from dexlib.report.fmt import fmt``, as the notebooks write it, would still work,
+but ``dexlib.report.fmt`` would no longer be the module), and the claim
+:func:`.reproduction.firm_contact` (:func:`firm_contact` is the verdict rule).
+"""
+from .reproduction import ensemble_data, load, settling_limit
+from .verdicts import (
+                   Verdict,
+                   all_settle,
+                   at_most,
+                   below,
+                   converges,
+                   ensemble_verdict,
+                   faster_than_best,
+                   firm_contact,
+                   hand_tolerance,
+                   interval_matches,
+                   no_slip,
+                   order_kept,
+                   recovers,
+                   rule_directions,
+                   slower,
+                   small_effect,
+                   structural,
+                   time_band,
+                   tolerance_decides,
+                   within,
+                   worst,
+)
+
+__all__ = [
+    # verdicts
+    "Verdict", "hand_tolerance", "time_band", "within", "at_most", "tolerance_decides", "firm_contact", "slower",
+    "faster_than_best", "interval_matches", "below", "all_settle", "converges", "worst", "no_slip", "small_effect",
+    "recovers", "order_kept", "structural", "rule_directions", "ensemble_verdict",
+    # reproduction
+    "load", "settling_limit", "ensemble_data",
+]

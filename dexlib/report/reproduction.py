@@ -116,6 +116,12 @@ def _ts(r) -> float:
 def load() -> dict:
     """Every table the claims are computed from.
 
+    Returns
+    -------
+    dict of str to pandas.DataFrame
+        Name -> the table ``figures/data/<name>.csv`` (``settling_times``, ``robustness``,
+        ``ensemble_2d``, ...).
+
     Raises
     ------
     FileNotFoundError
@@ -136,7 +142,21 @@ def settling_tolerance(data: dict) -> float:
 
 
 def settling_limit(data: dict, paper_s: float) -> float:
-    """The largest settling time that :func:`dexlib.report.verdicts.within` counts as ``paper_s``."""
+    """The largest settling time that :func:`dexlib.report.verdicts.within` counts as ``paper_s``.
+
+    Parameters
+    ----------
+    data : dict of str to pandas.DataFrame
+        The saved tables (:func:`load`); the tolerance is measured on their
+        ``settling_times`` (:func:`settling_tolerance`).
+    paper_s : float
+        The paper's settling time (s).
+
+    Returns
+    -------
+    float
+        ``paper_s`` (1 + tolerance) + 2 ms, s.
+    """
     return paper_s * (1 + settling_tolerance(data)) + vd.RESOLUTION_S
 
 
@@ -798,7 +818,20 @@ def _outcome(r, case: str) -> str:
 
 
 def ensemble_data(data: dict) -> pd.DataFrame:
-    """The ensemble's two tables (:func:`load`) joined: one row per design."""
+    """The ensemble's tables (:func:`load`) joined: one row per design.
+
+    Parameters
+    ----------
+    data : dict of str to pandas.DataFrame
+        The saved tables (:func:`load`), with ``ensemble_2d`` (the designs and their
+        design-time runs), ``ensemble_2d_psi`` and ``ensemble_2d_nominal`` (the saved designs
+        run again).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The three joined on ``name``, one to one.
+    """
     return (data["ensemble_2d"].merge(data["ensemble_2d_psi"], on="name", validate="1:1")
             .merge(data["ensemble_2d_nominal"], on="name", validate="1:1"))
 

@@ -1,5 +1,6 @@
 """Every public function and class of dexlib.robust, dexlib.model, dexlib.synthesis,
-dexlib.control, dexlib.sim, dexlib.figures and dexlib.io documents its parameters (numpydoc).
+dexlib.control, dexlib.sim, dexlib.figures, dexlib.io, dexlib.experiments and dexlib.report
+documents its parameters (numpydoc).
 
 In the manner of python-control's ``control/tests/docstrings_test.py``: for each name in the
 packages' ``__all__`` the docstring must have a ``Parameters`` section (functions, and
@@ -7,7 +8,8 @@ classes whose ``__init__`` takes parameters) or an ``Attributes`` section (datac
 entry ``name : type`` for every parameter of the signature or every field, and no entry for a
 name that does not exist (a stale entry).  Entries may be combined (``a, b : float``); ``*args``
 and ``**kwargs`` may be documented as ``*systems : ...``, but are not required.  Functions also
-need a ``Returns`` section, unless annotated ``-> None``.
+need a ``Returns`` section (a generator function may have ``Yields`` instead), unless annotated
+``-> None``.
 """
 import dataclasses
 import inspect
@@ -16,9 +18,11 @@ import re
 import pytest
 
 import dexlib.control as control
+import dexlib.experiments as experiments
 import dexlib.figures as figures
 import dexlib.io as dexio
 import dexlib.model as model
+import dexlib.report as report
 import dexlib.robust as robust
 import dexlib.sim as sim
 import dexlib.synthesis as synthesis
@@ -29,7 +33,7 @@ PENDING: set = set()
 
 #: The packages held to these rules; the others follow as their docstrings are brought in.
 PACKAGES = {"robust": robust, "sim": sim, "control": control, "figures": figures, "model": model,
-            "synthesis": synthesis, "io": dexio}
+            "synthesis": synthesis, "io": dexio, "experiments": experiments, "report": report}
 PUBLIC = [f"{p}.{n}" for p, mod in PACKAGES.items() for n in mod.__all__
           if inspect.isfunction(getattr(mod, n)) or inspect.isclass(getattr(mod, n))]
 
@@ -113,7 +117,8 @@ def test_returns_documented(name):
     obj = _get(name)
     if inspect.signature(obj).return_annotation in (None, "None"):
         return                                  # returns nothing
-    assert "Returns" in sections(inspect.getdoc(obj)), f"{name}: no Returns section"
+    titles = ("Returns", "Yields") if inspect.isgeneratorfunction(obj) else ("Returns",)
+    assert any(t in sections(inspect.getdoc(obj)) for t in titles), f"{name}: no {' or '.join(titles)} section"
 
 
 def test_pending_names_exist():
