@@ -86,6 +86,47 @@ class RobstabResult:
                 f"{self.critical_frequency:.4g} rad/s")
 
 
+@dataclass(frozen=True)
+class _Settings:
+    """:func:`robstab`'s settings, as its phases read them (documented there); ``mu_options``
+    is passed on to :func:`~dexlib.robust.mussv`."""
+
+    directions: int
+    seed: int
+    tol: float
+    slack: float
+    certify: bool
+    max_boxes: int
+    max_intervals: int
+    progress: bool
+    mu_options: dict
+
+
+@dataclass(frozen=True)
+class _Call:
+    """One call's hang guard, its start (``time.perf_counter``) and its progress bar."""
+
+    guard: object
+    t0: float
+    bar: object
+
+    def phase(self, name: str, lower: float | None = None, upper: float | None = None) -> None:
+        """Show which phase runs, and the bracket so far."""
+        self.bar.set_description(f"robstab: {name}")
+        if lower is not None:
+            self.bar.set_postfix_str(f"{lower:.4g} <= k <= {upper:.4g}")
+
+
+@dataclass
+class _Found:
+    """A destabilizing Delta: its norm (the structure's max), itself, and where a pole crosses
+    (rad/s; inf where the loop loses well-posedness)."""
+
+    norm: float
+    delta: np.ndarray
+    omega: float
+
+
 def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: int = 0,
             tol: float = 0.01, slack: float = 0.008, certify: bool = True,
             max_boxes: int = 200, max_intervals: int = 20000, timeout: float | None = None,
@@ -199,19 +240,22 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
     if M.nstates and np.linalg.eigvals(np.asarray(M.A, float)).real.max() >= 0:
         raise ValueError("M is unstable: the nominal loop must be stable before its margin means anything")
     blocks = bl.parse_blk(blk)
-    real = all(b.kind == "real" for b in blocks)
+    s = _Settings(directions, seed, tol, slack, certify, max_boxes, max_intervals, progress, kw)
     # a repeated real parameter whose channels act through fewer directions than it has is
     # analysed with fewer: its guardians then lose the spurious factors that, near the
     # margin, are too small for their tolerance (see _reduce_loop)
-    red = _reduce_loop(M, blocks) if real else None
+    red = _reduce_loop(M, blocks) if _real(blocks) else None
     with tqdm(total=None, desc="robstab", unit="box", disable=not progress) as bar:
+        call = _Call(guard, t0, bar)
         if red is None:
-            return _robstab(M, blk, blocks, real, omega, directions, seed, tol, slack, certify,
-                            max_boxes, max_intervals, guard, t0, bar, progress, kw)
+            return _robstab(M, blk, omega, s, call)
         Mr, blk_r, blocks_r, k_hidden, witness = red
-        r = _robstab(Mr, blk_r, blocks_r, real, omega, directions, seed, tol, slack, certify,
-                     max_boxes, max_intervals, guard, t0, bar, progress, kw)
+        r = _robstab(Mr, blk_r, omega, s, call)
     return _unreduce(r, blocks, blocks_r, k_hidden, witness)
+
+
+def _real(blocks) -> bool:
+    return all(b.kind == "real" for b in blocks)
 
 
 def _reduce_loop(M, blocks):
@@ -288,46 +332,36 @@ def _unreduce(r: RobstabResult, blocks, blocks_r, k_hidden, witness) -> RobstabR
     return replace(r, lower=min(r.lower, upper), upper=upper, critical_frequency=w, delta=delta)
 
 
-def _robstab(M, blk, blocks, real, omega, directions, seed, tol, slack, certify, max_boxes,
-             max_intervals, guard, t0, bar, progress, kw) -> RobstabResult:
-    """The work of :func:`robstab` once its input is checked; ``bar`` (a tqdm bar, disabled
-    without ``progress``) says which phase runs and counts the boxes.
+def _robstab(M, blk, omega, s: _Settings, call: _Call) -> RobstabResult:
+    """The work of :func:`robstab` once its input is checked; ``call.bar`` (a tqdm bar,
+    disabled without ``progress``) says which phase runs and counts the boxes.
 
     Parameters
     ----------
-    M, blk, omega, directions, seed, tol, slack, certify, max_boxes, max_intervals, progress
+    M, blk, omega
         As in :func:`robstab` (M a stable StateSpace).
-    blocks : list of dexlib.robust.blocks.Block
-        ``blk`` parsed.
-    real : bool
-        Whether every block is real.
-    guard : dexlib.robust.budget.Deadline
-        The call's hang guard.
-    t0 : float
-        When the call started (``time.perf_counter``).
-    bar : tqdm.tqdm
-        The progress bar.
-    kw : dict
-        Passed on to :func:`~dexlib.robust.mussv`.
+    s : _Settings
+        The call's settings.
+    call : _Call
+        Its hang guard, start and bar.
 
     Returns
     -------
     RobstabResult
     """
-    def phase(name, lower=None, upper=None):
-        bar.set_description(f"robstab: {name}")
-        if lower is not None:
-            bar.set_postfix_str(f"{lower:.4g} <= k <= {upper:.4g}")
+    blocks = bl.parse_blk(blk)
+    real = _real(blocks)
+    guard, bar, phase = call.guard, call.bar, call.phase
     g = None
-    if real and certify and hurwitz.applicable(M, blocks):
+    if real and s.certify and hurwitz.applicable(M, blocks):
         phase("guardians")
         # few parameters and states: the guardians of the characteristic polynomial certify
         # without a frequency axis (a jump of real mu in frequency does not weaken them), and
         # their failed boxes point at destabilizing Deltas, so no grid is needed first
-        k, theta, w_c = _parametric_margin(M, blocks, 100.0, directions, seed, guard, refine=False)
+        k, theta, w_c = _parametric_margin(M, blocks, 100.0, s.directions, s.seed, guard, refine=False)
         found = np.isfinite(k)
-        g = _guardian_bounds(M, blocks, k if found else 100.0, tol, max_boxes, guard,
-                             bl.assemble(blocks, k * theta).real if found else None, w_c)
+        g = _guardian_bounds(M, blocks, k if found else 100.0, s, guard,
+                             _Found(k, bl.assemble(blocks, k * theta).real, w_c) if found else None)
         bar.update(g.boxes)
         phase("guardians", g.lower, g.upper)
         # a bracket the guardians could not close within their box budget is returned as it
@@ -335,18 +369,18 @@ def _robstab(M, blk, blocks, real, omega, directions, seed, tol, slack, certify,
         # frequency, weaker, so it is tried only where the guardians proved nothing
         if g.lower > 0 and np.isfinite(g.upper):
             return RobstabResult(g.lower, g.upper, g.omega, g.delta, None, certified=True, boxes=g.boxes,
-                                 seconds=time.perf_counter() - t0)
+                                 seconds=time.perf_counter() - call.t0)
     # for real structures the direct search below finds the destabilizing Delta; the grid's
     # lower bounds are then needed only near its peaks
-    kw.setdefault("lower", "peak" if real else True)
+    kw = {"lower": "peak" if real else True, **s.mu_options}
     phase("mu on the grid")
-    res = mussv(M, blk, omega, timeout=guard, progress=progress, **kw)
+    res = mussv(M, blk, omega, timeout=guard, progress=s.progress, **kw)
     peak_lo = res.peak_lower
     delta, w_crit = res.delta, res.delta_omega
     if real:
         phase("destabilizing search")
         k_max = 1.0 / peak_lo if peak_lo > 0 else 100.0
-        k, theta, w_c = _parametric_margin(M, blocks, k_max, directions, seed, guard)
+        k, theta, w_c = _parametric_margin(M, blocks, k_max, s.directions, s.seed, guard)
         if k < (1.0 / peak_lo if peak_lo > 0 else np.inf):
             delta = bl.assemble(blocks, k * theta).real
             w_crit = w_c
@@ -357,25 +391,25 @@ def _robstab(M, blk, blocks, real, omega, directions, seed, tol, slack, certify,
         peak_lo = 1.0 / upper
     if w_crit is None:
         w_crit = np.nan
-    if not certify:
-        return RobstabResult(0.0, upper, w_crit, delta, res, seconds=time.perf_counter() - t0)
+    if not s.certify:
+        return RobstabResult(0.0, upper, w_crit, delta, res, seconds=time.perf_counter() - call.t0)
     k_h = g.lower if g is not None else 0.0
     # start the cover at the level the destabilizing Delta proves: mu's peak is at least that
     phase("frequency cover", k_h, upper)
-    cov = certified_upper(M, blk, beta0=max(peak_lo, 1e-12), slack=slack,
-                          max_intervals=max_intervals, timeout=guard)
+    cov = certified_upper(M, blk, beta0=max(peak_lo, 1e-12), slack=s.slack,
+                          max_intervals=s.max_intervals, timeout=guard)
     lower = 1.0 / cov.beta if cov.certified else 0.0
     boxes = 1
-    if real and cov.certified and np.isfinite(upper) and upper / lower > 1 + tol:
+    if real and cov.certified and np.isfinite(upper) and upper / lower > 1 + s.tol:
         phase("branch and bound", lower, upper)
-        bb = _branch_and_bound(M, blocks, lower, upper, tol, guard, slack, seed, max_boxes, bar)
-        lower, boxes = bb["lower"], bb["boxes"]
-        if bb["upper"] < upper:
-            upper, delta, w_crit = bb["upper"], bb["delta"], bb["omega"]
+        bb = _branch_and_bound(M, blocks, _Bracket(lower, upper), s, call)
+        lower, boxes = bb.lower, bb.boxes
+        if bb.found is not None and bb.found.norm < upper:
+            upper, delta, w_crit = bb.found.norm, bb.found.delta, bb.found.omega
     lower = min(max(lower, k_h), upper)
     return RobstabResult(lower, upper, w_crit, delta, res,
                          certified=cov.certified or k_h > 0, boxes=boxes, intervals=len(cov.intervals),
-                         seconds=time.perf_counter() - t0)
+                         seconds=time.perf_counter() - call.t0)
 
 
 @dataclass
@@ -387,11 +421,12 @@ class _GuardianBounds:
     boxes: int
 
 
-def _guardian_bounds(M, blocks, k_hi, tol, max_boxes, guard, delta, omega) -> _GuardianBounds:
-    """The guardians' lower bound on the box k_hi [-1, 1]^n, and the upper bound: ``delta``
+def _guardian_bounds(M, blocks, k_hi, s: _Settings, guard, found: _Found | None) -> _GuardianBounds:
+    """The guardians' lower bound on the box k_hi [-1, 1]^n, and the upper bound: ``found``
     (norm at most k_hi, or None) or the first crossing on the ray of the unstable point the
     guardians met, whichever is smaller."""
-    hm = hurwitz.margin_lower(M, blocks, 0.0, k_hi, tol=tol, max_boxes=20 * max_boxes, guard=guard)
+    hm = hurwitz.margin_lower(M, blocks, 0.0, k_hi, tol=s.tol, max_boxes=20 * s.max_boxes, guard=guard)
+    delta, omega = (found.delta, found.omega) if found is not None else (None, None)
     upper = float(np.abs(delta).max()) if delta is not None else np.inf
     if hm.witness is not None:
         theta = hm.witness / hm.witness_norm
@@ -418,44 +453,63 @@ def recentre(M: ct.StateSpace, Cc, R) -> ct.StateSpace:
     return ct.ss(A + B @ Cc @ XiC, B @ (Cc @ XiD + np.eye(B.shape[1])) @ R, XiC, XiD @ R)
 
 
-def _branch_and_bound(M, blocks, lower, upper, tol, guard, slack, seed, max_boxes, bar=None):
-    """Raise ``lower`` towards ``upper`` by proving boxes k [-1, 1]^n stable piece by piece.
+@dataclass
+class _Bracket:
+    """The branch and bound's state: the proven ``lower``, the smallest destabilizing Delta
+    found (None: only the ``upper`` it started from), and the boxes used."""
+
+    lower: float
+    upper: float
+    found: _Found | None = None
+    boxes: int = 1
+
+
+def _branch_and_bound(M, blocks, start: _Bracket, s: _Settings, call: _Call) -> _Bracket:
+    """Raise ``start.lower`` towards its ``upper`` by proving boxes k [-1, 1]^n stable piece by piece.
 
     A target k is tried (first upper / sqrt(1 + tol)); its box is split (widest side first,
     the boxes whose bound failed worst first) until every piece is proven, a piece's centre
     or its mu lower bound turns out to destabilize (then ``upper`` drops), or the pieces get
     too small or a target's share of ``max_boxes`` runs out (then a smaller target is
-    tried), until the gap is ``tol`` or ``max_boxes`` are used."""
-    blk = [[-b.rows, 0] for b in blocks]
-    pert = _Perturbation(blocks)
-    rng = np.random.default_rng(seed)
-    out = dict(lower=lower, upper=upper, delta=None, omega=None, boxes=1)
-    hi = upper
-    while out["upper"] / out["lower"] > 1 + tol and out["boxes"] < max_boxes:
-        k_t = hi / np.sqrt(1 + tol) if hi >= out["upper"] else np.sqrt(out["lower"] * hi)
-        if k_t <= out["lower"] * (1 + 1e-4):
+    tried), until the gap is ``s.tol`` or ``s.max_boxes`` are used."""
+    box = _Box(blocks, [[-b.rows, 0] for b in blocks], _Perturbation(blocks), np.random.default_rng(s.seed))
+    out = replace(start)
+    hi = out.upper
+    while out.upper / out.lower > 1 + s.tol and out.boxes < s.max_boxes:
+        k_t = hi / np.sqrt(1 + s.tol) if hi >= out.upper else np.sqrt(out.lower * hi)
+        if k_t <= out.lower * (1 + 1e-4):
             break
-        verdict, info, n = _certify_box(M, blocks, blk, pert, rng, k_t, guard, slack,
-                                        min(400, max_boxes - out["boxes"]))
-        out["boxes"] += n
-        if bar is not None:
-            bar.update(n)
-            bar.set_postfix_str(f"{out['lower']:.4g} <= k <= {out['upper']:.4g}")
+        verdict, found, n = _certify_box(M, box, k_t, call.guard, s.slack, min(400, s.max_boxes - out.boxes))
+        out.boxes += n
+        call.bar.update(n)
+        call.bar.set_postfix_str(f"{out.lower:.4g} <= k <= {out.upper:.4g}")
         if verdict == "stable":
-            out["lower"] = k_t
+            out.lower = k_t
         elif verdict == "unstable":
-            if info["norm"] < out["upper"]:
-                out.update(upper=info["norm"], delta=info["delta"], omega=info["omega"])
-            hi = min(hi, out["upper"])
+            if found.norm < out.upper:
+                out.upper, out.found = found.norm, found
+            hi = min(hi, out.upper)
         else:
             hi = k_t
     return out
 
 
-def _certify_box(M, blocks, blk, pert, rng, k, guard, slack, max_boxes: int = 400,
-                 min_width: float = 1e-3, max_intervals: int = 2000):
+@dataclass(frozen=True)
+class _Box:
+    """What every piece of a branch and bound shares: the structure (parsed and as blk rows),
+    its perturbation parameters, and the random source of the lower-bound searches."""
+
+    blocks: list
+    blk: list
+    pert: _Perturbation
+    rng: np.random.Generator
+
+
+def _certify_box(M, box: _Box, k, guard, slack, max_boxes: int = 400):
     """Prove the box k [-1, 1]^n stable piece by piece: ("stable" | "unstable" | "undecided",
-    info, boxes used)."""
+    the destabilizing :class:`_Found` or None, boxes used).  A piece narrower than
+    :data:`MIN_WIDTH` k is not split; each piece's frequency cover has :data:`BOX_INTERVALS`."""
+    blocks, blk, pert, rng = box.blocks, box.blk, box.pert, box.rng
     nb = len(blocks)
     heap = [(0.0, 0, np.zeros(nb), np.full(nb, k))]
     count = 0
@@ -471,10 +525,9 @@ def _certify_box(M, blocks, blk, pert, rng, k, guard, slack, max_boxes: int = 40
             kc = np.abs(c).max()
             kk, w = _first_crossing(M, blocks, c / kc, kc)
             kk = min(kk, kc)
-            return "unstable", dict(norm=kk, delta=bl.assemble(blocks, kk * c / kc).real,
-                                    omega=w), count
+            return "unstable", _Found(kk, bl.assemble(blocks, kk * c / kc).real, w), count
         Mc = recentre(M, Delta_c, bl.assemble(blocks, r).real)
-        cov = certified_upper(Mc, blk, beta=1.0, slack=slack, max_intervals=max_intervals,
+        cov = certified_upper(Mc, blk, beta=1.0, slack=slack, max_intervals=BOX_INTERVALS,
                               timeout=guard)
         if cov.certified:
             continue
@@ -485,10 +538,9 @@ def _certify_box(M, blocks, blk, pert, rng, k, guard, slack, max_boxes: int = 40
             if mu_lo >= 1.0:
                 d = np.array([np.real(v) for v in pert.values(x)])
                 p = c + r * d
-                return "unstable", dict(norm=float(np.abs(p).max()),
-                                        delta=bl.assemble(blocks, p).real,
-                                        omega=float(cov.fail_omega)), count
-        if r.max() < min_width * k:
+                return "unstable", _Found(float(np.abs(p).max()), bl.assemble(blocks, p).real,
+                                          float(cov.fail_omega)), count
+        if r.max() < MIN_WIDTH * k:
             return "undecided", None, count
         i = int(np.argmax(r))
         for sgn in (-1.0, 1.0):
@@ -497,6 +549,12 @@ def _certify_box(M, blocks, blk, pert, rng, k, guard, slack, max_boxes: int = 40
             c2[i] += sgn * r2[i]
             heapq.heappush(heap, (-cov.fail_bound, count * 2 + (sgn > 0), c2, r2))
     return "stable", None, count
+
+
+#: A branch-and-bound piece narrower than this share of its box is not split further.
+MIN_WIDTH = 1e-3
+#: Frequency intervals of one piece's certificate.
+BOX_INTERVALS = 2000
 
 
 def _first_crossing(M, blocks, theta, k_max, n_scan: int = 24, iters: int = 40):
