@@ -43,7 +43,8 @@ class Execution:
         Run on that cluster instead.
     context : str
         The start method of local processes: ``"fork"`` (they share this process's loaded
-        libraries) or ``"spawn"`` (fresh interpreters, which read the environment at start).
+        libraries) or ``"spawn"`` (fresh interpreters, which read the environment at start;
+        used even for one task, since a fresh process is what it is for).
     progress : bool
         Show a tqdm bar.
     desc : str
