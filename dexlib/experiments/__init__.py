@@ -7,34 +7,12 @@ The public API below is re-exported here; the modules stay importable as before 
 dexlib.experiments import comparison as cmp``).  Where two modules define the same name, one
 is re-exported at most: :func:`sweep` is the atlas's (:func:`.tuning.sweep`, the nominal designs of one weight
 parameter, is not); no module's ``main`` (its command line) is.
+
+The names are re-exported lazily (a module ``__getattr__``, PEP 562): importing the package
+imports none of its modules, so that ``python -m`` of a module with a command line (the atlas,
+the ensemble, the report) runs it once, as ``__main__``, not also as the package's import.
 """
-from .atlas import certified_box, load, plan, share_table, slice_table, status_counts, summary_row, sweep
-from .baselines import search
-from .comparison import (
-                   beyond_box_scenarios,
-                   case_scenarios,
-                   d_lti_effect,
-                   describe_3d_run,
-                   disturbance_scenarios,
-                   disturbances_shown,
-                   grid_scenarios,
-                   no_stop_scenarios,
-                   paper_table,
-                   printed_weights_scenarios,
-                   robustness_counts,
-                   robustness_table,
-                   row_order,
-                   run_many,
-                   run_set,
-                   scenario,
-                   settled,
-                   slip_scenarios,
-                   slip_summary,
-                   theta_task_scenarios,
-)
-from .ensemble import file_stem, headline, predictors, settles
-from .runner import CsvStore, Execution, MemoryStore, PartStore, SimTask, Store, execute, run_design, run_scenarios
-from .tuning import mujoco_table, nominal_design, robust_sweep, rule_verdicts, sweep_table
+import importlib
 
 __all__ = [
     # runner
@@ -54,3 +32,23 @@ __all__ = [
     # tuning
     "nominal_design", "sweep_table", "robust_sweep", "mujoco_table", "rule_verdicts",
 ]
+
+#: where each re-exported name lives
+_HOMES = {
+    **dict.fromkeys(["certified_box", "load", "plan", "share_table", "slice_table", "status_counts", "summary_row", "sweep"], "atlas"),
+    **dict.fromkeys(["search"], "baselines"),
+    **dict.fromkeys(["beyond_box_scenarios", "case_scenarios", "d_lti_effect", "describe_3d_run", "disturbance_scenarios", "disturbances_shown", "grid_scenarios", "no_stop_scenarios", "paper_table", "printed_weights_scenarios", "robustness_counts", "robustness_table", "row_order", "run_many", "run_set", "scenario", "settled", "slip_scenarios", "slip_summary", "theta_task_scenarios"], "comparison"),
+    **dict.fromkeys(["file_stem", "headline", "predictors", "settles"], "ensemble"),
+    **dict.fromkeys(["CsvStore", "Execution", "MemoryStore", "PartStore", "SimTask", "Store", "execute", "run_design", "run_scenarios"], "runner"),
+    **dict.fromkeys(["mujoco_table", "nominal_design", "robust_sweep", "rule_verdicts", "sweep_table"], "tuning"),
+}
+
+
+def __getattr__(name: str):
+    if name in _HOMES:
+        return getattr(importlib.import_module(f".{_HOMES[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -6,31 +6,12 @@ dexlib.report import reproduction``).  Not re-exported: :func:`.fmt.fmt`, whose 
 module's (``from dexlib.report.fmt import fmt``, as the notebooks write it, would still work,
 but ``dexlib.report.fmt`` would no longer be the module), and the claim
 :func:`.reproduction.firm_contact` (:func:`firm_contact` is the verdict rule).
+
+The names are re-exported lazily (a module ``__getattr__``, PEP 562): importing the package
+imports none of its modules, so that ``python -m`` of a module with a command line (the atlas,
+the ensemble, the report) runs it once, as ``__main__``, not also as the package's import.
 """
-from .reproduction import ensemble_data, load, settling_limit
-from .verdicts import (
-                   Verdict,
-                   all_settle,
-                   at_most,
-                   below,
-                   converges,
-                   ensemble_verdict,
-                   faster_than_best,
-                   firm_contact,
-                   hand_tolerance,
-                   interval_matches,
-                   no_slip,
-                   order_kept,
-                   recovers,
-                   rule_directions,
-                   slower,
-                   small_effect,
-                   structural,
-                   time_band,
-                   tolerance_decides,
-                   within,
-                   worst,
-)
+import importlib
 
 __all__ = [
     # verdicts
@@ -40,3 +21,19 @@ __all__ = [
     # reproduction
     "load", "settling_limit", "ensemble_data",
 ]
+
+#: where each re-exported name lives
+_HOMES = {
+    **dict.fromkeys(["ensemble_data", "load", "settling_limit"], "reproduction"),
+    **dict.fromkeys(["Verdict", "all_settle", "at_most", "below", "converges", "ensemble_verdict", "faster_than_best", "firm_contact", "hand_tolerance", "interval_matches", "no_slip", "order_kept", "recovers", "rule_directions", "slower", "small_effect", "structural", "time_band", "tolerance_decides", "within", "worst"], "verdicts"),
+}
+
+
+def __getattr__(name: str):
+    if name in _HOMES:
+        return getattr(importlib.import_module(f".{_HOMES[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
