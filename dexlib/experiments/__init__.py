@@ -12,7 +12,7 @@ The names are re-exported lazily (a module ``__getattr__``, PEP 562): importing 
 imports none of its modules, so that ``python -m`` of a module with a command line (the atlas,
 the ensemble, the report) runs it once, as ``__main__``, not also as the package's import.
 """
-import importlib
+from dexlib._lazy import exports
 
 __all__ = [
     # runner
@@ -43,12 +43,4 @@ _HOMES = {
     **dict.fromkeys(["mujoco_table", "nominal_design", "robust_sweep", "rule_verdicts", "sweep_table"], "tuning"),
 }
 
-
-def __getattr__(name: str):
-    if name in _HOMES:
-        return getattr(importlib.import_module(f".{_HOMES[name]}", __name__), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = exports(__name__, _HOMES, __all__)

@@ -11,7 +11,7 @@ The names are re-exported lazily (a module ``__getattr__``, PEP 562): importing 
 imports none of its modules, so that ``python -m`` of a module with a command line (the atlas,
 the ensemble, the report) runs it once, as ``__main__``, not also as the package's import.
 """
-import importlib
+from dexlib._lazy import exports
 
 __all__ = [
     # verdicts
@@ -28,12 +28,4 @@ _HOMES = {
     **dict.fromkeys(["Verdict", "all_settle", "at_most", "below", "converges", "ensemble_verdict", "faster_than_best", "firm_contact", "hand_tolerance", "interval_matches", "no_slip", "order_kept", "recovers", "rule_directions", "slower", "small_effect", "structural", "time_band", "tolerance_decides", "within", "worst"], "verdicts"),
 }
 
-
-def __getattr__(name: str):
-    if name in _HOMES:
-        return getattr(importlib.import_module(f".{_HOMES[name]}", __name__), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = exports(__name__, _HOMES, __all__)
