@@ -137,11 +137,6 @@ def summary_row(sc: sim.Scenario) -> dict:
     return summarize_scenario(sc)
 
 
-def _summary_row_task(sc: sim.Scenario) -> dict:
-    # looked up when called, so that a replaced summary_row (the tests' failing runs) is used
-    return summary_row(sc)
-
-
 def load(store: str | Path = ATLAS) -> pd.DataFrame:
     """Every stored row (compacted sections and parts of an interrupted sweep), one per run_id.
 
@@ -197,7 +192,7 @@ def sweep(scenarios, section: str = "sweep", store: str | Path | None = None, cl
         client = own = Client(client)
     try:
         how = Execution(workers=workers, client=client, progress=progress, desc=f"atlas {section}")
-        return run_scenarios(scenarios, _summary_row_task, PartStore(store, section, retry_errors), how, limit)
+        return run_scenarios(scenarios, summary_row, PartStore(store, section, retry_errors), how, limit)
     finally:
         if own is not None:        # a client made here is closed here
             own.close()

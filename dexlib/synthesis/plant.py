@@ -20,8 +20,7 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
-from dexlib.model import lft
-from dexlib.model.lft import Plant
+from dexlib.model.lft import MATRICES, Plant
 from dexlib.robust.io import Sizes
 from dexlib.robust.lti import lft_lower
 
@@ -62,7 +61,7 @@ def generalized_plant(plant: Plant, weights: dict | None = None) -> ct.StateSpac
         W[k] = v if isinstance(v, ct.StateSpace) else from_spec(v, nx)
         if W[k].ninputs != nx or W[k].noutputs != nx:
             raise ValueError(f"{k} must be {nx}x{nx}, got {W[k].noutputs}x{W[k].ninputs}")
-    A, B1, B2, C1, D11, D12, C2 = (np.asarray(getattr(plant, k), float) for k in lft.MATRICES)
+    A, B1, B2, C1, D11, D12, C2 = (np.asarray(getattr(plant, k), float) for k in MATRICES)
     G = ct.ss(A, np.hstack([B1, B2]), np.vstack([C1, C2]),
               np.block([[D11, D12], [np.zeros((nx, nzw)), np.zeros((nx, nx))]]),
               inputs=_names("w", nzw) + _names("ud", nx), outputs=_names("z", nzw) + _names("y", nx),
