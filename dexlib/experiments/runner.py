@@ -164,8 +164,8 @@ class CsvStore(MemoryStore):
     path : str or Path
         The CSV table (kept as ``path``, a Path); it need not exist yet.
     reuse : bool
-        Read the rows the table holds (their count is kept as ``cached``) and do not run their
-        run ids again; False runs every scenario and rewrites the table.
+        Read the rows the table holds and do not run their run ids again; False runs every
+        scenario and rewrites the table.
 
     Attributes
     ----------
@@ -176,19 +176,17 @@ class CsvStore(MemoryStore):
     def __init__(self, path: str | Path, reuse: bool):
         super().__init__()
         self.path = Path(path)
-        self.cached = 0
         if reuse and self.path.exists():
             table = pd.read_csv(self.path).set_index("run_id", drop=False)
             self.rows = {i: table.loc[i].to_dict() for i in table.index}
-            self.cached = len(table)
-        self._reused = set(self.rows)
+        self._reused = frozenset(self.rows)
 
     def held(self) -> set:
         return set(self._reused)
 
     def finish(self, run_ids: list, complete: bool) -> pd.DataFrame:
         out = super().finish(run_ids, complete)
-        if not self._reused or self.cached != len(out):
+        if not self._reused or len(self._reused) != len(out):
             atomic_write(self.path, lambda p: out.to_csv(p, index=False))
         return out
 
