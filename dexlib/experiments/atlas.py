@@ -121,7 +121,7 @@ def plan() -> dict:
 
 def summary_row(sc: sim.Scenario) -> dict:
     """Run one scenario and return its row (:func:`dexlib.sim.summary.summarize_scenario`: the
-    schema every run table shares).  Never raises: a scenario that cannot run, or a run that
+    schema the run tables share).  Never raises: a scenario that cannot run, or a run that
     fails in code, gives status ``error`` and its message in ``error``.
 
     Parameters

@@ -6,7 +6,7 @@
 - :mod:`.sensing`   pose noise and delay, contact forces, the object's wrench, fingertip readings.
 - :mod:`.loop`      the stages of a step, :func:`run` and :func:`save_run`.
 - :mod:`.metrics`   settling time, overshoot, drift: pure functions of a run.
-- :mod:`.summary`   one run, one row: the summary-row schema every run table shares.
+- :mod:`.summary`   one run, one row: the summary-row schema the run tables share.
 """
 from . import metrics
 from .loop import (

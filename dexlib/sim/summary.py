@@ -1,5 +1,5 @@
-"""One run, one row: the summary-row schema every run table shares (the comparison's CSVs and
-the atlas's Parquet store alike).
+"""One run, one row: the summary-row schema the run tables share (the comparison's CSVs and the
+atlas's Parquet store alike; ``slip.csv``, an analysis of its own, keeps its columns).
 
 A row is the scenario's columns (:func:`scenario_columns`), how the run ended (``status``,
 ``error``, ``t_end_s``), then its metrics: for a step, :func:`dexlib.sim.metrics.run_metrics`;
