@@ -485,6 +485,46 @@ def _crop(img, crop):
     return img[int(crop[0] * H):int(crop[1] * H), int(crop[2] * W):int(crop[3] * W)].copy()
 
 
+#: The goal pose's ghost: translucent green.
+GHOST_RGBA = np.array([0.1, 0.9, 0.2, 0.35], dtype=np.float32)
+
+
+def add_ghost(scene: mujoco.MjvScene, gtype: int, size, pos, mat) -> bool:
+    """Append a translucent decoration geom to ``scene`` (False when the scene is full).
+
+    ``mjv_initGeom`` leaves ``category``, ``objtype``, ``objid``, ``segid``, ``transparent``
+    and ``camdist`` as the scene's buffer held them, and the buffer is not cleared between
+    renders or at allocation; those fields decide the transparent pass and its order, so each
+    is set here and the frame depends on the pose alone.
+
+    Parameters
+    ----------
+    scene : mujoco.MjvScene
+        The scene, after ``update_scene``.
+    gtype : int
+        The geom's ``mjtGeom`` type.
+    size, pos, mat : array_like
+        Its size (3), position (3, m) and rotation matrix (9).
+
+    Returns
+    -------
+    bool
+        Whether the geom was added.
+    """
+    if scene.ngeom >= scene.maxgeom:
+        return False
+    g = scene.geoms[scene.ngeom]
+    mujoco.mjv_initGeom(g, gtype, size, pos, mat, GHOST_RGBA)
+    g.category = mujoco.mjtCatBit.mjCAT_DECOR
+    g.objtype = mujoco.mjtObj.mjOBJ_UNKNOWN
+    g.objid = -1
+    g.segid = -1
+    g.transparent = 1
+    g.camdist = 0.0
+    scene.ngeom += 1
+    return True
+
+
 def render_frames(df: pd.DataFrame, times, model: str = "planar_hand.xml", camera: str = "front",
                   size=(480, 640), crop=(0.28, 0.78, 0.22, 0.78), goal: bool = True):
     """Offscreen MuJoCo renders of a run's configurations at ``times`` (s), from the joint
@@ -535,11 +575,8 @@ def render_frames(df: pd.DataFrame, times, model: str = "planar_hand.xml", camer
         h.set_object_pose(df[pose].iloc[k].to_numpy(), d)
         mujoco.mj_forward(h.model, d)
         r.update_scene(d, camera=camera)
-        for gtype, gsize, gpos, gmat in ghosts:
-            if r.scene.ngeom < r.scene.maxgeom:
-                mujoco.mjv_initGeom(r.scene.geoms[r.scene.ngeom], gtype, gsize, gpos, gmat,
-                                    np.array([0.1, 0.9, 0.2, 0.35], dtype=np.float32))
-                r.scene.ngeom += 1
+        for ghost in ghosts:
+            add_ghost(r.scene, *ghost)
         frames.append(_crop(r.render(), crop))
     r.close()
     return frames

@@ -2,7 +2,8 @@
 
 Progress bars (tqdm's ipywidgets) are stored as widget views whose model ids are random on
 every run and whose text carries wall times; they say nothing once the run is over.  This
-removes those outputs and the notebook's widget state, so that rerunning a notebook without a
+removes those outputs and the notebook's widget state, and joins the stream outputs that a
+kernel split by timing, so that rerunning a notebook without a
 change in its inputs leaves the file byte-identical.  Everything else is left as it is.
 
 ``python -m dexlib.tools.nbclean --execute NB.ipynb ...`` runs each notebook first and writes it
@@ -20,13 +21,28 @@ from dexlib.io.atomic import atomic_write
 WIDGET = "application/vnd.jupyter.widget-view+json"
 
 
+def _coalesced(outputs) -> list:
+    """``outputs`` with each run of consecutive stream outputs to one stream joined into one:
+    where the kernel flushes a cell's printing depends on timing, not on what it printed."""
+    merged = []
+    for o in outputs:
+        prev = merged[-1] if merged else None
+        if (o.get("output_type") == "stream" and prev is not None
+                and prev.get("output_type") == "stream" and prev.get("name") == o.get("name")):
+            prev["text"] = "".join(prev["text"]) + "".join(o["text"])
+        else:
+            merged.append(o)
+    return merged
+
+
 def clean(nb) -> bool:
-    """Strip widget views and widget state from ``nb`` in place; True when something changed."""
+    """Strip widget views and widget state from ``nb`` in place and join split stream outputs;
+    True when something changed."""
     changed = nb.metadata.pop("widgets", None) is not None
     for cell in nb.cells:
         if cell.cell_type != "code":
             continue
-        keep = [o for o in cell.outputs if WIDGET not in o.get("data", {})]
+        keep = _coalesced([o for o in cell.outputs if WIDGET not in o.get("data", {})])
         if len(keep) != len(cell.outputs):
             cell.outputs = keep
             changed = True
