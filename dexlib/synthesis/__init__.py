@@ -6,6 +6,7 @@ The D-K design itself is ``design.design``: the name ``design`` here is the modu
 dexlib.synthesis import design as dz``), so the function is not re-exported under it."""
 from . import design, plant, weights
 from .design import (
+                     PrintedWeights,
                      RobustDesign,
                      brute_force,
                      design_without_fl,
@@ -15,6 +16,7 @@ from .design import (
                      nominal_floor,
                      nominal_performance,
                      order_table,
+                     printed_weights,
                      reduce_controller,
                      sampled_brute_force,
                      sampled_loop_radius,
@@ -47,4 +49,5 @@ __all__ = ["weights", "plant", "design",
            "RobustDesign", "uncertainty_loop", "reduce_controller", "nominal_floor", "scale_performance",
            "dk_fixed", "nominal_performance", "synthesis_table", "expand_delta", "brute_force", "save",
            "save_or_keep", "save_synthesized", "designs_table", "order_table", "sampled_loop_radius",
-           "sampled_brute_force", "sampled_margin", "design_without_fl"]
+           "sampled_brute_force", "sampled_margin", "design_without_fl", "PrintedWeights",
+           "printed_weights"]

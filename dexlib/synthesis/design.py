@@ -13,6 +13,7 @@ import control as ct
 import numpy as np
 import pandas as pd
 
+from dexlib.io.artifacts import DATA, recompute_requested
 from dexlib.model.lft import Plant, close_upper
 from dexlib.robust import (
     DKResult,
@@ -526,12 +527,57 @@ def designs_table(raw: RobustDesign, syn: pd.DataFrame, fresh: RobustDesign | No
         return dict(design=name, rp_mu=float(d.dk.mu_peak), margin_lower=float(d.margin_full.lower),
                     margin_upper=float(d.margin_full.upper), nominal_perf=nominal_performance(d, d.K_full),
                     order=d.K_full.nstates)
-    rows = [row("weights as printed", raw)] + ([row("fixed settings, this run", fresh)] if fresh is not None else [])
+    rows = [row(PRINTED_ROW, raw)] + ([row("fixed settings, this run", fresh)] if fresh is not None else [])
     for _, r in syn.iterrows():
         rows.append(dict(design=r["controller"], rp_mu=float(r["RP mu, complex"]), margin_lower=float(r["margin lower"]),
                          margin_upper=float(r["margin upper"]), nominal_perf=float(r["nominal perf."]),
                          order=int(r["K order"])))
     return pd.DataFrame(rows)
+
+
+#: The row of ``designs_2d.csv`` that holds D-K on the weights as printed.
+PRINTED_ROW = "weights as printed"
+
+
+@dataclass(frozen=True)
+class PrintedWeights:
+    """D-K on the weights as printed (``normalize=False``): its peak robust-performance mu and
+    the certified margin of its full controller.  ``design`` is the design itself when it was
+    computed here, None when the numbers were read from the designs table; ``note`` says what
+    became of its controller file ("" when read)."""
+
+    rp_mu: float
+    margin_lower: float
+    design: RobustDesign | None
+    note: str = ""
+
+
+def printed_weights(plant: Plant, controller: str | Path, table: str = "designs_2d") -> PrintedWeights:
+    """D-K on the weights as printed, computed when a recompute is requested (``make figures``)
+    or the designs table was never saved, else read from that table's ``PRINTED_ROW``; a
+    computed design's controller goes to ``controller`` through :func:`save_or_keep`.
+
+    Parameters
+    ----------
+    plant : Plant
+        The uncertain plant (Eq. (15)).
+    controller : str or Path
+        The printed-weights controller's file (``K_2d_printed.npz``).
+    table : str
+        The designs table's stem in ``figures/data/`` (:func:`designs_table`).
+
+    Returns
+    -------
+    PrintedWeights
+        Its peak mu and margin, and the design when computed.
+    """
+    saved = DATA / f"{table}.csv"
+    if recompute_requested() or not saved.exists():
+        raw = design(plant, order=None, normalize=False, progress=False, verbose=False)
+        note = save_or_keep(controller, lambda p: save(raw, p), raw.K)
+        return PrintedWeights(float(raw.dk.mu_peak), float(raw.margin_full.lower), raw, note)
+    row = pd.read_csv(saved).set_index("design").loc[PRINTED_ROW]
+    return PrintedWeights(float(row["rp_mu"]), float(row["margin_lower"]), None)
 
 
 def order_table(path: str | Path, orders=(29, 21, 17, 13)) -> pd.DataFrame:
