@@ -521,6 +521,7 @@ def add_ghost(scene: mujoco.MjvScene, gtype: int, size, pos, mat) -> bool:
     g.segid = -1
     g.transparent = 1
     g.camdist = 0.0
+    g.castshadow = 0  # a goal marker, not a body: it shades nothing
     scene.ngeom += 1
     return True
 

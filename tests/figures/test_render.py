@@ -37,6 +37,7 @@ def test_a_ghost_geom_does_not_inherit_the_scene_buffer():
         seen.append({f: np.array(getattr(new, f)).tolist() for f in FIELDS})
     assert seen[0] == seen[1] == seen[2]
     assert seen[0]["transparent"] == 1 and seen[0]["category"] == mujoco.mjtCatBit.mjCAT_DECOR
+    assert seen[0]["castshadow"] == 0
 
 
 def test_a_full_scene_takes_no_ghost():
