@@ -81,6 +81,53 @@ def per_channel_weight(n_x: int, lever: float = 0.025) -> np.ndarray:
     return np.concatenate([np.ones(nt), np.full(n_x - nt, 1.0 / lever**2)])
 
 
+@dataclass(frozen=True, eq=False)       # no ==: the limits and weights may be arrays
+class QPSettings:
+    """What QP (19) keeps from solve to solve: the design friction coefficient of the pyramid,
+    the joint torque limits and the weights (Sec. VI-C by default).
+
+    mu : design friction coefficient of the pyramid
+    tau_min, tau_max : joint torque limits (N m), scalars or per joint
+    alpha : (alpha_1, alpha_2, alpha_3)
+    W : weights of Psi's entries (None: uniform, the paper's); see :func:`per_channel_weight`
+    """
+
+    mu: float = MU_DESIGN
+    tau_min: object = TAU_LIMITS[0]
+    tau_max: object = TAU_LIMITS[1]
+    alpha: tuple = ALPHA
+    W: object = None
+
+
+def _checked_alpha(alpha) -> tuple:
+    """alpha as three floats, refused unless f is unique (alpha_1 + alpha_2 > 0)."""
+    alpha = tuple(float(a) for a in alpha)
+    if len(alpha) != 3 or min(alpha) < 0 or alpha[0] + alpha[1] <= 0:
+        raise ValueError(f"alpha must be three non-negative weights with alpha_1 + alpha_2 > 0 "
+                         f"(else f is not unique), got {alpha}")
+    return alpha
+
+
+def _checked_limits(tau_min, tau_max, n_q: int) -> tuple:
+    """The torque limits per joint (copies), refused when NaN or tau_min > tau_max."""
+    tau_min = np.broadcast_to(np.asarray(tau_min, float), n_q).copy()
+    tau_max = np.broadcast_to(np.asarray(tau_max, float), n_q).copy()
+    if np.any(np.isnan(tau_min)) or np.any(np.isnan(tau_max)):
+        raise ValueError(f"torque limits must be numbers (+-inf for none), got tau_min = "
+                         f"{tau_min}, tau_max = {tau_max}")
+    if np.any(tau_min > tau_max):
+        raise ValueError("tau_min must not exceed tau_max")
+    return tau_min, tau_max
+
+
+def _checked_weight(W, n_x: int) -> np.ndarray:
+    """The weights of Psi's entries (ones for None), refused when negative or not finite."""
+    W = np.ones(n_x) if W is None else np.broadcast_to(np.asarray(W, float), n_x).copy()
+    if np.any(W < 0) or not np.all(np.isfinite(W)):
+        raise ValueError(f"the weights on Psi must be finite and non-negative, got W = {W}")
+    return W
+
+
 @dataclass
 class ForceOptResult:
     """Solution of QP (19)."""
@@ -122,10 +169,7 @@ class ForceOptimizer:
     Parameters
     ----------
     n_x : pose dimension (3 planar, 6 in 3D);  n_c : number of contacts;  n_q : hand joints
-    mu : design friction coefficient of the pyramid
-    tau_min, tau_max : joint torque limits (N m), scalars or per joint
-    alpha : (alpha_1, alpha_2, alpha_3)
-    W : weights of Psi's entries (None: uniform, the paper's); see :func:`per_channel_weight`
+    settings : the friction coefficient, torque limits and weights (:class:`QPSettings`)
 
     Raises
     ------
@@ -134,29 +178,17 @@ class ForceOptimizer:
         alpha_1 + alpha_2 = 0, for which f would not be unique).
     """
 
-    def __init__(self, n_x: int, n_c: int, n_q: int, mu: float = MU_DESIGN,
-                 tau_min=TAU_LIMITS[0], tau_max=TAU_LIMITS[1], alpha=ALPHA, W=None):
+    def __init__(self, n_x: int, n_c: int, n_q: int, settings: QPSettings = QPSettings()):
         if n_x not in (3, 6):
             raise ValueError(f"n_x must be 3 (planar) or 6 (3D), got {n_x}")
         self.n_x, self.n_c, self.n_q = n_x, n_c, n_q
         self.d_c = 2 if n_x == 3 else 3
         self.n_f = self.d_c * n_c
-        self.mu = float(mu)
-        alpha = tuple(float(a) for a in alpha)
-        if len(alpha) != 3 or min(alpha) < 0 or alpha[0] + alpha[1] <= 0:
-            raise ValueError(f"alpha must be three non-negative weights with alpha_1 + alpha_2 > 0 "
-                             f"(else f is not unique), got {alpha}")
-        self.alpha = alpha
-        self.tau_min = np.broadcast_to(np.asarray(tau_min, float), n_q).copy()
-        self.tau_max = np.broadcast_to(np.asarray(tau_max, float), n_q).copy()
-        if np.any(np.isnan(self.tau_min)) or np.any(np.isnan(self.tau_max)):
-            raise ValueError(f"torque limits must be numbers (+-inf for none), got tau_min = "
-                             f"{self.tau_min}, tau_max = {self.tau_max}")
-        if np.any(self.tau_min > self.tau_max):
-            raise ValueError("tau_min must not exceed tau_max")
-        self.W = np.ones(n_x) if W is None else np.broadcast_to(np.asarray(W, float), n_x).copy()
-        if np.any(self.W < 0) or not np.all(np.isfinite(self.W)):
-            raise ValueError(f"the weights on Psi must be finite and non-negative, got W = {self.W}")
+        self.settings = settings
+        self.mu = float(settings.mu)
+        self.alpha = _checked_alpha(settings.alpha)
+        self.tau_min, self.tau_max = _checked_limits(settings.tau_min, settings.tau_max, n_q)
+        self.W = _checked_weight(settings.W, n_x)
         if not np.isfinite(self.mu):
             raise ValueError(f"friction coefficient must be finite, got mu = {self.mu}")
         self.B = pyramid(self.d_c, n_c, self.mu)
@@ -168,7 +200,7 @@ class ForceOptimizer:
         self._bu = np.concatenate([np.zeros(nk), self.tau_max])
         self._bl = np.concatenate([np.full(nk, -1e30), self.tau_min])
         self._sense = np.zeros(nk + n_q, dtype=np.int32)
-        self._I = (alpha[0] + alpha[1]) * np.eye(self.n_f)
+        self._I = (self.alpha[0] + self.alpha[1]) * np.eye(self.n_f)
         self._GWG_scratch = np.empty((self.n_f, self.n_f))
 
     def _args(self, F, G, J_h, f_prev):
@@ -248,26 +280,24 @@ class ForceOptimizer:
         return self._result(fv, F, G, J_h, f_prev, status)
 
 
-def _optimizer(G, J_h, mu, tau_min, tau_max, alpha, W) -> ForceOptimizer:
+def _optimizer(G, J_h, settings: QPSettings) -> ForceOptimizer:
     n_x, n_f = np.shape(G)
     d_c = 2 if n_x == 3 else 3
     if n_f % d_c:
         raise ValueError(f"G has {n_f} columns, not a multiple of the contact dimension {d_c}")
-    return ForceOptimizer(n_x, n_f // d_c, np.shape(J_h)[1], mu, tau_min, tau_max, alpha, W)
+    return ForceOptimizer(n_x, n_f // d_c, np.shape(J_h)[1], settings)
 
 
-def solve(F, G, J_h, f_prev=None, mu: float = MU_DESIGN, tau_min=TAU_LIMITS[0],
-          tau_max=TAU_LIMITS[1], alpha=ALPHA, W=None) -> ForceOptResult:
+def solve(F, G, J_h, f_prev=None, settings: QPSettings = QPSettings()) -> ForceOptResult:
     """QP (19) by the fast path, for one call (a loop keeps a :class:`ForceOptimizer`).
 
     F : (n_x,) desired object wrench (N, N m); G : (n_x, d_c n_c) grasp map; J_h :
     (d_c n_c, n_q) hand Jacobian in contact frames; f_prev : previous contact forces (zeros if
-    None); the rest as :class:`ForceOptimizer`.
+    None); settings : as :class:`ForceOptimizer`'s.
     """
-    return _optimizer(G, J_h, mu, tau_min, tau_max, alpha, W).solve(F, G, J_h, f_prev)
+    return _optimizer(G, J_h, settings).solve(F, G, J_h, f_prev)
 
 
-def solve_reference(F, G, J_h, f_prev=None, mu: float = MU_DESIGN, tau_min=TAU_LIMITS[0],
-                    tau_max=TAU_LIMITS[1], alpha=ALPHA, W=None) -> ForceOptResult:
+def solve_reference(F, G, J_h, f_prev=None, settings: QPSettings = QPSettings()) -> ForceOptResult:
     """QP (19) as printed (cvxpy + Clarabel); same parameters and result as :func:`solve`."""
-    return _optimizer(G, J_h, mu, tau_min, tau_max, alpha, W).solve_reference(F, G, J_h, f_prev)
+    return _optimizer(G, J_h, settings).solve_reference(F, G, J_h, f_prev)

@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 
 from dexlib.control import Measurement, StepReference, registry
-from dexlib.control.forceopt import ForceOptimizer, per_channel_weight
+from dexlib.control.forceopt import ForceOptimizer, QPSettings, per_channel_weight
 from dexlib.io.atomic import atomic_write
 from dexlib.model import hand as hand_mod
 from dexlib.model.dynamics import NominalModel, anchor_contacts
@@ -157,7 +157,7 @@ class Actuation:
         W = per_channel_weight(h.n_x) if sc.qp_weight == "per_channel" else None
         self.tau_lim = m.actuator_ctrlrange[:, 1].copy()
         self._at_limit = (self.tau_lim - 1e-9).tolist()
-        self.opt = ForceOptimizer(h.n_x, len(h.fingers), h.n_q, tau_min=-self.tau_lim, tau_max=self.tau_lim, W=W)
+        self.opt = ForceOptimizer(h.n_x, len(h.fingers), h.n_q, QPSettings(tau_min=-self.tau_lim, tau_max=self.tau_lim, W=W))
         self.f_prev = np.linalg.solve(terms0.J_h.T, h.data.ctrl)
         self.wrench = sc.wrench
         self.W_ext = np.zeros(6)        # xfrc_applied: force (3), then torque (3), world frame

@@ -29,7 +29,7 @@ import pandas as pd
 
 from dexlib import sim
 from dexlib.control import Measurement
-from dexlib.control.forceopt import ForceOptimizer, per_channel_weight
+from dexlib.control.forceopt import ForceOptimizer, QPSettings, per_channel_weight
 from dexlib.experiments import atlas, tuning
 from dexlib.experiments.atlas import plan
 from dexlib.io.artifacts import save_data
@@ -95,7 +95,7 @@ def closed_loop_benchmarks() -> list[tuple[str, float, int]]:
     contacts = h.contacts(d)
     q, x = d.qpos[h.hand_qpos].copy(), h.object_pose(d)
     terms = nom.terms(q, x, contacts)
-    opt = ForceOptimizer(3, 2, 4, W=per_channel_weight(3))
+    opt = ForceOptimizer(3, 2, 4, QPSettings(W=per_channel_weight(3)))
     F = terms.N * 1.3 + np.array([2.0, -1.0, 0.02])
     out = [("qp_fast_planar", _median(lambda: opt.solve(F, terms.G, terms.J_h), 2000), 2000),
            ("qp_cvxpy_reference_planar", _median(lambda: opt.solve_reference(F, terms.G, terms.J_h), 30), 30)]

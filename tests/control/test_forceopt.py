@@ -27,7 +27,7 @@ def _random_cases(h, c, rng, n):
 def test_fast_path_matches_reference(grasp, rng, W):
     h, c = grasp
     W = fo.per_channel_weight(h.n_x) if W else None
-    opt = fo.ForceOptimizer(h.n_x, len(h.fingers), h.n_q, W=W)
+    opt = fo.ForceOptimizer(h.n_x, len(h.fingers), h.n_q, fo.QPSettings(W=W))
     binding_tau = binding_cone = far = 0
     for F, fp in _random_cases(h, c, rng, 150):
         a, b = opt.solve(F, c.G, c.J_h, fp), opt.solve_reference(F, c.G, c.J_h, fp)
@@ -71,10 +71,10 @@ def test_reachable_wrench_is_met_exactly(grasp):
 def test_bad_input_names_the_problem(grasp):
     h, c = grasp
     with pytest.raises(ValueError, match="tau_min must not exceed tau_max"):
-        fo.ForceOptimizer(h.n_x, len(h.fingers), h.n_q, tau_min=1, tau_max=-1)
+        fo.ForceOptimizer(h.n_x, len(h.fingers), h.n_q, fo.QPSettings(tau_min=1, tau_max=-1))
     with pytest.raises(ValueError, match="mu"):
-        fo.ForceOptimizer(h.n_x, len(h.fingers), h.n_q, mu=0)
+        fo.ForceOptimizer(h.n_x, len(h.fingers), h.n_q, fo.QPSettings(mu=0))
     with pytest.raises(ValueError, match="alpha"):
-        fo.ForceOptimizer(h.n_x, len(h.fingers), h.n_q, alpha=(0, 0, 1))
+        fo.ForceOptimizer(h.n_x, len(h.fingers), h.n_q, fo.QPSettings(alpha=(0, 0, 1)))
     with pytest.raises(ValueError, match="expected F"):
         fo.solve(np.zeros(h.n_x + 1), c.G, c.J_h)

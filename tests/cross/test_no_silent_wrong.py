@@ -147,7 +147,7 @@ def test_qp_refuses_nonfinite_input(which):
 def test_qp_refuses_a_nan_torque_limit():
     F, G, J = _qp()
     with pytest.raises(ValueError, match="torque limits must be numbers"):
-        forceopt.solve(F, G, J, tau_max=np.nan)
+        forceopt.solve(F, G, J, settings=forceopt.QPSettings(tau_max=np.nan))
 
 
 _fl = st.one_of(st.floats(-1e3, 1e3, allow_nan=False), st.sampled_from([np.nan, np.inf, -np.inf, 0.0]))
@@ -160,7 +160,7 @@ def test_qp_fuzz_named_error_or_finite_answer(F, f_prev, gscale, tau):
     """Any input: a named ValueError, or a finite f, never 'optimal' with NaN."""
     _, G, J = _qp()
     try:
-        r = forceopt.solve(np.array(F), G * (1 + gscale), J, np.array(f_prev), tau_min=-tau, tau_max=tau)
+        r = forceopt.solve(np.array(F), G * (1 + gscale), J, np.array(f_prev), forceopt.QPSettings(tau_min=-tau, tau_max=tau))
     except ValueError as e:
         assert "must" in str(e)
         return
