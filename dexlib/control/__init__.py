@@ -21,10 +21,10 @@ from .base import Measurement, Reference, StepReference
 # registration order is the order of the rows in every table: the paper's controller first
 from .dual_stage import DualStage
 from .robust_no_fl import RobustNoFL
-from .dob import DOB, dob_gains
+from .dob import DOB, DOBGains, dob_gains
 from .mic import MIC
 from . import hinf  # noqa: F401  (registers dual_stage_hinf)
 from .registry import Controller, register
 
-__all__ = ["Measurement", "Reference", "StepReference", "DOB", "dob_gains", "DualStage",
+__all__ = ["Measurement", "Reference", "StepReference", "DOB", "DOBGains", "dob_gains", "DualStage",
            "MIC", "RobustNoFL", "Controller", "register", "registry"]

@@ -1,7 +1,7 @@
 """Disturbance-observer-based tracking control (Sec. VI-B.1, after Liu & Peng 2000)."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
@@ -34,6 +34,33 @@ class DOBChannel:
 
 
 _B = np.array([[0.0], [1.0]])
+
+
+@dataclass(frozen=True, eq=False)       # no ==: the fields are arrays
+class DOBGains:
+    """The DOB's gains, per pose coordinate (Sec. VI-C by default).
+
+    Attributes
+    ----------
+    k1, k2 : numpy.ndarray
+        The error gains, one per coordinate.
+    Q : numpy.ndarray
+        The diagonal of Q in A^T P + P A = -Q, two entries per coordinate: coordinate i has
+        Q[i] and Q[n + i] (n coordinates).
+    """
+
+    k1: np.ndarray = field(default_factory=lambda: K1)
+    k2: np.ndarray = field(default_factory=lambda: K2)
+    Q: np.ndarray = field(default_factory=lambda: Q_DOB)
+
+    def __post_init__(self):
+        for name in ("k1", "k2", "Q"):
+            object.__setattr__(self, name, np.asarray(getattr(self, name), float))
+
+    def channel(self, i: int) -> DOBGains:
+        """The gains of coordinate ``i`` alone (a one-channel DOBGains)."""
+        n = len(self.k1)
+        return DOBGains(self.k1[i:i + 1], self.k2[i:i + 1], self.Q[[i, n + i]])
 
 
 def error_dynamics(A, K_o, law: str = "printed") -> np.ndarray:
@@ -119,11 +146,12 @@ def _check(law: str, units: str) -> None:
         raise ValueError(f"units must be one of {UNITS}, got {units!r}")
 
 
-def channel_loop(m: float, k1: float, k2: float, Q=(1.0, 1.0), units: str = "force",
-                 law: str = "printed", dt: float | None = None) -> np.ndarray:
+def channel_loop(m: float, gains: DOBGains, units: str = "force", law: str = "printed",
+                 dt: float | None = None) -> np.ndarray:
     """State matrix of one DOB channel in closed loop with the nominal object, for a constant
     reference: the channel's plant m x_ddot = F - N (N = N_bar), the law of :class:`DOB`, state
-    (e, e_dot, w0_hat).
+    (e, e_dot, w0_hat); ``gains`` are the channel's own (one entry in k1 and k2, two in Q:
+    :meth:`DOBGains.channel`).
 
     ``units`` "force" (printed): F = u + N_bar, so e_ddot = u / m; "acceleration": F =
     m u + N_bar, so e_ddot = u.  With ``dt`` the loop as it runs at 2 ms: u held over each step
@@ -134,12 +162,16 @@ def channel_loop(m: float, k1: float, k2: float, Q=(1.0, 1.0), units: str = "for
     Raises
     ------
     ValueError
-        For an unknown ``units`` or ``law``, m <= 0, or gains without a real K_o.
+        For an unknown ``units`` or ``law``, m <= 0, gains of more than one channel, or gains
+        without a real K_o.
     """
     _check(law, units)
     if not m > 0:
         raise ValueError(f"the channel's inertia m must be positive, got {m!r}")
-    ch = dob_gains([k1], [k2], [Q[0], Q[1]])[0]
+    if len(gains.k1) != 1:
+        raise ValueError(f"channel_loop takes the gains of one channel, got {len(gains.k1)}")
+    k1, k2 = gains.k1[0], gains.k2[0]
+    ch = dob_gains(gains.k1, gains.k2, gains.Q)[0]
     K_o = ch.solutions[ch.chosen if law == "printed" else ch.chosen_stable]
     g = ch.P[1] if law == "printed" else -(K_o @ ch.A)
     b = 1.0 / m if units == "force" else 1.0
@@ -153,19 +185,15 @@ def channel_loop(m: float, k1: float, k2: float, Q=(1.0, 1.0), units: str = "for
     return np.vstack([top, [dt * g[0], dt * g[1], 1.0]])
 
 
-def pole_table(M_diag, k1=None, k2=None, Q=None, dt: float = 0.002, channels=("x", "y", "theta")):
+def pole_table(M_diag, gains: DOBGains = DOBGains(), dt: float = 0.002, channels=("x", "y", "theta")):
     """Per channel and reading of the units, the slowest and fastest closed-loop poles of
     :func:`channel_loop` (continuous, 1/s) and the spectral radius of the loop at ``dt``
     (stable below 1), for the printed observer law; a list of dicts (one per channel and
-    reading).  Defaults: the gains of Sec. VI-C."""
-    k1 = K1 if k1 is None else np.asarray(k1, float)
-    k2 = K2 if k2 is None else np.asarray(k2, float)
-    Q = Q_DOB if Q is None else np.asarray(Q, float)
-    n = len(k1)
+    reading).  Default gains: those of Sec. VI-C."""
     rows = []
     for units in UNITS:
-        for i in range(n):
-            args = (float(M_diag[i]), float(k1[i]), float(k2[i]), (Q[i], Q[n + i]), units, "printed")
+        for i in range(len(gains.k1)):
+            args = (float(M_diag[i]), gains.channel(i), units, "printed")
             lam = np.linalg.eigvals(channel_loop(*args))
             rad = float(np.abs(np.linalg.eigvals(channel_loop(*args, dt=dt))).max())
             rows.append(dict(units=units, channel=channels[i], max_real_1_per_s=float(lam.real.max()),
@@ -192,10 +220,8 @@ class DOB:
     ----------
     reference : Reference
         The object pose to track.
-    k1, k2 : array-like
-        The error gains per pose coordinate (Sec. VI-C).
-    Q : array-like
-        The diagonal of Q in A^T P + P A = -Q, two entries per coordinate.
+    gains : DOBGains
+        The error gains k1, k2 and the diagonal of Q per pose coordinate (Sec. VI-C by default).
     law : {"printed", "stable"}
         The observer law (above).
     dt : float
@@ -209,12 +235,12 @@ class DOB:
 
     name = "dob"
 
-    def __init__(self, reference: Reference, k1=K1, k2=K2, Q=Q_DOB, law: str = "printed",
+    def __init__(self, reference: Reference, gains: DOBGains = DOBGains(), law: str = "printed",
                  dt: float = 0.002, units: str = "force"):
         _check(law, units)
         self.reference, self.law, self.dt, self.units = reference, law, dt, units
-        self.k1, self.k2 = np.asarray(k1, float), np.asarray(k2, float)
-        self.channels = dob_gains(k1, k2, Q)
+        self.k1, self.k2 = gains.k1, gains.k2
+        self.channels = dob_gains(gains.k1, gains.k2, gains.Q)
         self.K_o = np.array([c.solutions[c.chosen if law == "printed" else c.chosen_stable]
                              for c in self.channels])                              # (n, 2)
         self.BtP = np.array([c.P[1] for c in self.channels])                     # (n, 2)
@@ -239,6 +265,6 @@ registry.register("dob_accel", lambda b: DOB(b.reference, dt=b.dt, units="accele
 registry.register("dob_stable", lambda b: DOB(b.reference, law="stable", dt=b.dt, units="acceleration"),
                   family="dob", label="DOB, standard observer law",
                   change="standard observer law, acceleration units")
-registry.register("dob_retuned", lambda b: DOB(b.reference, *b.gains[:2], b.gains[2:].ravel(), dt=b.dt),
+registry.register("dob_retuned", lambda b: DOB(b.reference, DOBGains(*b.gains[:2], b.gains[2:].ravel()), dt=b.dt),
                   family="dob", label="DOB retuned", change="k1, k2, Q retuned for this hand (dexlib.experiments.baselines)",
                   gain_groups=4, default_gains=registry.searched_gains("dob_retuned"))

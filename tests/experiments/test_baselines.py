@@ -6,7 +6,7 @@ import pytest
 
 from dexlib import sim
 from dexlib.control import DOB, Measurement, StepReference
-from dexlib.control.dob import K1, K2, Q_DOB, channel_loop, pole_table
+from dexlib.control.dob import K1, DOBGains, channel_loop, pole_table
 from dexlib.experiments import comparison as cmp
 from dexlib.experiments.baselines import PRINTED, gains_of
 from dexlib.sim import metrics
@@ -28,7 +28,7 @@ def test_sampled_channel_loop_is_the_dob_law(units):
     ref = StepReference(np.zeros(3), np.zeros(3))
     dob = DOB(ref, dt=dt, units=units)
     x, v = np.array([1e-3, -2e-3, 0.01]), np.zeros(3)
-    Ad = [channel_loop(m[i], K1[i], K2[i], (Q_DOB[i], Q_DOB[3 + i]), units, "printed", dt) for i in range(3)]
+    Ad = [channel_loop(m[i], DOBGains().channel(i), units, "printed", dt) for i in range(3)]
     z = [np.array([x[i], v[i], 0.0]) for i in range(3)]
     for k in range(n):
         F = dob.step(k * dt, Measurement(k * dt, x.copy(), None, [], v.copy()), _Terms(m))
@@ -41,9 +41,9 @@ def test_sampled_channel_loop_is_the_dob_law(units):
 
 def test_continuous_loop_is_the_limit_of_the_sampled_one():
     for units in ("force", "acceleration"):
-        Ac = channel_loop(0.6, 95.0, 95.0, (51000.0, 51000.0), units)
+        Ac = channel_loop(0.6, DOBGains([95.0], [95.0], [51000.0, 51000.0]), units)
         dt = 1e-7
-        Ad = channel_loop(0.6, 95.0, 95.0, (51000.0, 51000.0), units, dt=dt)
+        Ad = channel_loop(0.6, DOBGains([95.0], [95.0], [51000.0, 51000.0]), units, dt=dt)
         assert np.allclose((Ad - np.eye(3)) / dt, Ac, rtol=1e-4, atol=1e-2)
 
 
@@ -63,9 +63,9 @@ def test_printed_dob_on_our_hand_both_readings():
 
 def test_channel_loop_refuses_bad_input():
     with pytest.raises(ValueError, match="units"):
-        channel_loop(0.5, 1.0, 1.0, units="newton")
+        channel_loop(0.5, DOBGains([1.0], [1.0], [1.0, 1.0]), units="newton")
     with pytest.raises(ValueError, match="positive"):
-        channel_loop(0.0, 1.0, 1.0)
+        channel_loop(0.0, DOBGains([1.0], [1.0], [1.0, 1.0]))
 
 
 def test_recovery_time_known_answer():
