@@ -8,6 +8,7 @@ from . import design, plant, weights
 from .design import (
                      PrintedWeights,
                      RobustDesign,
+                     SampledLoop,
                      brute_force,
                      design_without_fl,
                      designs_table,
@@ -48,6 +49,6 @@ __all__ = ["weights", "plant", "design",
            # design (the module; its function design is design.design)
            "RobustDesign", "uncertainty_loop", "reduce_controller", "nominal_floor", "scale_performance",
            "dk_fixed", "nominal_performance", "synthesis_table", "expand_delta", "brute_force", "save",
-           "save_or_keep", "save_synthesized", "designs_table", "order_table", "sampled_loop_radius",
-           "sampled_brute_force", "sampled_margin", "design_without_fl", "PrintedWeights",
-           "printed_weights"]
+           "save_or_keep", "save_synthesized", "designs_table", "order_table", "SampledLoop",
+           "sampled_loop_radius", "sampled_brute_force", "sampled_margin", "design_without_fl",
+           "PrintedWeights", "printed_weights"]

@@ -642,13 +642,12 @@ def weights_without_fl(plant: Plant, weights: dict | None = None) -> dict:
     return W
 
 
-def sampled_loop_radius(plant: Plant, K: ct.StateSpace, dt: float, Delta=None,
-                        method: str = "tustin", delay: int = 0) -> float:
-    """Spectral radius of the sampled loop of Fig. 1: the plant of Eq. (15) with w = Delta z
-    closed (Delta = 0: nominal), held by a zero-order hold and sampled at ``dt``, under K
-    discretized by ``method``, with ``delay`` steps of computational delay; < 1 is stable.
+@dataclass(frozen=True, eq=False)      # no ==: it holds systems
+class SampledLoop:
+    """The sampled loop of Fig. 1: the plant of Eq. (15) held by a zero-order hold and sampled
+    at ``dt``, under K discretized by ``method``, with ``delay`` steps of computational delay.
 
-    Parameters
+    Attributes
     ----------
     plant : Plant
         Eq. (15).
@@ -656,68 +655,74 @@ def sampled_loop_radius(plant: Plant, K: ct.StateSpace, dt: float, Delta=None,
         The continuous-time controller: inputs e, outputs u.
     dt : float
         The sampling period, s.
-    Delta : numpy.ndarray, optional
-        The normalized perturbation, n_w x n_w (:func:`expand_delta`); zero by default.
     method : str
         How K is discretized (:func:`dexlib.robust.lti.discretize`).
     delay : int
         Steps of computational delay.
+    """
+
+    plant: Plant
+    K: ct.StateSpace
+    dt: float
+    method: str = "tustin"
+    delay: int = 0
+
+
+def sampled_loop_radius(loop: SampledLoop, Delta=None) -> float:
+    """Spectral radius of the sampled loop with w = Delta z closed (Delta = 0: nominal); < 1
+    is stable.
+
+    Parameters
+    ----------
+    loop : SampledLoop
+        The plant, the controller, the sampling period, K's discretization and the delay.
+    Delta : numpy.ndarray, optional
+        The normalized perturbation, n_w x n_w (:func:`expand_delta`); zero by default.
 
     Returns
     -------
     float
         The spectral radius of the sampled closed loop.
     """
+    plant, dt = loop.plant, loop.dt
     nx = plant.nx
     nd = np.asarray(plant.B1).shape[1]
     A, B = close_upper(plant, np.zeros((nd, nd)) if Delta is None else np.asarray(Delta, float))
     C = np.asarray(plant.C2, float)
     Gd = ct.sample_system(ct.ss(A, B, C, np.zeros((nx, nx))), dt, "zoh")
-    Kd = discretize(K, dt, method)
+    Kd = discretize(loop.K, dt, loop.method)
     L = ct.series(Kd, Gd)
-    for _ in range(delay):
+    for _ in range(loop.delay):
         L = ct.series(ct.ss(np.zeros((nx, nx)), np.eye(nx), np.eye(nx), np.zeros((nx, nx)), dt), L)
     CL = ct.feedback(L, np.eye(nx))
     return float(np.abs(np.linalg.eigvals(CL.A)).max())
 
 
-def sampled_brute_force(plant: Plant, K: ct.StateSpace, dt: float, scale: float,
-                        n_random: int = 200, seed: int = 0, method: str = "tustin",
-                        delay: int = 0) -> dict:
+def sampled_brute_force(loop: SampledLoop, scale: float, n_random: int = 200, seed: int = 0) -> dict:
     """:func:`brute_force` for the sampled loop: how many vertices and random points of the
     box ``scale`` * [-1, 1]^n leave :func:`sampled_loop_radius` below 1.
 
     Parameters
     ----------
-    plant : Plant
-        Eq. (15).
-    K : control.StateSpace
-        The continuous-time controller.
-    dt : float
-        The sampling period, s.
+    loop : SampledLoop
+        The plant, the controller, the sampling period, K's discretization and the delay.
     scale : float
         The box's half-width, in units of the normalized Delta.
     n_random : int
         How many random points.
     seed : int
         Seed of the random points.
-    method : str
-        How K is discretized.
-    delay : int
-        Steps of computational delay.
 
     Returns
     -------
     dict
         As :func:`brute_force`'s, with ``worst`` the largest spectral radius met.
     """
-    return _box_check(np.asarray(plant.blk), scale, n_random, seed,
-                      lambda Delta: sampled_loop_radius(plant, K, dt, Delta, method, delay),
-                      stable_below=1.0)
+    return _box_check(np.asarray(loop.plant.blk), scale, n_random, seed,
+                      lambda Delta: sampled_loop_radius(loop, Delta), stable_below=1.0)
 
 
-def sampled_margin(plant: Plant, K: ct.StateSpace, dt: float, method: str = "tustin",
-                   delay: int = 0, n_random: int = 50, seed: int = 0, hi: float = 2.125,
+def sampled_margin(loop: SampledLoop, n_random: int = 50, seed: int = 0, hi: float = 2.125,
                    tol: float = 1e-3) -> float:
     """The largest box scale (bisection to ``tol``, at most ``hi``) at which the sampled loop
     is stable at every vertex and at ``n_random`` random points: a brute-force estimate of the
@@ -726,16 +731,8 @@ def sampled_margin(plant: Plant, K: ct.StateSpace, dt: float, method: str = "tus
 
     Parameters
     ----------
-    plant : Plant
-        Eq. (15).
-    K : control.StateSpace
-        The continuous-time controller.
-    dt : float
-        The sampling period, s.
-    method : str
-        How K is discretized.
-    delay : int
-        Steps of computational delay.
+    loop : SampledLoop
+        The plant, the controller, the sampling period, K's discretization and the delay.
     n_random : int
         Random points per box checked.
     seed : int
@@ -751,7 +748,7 @@ def sampled_margin(plant: Plant, K: ct.StateSpace, dt: float, method: str = "tus
         The largest stable scale found.
     """
     def stable(s):
-        b = sampled_brute_force(plant, K, dt, s, n_random, seed, method, delay)
+        b = sampled_brute_force(loop, s, n_random, seed)
         return b["vertices"] == b["n_vertices"] and b["random"] == b["n_random"]
     lo = 0.0
     if stable(hi):
@@ -784,19 +781,33 @@ def design_without_fl(plant: Plant, **kw) -> RobustDesign:
     return design(plant_without_fl(plant), weights=weights_without_fl(plant, kw.pop("weights", None)), **kw)
 
 
-def design_hinf(plant: Plant, weights: dict | None = None, certify: bool = True):
+@dataclass
+class HinfDesign:
+    """What :func:`design_hinf` returns: the plain H-infinity controller, its gamma, its
+    certified margin (None when not certified), and the P_general, sizes and uncertainty
+    structure it was designed on."""
+
+    K: ct.StateSpace
+    gamma: float
+    margin: RobstabResult | None
+    P: ct.StateSpace
+    sizes: Sizes
+    blk: np.ndarray
+
+
+def design_hinf(plant: Plant, weights: dict | None = None, certify: bool = True) -> HinfDesign:
     """The plain H-infinity controller on the same weights (beyond the paper): gamma-optimal
     for P_general with Delta = 0 (no D-scales, no mu), and its real-mu margin over the design
-    box (:func:`dexlib.robust.robstab` at its count budgets; skipped with ``certify`` False).
-    Returns (K, gamma, RobstabResult or None, P_general, sizes)."""
+    box (:func:`dexlib.robust.robstab` at its count budgets; skipped with ``certify`` False)."""
     P = pl.generalized_plant(plant, weights)
     s = pl.sizes(P)
     res = hinfsyn(pl.nominal(P), s.ny, s.nu)
-    m = robstab(uncertainty_loop(P, res.K, s), np.asarray(plant.blk)) if certify else None
-    return res.K, res.gamma, m, P, s
+    blk = np.asarray(plant.blk)
+    m = robstab(uncertainty_loop(P, res.K, s), blk) if certify else None
+    return HinfDesign(res.K, res.gamma, m, P, s, blk)
 
 
-def save_hinf(path: str | Path, plant: Plant, K: ct.StateSpace, gamma: float, margin: RobstabResult, P, sizes):
-    """Save :func:`design_hinf`'s controller like the D-K designs (``K_2d_hinf.npz``)."""
-    save_controller(path, K, P, sizes, np.asarray(plant.blk), margin.lower, margin.upper, gamma=float(gamma))
-
+def save_hinf(path: str | Path, d: HinfDesign) -> None:
+    """Save :func:`design_hinf`'s controller like the D-K designs (``K_2d_hinf.npz``); its
+    margin must be certified."""
+    save_controller(path, d.K, d.P, d.sizes, d.blk, d.margin.lower, d.margin.upper, gamma=float(d.gamma))

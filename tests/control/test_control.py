@@ -79,9 +79,9 @@ def test_discretized_K_keeps_the_sampled_loop_stable():
     plant = lft.load_plant(MODELS / "controllers" / "plant_2d.npz")
     K = load_controller(MODELS / "controllers" / "K_2d.npz")["K"]
     for method in ("tustin", "zoh"):
-        assert design.sampled_loop_radius(plant, K, 0.002, None, method) < 1
-    assert design.sampled_loop_radius(plant, K, 0.002, None, "tustin", delay=1) < 1
-    bf = design.sampled_brute_force(plant, K, 0.002, 1.0, n_random=20)
+        assert design.sampled_loop_radius(design.SampledLoop(plant, K, 0.002, method)) < 1
+    assert design.sampled_loop_radius(design.SampledLoop(plant, K, 0.002, "tustin", delay=1)) < 1
+    bf = design.sampled_brute_force(design.SampledLoop(plant, K, 0.002), 1.0, n_random=20)
     assert bf["vertices"] == bf["n_vertices"] and bf["random"] == bf["n_random"]
     # the continuous K's poles beyond the Nyquist rate stay inside the unit circle
     assert np.abs(np.linalg.eigvals(discretize(K, 0.002).A)).max() < 1
