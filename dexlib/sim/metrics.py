@@ -1,6 +1,8 @@
 """Performance metrics used across the paper's figures (one home each)."""
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 #: Footnote 1 of the paper: "5% threshold is used for all settling time calculations".
@@ -147,11 +149,20 @@ def late_swing(t, e) -> tuple:
     return float(np.abs(es).max()), period
 
 
-def disturbance_metrics(df, pose_names, goal, t_on: float, t_from: float, bands, ok: bool = True) -> dict:
-    """The response to an external wrench that starts at ``t_on`` while the object is held at
-    ``goal``: per channel the peak deviation from the goal after ``t_on`` (``peak_dev_<p>``, m
-    or rad) and the recovery time (``recovery_<p>_s``: from ``t_from`` until the channel stays
-    within its band of ``bands``, :func:`recovery_time`); their
+@dataclass(frozen=True)
+class Disturbance:
+    """When an external wrench acts on a hold: it starts at ``t_on`` (s), and the recovery from
+    it is timed from ``t_from`` (s; the end of a pulse, the start of a push)."""
+
+    t_on: float
+    t_from: float
+
+
+def disturbance_metrics(df, pose_names, goal, when: Disturbance, bands, ok: bool = True) -> dict:
+    """The response to an external wrench that starts at ``when.t_on`` while the object is held
+    at ``goal``: per channel the peak deviation from the goal after ``t_on`` (``peak_dev_<p>``, m
+    or rad) and the recovery time (``recovery_<p>_s``: from ``when.t_from`` until the channel
+    stays within its band of ``bands``, :func:`recovery_time`); their
     maximum over the channels (``recovery_s``; ``inf`` for a run that did not finish); and what
     is left in the last :data:`LATE_S` of the record (``late_dev_<p>``: the peak deviation
     there, ``late_period_<p>_s``: the mean period of its swings about the goal, ``nan`` for
@@ -161,10 +172,10 @@ def disturbance_metrics(df, pose_names, goal, t_on: float, t_from: float, bands,
     rec = []
     for i, p in enumerate(pose_names):
         y = df[p].to_numpy()
-        sel = t >= t_on
+        sel = t >= when.t_on
         out[f"peak_dev_{p}"] = float(np.abs(y[sel] - goal[i]).max()) if sel.any() else np.nan
         out[f"late_dev_{p}"], out[f"late_period_{p}_s"] = late_swing(t, y - goal[i])
-        r = recovery_time(t, y, goal[i], t_from, bands[i]) if ok else np.inf
+        r = recovery_time(t, y, goal[i], when.t_from, bands[i]) if ok else np.inf
         out[f"recovery_{p}_s"] = r
         rec.append(r)
     out["recovery_s"] = max(rec)

@@ -98,7 +98,8 @@ def hold_response(r: Run) -> dict:
     band = settling_band(Scenario().start, Scenario().goal)
     # a pulse is recovered from once it has ended, a push (to the end of the record) while it acts
     t_from = t0 + dur if disturbance_kind(sc) == "pulse" else t0
-    return metrics.disturbance_metrics(r.df, pose_names(sc), sc.goal, t0, t_from, band, ok=r.status == "ok")
+    return metrics.disturbance_metrics(r.df, pose_names(sc), sc.goal, metrics.Disturbance(t0, t_from), band,
+                                       ok=r.status == "ok")
 
 
 def summarize(r: Run) -> dict:

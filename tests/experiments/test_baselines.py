@@ -78,7 +78,8 @@ def test_recovery_time_known_answer():
     assert metrics.recovery_time(t, np.zeros_like(t), 0.0, t0, band) == 0.0
     import pandas as pd
     df = pd.DataFrame(dict(t=t, x=y, y=-y, theta=0 * y))
-    out = metrics.disturbance_metrics(df, ("x", "y", "theta"), (0, 0, 0), t0, t0, (band, band, band))
+    out = metrics.disturbance_metrics(df, ("x", "y", "theta"), (0, 0, 0), metrics.Disturbance(t0, t0),
+                                      (band, band, band))
     assert out["peak_dev_x"] == pytest.approx(A) and out["peak_dev_y"] == pytest.approx(A)
     assert out["recovery_s"] == pytest.approx(exact, abs=0.0021) and out["recovery_theta_s"] == 0.0
 
