@@ -39,7 +39,7 @@ from .lft import (
                   uncertain_plant,
                   uncertainty_of,
 )
-from .reference import min_jerk
+from .reference import Motion, min_jerk
 from .trajectory import follow_reference, spectrum, spectrum_share_below, track_anchors
 
 __all__ = ["hand", "dynamics", "lft", "reference", "trajectory",
@@ -53,4 +53,4 @@ __all__ = ["hand", "dynamics", "lft", "reference", "trajectory",
            "Uncertainty", "Plant", "uncertainty_of", "feedback_linearize", "uncertain_plant",
            "uncertain_model", "lft_agreement", "close_upper", "d_LTI", "save_plant", "load_plant",
            # reference, trajectory
-           "min_jerk", "track_anchors", "follow_reference", "spectrum", "spectrum_share_below"]
+           "min_jerk", "Motion", "track_anchors", "follow_reference", "spectrum", "spectrum_share_below"]

@@ -1,6 +1,8 @@
 """Reference motions of the object (Sec. VI-D)."""
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 #: Sec. VI-D: from (139 mm, 0 mm, 0 deg) to (150 mm, -10 mm, 5 deg) in the planar hand.
@@ -42,6 +44,25 @@ def min_jerk(x0, x1, T: float, t):
     vel = dx * (30 * s**2 - 60 * s**3 + 30 * s**4) / T * inside
     acc = dx * (60 * s - 180 * s**2 + 120 * s**3) / T**2 * inside
     return pos, vel, acc
+
+
+@dataclass(frozen=True, eq=False)       # no ==: the fields are arrays
+class Motion:
+    """A reference motion of the object sampled at the times ``t``: pose, rate and acceleration
+    (``Motion(t, *min_jerk(x0, x1, T, t))``).
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        The times, s, 1-D.
+    x, xd, xdd : numpy.ndarray
+        The pose, rate and acceleration at ``t``, each (len(t), n_x) (m, rad).
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    xd: np.ndarray
+    xdd: np.ndarray
 
 #: Sec. VI-D, Fig. 12: the 3D hand displaces the object by 4 mm in X, 10 mm in Z and 0.5 rad
 #: about Z from the grasp (object centre 100 mm above the hand's base, E = 0).

@@ -9,6 +9,7 @@ import pandas as pd
 from .dynamics import anchor_contacts, composite_dynamics
 from .hand import Contact, Hand, Q_euler
 from .lft import Uncertainty, d_LTI
+from .reference import Motion
 
 
 def _anchored_contacts(hand: Hand, d, anchors) -> list[Contact]:
@@ -65,11 +66,11 @@ def track_anchors(hand: Hand, d, anchors, iters: int = 50, tol: float = 1e-12) -
     raise RuntimeError(f"fingers cannot follow the object (anchor error {np.sqrt(e @ e):.2e} m)")
 
 
-def follow_reference(hand: Hand, t, x_ref, xd_ref, xdd_ref, unc: Uncertainty,
-                     true_delta=(-0.5, 1.0), key: str = "grasp") -> pd.DataFrame:
+def follow_reference(hand: Hand, motion: Motion, unc: Uncertainty, true_delta=(-0.5, 1.0),
+                     key: str = "grasp") -> pd.DataFrame:
     """Composite nominal inertia and d_LTI (Eq. 20) along a reference motion of the object.
 
-    Starts from keyframe ``key``; at each time the object is put at ``x_ref`` and the fingers
+    Starts from keyframe ``key``; at each time the object is put at ``motion.x`` and the fingers
     follow by inverse kinematics; velocities obey Eq. (2).  ``true_delta`` = (delta_m,
     delta_I) is the true object's normalized deviation: the default (-0.5, 1) is the paper's
     -20% mass, +50% MoI for the 40% / 50% box.
@@ -78,11 +79,9 @@ def follow_reference(hand: Hand, t, x_ref, xd_ref, xdd_ref, unc: Uncertainty,
     ----------
     hand : Hand
         The hand-object model (a fresh MjData is used: ``hand.data`` is not changed).
-    t : numpy.ndarray
-        The times, s.
-    x_ref, xd_ref, xdd_ref : numpy.ndarray
-        The object's reference pose, rate and acceleration at ``t``, each (len(t), n_x)
-        (m, rad; as :func:`dexlib.model.reference.min_jerk` gives them).
+    motion : dexlib.model.reference.Motion
+        The times and the object's reference pose, rate and acceleration at them (as
+        :func:`dexlib.model.reference.min_jerk` gives them).
     unc : Uncertainty
         The nominal object and its ranges.
     true_delta : tuple of float
@@ -111,6 +110,7 @@ def follow_reference(hand: Hand, t, x_ref, xd_ref, xdd_ref, unc: Uncertainty,
     M_eq = comp_eq.M
     dm, dI = true_delta
     g = np.linalg.norm(hand.model.opt.gravity)
+    t, x_ref, xd_ref, xdd_ref = motion.t, motion.x, motion.xd, motion.xdd
     rows = []
     for k in range(len(t)):
         hand.set_object_pose(x_ref[k], d)
