@@ -14,6 +14,7 @@ files.  The procedure:
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
@@ -23,14 +24,27 @@ from dexlib.io.atomic import atomic_write
 from dexlib.model import hand as hand_mod
 from dexlib.model.dynamics import composite_dynamics
 
-#: Per model: object pose, tip-centre targets (m), IK starting angles, squeeze force f_n (N).
+
+@dataclass(frozen=True)
+class GraspSpec:
+    """What a hand's ``grasp`` keyframe is computed from: the object pose ``x_o``, the
+    tip-centre target of each finger ``tips`` (m), the IK starting angles ``q_init`` and the
+    squeeze force ``f_n`` along each contact normal (N)."""
+
+    x_o: list
+    tips: dict
+    q_init: list
+    f_n: float
+
+
+#: Per model, its grasp.
 SPECS = {
-    "planar_hand.xml": dict(
+    "planar_hand.xml": GraspSpec(
         x_o=[0.139, 0.0, 0.0],
         tips={"f1": [0.1041, 0.0, 0.0], "f2": [0.1739, 0.0, 0.0]},  # 0.1 mm inside the faces
         q_init=[2.0, -2.4, 1.14, 2.4],
         f_n=5.0),
-    "hand3d.xml": dict(
+    "hand3d.xml": GraspSpec(
         x_o=[0.0, 0.0, 0.1, 0.0, 0.0, 0.0],
         # face at 25 mm from the centre + 10 mm tip radius - 0.1 mm
         tips={f"f{i + 1}": [0.0349 * c, 0.0349 * s, 0.1]
@@ -79,9 +93,8 @@ def holding_forces(hand: hand_mod.Hand, comp, f_n: float) -> np.ndarray:
     return f
 
 
-def grasp_equilibrium(hand: hand_mod.Hand, x_o, tips: dict, q_init, f_n: float,
-                      rounds: int = 6, settle_s: float = 0.05):
-    """Static grasp (qpos) and holding torques (ctrl) for the object at pose ``x_o``.
+def grasp_equilibrium(hand: hand_mod.Hand, spec: GraspSpec, rounds: int = 6, settle_s: float = 0.05):
+    """Static grasp (qpos) and holding torques (ctrl) for the object at pose ``spec.x_o``.
 
     Returns
     -------
@@ -89,15 +102,15 @@ def grasp_equilibrium(hand: hand_mod.Hand, x_o, tips: dict, q_init, f_n: float,
     """
     m = hand.model
     d = mujoco.MjData(m)
-    q = solve_ik(hand, tips, q_init)
+    q = solve_ik(hand, spec.tips, spec.q_init)
     d.qpos[:] = m.qpos0
     d.qpos[hand.hand_qpos] = q
-    hand.set_object_pose(x_o, d)
+    hand.set_object_pose(spec.x_o, d)
     obj_q = d.qpos[hand.object_qpos].copy()
     for _ in range(rounds):
         mujoco.mj_forward(m, d)
         comp = composite_dynamics(hand, d)
-        f = holding_forces(hand, comp, f_n)
+        f = holding_forces(hand, comp, spec.f_n)
         tau = comp.J_h.T @ f + comp.N_h
         q_before = d.qpos[hand.hand_qpos].copy()
         d.ctrl[:] = tau
@@ -127,7 +140,7 @@ def main():
     for fname, spec in SPECS.items():
         path = hand_mod.MODELS / fname
         h = hand_mod.load(path)
-        qpos, ctrl = grasp_equilibrium(h, spec["x_o"], spec["tips"], spec["q_init"], spec["f_n"])
+        qpos, ctrl = grasp_equilibrium(h, spec)
         write_keyframe(path, qpos, ctrl)
         print(f"{fname}: qpos = {np.round(qpos, 6)}\n  holding torques (N m) = {np.round(ctrl, 4)}")
 
