@@ -292,6 +292,120 @@ class Recorder:
         return pd.DataFrame(self.log[:self.n] if self.log is not None else np.zeros((0, 0)), columns=cols)
 
 
+@dataclass(frozen=True)
+class _Columns:
+    """The log's column names, grouped as each step records its values (made once a run)."""
+
+    t: tuple
+    pose: tuple
+    ref: tuple
+    wrench: tuple
+    measured: tuple
+    n_true: tuple
+    n_bar: tuple
+    tau: tuple
+    q: tuple
+    fn: tuple
+    cone: tuple
+    slip: tuple
+    end: tuple
+
+
+def _columns(h: hand_mod.Hand) -> _Columns:
+    """The column names of a run on the hand ``h``."""
+    pose, wrench = (POSE_2D, WRENCH_2D) if h.planar else (POSE_3D, WRENCH_3D)
+    fingers, joints = range(1, len(h.fingers) + 1), range(1, h.n_q + 1)
+    return _Columns(
+        t=("t",), pose=pose, ref=tuple(f"{p}_ref" for p in pose), wrench=wrench,
+        measured=tuple(w.replace("_", "m_", 1) for w in wrench),
+        n_true=tuple(f"N_true_{p}" for p in pose), n_bar=tuple(f"N_bar_{p}" for p in pose),
+        tau=tuple(f"tau_{k}" for k in joints), q=tuple(f"q_{k}" for k in joints),
+        fn=tuple(f"fn_{k}" for k in fingers), cone=tuple(f"cone_{k}" for k in fingers),
+        slip=tuple(f"slip_{k}" for k in fingers), end=("palm_gap", "saturated"))
+
+
+class _Loop:
+    """One run in progress: the true hand and the nominal model, the stages (controller,
+    :class:`Sensing`, :class:`Actuation`, :class:`Watchdog`, :class:`Recorder`), and what a
+    step hands the next (the grasp terms, the slip, the QP statuses)."""
+
+    def __init__(self, sc: Scenario, h: hand_mod.Hand):
+        self.nom = NominalModel(hand_mod.load(MODELS / sc.model))
+        apply_world(h, sc)
+        self.h, self.m, self.d = h, h.model, h.reset()
+        self.dt = self.m.opt.timestep
+        self.n_c, self.hq = len(h.fingers), h.hand_qpos_ix
+        nt = 2 if h.planar else 3          # translation channels
+        self.cols = _columns(h)
+        d = self.d
+        contacts = h.contacts(d)
+        self.terms = self.nom.terms(d.qpos[self.hq], h.object_pose(d), contacts)
+        self.ctrl = make_controller(sc, self.nom, self.terms, self.dt)
+        self.ctrl.reset(h.object_pose(d))
+        self.sensing, self.act = Sensing(sc, h), Actuation(sc, h, self.terms)
+        self.dog = Watchdog(self.dt, self.n_c, nt, sc.saturation_stop)
+        self.dN = np.zeros(h.n_x)                  # true minus nominal composite gravity
+        self.dN[:nt] = -(self.m.body_mass[h.object_body] - self.nom.m_o) * self.m.opt.gravity[:nt]
+        self.palm = mujoco.mj_name2id(self.m, mujoco.mjtObj.mjOBJ_GEOM, "palm")
+        self.fromto = np.zeros(6)
+        self.n_steps = int(round(sc.duration / self.dt)) + 1
+        self.rec = Recorder(self.n_steps)
+        self.qp_status = []
+        self.slip = np.zeros(self.n_c)
+
+    def step(self, k: int) -> bool:
+        """Step ``k``: sense, control, actuate, log, then MuJoCo's step; whether the run goes on."""
+        h, d, t = self.h, self.d, k * self.dt
+        x_true = h.object_pose(d)
+        table = hand_mod.contact_table(d) if d.ncon else None      # read once, shared this step
+        contacts = h.contacts(d, require_all=False, table=table)
+        r, _, _ = self.ctrl.reference(t)
+        if not self.dog.sensed(len(contacts), x_true, r, _palm_contact(h, d, self.palm, table)):
+            return False
+        x_meas, xd_meas = self.sensing.object_state(x_true, h.object_velocity(d) if self.ctrl.needs_velocity else None)
+        # A fingertip briefly off the object (for less than LOST_CONTACT_S) reads nothing on its
+        # tactile sensor: the controller keeps the last grasp terms until it touches again.
+        if len(contacts) == self.n_c:
+            try:
+                self.terms = self.nom.terms(d.qpos[self.hq], x_meas, contacts)
+            except ValueError:
+                return self.dog.stop("singular")
+        F = self.ctrl.step(t, Measurement(t, x_meas, d.qpos[self.hq].copy(), contacts, xd_meas), self.terms)
+        if not self.dog.commanded(F, self.terms):
+            return False
+        status, is_sat = self.act.torques(F, self.terms, d)
+        self.qp_status.append(status)
+        self._log(k, (t, x_true, r, F), contacts, table, is_sat)
+        if not self.dog.actuated(status, is_sat):
+            return False
+        self.act.external(t, h, d)
+        mujoco.mj_step(self.m, d)
+        return self.dog.stepped(d.qpos)
+
+    def _log(self, k: int, values, contacts, table, is_sat: bool) -> None:
+        """Record step ``k``: ``values`` (t, true pose, reference, desired wrench) and what the
+        simulator measures (for analysis only)."""
+        h, d, c = self.h, self.d, self.cols
+        t, x_true, r, F = values
+        forces = object_contact_forces(h, d, table)
+        Fw, Tw = object_wrench(h, d, forces, table)
+        Fm = np.concatenate([Fw[:2], Tw[2:]]) if h.planar else np.concatenate([Fw, Tw])
+        fn, cone = contact_readings(h, d, contacts, self.slip, self.dt, forces)
+        gap = mujoco.mj_geomDistance(self.m, d, self.palm, h.object_geoms[0], 0.1, self.fromto)
+        self.rec.record(k, [(c.t, t), (c.pose, x_true), (c.ref, r), (c.wrench, F), (c.measured, Fm),
+                            (c.n_true, self.terms.N + self.dN), (c.n_bar, self.terms.N), (c.tau, d.ctrl),
+                            (c.q, d.qpos[self.hq]), (c.fn, fn), (c.cone, cone), (c.slip, self.slip),
+                            (c.end, (gap, is_sat))])
+
+    def result(self, sc: Scenario) -> Run:
+        """The run as it ended: the log as a DataFrame and the watchdog's status."""
+        df = self.rec.frame()
+        if "saturated" in df:
+            df["saturated"] = df["saturated"].astype(bool)
+        df["qp_status"] = self.qp_status[:self.rec.n]
+        return Run(sc, df, self.dog.status)
+
+
 def run(sc: Scenario, progress=None) -> Run:
     """Simulate one scenario; never raises on a failing run (see the module docstring).
 
@@ -325,81 +439,13 @@ def run(sc: Scenario, progress=None) -> Run:
     """
     h = hand_mod.load(MODELS / sc.model)
     check_scenario(sc, h)
-    nom = NominalModel(hand_mod.load(MODELS / sc.model))
-    apply_world(h, sc)
-    m, d = h.model, h.reset()
-    dt = m.opt.timestep
-    n_x, n_c, n_q = h.n_x, len(h.fingers), h.n_q
-    nt = 2 if h.planar else 3          # translation channels
-    pose, wrench = (POSE_2D, WRENCH_2D) if h.planar else (POSE_3D, WRENCH_3D)
-    # column names, made once: the recorder takes each with its value
-    C_T, C_REF = ("t",), tuple(f"{p}_ref" for p in pose)
-    C_FM = tuple(w.replace("_", "m_", 1) for w in wrench)
-    C_NT, C_NB = tuple(f"N_true_{p}" for p in pose), tuple(f"N_bar_{p}" for p in pose)
-    C_TAU, C_Q = tuple(f"tau_{k + 1}" for k in range(n_q)), tuple(f"q_{k + 1}" for k in range(n_q))
-    C_FN, C_CONE = tuple(f"fn_{k + 1}" for k in range(n_c)), tuple(f"cone_{k + 1}" for k in range(n_c))
-    C_SLIP, C_END = tuple(f"slip_{k + 1}" for k in range(n_c)), ("palm_gap", "saturated")
-
-    contacts = h.contacts(d)
-    hq = h.hand_qpos_ix
-    terms = nom.terms(d.qpos[hq], h.object_pose(d), contacts)
-    ctrl = make_controller(sc, nom, terms, dt)
-    ctrl.reset(h.object_pose(d))
-    sensing, act = Sensing(sc, h), Actuation(sc, h, terms)
-    dog = Watchdog(dt, n_c, nt, sc.saturation_stop)
-    dN = np.zeros(n_x)                  # true minus nominal composite gravity
-    dN[:nt] = -(m.body_mass[h.object_body] - nom.m_o) * m.opt.gravity[:nt]
-    palm = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "palm")
-    fromto = np.zeros(6)
-    n_steps = int(round(sc.duration / dt)) + 1
-    rec = Recorder(n_steps)
-    qp_status = []
-    slip = np.zeros(n_c)
-    for k in range(n_steps):
-        t = k * dt
-        x_true = h.object_pose(d)
-        table = hand_mod.contact_table(d) if d.ncon else None      # read once, shared this step
-        contacts = h.contacts(d, require_all=False, table=table)
-        r, _, _ = ctrl.reference(t)
-        if not dog.sensed(len(contacts), x_true, r, _palm_contact(h, d, palm, table)):
-            break
-        x_meas, xd_meas = sensing.object_state(x_true, h.object_velocity(d) if ctrl.needs_velocity else None)
-        # A fingertip briefly off the object (for less than LOST_CONTACT_S) reads nothing on its
-        # tactile sensor: the controller keeps the last grasp terms until it touches again.
-        if len(contacts) == n_c:
-            try:
-                terms = nom.terms(d.qpos[hq], x_meas, contacts)
-            except ValueError:
-                dog.stop("singular")
-                break
-        F = ctrl.step(t, Measurement(t, x_meas, d.qpos[hq].copy(), contacts, xd_meas), terms)
-        if not dog.commanded(F, terms):
-            break
-        status, is_sat = act.torques(F, terms, d)
-        qp_status.append(status)
-
-        # -- log (the measured quantities are the simulator's, for analysis only) --------
-        forces = object_contact_forces(h, d, table)
-        Fw, Tw = object_wrench(h, d, forces, table)
-        Fm = np.concatenate([Fw[:2], Tw[2:]]) if h.planar else np.concatenate([Fw, Tw])
-        fn, cone = contact_readings(h, d, contacts, slip, dt, forces)
-        rec.record(k, [(C_T, t), (pose, x_true), (C_REF, r), (wrench, F), (C_FM, Fm), (C_NT, terms.N + dN),
-                       (C_NB, terms.N), (C_TAU, d.ctrl), (C_Q, d.qpos[hq]), (C_FN, fn), (C_CONE, cone),
-                       (C_SLIP, slip),
-                       (C_END, (mujoco.mj_geomDistance(m, d, palm, h.object_geoms[0], 0.1, fromto), is_sat))])
-        if not dog.actuated(status, is_sat):
-            break
-        act.external(t, h, d)
-        mujoco.mj_step(m, d)
-        if not dog.stepped(d.qpos):
+    loop = _Loop(sc, h)
+    for k in range(loop.n_steps):
+        if not loop.step(k):
             break
         if progress is not None:
             progress.update(1)
-    df = rec.frame()
-    if "saturated" in df:
-        df["saturated"] = df["saturated"].astype(bool)
-    df["qp_status"] = qp_status[:rec.n]
-    return Run(sc, df, dog.status)
+    return loop.result(sc)
 
 
 def save_run(r: Run, directory: str | Path | None = None) -> Path:
