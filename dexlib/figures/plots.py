@@ -410,48 +410,11 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
         The figure.
     """
     planar = "theta" in df.columns
-    trans = ["x", "y"] if planar else ["x", "y", "z"]
-    rots = ["theta"] if planar else ["rx", "ry", "rz"]
-    forces = ["F_x", "F_y"] if planar else ["F_x", "F_y", "F_z"]
-    moments = ["M_z"] if planar else ["M_x", "M_y", "M_z"]
-    g = "y" if planar else "z"
     t = df["t"].to_numpy()
     fig, ax = plt.subplots(1, 3, figsize=(PRINT_WIDTH_IN, 3.4))
-    ax0r = ax[0].twinx()
-    ax[0].set_zorder(ax0r.get_zorder() + 1)      # the translations over the rotations
-    ax[0].patch.set_visible(False)
-    for i, p in enumerate(trans):
-        ax[0].plot(t, 1e3 * (df[p] - df[f"{p}_ref"]), color=f"C{i}", label=f"{p.upper()} [mm]")
-    for i, p in enumerate(rots):
-        name = "RZ" if p == "theta" else p.upper()
-        ax0r.plot(t, np.rad2deg(df[p] - df[f"{p}_ref"]), ls="--", color=f"C{i + 3}", label=f"{name} [deg]")
-    _settling_bands(ax[0], df, trans, 1e3, 0)
-    _settling_bands(ax0r, df, rots, np.rad2deg(1.0), 3)
-    ax[0].set_ylabel("position error [mm]")
-    ax0r.set_ylabel("orient. error [deg], dashed")
-    ax[0].set_title("(a) pose error")
-    h1, l1 = ax[0].get_legend_handles_labels()
-    h2, l2 = ax0r.get_legend_handles_labels()
-    legend_below(ax[0], h1 + h2, l1 + l2, ncol=2)
-    twins = [(ax[0], ax0r)]
+    twins = [_pose_error_panel(ax[0], df, planar)]
     for a, measured, name in ((ax[1], False, "(b) desired wrench"), (ax[2], True, "(c) measured wrench")):
-        ar = a.twinx()
-        a.set_zorder(ar.get_zorder() + 1)        # the forces over the (often chattering) moments
-        a.patch.set_visible(False)
-        for i, c in enumerate(forces):
-            a.plot(t, df[c.replace("_", "m_", 1) if measured else c], color=f"C{i}", label=c)
-        if not measured:
-            a.plot(t, df[f"N_true_{g}"], ":", color="k", lw=1.5, label=f"true composite gravity ({g})")
-        for i, c in enumerate(moments):
-            ar.plot(t, 1e3 * df[c.replace("_", "m_", 1) if measured else c], ls="--", lw=0.7, alpha=0.7,
-                    color=f"C{i + 3}", label=c)
-        ar.set_ylabel("moment [N mm], dashed")
-        a.set_ylabel("force [N]")
-        a.set_title(name)
-        h1, l1 = a.get_legend_handles_labels()
-        h2, l2 = ar.get_legend_handles_labels()
-        legend_below(a, h1 + h2, l1 + l2, ncol=2)
-        twins.append((a, ar))
+        twins.append(_wrench_panel(a, df, planar, measured, name))
     for a in ax:
         a.set_xlabel("time [s]")
         a.grid(True, lw=0.3)
@@ -466,6 +429,61 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
     # room between the panels for each twin axis's label and the next panel's
     fig.tight_layout(w_pad=2.5)
     return fig
+
+
+def _twin_legend(a, ar) -> None:
+    """One legend below ``a`` for the lines of ``a`` and of its twin ``ar``."""
+    h1, l1 = a.get_legend_handles_labels()
+    h2, l2 = ar.get_legend_handles_labels()
+    legend_below(a, h1 + h2, l1 + l2, ncol=2)
+
+
+def _pose_error_panel(a, df: pd.DataFrame, planar: bool) -> tuple:
+    """Panel (a) of :func:`fig_run`: position errors (mm) on ``a``, orientation errors (deg,
+    dashed) on its twin, with the settling bands; returns the two axes."""
+    trans = ["x", "y"] if planar else ["x", "y", "z"]
+    rots = ["theta"] if planar else ["rx", "ry", "rz"]
+    t = df["t"].to_numpy()
+    ar = a.twinx()
+    a.set_zorder(ar.get_zorder() + 1)      # the translations over the rotations
+    a.patch.set_visible(False)
+    for i, p in enumerate(trans):
+        a.plot(t, 1e3 * (df[p] - df[f"{p}_ref"]), color=f"C{i}", label=f"{p.upper()} [mm]")
+    for i, p in enumerate(rots):
+        name = "RZ" if p == "theta" else p.upper()
+        ar.plot(t, np.rad2deg(df[p] - df[f"{p}_ref"]), ls="--", color=f"C{i + 3}", label=f"{name} [deg]")
+    _settling_bands(a, df, trans, 1e3, 0)
+    _settling_bands(ar, df, rots, np.rad2deg(1.0), 3)
+    a.set_ylabel("position error [mm]")
+    ar.set_ylabel("orient. error [deg], dashed")
+    a.set_title("(a) pose error")
+    _twin_legend(a, ar)
+    return a, ar
+
+
+def _wrench_panel(a, df: pd.DataFrame, planar: bool, measured: bool, name: str) -> tuple:
+    """Panel (b) (desired, with the true composite gravity dotted) or (c) (``measured``) of
+    :func:`fig_run`: forces (N) on ``a``, moments (N mm, dashed) on its twin; returns the two
+    axes."""
+    forces = ["F_x", "F_y"] if planar else ["F_x", "F_y", "F_z"]
+    moments = ["M_z"] if planar else ["M_x", "M_y", "M_z"]
+    g = "y" if planar else "z"
+    t = df["t"].to_numpy()
+    ar = a.twinx()
+    a.set_zorder(ar.get_zorder() + 1)        # the forces over the (often chattering) moments
+    a.patch.set_visible(False)
+    for i, c in enumerate(forces):
+        a.plot(t, df[c.replace("_", "m_", 1) if measured else c], color=f"C{i}", label=c)
+    if not measured:
+        a.plot(t, df[f"N_true_{g}"], ":", color="k", lw=1.5, label=f"true composite gravity ({g})")
+    for i, c in enumerate(moments):
+        ar.plot(t, 1e3 * df[c.replace("_", "m_", 1) if measured else c], ls="--", lw=0.7, alpha=0.7,
+                color=f"C{i + 3}", label=c)
+    ar.set_ylabel("moment [N mm], dashed")
+    a.set_ylabel("force [N]")
+    a.set_title(name)
+    _twin_legend(a, ar)
+    return a, ar
 
 
 def _settling_bands(ax, df: pd.DataFrame, names, scale: float, color0: int) -> None:
