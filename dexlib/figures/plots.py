@@ -6,6 +6,7 @@ SI everywhere else).
 from __future__ import annotations
 
 import textwrap
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -878,19 +879,7 @@ def fig_atlas(rows: pd.DataFrame, column: str = "settling_time_s", title: str = 
     ctrls = [c for c in registry.names() if c in set(rows["controller"])]
     nrows = -(-len(ctrls) // ncols)
     fig, axes = plt.subplots(nrows, ncols, figsize=(PRINT_WIDTH_IN, 2.0 * nrows + 1.0), squeeze=False)
-    masses, mois = sorted(set(rows["mass_scale"])), sorted(set(rows["moi_scale"]))
-    xs, ys = 100 * (np.array(masses) - 1), 100 * (np.array(mois) - 1)
-    dx = np.diff(xs).min() if len(xs) > 1 else 10.0
-    dy = np.diff(ys).min() if len(ys) > 1 else 10.0
-    name, unit, f, cmap_name = ATLAS_COLUMNS.get(column, ("end status", "", 1.0, "viridis"))
-    cmap = colormaps[cmap_name]
-    settle = column.startswith("settling_")
-    vals = rows[column].astype(float) * f if column != "status" else pd.Series(dtype=float)
-    fin = vals[np.isfinite(vals)] if len(vals) else vals
-    top = vmax if vmax is not None else (float(fin.max()) if len(fin) else 1.0)
-    norm = mcolors.Normalize(0.0, top)
-    style = {"settled": "#2ca02c", **{k: v[0] for k, v in STATUS_STYLE.items()}}
-    mi, ii = {m: a for a, m in enumerate(masses)}, {i: b for b, i in enumerate(mois)}
+    grid, colour = _AtlasGrid.of(rows), _AtlasColour.of(rows, column, vmax)
     seen = set()
     for k in range(nrows * ncols):
         ax = axes[k // ncols, k % ncols]
@@ -898,47 +887,126 @@ def fig_atlas(rows: pd.DataFrame, column: str = "settling_time_s", title: str = 
             ax.axis("off")
             continue
         c = ctrls[k]
-        img = np.ones((len(mois), len(masses), 4))
-        hatched = {}          # status -> cell centres: one hatched collection per status (as fig_robustness)
-        for _, r in rows[rows["controller"] == c].iterrows():
-            st = r["status"]
-            if st == "ok" and (column == "status" or settle) and not np.isfinite(r["settling_time_s"] if column == "status"
-                                                                              else r[column]):
-                st = "not settled"
-            if st == "ok" and column != "status":
-                rgba = cmap(norm(float(r[column]) * f))
-            else:
-                st = "settled" if st == "ok" else st
-                seen.add(st)
-                rgba = mcolors.to_rgba(style.get(st, "0.5"))
-                if STATUS_STYLE.get(st, ("", ""))[1]:
-                    hatched.setdefault(st, []).append((100 * (r["mass_scale"] - 1), 100 * (r["moi_scale"] - 1)))
-            img[ii[r["moi_scale"]], mi[r["mass_scale"]]] = rgba
-        ax.imshow(img, origin="lower", aspect="auto", interpolation="nearest",
-                  extent=(xs[0] - dx / 2, xs[-1] + dx / 2, ys[0] - dy / 2, ys[-1] + dy / 2))
-        for st, cells in hatched.items():
-            ax.add_collection(PatchCollection([Rectangle((x - dx / 2, y - dy / 2), dx, dy) for x, y in cells],
-                                              facecolor="none", edgecolor="w", lw=0.0, hatch=STATUS_STYLE[st][1]))
-        for j, (label, (m0, m1, i0, i1)) in enumerate((boxes or {}).items()):
-            xy, w, h = (100 * (m0 - 1), 100 * (i0 - 1)), 100 * (m1 - m0), 100 * (i1 - i0)
-            if j:      # dashed black on a white line: visible on dark and light cells alike
-                ax.add_patch(Rectangle(xy, w, h, fill=False, edgecolor="w", lw=2.2))
-            ax.add_patch(Rectangle(xy, w, h, fill=False, edgecolor="w" if j == 0 else "k",
-                                   ls="-" if j == 0 else "--", lw=1.2))
-        ax.set_xlim(xs[0] - dx / 2, xs[-1] + dx / 2)
-        ax.set_ylim(ys[0] - dy / 2, ys[-1] + dy / 2)
+        _atlas_cells(ax, rows[rows["controller"] == c], grid, colour, seen)
+        _atlas_boxes(ax, boxes)
+        ax.set_xlim(*grid.extent[:2])
+        ax.set_ylim(*grid.extent[2:])
         ax.set_title(_wrap(registry.get(c).label), fontsize=8)
         ax.set_xlabel("mass change [%]", fontsize=8)
         if k % ncols == 0:
             ax.set_ylabel("MoI change [%]", fontsize=8)
+    _atlas_legend(fig, seen, boxes)
+    fig.suptitle(title or f"Robustness atlas: {colour.name}", fontsize=10)
+    fig.tight_layout(rect=(0, 0.06, 0.86 if column != "status" else 1.0, 0.97))
+    if column != "status":     # inside the print width, with its label
+        cax = fig.add_axes((0.87, 0.25, 0.012, 0.5))
+        fig.colorbar(ScalarMappable(colour.norm, colour.cmap), cax=cax).set_label(
+            f"{colour.name} [{colour.unit}]", fontsize=8)
+    return fig
+
+
+def _atlas_style() -> dict:
+    """The colour of each way a run ended in the atlas's maps: settled, or a status of
+    :data:`STATUS_STYLE`."""
+    return {"settled": "#2ca02c", **{k: v[0] for k, v in STATUS_STYLE.items()}}
+
+
+@dataclass(frozen=True, eq=False)       # no ==: the fields are arrays
+class _AtlasGrid:
+    """The mass x MoI grid of the atlas's maps, read from the rows: the scales, the cell
+    centres in % change (``xs``, ``ys``) and the cells' width and height (``dx``, ``dy``)."""
+
+    masses: list
+    mois: list
+    xs: np.ndarray
+    ys: np.ndarray
+    dx: float
+    dy: float
+
+    @classmethod
+    def of(cls, rows: pd.DataFrame) -> _AtlasGrid:
+        masses, mois = sorted(set(rows["mass_scale"])), sorted(set(rows["moi_scale"]))
+        xs, ys = 100 * (np.array(masses) - 1), 100 * (np.array(mois) - 1)
+        dx = np.diff(xs).min() if len(xs) > 1 else 10.0
+        dy = np.diff(ys).min() if len(ys) > 1 else 10.0
+        return cls(masses, mois, xs, ys, dx, dy)
+
+    @property
+    def extent(self) -> tuple:
+        """(left, right, bottom, top) of the map, cell edges included."""
+        return (self.xs[0] - self.dx / 2, self.xs[-1] + self.dx / 2, self.ys[0] - self.dy / 2,
+                self.ys[-1] + self.dy / 2)
+
+
+@dataclass(frozen=True)
+class _AtlasColour:
+    """How the atlas's cells are coloured: by ``column`` (its title, unit and factor of
+    :data:`ATLAS_COLUMNS`, on ``cmap`` over ``norm``) or, for ``"status"``, by how each run ended."""
+
+    column: str
+    name: str
+    unit: str
+    f: float
+    cmap: object
+    norm: object
+
+    @classmethod
+    def of(cls, rows: pd.DataFrame, column: str, vmax: float | None) -> _AtlasColour:
+        name, unit, f, cmap_name = ATLAS_COLUMNS.get(column, ("end status", "", 1.0, "viridis"))
+        vals = rows[column].astype(float) * f if column != "status" else pd.Series(dtype=float)
+        fin = vals[np.isfinite(vals)] if len(vals) else vals
+        top = vmax if vmax is not None else (float(fin.max()) if len(fin) else 1.0)
+        return cls(column, name, unit, f, colormaps[cmap_name], mcolors.Normalize(0.0, top))
+
+    def cell(self, r) -> tuple:
+        """A run's (status shown, RGBA): the status None for a run coloured by its value."""
+        column, st = self.column, r["status"]
+        settle = column.startswith("settling_")
+        if st == "ok" and (column == "status" or settle) and not np.isfinite(r["settling_time_s"] if column == "status"
+                                                                          else r[column]):
+            st = "not settled"
+        if st == "ok" and column != "status":
+            return None, self.cmap(self.norm(float(r[column]) * self.f))
+        st = "settled" if st == "ok" else st
+        return st, mcolors.to_rgba(_atlas_style().get(st, "0.5"))
+
+
+def _atlas_cells(ax, rows: pd.DataFrame, grid: _AtlasGrid, colour: _AtlasColour, seen: set) -> None:
+    """One controller's map: its runs as one RGBA image (no patch per cell), failed runs
+    hatched by status (one collection per status, as :func:`fig_robustness`); the statuses
+    shown are added to ``seen``."""
+    mi, ii = {m: a for a, m in enumerate(grid.masses)}, {i: b for b, i in enumerate(grid.mois)}
+    img = np.ones((len(grid.mois), len(grid.masses), 4))
+    hatched = {}          # status -> cell centres
+    for _, r in rows.iterrows():
+        st, rgba = colour.cell(r)
+        if st is not None:
+            seen.add(st)
+            if STATUS_STYLE.get(st, ("", ""))[1]:
+                hatched.setdefault(st, []).append((100 * (r["mass_scale"] - 1), 100 * (r["moi_scale"] - 1)))
+        img[ii[r["moi_scale"]], mi[r["mass_scale"]]] = rgba
+    ax.imshow(img, origin="lower", aspect="auto", interpolation="nearest", extent=grid.extent)
+    dx, dy = grid.dx, grid.dy
+    for st, cells in hatched.items():
+        ax.add_collection(PatchCollection([Rectangle((x - dx / 2, y - dy / 2), dx, dy) for x, y in cells],
+                                          facecolor="none", edgecolor="w", lw=0.0, hatch=STATUS_STYLE[st][1]))
+
+
+def _atlas_boxes(ax, boxes: dict | None) -> None:
+    """The boxes' outlines: the first solid white, the others dashed black on a white line."""
+    for j, (label, (m0, m1, i0, i1)) in enumerate((boxes or {}).items()):
+        xy, w, h = (100 * (m0 - 1), 100 * (i0 - 1)), 100 * (m1 - m0), 100 * (i1 - i0)
+        if j:      # dashed black on a white line: visible on dark and light cells alike
+            ax.add_patch(Rectangle(xy, w, h, fill=False, edgecolor="w", lw=2.2))
+        ax.add_patch(Rectangle(xy, w, h, fill=False, edgecolor="w" if j == 0 else "k",
+                               ls="-" if j == 0 else "--", lw=1.2))
+
+
+def _atlas_legend(fig, seen: set, boxes: dict | None) -> None:
+    """The legend below the maps: the statuses shown, then the boxes."""
+    style = _atlas_style()
     handles = [Patch(facecolor=style[s], edgecolor="w", hatch=STATUS_STYLE.get(s, ("", ""))[1], label=s.replace("_", " "))
                for s in ["settled", *STATUS_STYLE] if s in seen]
     handles += [Patch(facecolor="none", edgecolor="0.3" if j == 0 else "k", ls="-" if j == 0 else "--", label=b)
                 for j, b in enumerate(boxes or {})]
     fig.legend(handles=handles, loc="lower center", ncol=max(1, min(len(handles), 3)), fontsize=8, frameon=False)
-    fig.suptitle(title or f"Robustness atlas: {name}", fontsize=10)
-    fig.tight_layout(rect=(0, 0.06, 0.86 if column != "status" else 1.0, 0.97))
-    if column != "status":     # inside the print width, with its label
-        cax = fig.add_axes((0.87, 0.25, 0.012, 0.5))
-        fig.colorbar(ScalarMappable(norm, cmap), cax=cax).set_label(f"{name} [{unit}]", fontsize=8)
-    return fig
