@@ -234,7 +234,8 @@ def _mean(rows, name):
 
 
 def main():
-
+    """Run every benchmark, print each line, write ``bench.csv`` (and with ``--page PAGE`` the
+    table into PAGE)."""
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"python {platform.python_version()}")
     ref_start = machine_reference()
@@ -242,12 +243,35 @@ def main():
     G = lft.load_plant(MODELS / "controllers" / "plant_2d.npz")
     P = pl.generalized_plant(G)
     P = scale_performance(P, 1.0 / nominal_floor(P))   # as dexlib.synthesis.design.design does
+    rows = [("machine_reference_start", ref_start, 3)] + _paper_dk_rows(G, P) + _mussv_rows()
+    python = peer_python()
+    print("dkpy beside dexlib: " + (f"{python}" if python else "not installed (make peer-env), its rows left out"))
+    rows += peer_benchmarks(python)
+    rows += _dk_defaults_rows(G, P) + _robstab_rows() + _closed_loop_rows()
+    ref_end = machine_reference()
+    rows.append(("machine_reference_end", ref_end, 3))
+    six = dict((r[0], r[1]) for r in rows)["closed_loop_run_6s_planar"]
+    print(f"machine reference, again: {ref_end * 1e3:.1f} ms (first {ref_start * 1e3:.1f} ms); a 6 s planar run is "
+          f"{six / (0.5 * (ref_start + ref_end)):.2f} machine references")
+    path = save_data(pd.DataFrame(rows, columns=["name", "median_s", "n"]), "bench")
+    print(f"written {path}")
+    if len(sys.argv) > 1 and sys.argv[1] == "--page":
+        write_page(path, Path(sys.argv[2]))
+
+
+def _paper_dk_rows(G, P) -> list[tuple[str, float, int]]:
+    """The planar D-K iteration with the paper's settings, on P_general ``P`` of plant ``G``."""
     s = pl.sizes(P)
     t_dk, res = _timed(lambda: dksyn(P, s.ny, s.nu, G.blk, omega=default_omega(P, 120),
                                      max_iter=4, fit_order=2, auto_order=False, tol=0.005, window=1, lower=True, verify=False,
                                      progress=False, verbose=False))
     print(f"D-K iteration, planar hand, the paper's settings (as dexlib.synthesis.design): {t_dk:.1f} s ({len(res.history)} K-steps, peak mu "
           f"{res.mu_peak:.4g}, K order {res.K.nstates})   target < 60 s")
+    return [("dk_iteration_planar", t_dk, 1)]
+
+
+def _mussv_rows() -> list[tuple[str, float, int]]:
+    """mussv of the planar closed loop (both bounds, upper alone) and of a 7x7 constant matrix."""
     f = load_controller(MODELS / "controllers" / "K_2d.npz")
     M = uncertainty_loop(f["P"], f["K"], Sizes.of(f))
     om = default_omega(M, 200)
@@ -255,7 +279,7 @@ def main():
     gap = (r.peak_upper - r.peak_lower) / r.peak_upper
     print(f"mussv, planar closed loop, {len(om)} frequencies: {t_mu:.2f} s; peak upper {r.peak_upper:.4f}, "
           f"lower {r.peak_lower:.4f} (gap {100 * gap:.2f}%) on the grid and at w = inf   targets < 5 s, gap < 5%")
-    rows = [("machine_reference_start", ref_start, 3), ("dk_iteration_planar", t_dk, 1), ("mussv_planar_200_freq", t_mu, 2)]
+    rows = [("mussv_planar_200_freq", t_mu, 2)]
     t_mu_u, ru = _timed(lambda: mussv(M, f["blk"], om, lower=False), repeat=2)
     print(f"mussv, planar closed loop, {len(om)} frequencies, upper bound only: {t_mu_u:.2f} s "
           f"(peak {ru.peak_upper:.4f})")
@@ -268,13 +292,16 @@ def main():
         print(f"mussv, 7x7 complex constant matrix, blk {blk7}{'' if lower else ', upper bound only'}: "
               f"{t7 * 1e3:.1f} ms (upper {r7.peak_upper:.4f}, lower {r7.peak_lower:.4f})")
         rows.append((name, t7, 5))
-    python = peer_python()
-    print("dkpy beside dexlib: " + (f"{python}" if python else "not installed (make peer-env), its rows left out"))
-    rows += peer_benchmarks(python)
+    return rows
+
+
+def _dk_defaults_rows(G, P) -> list[tuple[str, float, int]]:
+    """D-K and D-G-K at dksyn's defaults: on the planar P_general ``P`` and the two-mass spring."""
+    s = pl.sizes(P)
     t_dp, rp = _timed(lambda: dksyn(P, s.ny, s.nu, G.blk, progress=False, verbose=False))
     print(f"D-K at its defaults, planar hand: {t_dp:.1f} s; peak mu {rp.mu_peak:.4g}, "
           f"K order {rp.K.nstates}")
-    rows.append(("dk_defaults_planar", t_dp, 1))
+    rows = [("dk_defaults_planar", t_dp, 1)]
     t_dg, rg = _timed(lambda: dksyn(P, s.ny, s.nu, G.blk, mixed=True, progress=False,
                                     verbose=False))
     print(f"D-G-K (mixed=True) at its defaults, planar hand: {t_dg:.1f} s; peak mixed mu "
@@ -285,6 +312,12 @@ def main():
     print(f"D-G-K at its defaults, two-mass spring: {t_dt:.1f} s; peak mixed mu {rt.mu_peak:.4f}, "
           f"K order {rt.K.nstates}")
     rows.append(("dgk_defaults_two_mass", t_dt, 1))
+    return rows
+
+
+def _robstab_rows() -> list[tuple[str, float, int]]:
+    """The certified robstab of the saved K_2d.npz and K_3d.npz."""
+    rows = []
     for name in ("K_2d", "K_3d"):
         f = load_controller(MODELS / "controllers" / f"{name}.npz")
         M = uncertainty_loop(f["P"], f["K"], Sizes.of(f))
@@ -292,11 +325,18 @@ def main():
         print(f"certified robstab, {name}: {t_rs:.1f} s; {r.lower:.4f} <= k <= {r.upper:.4f} "
               f"(gap {r.gap:.4f}, {r.intervals} intervals, {r.boxes} boxes)   target < 30 s")
         rows.append((f"robstab_certified_{name}", t_rs, 1))
+    return rows
+
+
+def _closed_loop_rows() -> list[tuple[str, float, int]]:
+    """The closed loop's, the tuning panel's and the atlas's benchmarks, printed against their
+    targets."""
     targets = dict(qp_fast_planar=1e-4, control_step_planar=2e-4, closed_loop_run_5s_planar=2.0,
                    nominal_design_planar=1.0)
     targets["closed_loop_run_6s_planar"] = 0.5
     sections = plan()
     n_planar = len(sections["main"]) + len(sections["slices"])
+    rows = []
     for name, med, n in closed_loop_benchmarks() + tuning_benchmarks() + atlas_benchmarks():
         tgt = f"   target < {targets[name] * 1e3:g} ms" if name in targets else ""
         if name.startswith("atlas_runs_per_min"):
@@ -306,15 +346,7 @@ def main():
         else:
             print(f"{name}: median {med * 1e3:.3f} ms over {n}{tgt}")
         rows.append((name, med, n))
-    ref_end = machine_reference()
-    rows.append(("machine_reference_end", ref_end, 3))
-    six = dict((r[0], r[1]) for r in rows)["closed_loop_run_6s_planar"]
-    print(f"machine reference, again: {ref_end * 1e3:.1f} ms (first {ref_start * 1e3:.1f} ms); a 6 s planar run is "
-          f"{six / (0.5 * (ref_start + ref_end)):.2f} machine references")
-    path = save_data(pd.DataFrame(rows, columns=["name", "median_s", "n"]), "bench")
-    print(f"written {path}")
-    if len(sys.argv) > 1 and sys.argv[1] == "--page":
-        write_page(path, Path(sys.argv[2]))
+    return rows
 
 
 #: What each row of ``bench.csv`` times, and its target where it has one.
