@@ -7,10 +7,13 @@
 Figures never simulate: they read a run's data or a table.
 """
 from .plots import (
+    ANIMATION,
     ATLAS_COLUMNS,
     CHANNELS_2D,
     CHANNELS_3D,
     STATUS_STYLE,
+    View,
+    add_ghost,
     align_zeros,
     fig04_hands,
     fig08_d_lti,
@@ -39,4 +42,4 @@ __all__ = ["ATLAS_COLUMNS", "CHANNELS_2D", "CHANNELS_3D", "STATUS_STYLE", "align
            "fig_run", "fig_strip",
            "fig_tuning_sweeps", "legend_below", "main", "plot_dscales", "plot_mu", "plot_pose_response",
            "plot_weights", "render_frames", "save", "save_animation", "MIN_PRINT_PT", "PRINT_WIDTH_IN",
-           "STYLE", "apply_style", "check_print_size", "print_text_sizes"]
+           "STYLE", "apply_style", "check_print_size", "print_text_sizes", "View", "ANIMATION", "add_ghost"]

@@ -545,13 +545,47 @@ def add_ghost(scene: mujoco.MjvScene, gtype: int, size, pos, mat) -> bool:
     return True
 
 
-def render_frames(df: pd.DataFrame, times, model: str = "planar_hand.xml", camera: str = "front",
-                  size=(480, 640), crop=(0.28, 0.78, 0.22, 0.78), goal: bool = True):
+@dataclass(frozen=True)
+class View:
+    """What an offscreen render shows.
+
+    Attributes
+    ----------
+    model : str
+        The hand's MuJoCo model, a file in ``models/``.
+    camera : str
+        The model's camera.
+    size : tuple of int
+        (height, width) of the image, pixels.
+    crop : tuple of float
+        (top, bottom, left, right) fractions of the image kept.
+    """
+
+    model: str = "planar_hand.xml"
+    camera: str = "front"
+    size: tuple[int, int] = (480, 640)
+    crop: tuple[float, float, float, float] = (0.28, 0.78, 0.22, 0.78)
+
+
+#: An animation's view: the planar hand at half the frames' resolution.
+ANIMATION = View(size=(240, 320))
+
+
+def _goal_ghosts(h: hand_mod.Hand, df: pd.DataFrame, pose: list[str]) -> list[tuple]:
+    """The object's geoms at the goal pose (the reference's last value), as
+    (type, size, position, rotation) for :func:`add_ghost`."""
+    dg = h.reset(data=mujoco.MjData(h.model))
+    h.set_object_pose(df[[f"{p}_ref" for p in pose]].iloc[-1].to_numpy(), dg)
+    mujoco.mj_kinematics(h.model, dg)
+    return [(int(h.model.geom_type[g]), h.model.geom_size[g].copy(), dg.geom_xpos[g].copy(),
+             dg.geom_xmat[g].copy()) for g in h.object_geoms]
+
+
+def render_frames(df: pd.DataFrame, times, view: View = View(), goal: bool = True) -> list[np.ndarray]:
     """Offscreen MuJoCo renders of a run's configurations at ``times`` (s), from the joint
     angles and object pose logged in its CSV (kinematics only, no simulation).  Needs
-    ``MUJOCO_GL=egl`` (or osmesa) without a screen.  ``crop``: (top, bottom, left, right)
-    fractions of the image kept; with ``goal`` the object at the goal pose (the reference's
-    last value) is drawn as a translucent green ghost.
+    ``MUJOCO_GL=egl`` (or osmesa) without a screen.  With ``goal`` the object at the goal pose
+    (the reference's last value) is drawn as a translucent green ghost.
 
     Parameters
     ----------
@@ -559,14 +593,8 @@ def render_frames(df: pd.DataFrame, times, model: str = "planar_hand.xml", camer
         A run with its logged configuration (``q_*`` and the pose).
     times : sequence of float
         When, s.
-    model : str
-        The hand's MuJoCo model.
-    camera : str
-        The model's camera.
-    size : tuple of int
-        (height, width) in pixels.
-    crop : tuple of float
-        (top, bottom, left, right) fractions kept.
+    view : View
+        The model, camera, image size and crop.
     goal : bool
         Draw the goal pose as a ghost.
 
@@ -575,18 +603,12 @@ def render_frames(df: pd.DataFrame, times, model: str = "planar_hand.xml", camer
     list of numpy.ndarray
         One RGB image per time.
     """
-    h = hand_mod.load(MODELS / model)
+    h = hand_mod.load(MODELS / view.model)
     d = h.reset()
     q_cols = [c for c in df.columns if c.startswith("q_")]
     pose = list(POSE_2D if h.planar else POSE_3D)
-    r = mujoco.Renderer(h.model, *size)
-    ghosts = []
-    if goal:
-        dg = h.reset(data=mujoco.MjData(h.model))
-        h.set_object_pose(df[[f"{p}_ref" for p in pose]].iloc[-1].to_numpy(), dg)
-        mujoco.mj_kinematics(h.model, dg)
-        ghosts = [(int(h.model.geom_type[g]), h.model.geom_size[g].copy(), dg.geom_xpos[g].copy(),
-                   dg.geom_xmat[g].copy()) for g in h.object_geoms]
+    ghosts = _goal_ghosts(h, df, pose) if goal else []
+    r = mujoco.Renderer(h.model, *view.size)
     frames = []
     tt = df["t"].to_numpy()
     for t in times:
@@ -594,10 +616,10 @@ def render_frames(df: pd.DataFrame, times, model: str = "planar_hand.xml", camer
         d.qpos[h.hand_qpos] = df[q_cols].iloc[k].to_numpy()
         h.set_object_pose(df[pose].iloc[k].to_numpy(), d)
         mujoco.mj_forward(h.model, d)
-        r.update_scene(d, camera=camera)
+        r.update_scene(d, camera=view.camera)
         for ghost in ghosts:
             add_ghost(r.scene, *ghost)
-        frames.append(_crop(r.render(), crop))
+        frames.append(_crop(r.render(), view.crop))
     r.close()
     return frames
 
@@ -661,11 +683,11 @@ def fig04_hands():
     return fig
 
 
-def save_animation(df: pd.DataFrame, stem: str, model: str = "planar_hand.xml",
-                   camera: str = "front", t_end: float = 2.0, fps: int = 20,
-                   size=(240, 320), crop=(0.28, 0.78, 0.22, 0.78), directory: str | Path | None = None) -> Path:
-    """A GIF of a run (``<directory>/<stem>.gif``, ``paths.output()`` by default) from its logged configurations, rendered
-    offscreen at ``fps`` frames per second of simulated time up to ``t_end``, looping.
+def save_animation(df: pd.DataFrame, stem: str, view: View = ANIMATION, t_end: float = 2.0,
+                   fps: int = 20, directory: str | Path | None = None) -> Path:
+    """A GIF of a run (``<directory>/<stem>.gif``, ``paths.output()`` by default) from its logged
+    configurations, rendered offscreen at ``fps`` frames per second of simulated time up to
+    ``t_end``, looping.
 
     Parameters
     ----------
@@ -673,18 +695,12 @@ def save_animation(df: pd.DataFrame, stem: str, model: str = "planar_hand.xml",
         A run with its logged configuration.
     stem : str
         The file's name without ``.gif``.
-    model : str
-        The hand's MuJoCo model.
-    camera : str
-        The model's camera.
+    view : View
+        The model, camera, image size and crop (:data:`ANIMATION` by default).
     t_end : float
         The last simulated time shown, s.
     fps : int
         Frames per second of simulated time.
-    size : tuple of int
-        (height, width) in pixels.
-    crop : tuple of float
-        (top, bottom, left, right) fractions kept.
     directory : str or Path, optional
         Where to write (default: ``paths.output()``).
 
@@ -694,8 +710,7 @@ def save_animation(df: pd.DataFrame, stem: str, model: str = "planar_hand.xml",
         The GIF written.
     """
     import imageio.v3 as iio  # optional: only animations need imageio
-    times = np.arange(0.0, t_end + 1e-9, 1.0 / fps)
-    frames = render_frames(df, times, model=model, camera=camera, size=size, crop=crop)
+    frames = render_frames(df, np.arange(0.0, t_end + 1e-9, 1.0 / fps), view)
     directory = output() if directory is None else Path(directory)
     return atomic_write(directory / f"{stem}.gif",
                         lambda p: iio.imwrite(p, np.stack(frames), duration=1000.0 / fps, loop=0))

@@ -541,10 +541,19 @@ PRINTED_ROW = "weights as printed"
 
 @dataclass(frozen=True)
 class PrintedWeights:
-    """D-K on the weights as printed (``normalize=False``): its peak robust-performance mu and
-    the certified margin of its full controller.  ``design`` is the design itself when it was
-    computed here, None when the numbers were read from the designs table; ``note`` says what
-    became of its controller file ("" when read)."""
+    """D-K on the weights as printed (``normalize=False``), as :func:`printed_weights` gives it.
+
+    Attributes
+    ----------
+    rp_mu : float
+        The peak robust-performance mu.
+    margin_lower : float
+        The certified lower bound of its full controller's robust stability margin.
+    design : RobustDesign or None
+        The design, when it was computed here; None when the numbers were read.
+    note : str
+        What became of its controller file ("" when read).
+    """
 
     rp_mu: float
     margin_lower: float
