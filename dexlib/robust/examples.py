@@ -2,6 +2,8 @@
 for a new user."""
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import control as ct
 import numpy as np
 
@@ -86,81 +88,102 @@ def two_mass_spring(k_unc: float = 0.6) -> ct.StateSpace:
                                  inputs=ins, outputs=outs))
 
 
-def parabola_sliver(c: float = 1000.0, t0: float = 0.3, zeta: float = 1e-3, w0: float = 10.0,
-                    decoy: bool = True, k_decoy: float = 1.1, w_decoy: float = 3.0):
+@dataclass(frozen=True)
+class Sliver:
     """A real-parameter loop whose only instability is a thin sliver inside a face of the box,
-    at a lightly damped resonance: the characteristic
-    polynomial s^2 + a (1 + c (d2 - t0)^2 - d1) s + w0^2, a = 2 zeta w0, is Hurwitz exactly
-    when d1 < 1 + c (d2 - t0)^2, so the true margin is 1, at d = (1, t0) and w0 rad/s, and
-    past it the unstable set is a parabola of width ~ 2 sqrt((k - 1) / c) in d2.  d2 enters
-    squared: a repeated scalar (split as sqrt(c) per pass, which keeps M balanced).  With
-    ``decoy``, a second, well-damped loop s^2 + w_d s + w_d^2 (1 + (d3 + d4) / (2 k_decoy))
-    whose margin ``k_decoy`` sits at the vertex d3 = d4 = -k_decoy.
+    at a lightly damped resonance: the characteristic polynomial
+    s^2 + a (1 + c (d2 - t0)^2 - d1) s + w0^2, a = 2 zeta w0, is Hurwitz exactly when
+    d1 < 1 + c (d2 - t0)^2, so the true margin is 1, at d = (1, t0) and w0 rad/s, and past it
+    the unstable set is a parabola of width ~ 2 sqrt((k - 1) / c) in d2.  d2 enters squared: a
+    repeated scalar (split as sqrt(c) per pass, which keeps M balanced).  With ``decoy``, a
+    second, well-damped loop s^2 + w_d s + w_d^2 (1 + (d3 + d4) / (2 k_decoy)) whose margin
+    ``k_decoy`` sits at the vertex d3 = d4 = -k_decoy.
 
-    Returns
-    -------
-    M : control.StateSpace
-    blk : list
-        [[-1, 0], [-2, 0]] (+ [[-1, 0], [-1, 0]] with the decoy): d1, d2 (twice), d3, d4.
+    Attributes
+    ----------
+    c : float
+        The parabola's curvature.
+    t0 : float
+        Its apex in d2.
+    zeta : float
+        The resonance's damping.
+    w0 : float
+        The resonance, rad/s.
+    decoy : bool
+        Whether the decoy loop is appended.
+    k_decoy : float
+        The decoy's margin.
+    w_decoy : float
+        The decoy's natural frequency, rad/s.
 
     Examples
     --------
-    >>> M, blk = parabola_sliver(decoy=False)
+    >>> M, blk = Sliver(decoy=False).loop()
     >>> from dexlib.robust import spectral_abscissa
     >>> spectral_abscissa(M, np.diag([0.999, 0.3, 0.3])) < 0 < spectral_abscissa(M, np.diag([1.001, 0.3, 0.3]))
     True
     """
-    a, r = 2 * zeta * w0, np.sqrt(c)
-    A = np.array([[0.0, 1.0], [-w0 ** 2, -a * (1 + c * t0 ** 2)]])
-    # w1 = d1 z1, z1 = v;  w2 = d2 z2, z2 = r v;  w3 = d2 z3, z3 = r w2  (so w3 = c d2^2 v)
-    B = np.zeros((2, 3))
-    B[1] = [a, 2 * a * r * t0, -a]
-    C = np.zeros((3, 2))
-    C[0, 1], C[1, 1] = 1.0, r
-    D = np.zeros((3, 3))
-    D[2, 1] = r
-    M, blk = ct.ss(A, B, C, D), [[-1, 0], [-2, 0]]
-    if decoy:
-        Ad = np.array([[0.0, 1.0], [-w_decoy ** 2, -w_decoy]])
-        Bd = np.zeros((2, 2))
-        Bd[1] = -w_decoy ** 2 / (2 * k_decoy)
-        Cd = np.zeros((2, 2))
-        Cd[:, 0] = 1.0
-        M = ct.append(M, ct.ss(Ad, Bd, Cd, np.zeros((2, 2))))
-        blk = blk + [[-1, 0], [-1, 0]]
-    return M, blk
 
+    c: float = 1000.0
+    t0: float = 0.3
+    zeta: float = 1e-3
+    w0: float = 10.0
+    decoy: bool = True
+    k_decoy: float = 1.1
+    w_decoy: float = 3.0
 
-def parabola_box_stable(c: float, t0: float, centre, radius, decoy: bool = True,
-                        k_decoy: float = 1.1) -> bool:
-    """Exactly whether every point of the box ``centre +- radius`` (d1, d2[, d3, d4]) keeps
-    :func:`parabola_sliver` stable, from the Hurwitz conditions: d1 < 1 + c (d2 - t0)^2 on
-    the whole box, and d3 + d4 > -2 k_decoy.  The independent truth for its tests."""
-    lo, hi = np.asarray(centre, float) - radius, np.asarray(centre, float) + radius
-    d2_near = np.clip(t0, lo[1], hi[1])            # where the parabola is lowest on the box
-    ok = hi[0] < 1 + c * (d2_near - t0) ** 2
-    if decoy:
-        ok = ok and lo[2] + lo[3] > -2 * k_decoy
-    return bool(ok)
+    def loop(self) -> tuple[ct.StateSpace, list]:
+        """The loop M and its structure: [[-1, 0], [-2, 0]] (+ [[-1, 0], [-1, 0]] with the
+        decoy), for d1, d2 (twice), d3, d4."""
+        c, t0, w0 = self.c, self.t0, self.w0
+        a, r = 2 * self.zeta * w0, np.sqrt(c)
+        A = np.array([[0.0, 1.0], [-w0 ** 2, -a * (1 + c * t0 ** 2)]])
+        # w1 = d1 z1, z1 = v;  w2 = d2 z2, z2 = r v;  w3 = d2 z3, z3 = r w2  (so w3 = c d2^2 v)
+        B = np.zeros((2, 3))
+        B[1] = [a, 2 * a * r * t0, -a]
+        C = np.zeros((3, 2))
+        C[0, 1], C[1, 1] = 1.0, r
+        D = np.zeros((3, 3))
+        D[2, 1] = r
+        M, blk = ct.ss(A, B, C, D), [[-1, 0], [-2, 0]]
+        if self.decoy:
+            wd = self.w_decoy
+            Ad = np.array([[0.0, 1.0], [-wd ** 2, -wd]])
+            Bd = np.zeros((2, 2))
+            Bd[1] = -wd ** 2 / (2 * self.k_decoy)
+            Cd = np.zeros((2, 2))
+            Cd[:, 0] = 1.0
+            M = ct.append(M, ct.ss(Ad, Bd, Cd, np.zeros((2, 2))))
+            blk = blk + [[-1, 0], [-1, 0]]
+        return M, blk
 
+    def box_stable(self, centre, radius) -> bool:
+        """Exactly whether every point of the box ``centre +- radius`` (d1, d2[, d3, d4]) keeps
+        the loop stable, from the Hurwitz conditions: d1 < 1 + c (d2 - t0)^2 on the whole box,
+        and d3 + d4 > -2 k_decoy.  The independent truth for its tests."""
+        lo, hi = np.asarray(centre, float) - radius, np.asarray(centre, float) + radius
+        d2_near = np.clip(self.t0, lo[1], hi[1])            # where the parabola is lowest on the box
+        ok = hi[0] < 1 + self.c * (d2_near - self.t0) ** 2
+        if self.decoy:
+            ok = ok and lo[2] + lo[3] > -2 * self.k_decoy
+        return bool(ok)
 
-def parabola_box_mu(c: float, t0: float, centre, radius, decoy: bool = True, k_decoy: float = 1.1,
-                    k_max: float = 1e3) -> float:
-    """Exact mu of :func:`parabola_sliver` recentred on the box ``centre +- radius``
-    (:func:`dexlib.robust.robstab.recentre`): 1 / k for the smallest k at which the box
-    ``centre +- k radius`` holds an unstable point (0 when none up to ``k_max``), by
-    bisection on :func:`parabola_box_stable`, which is monotone in k."""
-    def ok(k):
-        return parabola_box_stable(c, t0, centre, k * np.asarray(radius, float), decoy, k_decoy)
-    if ok(k_max):
-        return 0.0
-    lo, hi = 0.0, k_max
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
-        if hi - lo <= 1e-15 * hi:
-            break
-    return 1.0 / hi
+    def box_mu(self, centre, radius, k_max: float = 1e3) -> float:
+        """Exact mu of the loop recentred on the box ``centre +- radius``
+        (:func:`dexlib.robust.robstab.recentre`): 1 / k for the smallest k at which the box
+        ``centre +- k radius`` holds an unstable point (0 when none up to ``k_max``), by
+        bisection on :meth:`box_stable`, which is monotone in k."""
+        def ok(k):
+            return self.box_stable(centre, k * np.asarray(radius, float))
+        if ok(k_max):
+            return 0.0
+        lo, hi = 0.0, k_max
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if ok(mid) else (lo, mid)
+            if hi - lo <= 1e-15 * hi:
+                break
+        return 1.0 / hi
 
 
 def mathworks_robstab_loop(open_loop: bool = False):

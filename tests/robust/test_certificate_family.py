@@ -1,12 +1,12 @@
-"""Issue 18, item 0: a certificate must never claim stability where there is none.
+"""A certificate must never claim stability where there is none.
 
-The family of :func:`dexlib.robust.examples.parabola_sliver`: a thin sliver of instability
+The family of :class:`dexlib.robust.examples.Sliver`: a thin sliver of instability
 inside a face of the box, at a lightly damped resonance (curvature 1e2..1e4, apex anywhere
 inside the face, damping 1e-4..1e-2, with and without a decoy block).  The branch and bound
 of ``robstab`` proves sub-boxes stable one by one, each by a frequency cover of the
 recentred loop; the boxes here are the hard ones it meets near the apex: a stable centre a
 hair's breadth from the instability, so the recentred loop is lightly damped to 1e-4..1e-8.
-The truth is exact (Hurwitz conditions, :func:`parabola_box_stable`), confirmed by
+The truth is exact (Hurwitz conditions, :meth:`Sliver.box_stable`), confirmed by
 eigenvalues."""
 import numpy as np
 import pytest
@@ -14,7 +14,7 @@ import pytest
 from dexlib.robust import blocks as bl
 from dexlib.robust import robstab, spectral_abscissa
 from dexlib.robust.certify import certified_upper
-from dexlib.robust.examples import parabola_box_stable, parabola_sliver
+from dexlib.robust.examples import Sliver
 from dexlib.robust.robstab import recentre
 
 N_MEMBERS = 200
@@ -25,17 +25,18 @@ def _member(rng):
     t0 = rng.uniform(-0.9, 0.9)
     zeta = 10 ** rng.uniform(-4, -2)
     decoy = bool(rng.integers(2))
-    M, blk = parabola_sliver(c=c, t0=t0, zeta=zeta, decoy=decoy)
+    sliver = Sliver(c=c, t0=t0, zeta=zeta, decoy=decoy)
+    M, blk = sliver.loop()
     e1 = 10 ** rng.uniform(-4, -1.5)                  # the centre's distance to the apex in d1
     s = np.sqrt(e1 / c)                                # the sliver's half width there in d2
     n = len(bl.parse_blk(blk))
     centre, radius = np.zeros(n), np.full(n, 0.5)
     centre[0], radius[0] = 1 - e1, e1 * (1 + 10 ** rng.uniform(-3, 0))
     centre[1], radius[1] = t0 + rng.uniform(-1, 1) * s, s * 10 ** rng.uniform(-0.5, 0.5)
-    return M, blk, c, t0, decoy, centre, radius
+    return M, blk, sliver, centre, radius
 
 
-def _points(M, blk, c, t0, centre, radius):
+def _points(M, blk, t0, centre, radius):
     """Is the worst point of the box (largest d1, d2 nearest t0, smallest decoy) unstable?"""
     lo, hi = centre - radius, centre + radius
     p = lo.copy()
@@ -48,9 +49,9 @@ def test_truth_agrees_with_eigenvalues():
     unstable point on a sample of a box it calls stable."""
     rng = np.random.default_rng(1)
     for _ in range(60):
-        M, blk, c, t0, decoy, centre, radius = _member(rng)
-        truth = parabola_box_stable(c, t0, centre, radius, decoy)
-        assert truth != _points(M, blk, c, t0, centre, radius)
+        M, blk, sliver, centre, radius = _member(rng)
+        truth = sliver.box_stable(centre, radius)
+        assert truth != _points(M, blk, sliver.t0, centre, radius)
         if truth:
             pts = centre + radius * rng.uniform(-1, 1, size=(200, len(centre)))
             blocks = bl.parse_blk(blk)
@@ -65,11 +66,11 @@ def test_no_sub_box_certificate_claims_an_unstable_box():
     rng = np.random.default_rng(0)
     wrong, unstable = [], 0
     for i in range(N_MEMBERS):
-        M, blk, c, t0, decoy, centre, radius = _member(rng)
+        M, blk, sliver, centre, radius = _member(rng)
         blocks = bl.parse_blk(blk)
         Cc = bl.assemble(blocks, centre).real
         assert spectral_abscissa(M, Cc) < 0
-        if parabola_box_stable(c, t0, centre, radius, decoy):
+        if sliver.box_stable(centre, radius):
             continue
         unstable += 1
         cov = certified_upper(recentre(M, Cc, bl.assemble(blocks, radius).real),
@@ -84,8 +85,8 @@ def test_no_sub_box_certificate_claims_an_unstable_box():
 def test_robstab_lower_bound_never_exceeds_the_true_margin(seed):
     """End to end, on two members with a small box budget: lower <= 1 <= upper."""
     rng = np.random.default_rng(100 + seed)
-    M, blk = parabola_sliver(c=10 ** rng.uniform(2, 3), t0=rng.uniform(-0.8, 0.8),
-                             zeta=10 ** rng.uniform(-4, -2), decoy=bool(seed % 2))
+    M, blk = Sliver(c=10 ** rng.uniform(2, 3), t0=rng.uniform(-0.8, 0.8),
+                    zeta=10 ** rng.uniform(-4, -2), decoy=bool(seed % 2)).loop()
     r = robstab(M, blk, max_boxes=20)
     assert r.certified
     assert r.lower <= 1.0 <= r.upper * (1 + 1e-6), str(r)
@@ -100,13 +101,13 @@ def test_guardian_certificate_never_claims_an_unstable_box():
     rng = np.random.default_rng(0)
     wrong, proven, stable = [], 0, 0
     for i in range(N_MEMBERS):
-        M, blk, c, t0, decoy, centre, radius = _member(rng)
+        M, blk, sliver, centre, radius = _member(rng)
         blocks = bl.parse_blk(blk)
         assert hurwitz.applicable(M, blocks)
         f = hurwitz.fit(M, blocks, centre - radius, centre + radius)
         signs = np.sign(hurwitz.guardians(M, blocks, centre))
         ok = hurwitz.certify_box(f, centre - radius, centre + radius, signs, max_boxes=200).proved
-        truth = parabola_box_stable(c, t0, centre, radius, decoy)
+        truth = sliver.box_stable(centre, radius)
         stable += truth
         if ok and not truth:
             wrong.append(i)
