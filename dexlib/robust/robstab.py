@@ -24,7 +24,7 @@ from .budget import as_deadline, require_count
 from .certify import certified_upper
 from .lti import as_statespace, close_upper, spectral_abscissa
 from .mu import FrequencyResponse, MuResult, _lower, _Perturbation, mussv
-from .uncertain import as_m_delta
+from .uncertain import Atom, _reduce, as_m_delta
 
 
 @dataclass
@@ -283,7 +283,6 @@ def _reduce_loop(M, blocks):
         (reduced M, its blk, its blocks, k_hidden, (block index, delta value) of the hidden
         ill-posedness or None); k_hidden is inf without one.
     """
-    from .uncertain import Atom, _reduce
     if not any(b.rows > 1 for b in blocks):
         return None
     atoms = [Atom(f"delta{i}", "real") for i in range(len(blocks))]
@@ -332,6 +331,28 @@ def _unreduce(r: RobstabResult, blocks, blocks_r, k_hidden, witness) -> RobstabR
     return replace(r, lower=min(r.lower, upper), upper=upper, critical_frequency=w, delta=delta)
 
 
+@dataclass(frozen=True)
+class _Loop:
+    """The loop that :func:`_robstab` analyses: M, its structure as blk rows and parsed."""
+
+    M: ct.StateSpace
+    blk: object
+    blocks: list
+
+
+@dataclass(frozen=True)
+class _UpperBound:
+    """The smallest destabilizing Delta found before the cover: its norm ``upper`` (inf: none),
+    itself, its crossing frequency (NaN: none), ``level`` the mu it proves (the cover's first
+    level) and ``mu`` the grid analysis."""
+
+    upper: float
+    delta: np.ndarray | None
+    omega: float
+    level: float
+    mu: MuResult
+
+
 def _robstab(M, blk, omega, s: _Settings, call: _Call) -> RobstabResult:
     """The work of :func:`robstab` once its input is checked; ``call.bar`` (a tqdm bar,
     disabled without ``progress``) says which phase runs and counts the boxes.
@@ -349,38 +370,54 @@ def _robstab(M, blk, omega, s: _Settings, call: _Call) -> RobstabResult:
     -------
     RobstabResult
     """
-    blocks = bl.parse_blk(blk)
-    real = _real(blocks)
-    guard, bar, phase = call.guard, call.bar, call.phase
+    loop = _Loop(M, blk, bl.parse_blk(blk))
     g = None
-    if real and s.certify and hurwitz.applicable(M, blocks):
-        phase("guardians")
-        # few parameters and states: the guardians of the characteristic polynomial certify
-        # without a frequency axis (a jump of real mu in frequency does not weaken them), and
-        # their failed boxes point at destabilizing Deltas, so no grid is needed first
-        k, theta, w_c = _parametric_margin(M, blocks, 100.0, s.directions, s.seed, guard, refine=False)
-        found = np.isfinite(k)
-        g = _guardian_bounds(M, blocks, k if found else 100.0, s, guard,
-                             _Found(k, bl.assemble(blocks, k * theta).real, w_c) if found else None)
-        bar.update(g.boxes)
-        phase("guardians", g.lower, g.upper)
+    if _real(loop.blocks) and s.certify and hurwitz.applicable(M, loop.blocks):
+        g = _guardian_phase(loop, s, call)
         # a bracket the guardians could not close within their box budget is returned as it
         # is: the frequency cover is slower on such systems and, where real mu jumps in
         # frequency, weaker, so it is tried only where the guardians proved nothing
         if g.lower > 0 and np.isfinite(g.upper):
             return RobstabResult(g.lower, g.upper, g.omega, g.delta, None, certified=True, boxes=g.boxes,
                                  seconds=time.perf_counter() - call.t0)
+    ub = _upper_bound(loop, omega, s, call, g)
+    if not s.certify:
+        return RobstabResult(0.0, ub.upper, ub.omega, ub.delta, ub.mu, seconds=time.perf_counter() - call.t0)
+    return _certified_bracket(loop, s, call, ub, g.lower if g is not None else 0.0)
+
+
+def _guardian_phase(loop: _Loop, s: _Settings, call: _Call) -> _GuardianBounds:
+    """The guardians' bracket, from the destabilizing scale of a direction search."""
+    M, blocks = loop.M, loop.blocks
+    call.phase("guardians")
+    # few parameters and states: the guardians of the characteristic polynomial certify
+    # without a frequency axis (a jump of real mu in frequency does not weaken them), and
+    # their failed boxes point at destabilizing Deltas, so no grid is needed first
+    k, theta, w_c = _parametric_margin(M, blocks, 100.0, s, call.guard, refine=False)
+    found = np.isfinite(k)
+    g = _guardian_bounds(M, blocks, k if found else 100.0, s, call.guard,
+                         _Found(k, bl.assemble(blocks, k * theta).real, w_c) if found else None)
+    call.bar.update(g.boxes)
+    call.phase("guardians", g.lower, g.upper)
+    return g
+
+
+def _upper_bound(loop: _Loop, omega, s: _Settings, call: _Call, g: _GuardianBounds | None) -> _UpperBound:
+    """The smallest destabilizing Delta of the grid's mu lower bound, the direction search
+    (real structures) and the guardians (``g``, when they ran)."""
+    M, blk, blocks = loop.M, loop.blk, loop.blocks
+    real = _real(blocks)
     # for real structures the direct search below finds the destabilizing Delta; the grid's
     # lower bounds are then needed only near its peaks
     kw = {"lower": "peak" if real else True, **s.mu_options}
-    phase("mu on the grid")
-    res = mussv(M, blk, omega, timeout=guard, progress=s.progress, **kw)
+    call.phase("mu on the grid")
+    res = mussv(M, blk, omega, timeout=call.guard, progress=s.progress, **kw)
     peak_lo = res.peak_lower
     delta, w_crit = res.delta, res.delta_omega
     if real:
-        phase("destabilizing search")
+        call.phase("destabilizing search")
         k_max = 1.0 / peak_lo if peak_lo > 0 else 100.0
-        k, theta, w_c = _parametric_margin(M, blocks, k_max, s.directions, s.seed, guard)
+        k, theta, w_c = _parametric_margin(M, blocks, k_max, s, call.guard)
         if k < (1.0 / peak_lo if peak_lo > 0 else np.inf):
             delta = bl.assemble(blocks, k * theta).real
             w_crit = w_c
@@ -391,23 +428,27 @@ def _robstab(M, blk, omega, s: _Settings, call: _Call) -> RobstabResult:
         peak_lo = 1.0 / upper
     if w_crit is None:
         w_crit = np.nan
-    if not s.certify:
-        return RobstabResult(0.0, upper, w_crit, delta, res, seconds=time.perf_counter() - call.t0)
-    k_h = g.lower if g is not None else 0.0
+    return _UpperBound(upper, delta, w_crit, peak_lo, res)
+
+
+def _certified_bracket(loop: _Loop, s: _Settings, call: _Call, ub: _UpperBound, k_h: float) -> RobstabResult:
+    """The frequency cover's lower bound below ``ub``, raised by the branch and bound for real
+    structures, and at least the guardians' ``k_h``."""
+    upper, delta, w_crit = ub.upper, ub.delta, ub.omega
     # start the cover at the level the destabilizing Delta proves: mu's peak is at least that
-    phase("frequency cover", k_h, upper)
-    cov = certified_upper(M, blk, beta0=max(peak_lo, 1e-12), slack=s.slack,
-                          max_intervals=s.max_intervals, timeout=guard)
+    call.phase("frequency cover", k_h, upper)
+    cov = certified_upper(loop.M, loop.blk, beta0=max(ub.level, 1e-12), slack=s.slack,
+                          max_intervals=s.max_intervals, timeout=call.guard)
     lower = 1.0 / cov.beta if cov.certified else 0.0
     boxes = 1
-    if real and cov.certified and np.isfinite(upper) and upper / lower > 1 + s.tol:
-        phase("branch and bound", lower, upper)
-        bb = _branch_and_bound(M, blocks, _Bracket(lower, upper), s, call)
+    if _real(loop.blocks) and cov.certified and np.isfinite(upper) and upper / lower > 1 + s.tol:
+        call.phase("branch and bound", lower, upper)
+        bb = _branch_and_bound(loop.M, loop.blocks, _Bracket(lower, upper), s, call)
         lower, boxes = bb.lower, bb.boxes
         if bb.found is not None and bb.found.norm < upper:
             upper, delta, w_crit = bb.found.norm, bb.found.delta, bb.found.omega
     lower = min(max(lower, k_h), upper)
-    return RobstabResult(lower, upper, w_crit, delta, res,
+    return RobstabResult(lower, upper, w_crit, delta, ub.mu,
                          certified=cov.certified or k_h > 0, boxes=boxes, intervals=len(cov.intervals),
                          seconds=time.perf_counter() - call.t0)
 
@@ -583,13 +624,14 @@ def _first_crossing(M, blocks, theta, k_max, n_scan: int = 24, iters: int = 40):
     return np.inf, np.nan
 
 
-def _parametric_margin(M, blocks, k_max, directions, seed, guard, refine: bool = True):
-    """Smallest destabilizing scale over directions of the box boundary: (k, theta, w); with
+def _parametric_margin(M, blocks, k_max, s: _Settings, guard, refine: bool = True):
+    """Smallest destabilizing scale over directions of the box boundary: (k, theta, w); the
+    directions are every vertex and ``s.directions`` random ones (seed ``s.seed``); with
     ``refine``, the best direction is refined locally (Nelder-Mead)."""
     nb = len(blocks)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(s.seed)
     cands = [np.array(v, float) for v in product((-1.0, 1.0), repeat=nb)]
-    cands += list(rng.uniform(-1, 1, size=(directions, nb)))
+    cands += list(rng.uniform(-1, 1, size=(s.directions, nb)))
     best = (np.inf, None, np.nan)
     for v in cands:
         guard.check()
