@@ -234,79 +234,136 @@ def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: flo
     poles = np.abs(np.linalg.eigvals(np.asarray(M.A, float))) if M.nstates else np.ones(1)
     w_floor = max(float(poles[poles > 0].min()) if np.any(poles > 0) else 1.0, 1e-12)
     guard = as_deadline(timeout, "certified_upper")
-    cov = Coverage(beta=beta, certified=False)
+    rules = _StepRules(slack, max_step_iter, n_samples, min_step, max_cuts, adaptive)
+    return _Cover(M, fr, sc, rules, guard, w_floor, Coverage(beta=beta, certified=False)).run(max_intervals)
 
-    def step(w, x):
+
+@dataclass(frozen=True)
+class _StepRules:
+    """How :func:`certified_upper` seeks one interval (its parameters of the same names);
+    ``adaptive``: the level may rise (no fixed ``beta``)."""
+
+    slack: float
+    max_step_iter: int
+    n_samples: int
+    min_step: float
+    max_cuts: int
+    adaptive: bool
+
+
+@dataclass(frozen=True)
+class _Level:
+    """A D-G scaling (D_z, D_w, G) at the level beta: the Popov matrix Phi(w) it defines."""
+
+    Dz: np.ndarray
+    Dw: np.ndarray
+    G: np.ndarray
+    beta: float
+
+
+@dataclass(frozen=True)
+class _Cover:
+    """One cover of the frequency axis under way: the system, its frequency response and
+    scalings, the step rules, the hang guard, the slowest pole (the scale of the shortest
+    step) and the :class:`Coverage` so far, whose ``beta`` is the level now."""
+
+    M: ct.StateSpace
+    fr: FrequencyResponse
+    sc: _Scaling
+    rules: _StepRules
+    guard: Deadline
+    w_floor: float
+    cov: Coverage
+
+    def run(self, max_intervals: int) -> Coverage:
+        """Cover [0, inf] left to right, at most ``max_intervals`` intervals."""
+        cov = self.cov
+        # w = infinity first: its interval (a_inf, inf] ends the cover
+        out = self.step(np.inf, None)
+        if out is None:
+            return cov
+        a_inf, x, b = out
+        cov.intervals.append((a_inf, np.inf, b))
+        w, x = 0.0, None
+        while w <= a_inf:
+            if len(cov.intervals) >= max_intervals:
+                cov.fail_omega = w
+                return cov
+            out = self.step(w, x)
+            if out is None:
+                return cov
+            right, x, b = out
+            cov.intervals.append((w, right, b))
+            w = right
+        cov.certified = True
+        return cov
+
+    def step(self, w, x):
         """One proven interval from w: (right end, x, bound), or None when the level fails."""
-        nonlocal beta
-        h = min_step * max(w, w_floor) if np.isfinite(w) else 0.0
+        rules = self.rules
+        h = rules.min_step * max(w, self.w_floor) if np.isfinite(w) else 0.0
         pts, cuts = [w], 0
         Mw = {}                 # M(j p) of the step's points, each computed once
-        for _ in range(max_step_iter):
-            guard.check()
+        for _ in range(rules.max_step_iter):
+            self.guard.check()
             for p in pts:
                 if p not in Mw:
-                    Mw[p] = fr(p)
-            b, x = _common_upper(sc, [Mw[p] for p in pts], x, beta / (1 + slack), guard)
-            if b >= beta:
-                if not adaptive:
-                    cov.fail_omega, cov.fail_bound = w, b
+                    Mw[p] = self.fr(p)
+            b, x = _common_upper(self.sc, [Mw[p] for p in pts], x, self.cov.beta / (1 + rules.slack), self.guard)
+            if b >= self.cov.beta:
+                if not self._raise_above(w, b):
                     return None
-                beta = max(b * (1 + slack), beta * (1 + 1e-3))
                 cuts = 0        # the cut points stay: they are where this level failed
                 continue
-            Dz, Dw, G = sc.matrices(x)
+            level = _Level(*self.sc.matrices(x), self.cov.beta)
             if not np.isfinite(w):
-                return _left_end(M, fr, Dz, Dw, G, beta, w), x, b
-            right = _right_end(M, fr, Dz, Dw, G, beta, w)
-            hi = right if np.isfinite(right) else max(10 * w, w + 10.0)
-            for ws in np.linspace(w, hi, n_samples + 2)[1:-1]:
-                if scaled_lmax(popov_matrix(fr(ws), Dz, Dw, G, beta), Dw) >= 0:
-                    cov.samples_violated += 1
-                    right = ws
-                    break
+                return _left_end(self.M, level, w), x, b
+            right = self._right_end_sampled(level, w)
             if right >= w + h and right > w:
                 return right, x, b
-            if cuts >= max_cuts:
+            if cuts >= rules.max_cuts:
                 # no scaling found for [w, w + h] at this level: raise the level to what the
                 # present scaling gives over that range (a level where a step is possible)
-                if not adaptive:
-                    cov.fail_omega, cov.fail_bound = w, max(b, beta)
+                if not self._raise_over(level, b, w, h, pts):
                     return None
-                wsmp = np.union1d(np.linspace(w, w + h, 41), pts)
-                worst = max(np.sqrt(max(scaled_lmax(popov_matrix(fr(v), Dz, Dw, G, 0.0), Dw), 0.0))
-                            for v in wsmp)
-                beta = max(worst * (1 + slack), beta * (1 + slack))
                 cuts = 0
                 continue
             cuts += 1
             pts = sorted(set(pts) | {right, 0.5 * (right + w + h), w + h})
-        cov.fail_omega = w
+        self.cov.fail_omega = w
         return None
 
-    # w = infinity first: its interval (a_inf, inf] ends the cover
-    out = step(np.inf, None)
-    if out is None:
-        cov.beta = beta
-        return cov
-    a_inf, x, b = out
-    cov.intervals.append((a_inf, np.inf, b))
-    w, x = 0.0, None
-    while w <= a_inf:
-        if len(cov.intervals) >= max_intervals:
-            cov.fail_omega = w
-            cov.beta = beta
-            return cov
-        out = step(w, x)
-        if out is None:
-            cov.beta = beta
-            return cov
-        right, x, b = out
-        cov.intervals.append((w, right, b))
-        w = right
-    cov.beta = beta
-    cov.certified = True
-    return cov
+    def _right_end_sampled(self, level: _Level, w) -> float:
+        """:func:`_right_end`, cut short at the first interior sample where Phi is not negative."""
+        right = _right_end(self.M, level, w)
+        hi = right if np.isfinite(right) else max(10 * w, w + 10.0)
+        for ws in np.linspace(w, hi, self.rules.n_samples + 2)[1:-1]:
+            if scaled_lmax(popov_matrix(self.fr(ws), level.Dz, level.Dw, level.G, level.beta), level.Dw) >= 0:
+                self.cov.samples_violated += 1
+                return ws
+        return right
+
+    def _raise_above(self, w, b: float) -> bool:
+        """Raise the level above the bound b met at w; with a fixed level, record the failure
+        there instead.  Whether the step goes on."""
+        if not self.rules.adaptive:
+            self.cov.fail_omega, self.cov.fail_bound = w, b
+            return False
+        self.cov.beta = max(b * (1 + self.rules.slack), self.cov.beta * (1 + 1e-3))
+        return True
+
+    def _raise_over(self, level: _Level, b: float, w, h: float, pts) -> bool:
+        """Raise the level to what the scaling of ``level`` gives over [w, w + h] and the step's
+        points; with a fixed level, record the failure at w instead.  Whether the step goes on."""
+        if not self.rules.adaptive:
+            self.cov.fail_omega, self.cov.fail_bound = w, max(b, self.cov.beta)
+            return False
+        wsmp = np.union1d(np.linspace(w, w + h, 41), pts)
+        worst = max(np.sqrt(max(scaled_lmax(popov_matrix(self.fr(v), level.Dz, level.Dw, level.G, 0.0),
+                                            level.Dw), 0.0))
+                    for v in wsmp)
+        self.cov.beta = max(worst * (1 + self.rules.slack), self.cov.beta * (1 + self.rules.slack))
+        return True
 
 
 def _common_upper(sc: _Scaling, Ms, x0, target: float, guard=None):
@@ -386,10 +443,10 @@ def _margins(cand, err):
     return np.maximum(np.abs(cand) * POSITION_RTOL, err) + 1e-12
 
 
-def _right_end(M, fr, Dz, Dw, G, beta, w0) -> float:
+def _right_end(M, level: _Level, w0) -> float:
     """Up to which frequency above w0 the scaling keeps Phi < 0 (inf: all the way)."""
     try:
-        cand, err = crossings(M, Dz, Dw, G, beta, with_error=True)
+        cand, err = crossings(M, level.Dz, level.Dw, level.G, level.beta, with_error=True)
     except ValueError:
         return w0       # no Hamiltonian: prove nothing beyond w0
     lo = cand - _margins(cand, err)
@@ -400,10 +457,10 @@ def _right_end(M, fr, Dz, Dw, G, beta, w0) -> float:
     return max(float(lo.min()), w0)
 
 
-def _left_end(M, fr, Dz, Dw, G, beta, w0) -> float:
+def _left_end(M, level: _Level, w0) -> float:
     """Down to which frequency below w0 (w0 = inf allowed) Phi < 0 holds (-1: down to 0)."""
     try:
-        cand, err = crossings(M, Dz, Dw, G, beta, with_error=True)
+        cand, err = crossings(M, level.Dz, level.Dw, level.G, level.beta, with_error=True)
     except ValueError:
         return w0
     lo = cand - _margins(cand, err)
