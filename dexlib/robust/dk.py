@@ -325,19 +325,75 @@ def fit_dscales(omega, dscales, mu_upper, H, unc, nd, ne, max_order: int = 5,
     return [f[0] for f in fits], orders
 
 
-def _dg_fitted_bound(H, beta, dmag, gvals, cmag, unc, nd, ne):
-    """sigma_max((N - j G~) diag(1/|c|)) per frequency, N = D M D^-1 / beta, for the fitted
-    |D_i|, g~_i and |c_i| (per block; g~ = 0, |c| = 1 on complex blocks): <= 1 where the fitted
-    scalings prove the level beta (see :mod:`dexlib.robust.gscale`)."""
-    N = _scaled(H, dmag, unc, nd, ne) / beta
+@dataclass(frozen=True)
+class _DGMagnitudes:
+    """D-G scalings per block on a frequency grid: |D_i|, g~_i and |c_i| (one array each;
+    g~ = 0 and |c| = 1 on complex blocks)."""
+
+    d: list
+    g: list
+    c: list
+
+
+def _dg_fitted_bound(H, beta, mags: _DGMagnitudes, ch: Channels):
+    """sigma_max((N - j G~) diag(1/|c|)) per frequency, N = D M D^-1 / beta, for the scalings
+    ``mags`` of the uncertainty blocks ``ch.unc``: <= 1 where the scalings prove the level
+    beta (see :mod:`dexlib.robust.gscale`)."""
+    unc = ch.unc
+    N = _scaled(H, mags.d, unc, ch.nd, ch.ne) / beta
     rr = bl.ranges(unc)
     for i, b in enumerate(unc):
         if b.kind == "real":
             r, c = rr[i]
             idx = np.arange(b.rows)
-            N[:, c.start + idx, r.start + idx] -= 1j * gvals[i][:, None]
-            N[:, :, r] /= cmag[i][:, None, None]
+            N[:, c.start + idx, r.start + idx] -= 1j * mags.g[i][:, None]
+            N[:, :, r] /= mags.c[i][:, None, None]
     return _sigma_max(N)
+
+
+@dataclass(frozen=True)
+class _DGFits:
+    """The fits of one D-G step on the grid's positive frequencies ``om`` (weighted by
+    ``weight``): ``d`` the D-scales there (frequency, block), ``g`` the G-scales of the real
+    blocks by block index, ``nb`` the blocks.  Each fit is computed once."""
+
+    om: np.ndarray
+    weight: np.ndarray
+    d: np.ndarray
+    g: dict
+    nb: int
+    cache: dict = field(default_factory=dict)
+
+    def dfit(self, i: int, o: int):
+        """Block i's D-scale fitted at order o: (D_i(s), |D_i| on om)."""
+        if ("d", i, o) not in self.cache:
+            self.cache["d", i, o] = _magnitude_fit(self.om, np.sqrt(self.d[:, i]), o, self.weight)
+        return self.cache["d", i, o]
+
+    def gfit(self, i: int, o: int):
+        """Block i's G-scale fitted at order o: (poles, residues, g~ on om, c(s), |c| on om)."""
+        if ("g", i, o) not in self.cache:
+            p, r = gs.fit_gscale(self.om, self.g[i], o, self.weight)
+            gv = gs.g_values(self.om, p, r)
+            c = _magnitude_fit(self.om, np.sqrt(1 + gv ** 2), 2 * len(p), self.weight) if len(p) else \
+                (ct.ss([], [], [], [[1.0]]), np.ones(len(self.om)))
+            self.cache["g", i, o] = (p, r, gv) + c
+        return self.cache["g", i, o]
+
+    def unfitted(self) -> _DGMagnitudes:
+        """The magnitudes of the scalings themselves, which the fits approximate."""
+        zero, one = np.zeros(len(self.om)), np.ones(len(self.om))
+        return _DGMagnitudes([np.sqrt(self.d[:, i]) for i in range(self.nb)],
+                             [self.g.get(i, zero) for i in range(self.nb)],
+                             [np.sqrt(1 + self.g[i] ** 2) if i in self.g else one for i in range(self.nb)])
+
+    def fitted(self, orders: dict) -> _DGMagnitudes:
+        """The magnitudes of the fits of orders {("d", i): ..., ("g", i): ...}."""
+        zero, one = np.zeros(len(self.om)), np.ones(len(self.om))
+        gv = [self.gfit(i, orders["g", i])[2] if i in self.g else zero for i in range(self.nb)]
+        cm = [self.gfit(i, orders["g", i])[4] if i in self.g else one for i in range(self.nb)]
+        dm = [self.dfit(i, orders["d", i])[1] for i in range(self.nb)]
+        return _DGMagnitudes(dm, gv, cm)
 
 
 def dg_step(P, CL, omega, ch: Channels, beta, fit: DScaleFit | None = None):
@@ -352,60 +408,39 @@ def dg_step(P, CL, omega, ch: Channels, beta, fit: DScaleFit | None = None):
     ``g_order`` for G) and ``tol``.
     """
     fit = DScaleFit() if fit is None else fit
-    unc, nd, ne, nmeas, ncon = ch.unc, ch.nd, ch.ne, ch.nmeas, ch.ncon
-    max_order, g_order, fit_tol = fit.order, fit.g_order, fit.tol
-    blocks = list(unc) + [bl.Block("full", nd, ne)]
+    unc, nd, ne = ch.unc, ch.nd, ch.ne
     H = freqresp(CL, omega)
-    d, gt, bound = gs.scalings_at_level(H, blocks, beta)
+    d, gt, bound = gs.scalings_at_level(H, list(unc) + [bl.Block("full", nd, ne)], beta)
     k = omega > 0
-    om, Hk = omega[k], H[k]
-    weight = _fit_weight(bound[k] / bound.max())
+    Hk = H[k]
     real = [i for i, b in enumerate(unc) if b.kind == "real"]
-    gcol = {i: j for j, i in enumerate(real)}
-    cache = {}
-
-    def dfit(i, o):
-        if ("d", i, o) not in cache:
-            cache["d", i, o] = _magnitude_fit(om, np.sqrt(d[k, i]), o, weight)
-        return cache["d", i, o]
-
-    def gfit(i, o):
-        if ("g", i, o) not in cache:
-            p, r = gs.fit_gscale(om, gt[k, gcol[i]], o, weight)
-            gv = gs.g_values(om, p, r)
-            c = _magnitude_fit(om, np.sqrt(1 + gv ** 2), 2 * len(p), weight) if len(p) else \
-                (ct.ss([], [], [], [[1.0]]), np.ones(len(om)))
-            cache["g", i, o] = (p, r, gv) + c
-        return cache["g", i, o]
-    nb = len(unc)
-    zero, one = np.zeros(len(om)), np.ones(len(om))
-    gdata = {i: gt[k, gcol[i]] for i in real}
-    target = _dg_fitted_bound(Hk, beta, [np.sqrt(d[k, i]) for i in range(nb)],
-                              [gdata.get(i, zero) for i in range(nb)],
-                              [np.sqrt(1 + gdata[i] ** 2) if i in gdata else one for i in range(nb)],
-                              unc, nd, ne)
-
-    def fitted(orders):
-        """The fitted scaled bound for orders {("d", i): ..., ("g", i): ...}."""
-        gv = [gfit(i, orders["g", i])[2] if i in gdata else zero for i in range(nb)]
-        cm = [gfit(i, orders["g", i])[4] if i in gdata else one for i in range(nb)]
-        dm = [dfit(i, orders["d", i])[1] for i in range(nb)]
-        return _dg_fitted_bound(Hk, beta, dm, gv, cm, unc, nd, ne)
+    fits = _DGFits(omega[k], _fit_weight(bound[k] / bound.max()), d[k],
+                   {i: gt[k, j] for j, i in enumerate(real)}, len(unc))
+    target = _dg_fitted_bound(Hk, beta, fits.unfitted(), ch)
 
     def excess(orders):
-        return float(np.max(fitted(orders) - target)) / float(target.max())
+        return float(np.max(_dg_fitted_bound(Hk, beta, fits.fitted(orders), ch) - target)) / float(target.max())
     maxima = {}
-    for i in range(nb):           # each block's D, then its G: the order in which ties are broken
-        maxima["d", i] = max_order
-        if i in gdata:
-            maxima["g", i] = g_order
-    orders = _raise_orders(excess, maxima, fit_tol)
+    for i in range(len(unc)):     # each block's D, then its G: the order in which ties are broken
+        maxima["d", i] = fit.order
+        if i in fits.g:
+            maxima["g", i] = fit.g_order
+    orders = _raise_orders(excess, maxima, fit.tol)
+    Pk = _dg_scaled_plant(P, beta, fits, orders, ch)
+    return (Pk, [orders["d", i] for i in range(len(unc))] + [orders["g", i] for i in real],
+            _dg_fitted_bound(Hk, beta, fits.fitted(orders), ch))
+
+
+def _dg_scaled_plant(P, beta, fits: _DGFits, orders: dict, ch: Channels) -> ct.StateSpace:
+    """The plant scaled by the D-G fits of ``orders``, divided by beta: its H-infinity norm
+    below 1 with a controller proves mixed mu below beta (see :mod:`dexlib.robust.gscale`)."""
+    unc, nd, ne, nmeas, ncon = ch.unc, ch.nd, ch.ne, ch.nmeas, ch.ncon
     one_ss = ct.ss([], [], [], [[1.0]])
-    dsys = [dfit(i, orders["d", i])[0] for i in range(nb)]
+    dsys = [fits.dfit(i, orders["d", i])[0] for i in range(len(unc))]
     left, right, add = [], [], []
     for i, b in enumerate(unc):
-        if i in gdata:
-            p, r, _, c, _ = gfit(i, orders["g", i])
+        if i in fits.g:
+            p, r, _, c, _ = fits.gfit(i, orders["g", i])
             a, bsys = gs.allpass_and_b(p, r)
             ci = _inv(c)
             left += [ct.series(dsys[i], a)] * b.cols
@@ -419,8 +454,7 @@ def dg_step(P, CL, omega, ch: Channels, beta, fit: DScaleFit | None = None):
     R = ct.append(*(right + [one_ss] * nd), ct.ss([], [], [], np.eye(ncon)))
     Add = ct.append(*add, ct.ss([], [], [], np.zeros((ne + nmeas, nd + ncon))))
     # L carries beta on y so that dividing everything by beta leaves y unscaled
-    Pk = ct.ss(ct.parallel(ct.series(R, P, L) * (1.0 / beta), Add))
-    return Pk, [orders["d", i] for i in range(nb)] + [orders["g", i] for i in real], fitted(orders)
+    return ct.ss(ct.parallel(ct.series(R, P, L) * (1.0 / beta), Add))
 
 
 def _with_frequency(mu, extra):

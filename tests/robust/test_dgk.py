@@ -42,7 +42,8 @@ def test_level_scalings_are_young_form():
         d, gt, bound = gscale.scalings_at_level(M[None], blocks, beta, rho=1e-6)
         gv = [np.array([gt[0, 0]]), np.zeros(1)]
         cm = [np.sqrt(1 + gv[0] ** 2), np.ones(1)]
-        S = dk._dg_fitted_bound(M[None], beta, [np.sqrt(d[:, 0]), np.sqrt(d[:, 1])], gv, cm, unc, 2, 2)[0]
+        mags = dk._DGMagnitudes([np.sqrt(d[:, 0]), np.sqrt(d[:, 1])], gv, cm)
+        S = dk._dg_fitted_bound(M[None], beta, mags, dk.Channels(unc, 2, 2, 0, 0))[0]
         assert bound[0] == pytest.approx(mu_up, rel=1e-3)
         assert (S <= 1.0) == (bound[0] <= beta)
 
