@@ -657,6 +657,16 @@ class Plateau:
                     or it == self.max_iter)
 
 
+@dataclass(frozen=True)
+class _Problem:
+    """What every step of one iteration shares: the plant P, its channels and the
+    robust-performance structure ``blk_an`` (MATLAB rows) of the mu-steps."""
+
+    P: ct.StateSpace
+    ch: Channels
+    blk_an: np.ndarray
+
+
 @dataclass
 class _State:
     """What one K-step hands the next."""
@@ -752,21 +762,21 @@ class DKIteration:
         """
         P, blk = _plant_and_blk(P, blk)
         ch = Channels.of(P, blk, nmeas, ncon, perf_block)
-        blk_an = analysis_blk(ch.unc, ch.nd, ch.ne, self.mixed)
+        pb = _Problem(P, ch, analysis_blk(ch.unc, ch.nd, ch.ne, self.mixed))
         st = _State(P, None if omega is None else np.asarray(omega, float), orders=[0] * len(ch.unc))
         try:
             bar = tqdm(total=self.stopping.max_iter + 1, desc="D-K iteration", disable=not progress)
         except ImportError:  # pragma: no cover
             bar = None
         for it in range(self.stopping.max_iter + 1):
-            K, CL, mu = self._k_and_mu_step(P, nmeas, ncon, blk_an, st, it)
+            K, CL, mu = self._k_and_mu_step(pb, st, it)
             if verbose:
                 _print_row(st.rows, it, self.structured_singular_value.lower)
             if bar is not None:
                 bar.update(1)
             if self.stopping.done(it, [r["mu_upper"] for r in st.rows]):
                 break
-            self._d_step(P, K, CL, mu, ch, blk_an, st)
+            self._d_step(pb, K, CL, mu, st)
         if bar is not None:
             bar.close()
         K, mu_peak, mu, used, best_it = st.best
@@ -777,8 +787,9 @@ class DKIteration:
         return DKResult(K=K, mu_peak=mu_peak, history=hist, omega=st.omega, mu_upper=mu.upper,
                         dscales=mu.dscales, fits=used, best_iteration=best_it, CL=lft_lower(P, K, nmeas, ncon))
 
-    def _k_and_mu_step(self, P, nmeas, ncon, blk_an, st: _State, it: int):
+    def _k_and_mu_step(self, pb: _Problem, st: _State, it: int):
         """K-step ``it`` (or the one the gain search ran), its mu-step, and its history row."""
+        P, nmeas, ncon, blk_an = pb.P, pb.ch.nmeas, pb.ch.ncon, pb.blk_an
         syn = st.pending if st.pending is not None else self.controller_synthesis(st.Pk, nmeas, ncon, st.g_old)
         st.pending = None
         K = syn.K
@@ -796,8 +807,10 @@ class DKIteration:
                             K_order=K.nstates, d_gain=st.gain))
         return K, CL, mu
 
-    def _d_step(self, P, K, CL, mu, ch: Channels, blk_an, st: _State) -> None:
-        """The D-step after ``K``: fit, check the fits off the grid, then the gain search."""
+    def _d_step(self, pb: _Problem, K, CL, mu, st: _State) -> None:
+        """The D-step after ``K`` (``CL`` its closed loop, ``mu`` its mu-step): fit, check the
+        fits off the grid, then the gain search."""
+        P, ch, blk_an = pb.P, pb.ch, pb.blk_an
         nmeas, ncon = ch.nmeas, ch.ncon
         f = self.d_scale_fit
         # with chosen fit orders the fits are also checked off the grid: the scaled loop of the
