@@ -183,7 +183,34 @@ class HinfResult:
         return iter((self.K, self.CL, self.gamma, self.rcond))
 
 
-def _sb10ad_bounded(guard, n, m, p, ncon, nmeas, g, A, B, C, D, gtol, job: int = 1):
+@dataclass(frozen=True, eq=False)
+class _Sb10adPlant:
+    """A generalized plant as SB10AD takes it: the realization, and how many of its last inputs
+    are controls and of its last outputs measurements.
+
+    Attributes
+    ----------
+    A, B, C, D : numpy.ndarray
+        The realization (float), inputs [w, u], outputs [z, y].
+    ncon, nmeas : int
+        The number of controls u and of measurements y.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    ncon: int
+    nmeas: int
+
+    def sb10ad(self, g: float, gtol: float, job: int):
+        """SLICOT SB10AD on this plant from the level ``g`` (slycot's function looked up at the
+        call, so that a replaced one is used); its output tuple."""
+        n, m, p = self.A.shape[0], self.B.shape[1], self.C.shape[0]
+        return slycot.sb10ad(n, m, p, self.ncon, self.nmeas, g, self.A, self.B, self.C, self.D, job=job, gtol=gtol)
+
+
+def _sb10ad_bounded(guard, plant: _Sb10adPlant, g: float, gtol: float, job: int = 1):
     """SB10AD (bisection, job 1, or one gamma, job 4) in a forked child that is killed when
     the call's hang guard ``guard`` runs out: SLICOT cannot be interrupted from Python, and a
     call must not hang."""
@@ -192,12 +219,12 @@ def _sb10ad_bounded(guard, n, m, p, ncon, nmeas, g, A, B, C, D, gtol, job: int =
     try:
         ctx = mp.get_context("fork")
     except ValueError:  # pragma: no cover - no fork on this platform: call directly
-        return slycot.sb10ad(n, m, p, ncon, nmeas, g, A, B, C, D, job=job, gtol=gtol)
+        return plant.sb10ad(g, gtol, job)
     recv, send = ctx.Pipe(duplex=False)
 
     def child():
         try:
-            send.send(("ok", slycot.sb10ad(n, m, p, ncon, nmeas, g, A, B, C, D, job=job, gtol=gtol)))
+            send.send(("ok", plant.sb10ad(g, gtol, job)))
         except Exception as e:  # noqa: BLE001 - report SLICOT's own error to the parent
             send.send(("err", str(e)))
         finally:
@@ -221,7 +248,7 @@ def _sb10ad_bounded(guard, n, m, p, ncon, nmeas, g, A, B, C, D, gtol, job: int =
     return val
 
 
-def _central(guard, args, g: float, what: str = "gamma") -> HinfResult:
+def _central(guard, plant: _Sb10adPlant, g: float, what: str = "gamma") -> HinfResult:
     """SB10AD's central controller at the level ``g`` (job 4) and its closed loop's H-infinity
     norm (AB13DD) as ``gamma``.
 
@@ -230,9 +257,8 @@ def _central(guard, args, g: float, what: str = "gamma") -> HinfResult:
     RuntimeError
         When ``g`` is not admissible (SLICOT's reason) or the controller does not stabilize.
     """
-    n, m, p, ncon, nmeas, A, B, C, D = args
     try:
-        out = _sb10ad_bounded(guard, n, m, p, ncon, nmeas, g, A, B, C, D, 0.0, job=4)
+        out = _sb10ad_bounded(guard, plant, g, 0.0, job=4)
     except TimeoutError:
         raise
     except Exception as e:  # noqa: BLE001 - SLICOT's word: not admissible at this gamma
@@ -245,7 +271,7 @@ def _central(guard, args, g: float, what: str = "gamma") -> HinfResult:
     return HinfResult(ct.ss(Ak, Bk, Ck, Dk), CL, float(hinfnorm(CL, unstable="inf")[0]), np.asarray(rcond))
 
 
-def _achieved(res: HinfResult, args, guard, known: float | None = None) -> HinfResult:
+def _achieved(res: HinfResult, plant: _Sb10adPlant, guard, known: float | None = None) -> HinfResult:
     """The controller's closed-loop norm, measured (:func:`hinfnorm`), in place of SB10AD's
     gamma.  Where the bisection accepted a gamma its controller does not reach
     (ill-conditioned Riccati equations: seen on the D-scaled planar plant, gamma 1.0002
@@ -258,8 +284,8 @@ def _achieved(res: HinfResult, args, guard, known: float | None = None) -> HinfR
     ----------
     res : HinfResult
         SB10AD's bisection result, ``gamma`` its level.
-    args : tuple
-        ``(n, m, p, ncon, nmeas, A, B, C, D)`` of the (balanced) plant, for the retries.
+    plant : _Sb10adPlant
+        The (balanced) plant, for the retries.
     guard : dexlib.robust.budget.Deadline
         The call's hang guard.
     known : float or None
@@ -280,7 +306,7 @@ def _achieved(res: HinfResult, args, guard, known: float | None = None) -> HinfR
         tries = sorted([g for g in tries if g < known] + [known * 1.001])
     for g in tries:
         try:
-            r = _central(guard, args, g)
+            r = _central(guard, plant, g)
         except RuntimeError:             # not admissible at this gamma either
             continue
         if r.gamma < best.gamma:
@@ -376,16 +402,15 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
         check_assumptions(P, nmeas, ncon)
     else:
         _check_ranks(*_partition(P, nmeas, ncon)[6:8])
-    A, B, C, D = (np.asarray(M, float) for M in (P.A, P.B, P.C, P.D))
-    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    plant = _Sb10adPlant(*(np.asarray(M, float) for M in (P.A, P.B, P.C, P.D)), ncon, nmeas)
     if gamma_try is not None:
-        res = _central(guard, (n, m, p, ncon, nmeas, A, B, C, D), gamma_try, "gamma_try")
+        res = _central(guard, plant, gamma_try, "gamma_try")
         return res if verify else replace(res, gamma=float(gamma_try))
-    g = gamma0 if gamma0 is not None else 10.0 * max(1.0, np.abs(D).max())
+    g = gamma0 if gamma0 is not None else 10.0 * max(1.0, np.abs(plant.D).max())
     last = None
     for _ in range(max_tries):
         try:
-            out = _sb10ad_bounded(guard, n, m, p, ncon, nmeas, g, A, B, C, D, gtol)
+            out = _sb10ad_bounded(guard, plant, g, gtol)
         except TimeoutError:
             raise
         except Exception as e:  # SLICOT reports an inadmissible start gamma as an error
@@ -397,7 +422,7 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
             raise RuntimeError("SB10AD returned a controller that does not stabilize the plant")
         res = HinfResult(K=ct.ss(Ak, Bk, Ck, Dk), CL=ct.ss(Ac, Bc, Cc, Dc), gamma=float(gamma),
                          rcond=np.asarray(rcond))
-        return _achieved(res, (n, m, p, ncon, nmeas, A, B, C, D), guard, gamma_known) if verify else res
+        return _achieved(res, plant, guard, gamma_known) if verify else res
     raise RuntimeError(f"H-infinity synthesis found no admissible controller up to gamma = {g / 10:.3g} "
                        f"({last})")
 
@@ -441,7 +466,28 @@ def _gain(A, B, C, D, w: float, refine: bool = True) -> float:
     return float(np.linalg.svd(H, compute_uv=False)[0])
 
 
-def _peak_search(A, B, C, D, w0: float, n_grid: int = 300, n_refine: int = 60) -> tuple[float, float]:
+@dataclass(frozen=True, eq=False)
+class _Realization:
+    """A state-space realization (A, B, C, D), kept in the coordinates given: its gain is
+    evaluated there (:func:`_gain`).
+
+    Attributes
+    ----------
+    A, B, C, D : numpy.ndarray
+        The matrices (float).
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+
+    def gain(self, w: float, refine: bool = True) -> float:
+        """sigma_max of the frequency response at ``w`` (:func:`_gain`)."""
+        return _gain(self.A, self.B, self.C, self.D, w, refine)
+
+
+def _peak_search(sys: _Realization, w0: float, n_grid: int = 300, n_refine: int = 60) -> tuple[float, float]:
     """The peak gain over frequency by direct evaluation (:func:`_gain`): a grid of the
     origin, ``w0``, the poles' natural frequencies and damped frequencies and a log grid one
     decade past them, scanned with plain solves; the five largest evaluated again with the
@@ -450,7 +496,7 @@ def _peak_search(A, B, C, D, w0: float, n_grid: int = 300, n_refine: int = 60) -
 
     Parameters
     ----------
-    A, B, C, D : numpy.ndarray
+    sys : _Realization
         A stable realization with at least one state.
     w0 : float
         A frequency to include (AB13DD's peak).
@@ -464,34 +510,34 @@ def _peak_search(A, B, C, D, w0: float, n_grid: int = 300, n_refine: int = 60) -
     (float, float)
         The largest gain found and its frequency.
     """
-    lam = np.linalg.eigvals(A)
+    lam = np.linalg.eigvals(sys.A)
     mags = np.abs(lam)
     mags = mags[mags > 0]
     lo, hi = (mags.min() / 10, mags.max() * 10) if mags.size else (1e-3, 1e3)
     w = np.concatenate([[0.0], np.logspace(np.log10(lo), np.log10(hi), n_grid), mags,
                         np.abs(lam.imag[lam.imag > 0])] + ([[w0]] if np.isfinite(w0) else []))
     w = np.unique(w)
-    v = np.array([_gain(A, B, C, D, x, refine=False) for x in w])
-    top = {int(i): _gain(A, B, C, D, w[i]) for i in np.argsort(v)[-5:]}
+    v = np.array([sys.gain(x, refine=False) for x in w])
+    top = {int(i): sys.gain(w[i]) for i in np.argsort(v)[-5:]}
     k = max(top, key=lambda i: (top[i], -i))
     best_g, best_w = float(top[k]), float(w[k])
     a, b = w[max(k - 1, 0)], w[min(k + 1, len(w) - 1)]
     r = (np.sqrt(5.0) - 1) / 2
     x1, x2 = b - r * (b - a), a + r * (b - a)
-    f1, f2 = _gain(A, B, C, D, x1), _gain(A, B, C, D, x2)
+    f1, f2 = sys.gain(x1), sys.gain(x2)
     for _ in range(n_refine):
         if f1 >= f2:
             b, x2, f2 = x2, x1, f1
             x1 = b - r * (b - a)
-            f1 = _gain(A, B, C, D, x1)
+            f1 = sys.gain(x1)
         else:
             a, x1, f1 = x1, x2, f2
             x2 = a + r * (b - a)
-            f2 = _gain(A, B, C, D, x2)
+            f2 = sys.gain(x2)
     for g, x in ((f1, x1), (f2, x2)):
         if g > best_g:
             best_g, best_w = float(g), float(x)
-    g_inf = _gain(A, B, C, D, np.inf)
+    g_inf = sys.gain(np.inf)
     if g_inf > best_g:
         best_g, best_w = g_inf, np.inf
     return best_g, best_w
@@ -560,4 +606,4 @@ def hinfnorm(sys: ct.StateSpace, tol: float = 1e-6, unstable: str = "raise") -> 
     g_direct = _gain(A, B, C, D, fpeak)
     if abs(g_direct - gpeak) <= tol * max(gpeak, np.finfo(float).tiny):
         return float(gpeak), float(fpeak)
-    return _peak_search(A, B, C, D, fpeak)
+    return _peak_search(_Realization(A, B, C, D), fpeak)
