@@ -2,6 +2,8 @@
 the D-scales that the mu upper bound found on a frequency grid."""
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import control as ct
 import numpy as np
 import scipy.optimize as so
@@ -114,6 +116,55 @@ def fit_magnitude_lp(omega, mag, order: int, hmax: float = 0.26, htol: float = 0
     >>> [round(float(v), 3) for v in (D.D[0, 0], -D.A[0, 0])]
     [3.0, 5.0]
     """
+    d = _lp_data(omega, mag, order)
+    if d.n == 0:
+        return ct.ss([], [], [], [[float(np.sqrt(d.m_ref * np.sqrt(d.m2.max() * d.m2.min())))]])
+    best = _bisect_band(d, hmax, htol, max_lp)
+    if best is None:
+        raise RuntimeError(f"fit_magnitude_lp: no order-{d.n} fit of the D-scale data was found")
+    return _spectral_factor(d, best[0], best[1])
+
+
+@dataclass(frozen=True, eq=False)
+class _LpData:
+    """The D-scale data in the variables of :func:`fit_magnitude_lp`'s LP.
+
+    Attributes
+    ----------
+    x0 : numpy.ndarray
+        x = omega^2 / w_av at the positive frequencies, ascending.
+    m2 : numpy.ndarray
+        |D|^2 there, relative to m_ref.
+    w2 : numpy.ndarray
+        omega^2 there.
+    m_ref : float
+        The geometric mean of |D|^2.
+    w_av : float
+        The geometric mean of the smallest and largest omega^2.
+    n : int
+        The order of p and q.
+    """
+
+    x0: np.ndarray
+    m2: np.ndarray
+    w2: np.ndarray
+    m_ref: float
+    w_av: float
+    n: int
+
+
+@dataclass(frozen=True, eq=False)
+class _BandPoints:
+    """The points the band constrains: x, |D|^2 there, and tol, which scales the band per
+    point (1 + h tol: 1 on the data, wider on the points added at roots)."""
+
+    xs: np.ndarray
+    ms: np.ndarray
+    tol: np.ndarray
+
+
+def _lp_data(omega, mag, order) -> _LpData:
+    """The positive-frequency data, sorted and normalized for the LP."""
     omega, mag = _magnitude_data(omega, mag)
     keep = omega > 0
     if not keep.any():
@@ -125,96 +176,118 @@ def fit_magnitude_lp(omega, mag, order: int, hmax: float = 0.26, htol: float = 0
     m_ref = float(np.exp(np.mean(np.log(m2))))
     w2, m2 = w2[i], m2[i] / m_ref
     w_av = np.sqrt(w2[0] * w2[-1])                       # x = w^2 / w_av spans the grid evenly
-    x0, npts, n = w2 / w_av, len(w2), int(order)
-    if n == 0:
-        return ct.ss([], [], [], [[float(np.sqrt(m_ref * np.sqrt(m2.max() * m2.min())))]])
-    # tol scales the band per point, 1 + h tol: 1 on the data, wider on the points added at roots
-    xs, ms, tol = x0.copy(), m2.copy(), np.ones(npts)
-    q_bar = np.ones(n + 1)
-    lo_m, hi_m = m2.min(), m2.max()
+    return _LpData(w2 / w_av, m2, w2, m_ref, w_av, int(order))
+
+
+def _bisect_band(d: _LpData, hmax: float, htol: float, max_lp: int):
+    """h bisected from ``hmax`` until the bracket is narrower than ``htol``: the best fit
+    (p, q, its band on the data), or None when no LP was feasible."""
+    npts = len(d.w2)
+    pts = _BandPoints(d.x0.copy(), d.m2.copy(), np.ones(npts))
+    q_bar = np.ones(d.n + 1)
     h, h_hi, h_lo = hmax, hmax, 0.0
     htol = min(htol, 0.49 * hmax)
     best = None
-    nv = 2 * n + 2                                       # [p (n+1), q without its leading 1 (n), margin]
     for _ in range(max_lp):
         if h_hi - h_lo <= htol * max(h_hi / hmax, 1.0):
             break
-        V = xs[:, None] ** np.arange(n, -1, -1)          # x^n .. x^0
-        qb = np.polyval(q_bar, xs)
-        band = 1.0 + h * tol
-        # p/m2 <= band q - margin tol q_bar ;  p/m2 >= q/band + margin tol q_bar / band^2
-        upper = np.hstack([V / ms[:, None], -band[:, None] * V[:, 1:], (tol * qb)[:, None]])
-        lower = np.hstack([-V / ms[:, None], V[:, 1:] / band[:, None], (tol * qb / band ** 2)[:, None]])
-        A = np.vstack([upper / qb[:, None], lower / qb[:, None]])
-        b = np.concatenate([band * V[:, 0], -V[:, 0] / band]) / np.concatenate([qb, qb])
-        extra = np.zeros((6, nv))
-        extra[0, -1] = 1.0                               # margin <= h
-        extra[1, 0] = -1.0                               # p's leading coefficient >= min |D|^2 / 100
-        extra[2, n] = -1.0                               # p(0) >= 0
-        extra[3, 2 * n] = -1.0                           # q(0) >= 0
-        extra[4, [n, 2 * n]] = [1.0, -100 * hi_m]        # p(0) <= 100 max |D|^2 q(0)
-        extra[5, [n, 2 * n]] = [-1.0, lo_m / 100]        # p(0) >= min |D|^2 / 100 q(0)
-        A = np.vstack([extra, A])
-        b = np.concatenate([[h, -lo_m / 100, 0, 0, 0, 0], b])
-        scale = np.abs(A).max(axis=0)
-        scale[scale == 0] = 1.0
-        c = np.zeros(nv)
-        c[-1] = -1.0
-        res = so.linprog(c / scale, A_ub=A / scale, b_ub=b, bounds=[(None, None)] * nv, method="highs")
-        margin = res.x[-1] / scale[-1] if res.status == 0 else -1.0
+        z = _band_lp(d, pts, q_bar, h)
         h_old = h
-        if margin <= 0:                                  # not feasible at this band
+        if z is None:                                    # not feasible at this band
             if best is not None:
                 h_lo, h = h, 0.5 * (h + h_hi)
             else:
                 h_lo, h = h, 2 * h
                 h_hi = h
         else:
-            z = res.x / scale
-            pc, qc = z[:n + 1], np.concatenate([[1.0], z[n + 1:2 * n + 1]])
+            pc, qc = z[:d.n + 1], np.concatenate([[1.0], z[d.n + 1:2 * d.n + 1]])
             crossing = [r.real for poly in (pc, qc) for r in np.roots(poly)
                         if abs(r.imag) == 0 and r.real > 0]
             if crossing:
-                for r in crossing:                       # hold |D|^2 near each root (magfit: between the two smallest)
-                    new = r * np.array([0.9, 1.0, 1.1])
-                    j = int(np.searchsorted(x0, r))
-                    if j == 0 or j == npts:
-                        mv = m2[0] if j == 0 else m2[-1]
-                        tv = 15.0 / h
-                    else:
-                        mv = np.sqrt(m2[j - 1] * m2[j])
-                        tv = (16.0 * max(m2[j - 1], m2[j]) / mv - 1.0) / h
-                    xs = np.concatenate([xs, new])
-                    ms = np.concatenate([ms, np.full(3, mv)])
-                    tol = np.concatenate([tol, np.full(3, tv)])
+                pts = _hold_roots(d, pts, crossing, h)
             else:
-                g = np.polyval(pc, x0) / np.polyval(qc, x0)
-                fit = float(np.max(np.maximum(g / m2, m2 / g) - 1.0))
+                g = np.polyval(pc, d.x0) / np.polyval(qc, d.x0)
+                fit = float(np.max(np.maximum(g / d.m2, d.m2 / g) - 1.0))
                 if best is not None and fit >= best[2]:
                     break                                # the LP's own precision: no progress left
                 best, q_bar = (pc, qc, fit), qc
                 h_hi, h = fit, 0.5 * (fit + h_lo)
-        if h != h_old and len(xs) > npts:                # the added points' band stays a factor 16
-            tol[npts:] *= h_old / h
-    if best is None:
-        raise RuntimeError(f"fit_magnitude_lp: no order-{n} fit of the D-scale data was found")
-    pc, qc, _ = best
+        if h != h_old and len(pts.xs) > npts:            # the added points' band stays a factor 16
+            pts.tol[npts:] *= h_old / h
+    return best
+
+
+def _band_lp(d: _LpData, pts: _BandPoints, q_bar, h: float):
+    """The LP at band ``h``: its solution [p (n+1), q without its leading 1 (n), margin], or
+    None where it has no positive margin."""
+    n, xs, ms, tol = d.n, pts.xs, pts.ms, pts.tol
+    lo_m, hi_m = d.m2.min(), d.m2.max()
+    nv = 2 * n + 2
+    V = xs[:, None] ** np.arange(n, -1, -1)              # x^n .. x^0
+    qb = np.polyval(q_bar, xs)
+    band = 1.0 + h * tol
+    # p/m2 <= band q - margin tol q_bar ;  p/m2 >= q/band + margin tol q_bar / band^2
+    upper = np.hstack([V / ms[:, None], -band[:, None] * V[:, 1:], (tol * qb)[:, None]])
+    lower = np.hstack([-V / ms[:, None], V[:, 1:] / band[:, None], (tol * qb / band ** 2)[:, None]])
+    A = np.vstack([upper / qb[:, None], lower / qb[:, None]])
+    b = np.concatenate([band * V[:, 0], -V[:, 0] / band]) / np.concatenate([qb, qb])
+    extra = np.zeros((6, nv))
+    extra[0, -1] = 1.0                                   # margin <= h
+    extra[1, 0] = -1.0                                   # p's leading coefficient >= min |D|^2 / 100
+    extra[2, n] = -1.0                                   # p(0) >= 0
+    extra[3, 2 * n] = -1.0                               # q(0) >= 0
+    extra[4, [n, 2 * n]] = [1.0, -100 * hi_m]            # p(0) <= 100 max |D|^2 q(0)
+    extra[5, [n, 2 * n]] = [-1.0, lo_m / 100]            # p(0) >= min |D|^2 / 100 q(0)
+    A = np.vstack([extra, A])
+    b = np.concatenate([[h, -lo_m / 100, 0, 0, 0, 0], b])
+    scale = np.abs(A).max(axis=0)
+    scale[scale == 0] = 1.0
+    c = np.zeros(nv)
+    c[-1] = -1.0
+    res = so.linprog(c / scale, A_ub=A / scale, b_ub=b, bounds=[(None, None)] * nv, method="highs")
+    margin = res.x[-1] / scale[-1] if res.status == 0 else -1.0
+    return res.x / scale if margin > 0 else None
+
+
+def _hold_roots(d: _LpData, pts: _BandPoints, crossing, h: float) -> _BandPoints:
+    """``pts`` with three points added at each positive real root of p or q, where |D|^2 would
+    cross zero, held near the neighbouring data (magfit: between the two smallest)."""
+    xs, ms, tol = pts.xs, pts.ms, pts.tol
+    npts = len(d.x0)
+    for r in crossing:
+        new = r * np.array([0.9, 1.0, 1.1])
+        j = int(np.searchsorted(d.x0, r))
+        if j == 0 or j == npts:
+            mv = d.m2[0] if j == 0 else d.m2[-1]
+            tv = 15.0 / h
+        else:
+            mv = np.sqrt(d.m2[j - 1] * d.m2[j])
+            tv = (16.0 * max(d.m2[j - 1], d.m2[j]) / mv - 1.0) / h
+        xs = np.concatenate([xs, new])
+        ms = np.concatenate([ms, np.full(3, mv)])
+        tol = np.concatenate([tol, np.full(3, tv)])
+    return _BandPoints(xs, ms, tol)
+
+
+def _spectral_factor(d: _LpData, pc, qc) -> ct.StateSpace:
+    """The stable minimum-phase D(s) with |D(j omega)|^2 = p(x) / q(x) (times m_ref), checked."""
+    n = d.n
     # a root at x = 0 in both p and q cancels (the LP's p(0) = q(0) = 0 vertex), as in magfit
     while len(pc) > 1 and abs(pc[-1]) <= 1e-13 * np.abs(pc).max() and abs(qc[-1]) <= 1e-13 * np.abs(qc).max():
         pc, qc = pc[:-1], qc[:-1]
     # |D(jw)|^2 = p(w^2 / w_av) / q(w^2 / w_av): each root r in x is a pair s = +-sqrt(-r w_av)
-    zs = -np.sqrt(-np.roots(pc).astype(complex) * w_av)
-    ps = -np.sqrt(-np.roots(qc).astype(complex) * w_av)
+    zs = -np.sqrt(-np.roots(pc).astype(complex) * d.w_av)
+    ps = -np.sqrt(-np.roots(qc).astype(complex) * d.w_av)
     if np.any(zs.real >= 0) or np.any(ps.real >= 0):
         raise RuntimeError("fit_magnitude_lp: the fitted |D|^2 has a root at zero frequency")
-    w_lo, w_hi = np.sqrt(w2[0]) / 10, np.sqrt(w2[-1]) * 10
+    w_lo, w_hi = np.sqrt(d.w2[0]) / 10, np.sqrt(d.w2[-1]) * 10
     corners = np.abs(np.concatenate([zs, ps]))
     if np.any(corners < w_lo) or np.any(corners > w_hi):
         # not pinned down by the data, and a nearly marginal or very fast mode of the scaled plant
         raise RuntimeError(f"fit_magnitude_lp: the order-{n} fit has a pole or zero more than a decade "
                            f"outside the grid ({corners.min():.3g} .. {corners.max():.3g} rad/s "
                            f"against {10 * w_lo:.3g} .. {w_hi / 10:.3g})")
-    num = np.real(np.poly(zs)) * np.sqrt(pc[0] * m_ref)
+    num = np.real(np.poly(zs)) * np.sqrt(pc[0] * d.m_ref)
     den = np.real(np.poly(ps))
     return ct.ss(ct.tf(num, den))
 
