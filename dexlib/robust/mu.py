@@ -735,26 +735,35 @@ def _det_adj(A):
     return ph * np.prod(sv), ph * (Vh.conj().T * (left * right)) @ U.conj().T
 
 
-def _lower_local(M, pert: _Perturbation, x0, maxiter: int = 100):
-    """Smallest-norm Delta with det(I - M Delta) = 0 near x0 (SLSQP with analytic
-    gradients); returns (mu_lower, x), mu_lower = 0 when no such Delta was found."""
-    blocks = pert.blocks
-    rr = bl.ranges(blocks)
-    n = M.shape[0]
-    I = np.eye(n)
-    real_problem = all(b.kind == "real" for b in blocks) and \
-        np.abs(M.imag).max() <= 1e-14 * max(np.abs(M).max(), 1e-300)
-    cache = {}
+class _DetGrad:
+    """det(I - M Delta(x)) and its gradient in the real parameters x of ``pert``; the last
+    point's pair is kept, since SLSQP asks for a constraint and its Jacobian at the same point.
 
-    def det_grad(x):
+    Parameters
+    ----------
+    M : ndarray
+        One frequency response (or constant matrix).
+    pert : _Perturbation
+        The block structure's parameterization.
+    """
+
+    def __init__(self, M, pert: _Perturbation):
+        self.M, self.pert = M, pert
+        self.rr = bl.ranges(pert.blocks)
+        self.I = np.eye(M.shape[0])
+        self._key, self._val = None, None
+
+    def __call__(self, x):
+        """(det, gradient) at x; the gradient is complex, d det / d x."""
         key = x.tobytes()
-        if key in cache:
-            return cache[key]
-        Delta = bl.assemble(blocks, pert.values(x))
-        dA, adj = _det_adj(I - M @ Delta)
-        W = adj @ M                                   # d det = -tr(W dDelta)
+        if key == self._key:
+            return self._val
+        pert = self.pert
+        Delta = bl.assemble(pert.blocks, pert.values(x))
+        dA, adj = _det_adj(self.I - self.M @ Delta)
+        W = adj @ self.M                              # d det = -tr(W dDelta)
         g = np.zeros(pert.n, complex)
-        for b, (r, c), sl in zip(blocks, rr, pert.sl):
+        for b, (r, c), sl in zip(pert.blocks, self.rr, pert.sl):
             Wb = W[c, r]
             if b.kind == "real":
                 g[sl] = -np.trace(Wb)
@@ -768,10 +777,13 @@ def _lower_local(M, pert: _Perturbation, x0, maxiter: int = 100):
                 ga = -(bb.conj() @ Wb)                # d/da_re
                 gb = -(Wb @ a)                        # d/db_re
                 g[sl] = np.concatenate([ga, 1j * ga, gb, -1j * gb])
-        cache.clear()
-        cache[key] = (dA, g)
+        self._key, self._val = key, (dA, g)
         return dA, g
 
+
+def _singular_constraint(det_grad: _DetGrad, real_problem: bool) -> dict:
+    """SLSQP's equality det(I - M Delta) = 0 on z = [t, x]: its real part alone for a real
+    problem (real M, real blocks), where the determinant is real."""
     def eq(z):
         dA = det_grad(z[1:])[0]
         return np.array([dA.real]) if real_problem else np.array([dA.real, dA.imag])
@@ -780,6 +792,13 @@ def _lower_local(M, pert: _Perturbation, x0, maxiter: int = 100):
         g = det_grad(z[1:])[1]
         rows = [np.r_[0.0, g.real]] if real_problem else [np.r_[0.0, g.real], np.r_[0.0, g.imag]]
         return np.array(rows)
+    return dict(type="eq", fun=eq, jac=eq_jac)
+
+
+def _norm_constraints(pert: _Perturbation) -> list:
+    """SLSQP's constraints on z = [t, x]: every block's norm at most t, and (for full blocks
+    Delta_i = a b^H) ||b|| = 1."""
+    blocks = pert.blocks
 
     def nrm(z):
         return z[0] ** 2 - pert.block_norms_sq(z[1:])
@@ -793,10 +812,7 @@ def _lower_local(M, pert: _Perturbation, x0, maxiter: int = 100):
                 idx = idx[: 2 * b.rows]
             J[i, idx] = -2 * z[idx]
         return J
-
-    t0 = np.sqrt(max(pert.block_norms_sq(x0).max(), 1e-30))
-    z0 = np.concatenate([[t0], x0])
-    cons = [dict(type="eq", fun=eq, jac=eq_jac), dict(type="ineq", fun=nrm, jac=nrm_jac)]
+    cons = [dict(type="ineq", fun=nrm, jac=nrm_jac)]
     if any(not b.scalar for b in blocks):
         def unit_jac(z):
             rows = []
@@ -808,6 +824,18 @@ def _lower_local(M, pert: _Perturbation, x0, maxiter: int = 100):
                     rows.append(r)
             return np.array(rows)
         cons.append(dict(type="eq", fun=lambda z: pert.full_unit(z[1:]), jac=unit_jac))
+    return cons
+
+
+def _lower_local(M, pert: _Perturbation, x0, maxiter: int = 100):
+    """Smallest-norm Delta with det(I - M Delta) = 0 near x0 (SLSQP with analytic
+    gradients); returns (mu_lower, x), mu_lower = 0 when no such Delta was found."""
+    real_problem = all(b.kind == "real" for b in pert.blocks) and \
+        np.abs(M.imag).max() <= 1e-14 * max(np.abs(M).max(), 1e-300)
+    det_grad = _DetGrad(M, pert)
+    t0 = np.sqrt(max(pert.block_norms_sq(x0).max(), 1e-30))
+    z0 = np.concatenate([[t0], x0])
+    cons = [_singular_constraint(det_grad, real_problem)] + _norm_constraints(pert)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
