@@ -555,7 +555,45 @@ def upper_lmi(M, blocks, beta_hi: float | None = None, rtol: float = LMI_RTOL, m
     if scale == 0:
         return 0.0
     Ms = M / scale                      # mu is homogeneous: work at unit norm
-    nr, nc = bl.dims(blocks)
+    certified = _lmi_certifier(cp, Ms, blocks)
+    hi = (beta_hi / scale) if beta_hi is not None else 1.0 + 1e-9
+    if hi > 2.0:
+        # mu(Ms) <= sigma_max(Ms) = 1; for a tiny M, beta_hi's absolute slack over its norm
+        # would overflow beta^2
+        hi = 1.0 + 1e-9
+    lo = min(max(beta_lo / scale, 0.0), hi)
+    for _ in range(max_iter):
+        if hi - lo <= rtol * hi:
+            break
+        if guard is not None:
+            guard.check()
+        mid = 0.5 * (lo + hi)
+        b = certified(mid)
+        if b <= mid * (1 + 1e-6):
+            hi = min(hi, max(b, lo))
+        else:
+            lo = mid
+    return float(hi * scale)
+
+
+def _lmi_scalings(cp, blocks):
+    """The LMI's variables: full Hermitian D_i (and G_i on real blocks) on scalar blocks, d_i I
+    on full blocks, each D at least I (the bound does not change when D and G are scaled
+    together).
+
+    Parameters
+    ----------
+    cp : module
+        cvxpy, imported by :func:`upper_lmi`.
+    blocks : list of dexlib.robust.blocks.Block
+        The structure.
+
+    Returns
+    -------
+    tuple
+        D_z, D_w and G as cvxpy expressions, the constraints on D, and per block ``(kind, D_i)``
+        and ``G_i`` (None off the real blocks) for :func:`_gevp_bound`.
+    """
     Dz_parts, Dw_parts, G_parts, cons, Ds, Gs = [], [], [], [], [], []
     for b in blocks:
         if b.scalar:
@@ -578,6 +616,29 @@ def upper_lmi(M, blocks, beta_hi: float | None = None, rtol: float = LMI_RTOL, m
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # cvxpy warns about numpy zeros inside bmat
         Dz, Dw, G = (cp.bmat(_blockdiag(p)) for p in (Dz_parts, Dw_parts, G_parts))
+    return Dz, Dw, G, cons, Ds, Gs
+
+
+def _lmi_certifier(cp, Ms, blocks):
+    """The LMI feasibility problem at a level beta of Ms, as a function of beta that returns the
+    bound the solver's scalings really give there (inf where it finds none).
+
+    Parameters
+    ----------
+    cp : module
+        cvxpy, imported by :func:`upper_lmi`.
+    Ms : ndarray
+        The matrix, at unit norm.
+    blocks : list of dexlib.robust.blocks.Block
+        The structure.
+
+    Returns
+    -------
+    callable
+        beta -> the certified bound (float, inf: none).
+    """
+    nr, _ = bl.dims(blocks)
+    Dz, Dw, G, cons, Ds, Gs = _lmi_scalings(cp, blocks)
     beta2 = cp.Parameter(nonneg=True)
     L = Ms.conj().T @ Dz @ Ms + 1j * (G @ Ms - Ms.conj().T @ G.H) - beta2 * Dw
     prob = cp.Problem(cp.Minimize(0), cons + [0.5 * (L + L.H) << -1e-9 * np.eye(nr)])
@@ -594,25 +655,7 @@ def upper_lmi(M, blocks, beta_hi: float | None = None, rtol: float = LMI_RTOL, m
         if prob.status not in ("optimal", "optimal_inaccurate"):
             return np.inf
         return _gevp_bound(Ms, blocks, Ds, Gs)
-
-    hi = (beta_hi / scale) if beta_hi is not None else 1.0 + 1e-9
-    if hi > 2.0:
-        # mu(Ms) <= sigma_max(Ms) = 1; for a tiny M, beta_hi's absolute slack over its norm
-        # would overflow beta^2
-        hi = 1.0 + 1e-9
-    lo = min(max(beta_lo / scale, 0.0), hi)
-    for _ in range(max_iter):
-        if hi - lo <= rtol * hi:
-            break
-        if guard is not None:
-            guard.check()
-        mid = 0.5 * (lo + hi)
-        b = certified(mid)
-        if b <= mid * (1 + 1e-6):
-            hi = min(hi, max(b, lo))
-        else:
-            lo = mid
-    return float(hi * scale)
+    return certified
 
 
 def _gevp_bound(M, blocks, Ds, Gs) -> float:
