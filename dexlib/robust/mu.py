@@ -467,14 +467,33 @@ def _refine_repeated(H, up, x_scalar, sc: _Scaling, fsc: _FullScaling, guard) ->
             up[k], full[k] = bound, xk
 
 
-def _upper_full(M, fsc: _FullScaling, starts, maxiter: int = 60, stages: int = 2, t0: float = 0.03,
-                guard=None):
+@dataclass(frozen=True)
+class _Smoothing:
+    """The smoothing schedule of :func:`_upper_full`.
+
+    Attributes
+    ----------
+    maxiter : int
+        L-BFGS-B iterations per stage.
+    stages : int
+        Smoothing stages.
+    t0 : float
+        First smoothing, relative to the start's |lambda_max|.
+    """
+
+    maxiter: int = 60
+    stages: int = 2
+    t0: float = 0.03
+
+
+def _upper_full(M, fsc: _FullScaling, starts, guard=None, smoothing: _Smoothing = _Smoothing()):
     """The D-G bound with full D_i, G_i on repeated scalar blocks: (bound, x).
 
     lambda_max is not smooth where eigenvalues meet, and the optimum of a mu bound is usually
     such a point, where L-BFGS stalls; so the smooth t log sum exp(lambda_i / t) is minimized
-    instead, with t shrinking by 10 over ``stages`` stages (from ``t0`` times the start's
-    |lambda_max|), each warm-started from the last and at most ``maxiter`` iterations.  The
+    instead, with t shrinking by 10 over ``smoothing.stages`` stages (from ``smoothing.t0`` times
+    the start's |lambda_max|), each warm-started from the last and at most ``smoothing.maxiter``
+    iterations.  The
     bound returned is what the final scalings give (:meth:`_FullScaling.checked`), and never
     more than the best start's.
 
@@ -486,14 +505,10 @@ def _upper_full(M, fsc: _FullScaling, starts, maxiter: int = 60, stages: int = 2
         The structure's full scalings.
     starts : list of ndarray
         Starting scalings; the optimization starts from the one with the smallest bound.
-    maxiter : int
-        L-BFGS-B iterations per stage.
-    stages : int
-        Smoothing stages.
-    t0 : float
-        First smoothing, relative to the start's |lambda_max|.
     guard : dexlib.robust.budget.Deadline, optional
         Hang guard.
+    smoothing : _Smoothing
+        The smoothing schedule.
 
     Returns
     -------
@@ -511,14 +526,14 @@ def _upper_full(M, fsc: _FullScaling, starts, maxiter: int = 60, stages: int = 2
     if not np.isfinite(best_v):
         return np.inf, best_x
     x = best_x
-    t = t0 * max(abs(best_v), 1e-12)
-    for _ in range(stages):
+    t = smoothing.t0 * max(abs(best_v), 1e-12)
+    for _ in range(smoothing.stages):
         def f(z, t=t):
             if guard is not None:
                 guard.check()
             return fsc.value_grad(z, M, t)
         res = so.minimize(f, x, jac=True, method="L-BFGS-B", bounds=fsc.bounds,
-                          options=dict(maxiter=maxiter, gtol=1e-12, ftol=1e-10))
+                          options=dict(maxiter=smoothing.maxiter, gtol=1e-12, ftol=1e-10))
         v = fsc.checked(res.x, M)     # what the scaling really gives
         if v < best_v:
             best_x, best_v = res.x, v
@@ -1044,7 +1059,26 @@ def _lower_power(M, pert: _Perturbation, rng, starts: int = 2, maxiter: int = 10
 POWER_GAP = 0.01
 
 
-def _lower(M, pert, rng, x_warm=None, mu_up=None, starts: int = 2, d=None):
+@dataclass(frozen=True, eq=False)
+class _UpperAt:
+    """The upper bound at one frequency, as the lower-bound search (:func:`_lower`) uses it.
+
+    Attributes
+    ----------
+    mu : float or None
+        The bound (None: not known); it ends the search early and scales its random starts.
+    d : numpy.ndarray or None
+        Its scalar D-scales per block (None: none), which start the power iteration.
+    """
+
+    mu: float | None = None
+    d: np.ndarray | None = None
+
+
+def _lower(M, pert, rng, x_warm=None, upper: _UpperAt = _UpperAt(), starts: int = 2):
+    """The largest lower bound found near ``x_warm`` and from ``starts`` random starts (the power
+    iteration first for complex blocks): (mu_lower, x), mu_lower = 0 without one."""
+    mu_up, d = upper.mu, upper.d
     best, xb = 0.0, None
     if pert.complex_only:
         best, xb = _lower_power(M, pert, rng, starts=2 if starts > 1 else 0, d=d)
@@ -1258,7 +1292,7 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
             up = min(up, upper_lmi(M, blocks, beta_hi=up * (1 + 1e-9) + 1e-14, guard=guard, rtol=CONSTANT_RTOL))
         lo, xl = (0.0, None)
         if lower:
-            lo, xl = _lower(M, pert, rng, mu_up=up, starts=24, d=sc.unpack(x)[0])
+            lo, xl = _lower(M, pert, rng, upper=_UpperAt(up, sc.unpack(x)[0]), starts=24)
             l1, x1 = _single_block(M, pert)
             if l1 > lo:
                 lo, xl = l1, x1
@@ -1293,12 +1327,12 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
         if lower == "peak":  # only where it matters: near the largest upper bounds
             for k in np.argsort(up)[::-1][:3]:
                 guard.check()
-                lo[k], xs[k] = _lower(H[k], pert, rng, None, up[k], starts=4, d=ds[k])
+                lo[k], xs[k] = _lower(H[k], pert, rng, None, _UpperAt(up[k], ds[k]), starts=4)
         elif lower:
             xw = None
             for k in range(len(omega)):
                 guard.check()
-                lo[k], xk = _lower(H[k], pert, rng, xw, up[k], starts=1, d=ds[k])
+                lo[k], xk = _lower(H[k], pert, rng, xw, _UpperAt(up[k], ds[k]), starts=1)
                 if lo[k] > 0:
                     xw = xk
                     xs[k] = xk
@@ -1317,7 +1351,7 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
         # Look harder near the largest upper bounds, and between grid points around them.
         for k in np.argsort(up)[::-1][:3]:
             guard.check()
-            l2, x2 = _lower(H[k], pert, rng, xs[k], up[k], starts=12, d=ds[k])
+            l2, x2 = _lower(H[k], pert, rng, xs[k], _UpperAt(up[k], ds[k]), starts=12)
             if l2 > lo[k]:
                 lo[k], xs[k] = l2, x2
         lo_extra, w_extra, x_extra = _refine_peak(M, omega, up, lo, xs, pert, rng)

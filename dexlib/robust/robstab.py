@@ -23,7 +23,7 @@ from . import hurwitz
 from .budget import as_deadline, require_count
 from .certify import certified_upper
 from .lti import as_statespace, close_upper, spectral_abscissa
-from .mu import FrequencyResponse, MuResult, _lower, _Perturbation, mussv
+from .mu import FrequencyResponse, MuResult, _lower, _Perturbation, _UpperAt, mussv
 from .uncertain import Atom, _reduce, as_m_delta
 
 
@@ -575,7 +575,7 @@ def _certify_box(M, box: _Box, k, guard, slack, max_boxes: int = 400):
         if cov.fail_omega is not None and cov.fail_bound >= 1.0:
             # is there a destabilizing Delta in this piece where its bound failed?
             H = FrequencyResponse(Mc)(cov.fail_omega)
-            mu_lo, x = _lower(H, pert, rng, None, cov.fail_bound, starts=4)
+            mu_lo, x = _lower(H, pert, rng, None, _UpperAt(cov.fail_bound), starts=4)
             if mu_lo >= 1.0:
                 d = np.array([np.real(v) for v in pert.values(x)])
                 p = c + r * d
