@@ -1256,127 +1256,27 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
     mu <= 2 at 0 rad/s; mu >= 2: a Delta of norm 0.5 makes I - M Delta singular at 0 rad/s
     """
     guard = as_deadline(timeout, "mussv")
-    M, blk = as_m_delta(M, blk, "mussv")
-    if blk is None:
-        raise ValueError("mussv: give the block structure blk (or an UncertainSystem, which carries it)")
-    blocks = bl.parse_blk(blk)
-    if isinstance(M, (ct.StateSpace, ct.TransferFunction)):
-        M = as_statespace(M, "mussv")
-        if not all(np.all(np.isfinite(np.asarray(X, float))) for X in (M.A, M.B, M.C, M.D)):
-            raise ValueError("mussv: the system's matrices must be finite")
-        if M.nstates and not pointwise and np.linalg.eigvals(np.asarray(M.A, float)).real.max() >= 0:
-            raise ValueError("mussv: the system is unstable, so its mu bounds say nothing about robust "
-                             "stability; pass pointwise=True for the bounds of M(jw) alone")
-    elif not np.all(np.isfinite(np.asarray(M, complex))):
-        raise ValueError("mussv: M must be finite")
-    sc = _Scaling(blocks)
-    # a repeated scalar block needs full scalings: d_i I, g_i I alone can leave the bound near
-    # the complex one at frequencies the LMI refinement below never visits
-    fsc = _FullScaling(blocks) if _repeated(blocks) else None
-    pert = _Perturbation(blocks)
+    M, blk, blocks = _mu_input(M, blk, pointwise)
+    st = _Structure.of(blocks)
     rng = np.random.default_rng(seed)
     if not isinstance(M, ct.StateSpace):
-        M = np.asarray(M, complex)
-        if M.ndim != 2:
-            raise ValueError(f"mussv: a constant M must be a 2-D matrix, got an array of shape {M.shape} "
-                             f"(for one frequency response of shape (n, p, m), call mussv on each M[k])")
-        bl.check_shape(M, blocks)
-        up, x = _upper_fast(M, sc)
-        if fsc is not None:
-            up = min(up, _upper_full(M, fsc, [fsc.from_scalar(x, sc)], guard=guard)[0])
-        # With complex blocks alone the lower bound comes first: where it meets the upper
-        # bound to the LMI's own tolerance the LMI cannot tighten it, and elsewhere it
-        # brackets the LMI's bisection from below.
-        lmi_first = refine and not (lower and pert.complex_only)
-        if lmi_first:
-            up = min(up, upper_lmi(M, blocks, beta_hi=up * (1 + 1e-9) + 1e-14, guard=guard, rtol=CONSTANT_RTOL))
-        lo, xl = (0.0, None)
-        if lower:
-            lo, xl = _lower(M, pert, rng, upper=_UpperAt(up, sc.unpack(x)[0]), starts=24)
-            l1, x1 = _single_block(M, pert)
-            if l1 > lo:
-                lo, xl = l1, x1
-        if refine and not lmi_first and up - lo > LMI_RTOL * up:
-            up = min(up, upper_lmi(M, blocks, beta_hi=up * (1 + 1e-9) + 1e-14, guard=guard, beta_lo=lo, rtol=CONSTANT_RTOL))
-        up = max(up, lo)  # see the note in the system branch
-        delta = bl.assemble(blocks, pert.values(xl)) if lo > 0 else None
-        return MuResult(None, np.array([up]), np.array([lo]), float(up), float(lo), None, delta, None,
-                        np.array([sc.unpack(x)[0]]))
-    bl.check_shape(np.zeros((M.noutputs, M.ninputs)), blocks)
-    omega = default_omega(M) if omega is None else np.asarray(omega, float).ravel()
-    if omega.size == 0 or not np.all(np.isfinite(omega)) or omega.min() < 0:
-        raise ValueError(f"mussv: omega must be a non-empty array of finite frequencies >= 0 rad/s, "
-                         f"got {omega!r}")
-    H = freqresp(M, omega)
-    up = np.zeros(len(omega))
-    lo = np.zeros(len(omega))
-    ds = np.zeros((len(omega), sc.nb))
-    xs = [None] * len(omega)
-    # the grid's two passes (upper bounds, then lower bounds) are what can take long
-    with tqdm(total=len(omega) * (2 if lower is True else 1), desc="mussv", unit="w",
-              disable=not progress) as bar:
-        x = None
-        x_scalar = [None] * len(omega)
-        for k in range(len(omega)):
-            up[k], x = _upper_fast(H[k], sc, x, guard=guard)
-            ds[k] = sc.unpack(x)[0]
-            x_scalar[k] = x
-            bar.update(1)
-        if fsc is not None:
-            _refine_repeated(H, up, x_scalar, sc, fsc, guard)
-        if lower == "peak":  # only where it matters: near the largest upper bounds
-            for k in np.argsort(up)[::-1][:3]:
-                guard.check()
-                lo[k], xs[k] = _lower(H[k], pert, rng, None, _UpperAt(up[k], ds[k]), starts=4)
-        elif lower:
-            xw = None
-            for k in range(len(omega)):
-                guard.check()
-                lo[k], xk = _lower(H[k], pert, rng, xw, _UpperAt(up[k], ds[k]), starts=1)
-                if lo[k] > 0:
-                    xw = xk
-                    xs[k] = xk
-                bar.update(1)
-        if lower:
-            # every frequency's floor, whatever the grid: the searches above start from the
-            # neighbour's solution or from random points, and one of them alone can miss a
-            # one-parameter destabilizer that another grid's search finds
-            for k in range(len(omega)):
-                l1, x1 = _single_block(H[k], pert)
-                if l1 > lo[k]:
-                    lo[k], xs[k] = l1, x1
-    kp = int(np.argmax(up))
-    peak_w = omega[kp]
+        return _mussv_constant(M, st, refine, lower, rng, guard)
+    g = _grid_of(M, omega, st)
+    _grid_passes(g, st, lower, rng, guard, progress)
     if lower is True and peak_search:
-        # Look harder near the largest upper bounds, and between grid points around them.
-        for k in np.argsort(up)[::-1][:3]:
-            guard.check()
-            l2, x2 = _lower(H[k], pert, rng, xs[k], _UpperAt(up[k], ds[k]), starts=12)
-            if l2 > lo[k]:
-                lo[k], xs[k] = l2, x2
-        lo_extra, w_extra, x_extra = _refine_peak(M, omega, up, lo, xs, pert, rng)
+        lo_extra, w_extra, x_extra = _peak_lower(M, g, st.pert, rng, guard)
     else:
         lo_extra, w_extra, x_extra = 0.0, None, None
     if refine:
-        # the LMI tightens the bound where it is largest; a tighter bound there can leave
-        # another frequency's (fast) bound on top, which is then refined in turn: the peak is
-        # the largest bound over the grid, never the refined one alone
-        done = set()
-        for _ in range(5):
-            kp = int(np.argmax(up))
-            if kp in done:
-                break
-            done.add(kp)
-            up[kp] = min(up[kp], upper_lmi(H[kp], blocks, beta_hi=up[kp] * (1 + 1e-9) + 1e-14, guard=guard))
-        kp = int(np.argmax(up))
-        peak_w = omega[kp]
-    peak_up = float(up.max())
+        _refine_grid_lmi(g, blocks, guard)
+    peak_w = g.omega[int(np.argmax(g.up))]
+    peak_up = float(g.up.max())
     # A lower bound's perturbation zeroes det(I - M Delta) only to a tolerance, and real mu
     # jumps where M(j w) is nearly real: an upper bound below it is raised (still valid).
-    up = np.maximum(up, lo)
-    peak_up = max(peak_up, float(lo.max()))
-    kl = int(np.argmax(lo))
-    peak_lo, d_w, d_x = float(lo[kl]), omega[kl], xs[kl]
+    up = np.maximum(g.up, g.lo)
+    peak_up = max(peak_up, float(g.lo.max()))
+    kl = int(np.argmax(g.lo))
+    peak_lo, d_w, d_x = float(g.lo[kl]), g.omega[kl], g.xs[kl]
     if lo_extra > peak_lo:
         peak_lo, d_w, d_x = lo_extra, w_extra, x_extra
     # omega = infinity: M(j inf) = D, where the loop can lose well-posedness.
@@ -1390,13 +1290,209 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
     # a lower bound found between grid points (or at infinity) can exceed every grid upper
     # bound: the peak upper bound is no bound below it
     peak_up = max(peak_up, peak_lo)
-    delta = (delta_inf if d_w == np.inf else bl.assemble(blocks, pert.values(d_x))) if peak_lo > 0 else None
-    return MuResult(omega, up, lo, peak_up, peak_lo, float(peak_w), delta,
-                    None if delta is None else float(d_w), ds)
+    delta = (delta_inf if d_w == np.inf else bl.assemble(blocks, st.pert.values(d_x))) if peak_lo > 0 else None
+    return MuResult(g.omega, up, g.lo, peak_up, peak_lo, float(peak_w), delta,
+                    None if delta is None else float(d_w), g.ds)
 
 
-def _refine_peak(M, omega, up, lo, xs, pert, rng):
+@dataclass(frozen=True, eq=False)
+class _Structure:
+    """A block structure with the bookkeeping of its bounds.
+
+    Attributes
+    ----------
+    blocks : list of dexlib.robust.blocks.Block
+        The structure.
+    sc : _Scaling
+        Its scalar scalings (the fast upper bound).
+    fsc : _FullScaling or None
+        Its full scalings, only where a real scalar block is repeated (:func:`_repeated`).
+    pert : _Perturbation
+        Its perturbations' parameterization (the lower bound).
+    """
+
+    blocks: list
+    sc: _Scaling
+    fsc: _FullScaling | None
+    pert: _Perturbation
+
+    @classmethod
+    def of(cls, blocks) -> _Structure:
+        """The bookkeeping of ``blocks``."""
+        # a repeated scalar block needs full scalings: d_i I, g_i I alone can leave the bound near
+        # the complex one at frequencies the LMI refinement below never visits
+        fsc = _FullScaling(blocks) if _repeated(blocks) else None
+        return cls(blocks, _Scaling(blocks), fsc, _Perturbation(blocks))
+
+
+@dataclass(frozen=True, eq=False)
+class _Grid:
+    """:func:`mussv`'s bounds on a frequency grid; its passes fill the arrays in place.
+
+    Attributes
+    ----------
+    omega : numpy.ndarray
+        The frequencies, rad/s.
+    H : numpy.ndarray
+        M(j omega), shape (frequencies, p, m).
+    up, lo : numpy.ndarray
+        The upper and lower bound per frequency.
+    ds : numpy.ndarray
+        Shape (frequencies, blocks): the fast upper bound's scalar D-scales.
+    xs : list
+        Per frequency the lower bound's parameter vector (None: none found).
+    """
+
+    omega: np.ndarray
+    H: np.ndarray
+    up: np.ndarray
+    lo: np.ndarray
+    ds: np.ndarray
+    xs: list
+
+
+def _mu_input(M, blk, pointwise: bool):
+    """(M, blk, blocks) of mussv's arguments: an UncertainSystem split into its loop and
+    structure, a system checked finite and (unless ``pointwise``) stable, a matrix finite."""
+    M, blk = as_m_delta(M, blk, "mussv")
+    if blk is None:
+        raise ValueError("mussv: give the block structure blk (or an UncertainSystem, which carries it)")
+    blocks = bl.parse_blk(blk)
+    if isinstance(M, (ct.StateSpace, ct.TransferFunction)):
+        M = as_statespace(M, "mussv")
+        if not all(np.all(np.isfinite(np.asarray(X, float))) for X in (M.A, M.B, M.C, M.D)):
+            raise ValueError("mussv: the system's matrices must be finite")
+        if M.nstates and not pointwise and np.linalg.eigvals(np.asarray(M.A, float)).real.max() >= 0:
+            raise ValueError("mussv: the system is unstable, so its mu bounds say nothing about robust "
+                             "stability; pass pointwise=True for the bounds of M(jw) alone")
+    elif not np.all(np.isfinite(np.asarray(M, complex))):
+        raise ValueError("mussv: M must be finite")
+    return M, blk, blocks
+
+
+def _mussv_constant(M, st: _Structure, refine, lower, rng, guard) -> MuResult:
+    """:func:`mussv` of one constant matrix."""
+    M = np.asarray(M, complex)
+    if M.ndim != 2:
+        raise ValueError(f"mussv: a constant M must be a 2-D matrix, got an array of shape {M.shape} "
+                         f"(for one frequency response of shape (n, p, m), call mussv on each M[k])")
+    bl.check_shape(M, st.blocks)
+    sc, fsc, pert = st.sc, st.fsc, st.pert
+    up, x = _upper_fast(M, sc)
+    if fsc is not None:
+        up = min(up, _upper_full(M, fsc, [fsc.from_scalar(x, sc)], guard=guard)[0])
+    # With complex blocks alone the lower bound comes first: where it meets the upper
+    # bound to the LMI's own tolerance the LMI cannot tighten it, and elsewhere it
+    # brackets the LMI's bisection from below.
+    lmi_first = refine and not (lower and pert.complex_only)
+    if lmi_first:
+        up = min(up, upper_lmi(M, st.blocks, beta_hi=up * (1 + 1e-9) + 1e-14, guard=guard, rtol=CONSTANT_RTOL))
+    lo, xl = (0.0, None)
+    if lower:
+        lo, xl = _lower(M, pert, rng, upper=_UpperAt(up, sc.unpack(x)[0]), starts=24)
+        l1, x1 = _single_block(M, pert)
+        if l1 > lo:
+            lo, xl = l1, x1
+    if refine and not lmi_first and up - lo > LMI_RTOL * up:
+        up = min(up, upper_lmi(M, st.blocks, beta_hi=up * (1 + 1e-9) + 1e-14, guard=guard, beta_lo=lo,
+                               rtol=CONSTANT_RTOL))
+    up = max(up, lo)  # see the note in mussv
+    delta = bl.assemble(st.blocks, pert.values(xl)) if lo > 0 else None
+    return MuResult(None, np.array([up]), np.array([lo]), float(up), float(lo), None, delta, None,
+                    np.array([sc.unpack(x)[0]]))
+
+
+def _grid_of(M: ct.StateSpace, omega, st: _Structure) -> _Grid:
+    """The grid of ``omega`` (default :func:`default_omega`), checked, with M's frequency
+    response on it and every bound 0."""
+    bl.check_shape(np.zeros((M.noutputs, M.ninputs)), st.blocks)
+    omega = default_omega(M) if omega is None else np.asarray(omega, float).ravel()
+    if omega.size == 0 or not np.all(np.isfinite(omega)) or omega.min() < 0:
+        raise ValueError(f"mussv: omega must be a non-empty array of finite frequencies >= 0 rad/s, "
+                         f"got {omega!r}")
+    n = len(omega)
+    return _Grid(omega, freqresp(M, omega), np.zeros(n), np.zeros(n), np.zeros((n, st.sc.nb)), [None] * n)
+
+
+def _grid_passes(g: _Grid, st: _Structure, lower, rng, guard, progress: bool) -> None:
+    """The upper bounds, then the lower bounds, over the grid (in place in ``g``), with a
+    progress bar over both passes: they are what can take long."""
+    with tqdm(total=len(g.omega) * (2 if lower is True else 1), desc="mussv", unit="w",
+              disable=not progress) as bar:
+        _grid_upper(g, st, guard, bar)
+        _grid_lower(g, st, lower, rng, guard, bar)
+
+
+def _grid_upper(g: _Grid, st: _Structure, guard, bar) -> None:
+    """The fast upper bound at each frequency, warm-started from the previous one, then the
+    full scalings on repeated real blocks; into ``g.up`` and ``g.ds``."""
+    x = None
+    x_scalar = [None] * len(g.omega)
+    for k in range(len(g.omega)):
+        g.up[k], x = _upper_fast(g.H[k], st.sc, x, guard=guard)
+        g.ds[k] = st.sc.unpack(x)[0]
+        x_scalar[k] = x
+        bar.update(1)
+    if st.fsc is not None:
+        _refine_repeated(g.H, g.up, x_scalar, st.sc, st.fsc, guard)
+
+
+def _grid_lower(g: _Grid, st: _Structure, lower, rng, guard, bar) -> None:
+    """The lower bounds of ``lower`` (True: every frequency, warm-started along the axis;
+    "peak": the three largest upper bounds; False: none) into ``g.lo`` and ``g.xs``."""
+    pert = st.pert
+    if lower == "peak":  # only where it matters: near the largest upper bounds
+        for k in np.argsort(g.up)[::-1][:3]:
+            guard.check()
+            g.lo[k], g.xs[k] = _lower(g.H[k], pert, rng, None, _UpperAt(g.up[k], g.ds[k]), starts=4)
+    elif lower:
+        xw = None
+        for k in range(len(g.omega)):
+            guard.check()
+            g.lo[k], xk = _lower(g.H[k], pert, rng, xw, _UpperAt(g.up[k], g.ds[k]), starts=1)
+            if g.lo[k] > 0:
+                xw = xk
+                g.xs[k] = xk
+            bar.update(1)
+    if lower:
+        # every frequency's floor, whatever the grid: the searches above start from the
+        # neighbour's solution or from random points, and one of them alone can miss a
+        # one-parameter destabilizer that another grid's search finds
+        for k in range(len(g.omega)):
+            l1, x1 = _single_block(g.H[k], pert)
+            if l1 > g.lo[k]:
+                g.lo[k], g.xs[k] = l1, x1
+
+
+def _peak_lower(M, g: _Grid, pert: _Perturbation, rng, guard):
+    """Look harder near the largest upper bounds (into ``g``), and between grid points around
+    them: the lower bound found between grid points as (mu, w, x), (0, None, None) without one."""
+    for k in np.argsort(g.up)[::-1][:3]:
+        guard.check()
+        l2, x2 = _lower(g.H[k], pert, rng, g.xs[k], _UpperAt(g.up[k], g.ds[k]), starts=12)
+        if l2 > g.lo[k]:
+            g.lo[k], g.xs[k] = l2, x2
+    return _refine_peak(M, g, pert)
+
+
+def _refine_grid_lmi(g: _Grid, blocks, guard) -> None:
+    """The LMI upper bound where the grid's bound is largest, in place in ``g.up``.
+
+    A tighter bound there can leave another frequency's (fast) bound on top, which is then
+    refined in turn: the peak is the largest bound over the grid, never the refined one alone.
+    """
+    done = set()
+    for _ in range(5):
+        kp = int(np.argmax(g.up))
+        if kp in done:
+            break
+        done.add(kp)
+        g.up[kp] = min(g.up[kp], upper_lmi(g.H[kp], blocks, beta_hi=g.up[kp] * (1 + 1e-9) + 1e-14, guard=guard))
+
+
+def _refine_peak(M, g: _Grid, pert: _Perturbation):
     """Maximize the lower bound over frequency between the grid points around the peaks."""
+    omega, up, lo, xs = g.omega, g.up, g.lo, g.xs
     best = (0.0, None, None)
     cand = set(np.argsort(up)[::-1][:2]) | set(np.argsort(lo)[::-1][:2])
     for k in cand:
