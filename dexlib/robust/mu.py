@@ -493,9 +493,8 @@ def _upper_full(M, fsc: _FullScaling, starts, guard=None, smoothing: _Smoothing 
     such a point, where L-BFGS stalls; so the smooth t log sum exp(lambda_i / t) is minimized
     instead, with t shrinking by 10 over ``smoothing.stages`` stages (from ``smoothing.t0`` times
     the start's |lambda_max|), each warm-started from the last and at most ``smoothing.maxiter``
-    iterations.  The
-    bound returned is what the final scalings give (:meth:`_FullScaling.checked`), and never
-    more than the best start's.
+    iterations.  The bound returned is what the final scalings give
+    (:meth:`_FullScaling.checked`), and never more than the best start's.
 
     Parameters
     ----------
@@ -1320,7 +1319,7 @@ class _Structure:
     def of(cls, blocks) -> _Structure:
         """The bookkeeping of ``blocks``."""
         # a repeated scalar block needs full scalings: d_i I, g_i I alone can leave the bound near
-        # the complex one at frequencies the LMI refinement below never visits
+        # the complex one at frequencies the LMI refinement (_refine_grid_lmi) never visits
         fsc = _FullScaling(blocks) if _repeated(blocks) else None
         return cls(blocks, _Scaling(blocks), fsc, _Perturbation(blocks))
 
