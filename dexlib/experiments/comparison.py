@@ -12,7 +12,7 @@ import pandas as pd
 
 from dexlib import sim
 from dexlib.control import registry
-from dexlib.io.artifacts import recompute_requested
+from dexlib.io.artifacts import must_compute, recompute_requested
 from dexlib.model import hand as hand_mod
 from dexlib.model.lft import Plant
 from dexlib.model.reference import HAND3D_GOAL, HAND3D_START
@@ -368,12 +368,10 @@ def run_set(name: str, scenarios, save_runs=False, summary=None) -> pd.DataFrame
     pandas.DataFrame
         One summary row per scenario, in their order.
     """
-    full = recompute_requested()
-    stored = DATA / f"{name}.csv"
-    rerun = full or not stored.exists()
-    cache = output("data") / f"{name}.csv" if rerun else stored
+    rerun = must_compute(name)
+    cache = output("data") / f"{name}.csv" if rerun else DATA / f"{name}.csv"
     return run_many(scenarios, save_runs=save_runs, cache=cache, rerun=rerun,
-                    how=Execution(workers=2 if full else 1), summary=summary)
+                    how=Execution(workers=2 if recompute_requested() else 1), summary=summary)
 
 
 def grid_scenarios(rows=GRID_ROWS, masses=GRID_MASS, mois=GRID_MOI, **kw):

@@ -53,6 +53,23 @@ def recompute_requested() -> bool:
     return os.environ.get(RECOMPUTE_ENV) == "1"
 
 
+def must_compute(name: str) -> bool:
+    """Whether the stored table ``figures/data/<name>.csv`` is computed rather than read: when
+    a recompute is requested (:func:`recompute_requested`) or it was never saved.
+
+    Parameters
+    ----------
+    name : str
+        The table's stem.
+
+    Returns
+    -------
+    bool
+        True when the table must be computed.
+    """
+    return recompute_requested() or not (DATA / f"{name}.csv").exists()
+
+
 def stored_table(name: str, compute, **read_kw) -> pd.DataFrame:
     """The table ``figures/data/<name>.csv``: computed by ``compute()`` and saved when a
     recompute is requested or it was never saved, else read; either way the table is what the
@@ -72,9 +89,7 @@ def stored_table(name: str, compute, **read_kw) -> pd.DataFrame:
     pandas.DataFrame
         The table, as read from its CSV.
     """
-    saved = DATA / f"{name}.csv"
-    if recompute_requested() or not saved.exists():
-        saved = save_data(compute(), name)
+    saved = save_data(compute(), name) if must_compute(name) else DATA / f"{name}.csv"
     return pd.read_csv(saved, **read_kw)
 
 

@@ -13,7 +13,7 @@ import control as ct
 import numpy as np
 import pandas as pd
 
-from dexlib.io.artifacts import DATA, recompute_requested
+from dexlib.io.artifacts import DATA, must_compute
 from dexlib.model.lft import Plant, close_upper
 from dexlib.robust import (
     DKResult,
@@ -580,12 +580,11 @@ def printed_weights(plant: Plant, controller: str | Path, table: str = "designs_
     PrintedWeights
         Its peak mu and margin, and the design when computed.
     """
-    saved = DATA / f"{table}.csv"
-    if recompute_requested() or not saved.exists():
+    if must_compute(table):
         raw = design(plant, order=None, normalize=False, progress=False, verbose=False)
         note = save_or_keep(controller, lambda p: save(raw, p), raw.K)
         return PrintedWeights(float(raw.dk.mu_peak), float(raw.margin_full.lower), raw, note)
-    row = pd.read_csv(saved).set_index("design").loc[PRINTED_ROW]
+    row = pd.read_csv(DATA / f"{table}.csv").set_index("design").loc[PRINTED_ROW]
     return PrintedWeights(float(row["rp_mu"]), float(row["margin_lower"]), None)
 
 

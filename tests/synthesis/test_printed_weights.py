@@ -2,6 +2,7 @@
 import pandas as pd
 import pytest
 
+from dexlib.io import artifacts
 from dexlib.model import lft
 from dexlib.paths import DATA, MODELS
 from dexlib.synthesis import design as dz
@@ -28,6 +29,7 @@ class _Computed(Exception):
 def test_a_missing_table_is_computed_with_the_weights_unnormalized(monkeypatch, tmp_path):
     monkeypatch.delenv("DEXROBUST_FULL", raising=False)
     monkeypatch.setattr(dz, "DATA", tmp_path)
+    monkeypatch.setattr(artifacts, "DATA", tmp_path)
     seen = {}
 
     def fake_design(plant, **kw):
