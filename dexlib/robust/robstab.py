@@ -114,7 +114,11 @@ class _Call:
         """Show which phase runs, and the bracket so far."""
         self.bar.set_description(f"robstab: {name}")
         if lower is not None:
-            self.bar.set_postfix_str(f"{lower:.4g} <= k <= {upper:.4g}")
+            self.bracket(lower, upper)
+
+    def bracket(self, lower: float, upper: float) -> None:
+        """Show the bracket so far."""
+        self.bar.set_postfix_str(f"{lower:.4g} <= k <= {upper:.4g}")
 
 
 @dataclass
@@ -244,18 +248,14 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
     # a repeated real parameter whose channels act through fewer directions than it has is
     # analysed with fewer: its guardians then lose the spurious factors that, near the
     # margin, are too small for their tolerance (see _reduce_loop)
-    red = _reduce_loop(M, blocks) if _real(blocks) else None
+    red = _reduce_loop(M, blocks) if _Loop(M, blk, blocks).real else None
     with tqdm(total=None, desc="robstab", unit="box", disable=not progress) as bar:
         call = _Call(guard, t0, bar)
         if red is None:
-            return _robstab(M, blk, omega, s, call)
+            return _robstab(_Loop(M, blk, blocks), omega, s, call)
         Mr, blk_r, blocks_r, k_hidden, witness = red
-        r = _robstab(Mr, blk_r, omega, s, call)
+        r = _robstab(_Loop(Mr, blk_r, blocks_r), omega, s, call)
     return _unreduce(r, blocks, blocks_r, k_hidden, witness)
-
-
-def _real(blocks) -> bool:
-    return all(b.kind == "real" for b in blocks)
 
 
 def _reduce_loop(M, blocks):
@@ -339,6 +339,11 @@ class _Loop:
     blk: object
     blocks: list
 
+    @property
+    def real(self) -> bool:
+        """Whether every block is a real parameter."""
+        return all(b.kind == "real" for b in self.blocks)
+
 
 @dataclass(frozen=True)
 class _UpperBound:
@@ -353,14 +358,16 @@ class _UpperBound:
     mu: MuResult
 
 
-def _robstab(M, blk, omega, s: _Settings, call: _Call) -> RobstabResult:
+def _robstab(loop: _Loop, omega, s: _Settings, call: _Call) -> RobstabResult:
     """The work of :func:`robstab` once its input is checked; ``call.bar`` (a tqdm bar,
     disabled without ``progress``) says which phase runs and counts the boxes.
 
     Parameters
     ----------
-    M, blk, omega
-        As in :func:`robstab` (M a stable StateSpace).
+    loop : _Loop
+        M (a stable StateSpace) and its structure.
+    omega
+        As in :func:`robstab`.
     s : _Settings
         The call's settings.
     call : _Call
@@ -370,9 +377,8 @@ def _robstab(M, blk, omega, s: _Settings, call: _Call) -> RobstabResult:
     -------
     RobstabResult
     """
-    loop = _Loop(M, blk, bl.parse_blk(blk))
     g = None
-    if _real(loop.blocks) and s.certify and hurwitz.applicable(M, loop.blocks):
+    if loop.real and s.certify and hurwitz.applicable(loop.M, loop.blocks):
         g = _guardian_phase(loop, s, call)
         # a bracket the guardians could not close within their box budget is returned as it
         # is: the frequency cover is slower on such systems and, where real mu jumps in
@@ -406,7 +412,7 @@ def _upper_bound(loop: _Loop, omega, s: _Settings, call: _Call, g: _GuardianBoun
     """The smallest destabilizing Delta of the grid's mu lower bound, the direction search
     (real structures) and the guardians (``g``, when they ran)."""
     M, blk, blocks = loop.M, loop.blk, loop.blocks
-    real = _real(blocks)
+    real = loop.real
     # for real structures the direct search below finds the destabilizing Delta; the grid's
     # lower bounds are then needed only near its peaks
     kw = {"lower": "peak" if real else True, **s.mu_options}
@@ -441,7 +447,7 @@ def _certified_bracket(loop: _Loop, s: _Settings, call: _Call, ub: _UpperBound, 
                           max_intervals=s.max_intervals, timeout=call.guard)
     lower = 1.0 / cov.beta if cov.certified else 0.0
     boxes = 1
-    if _real(loop.blocks) and cov.certified and np.isfinite(upper) and upper / lower > 1 + s.tol:
+    if loop.real and cov.certified and np.isfinite(upper) and upper / lower > 1 + s.tol:
         call.phase("branch and bound", lower, upper)
         bb = _branch_and_bound(loop.M, loop.blocks, _Bracket(lower, upper), s, call)
         lower, boxes = bb.lower, bb.boxes
@@ -523,7 +529,7 @@ def _branch_and_bound(M, blocks, start: _Bracket, s: _Settings, call: _Call) -> 
         verdict, found, n = _certify_box(M, box, k_t, call.guard, s.slack, min(400, s.max_boxes - out.boxes))
         out.boxes += n
         call.bar.update(n)
-        call.bar.set_postfix_str(f"{out.lower:.4g} <= k <= {out.upper:.4g}")
+        call.bracket(out.lower, out.upper)
         if verdict == "stable":
             out.lower = k_t
         elif verdict == "unstable":
