@@ -467,32 +467,18 @@ def _refine_repeated(H, up, x_scalar, sc: _Scaling, fsc: _FullScaling, guard) ->
             up[k], full[k] = bound, xk
 
 
-@dataclass(frozen=True)
-class _Smoothing:
-    """The smoothing schedule of :func:`_upper_full`.
-
-    Attributes
-    ----------
-    maxiter : int
-        L-BFGS-B iterations per stage.
-    stages : int
-        Smoothing stages.
-    t0 : float
-        First smoothing, relative to the start's |lambda_max|.
-    """
-
-    maxiter: int = 60
-    stages: int = 2
-    t0: float = 0.03
+# The smoothing schedule of :func:`_upper_full`: L-BFGS-B iterations per stage, the number of
+# stages, and the first smoothing relative to the start's |lambda_max|.
+SMOOTH_MAXITER, SMOOTH_STAGES, SMOOTH_T0 = 60, 2, 0.03
 
 
-def _upper_full(M, fsc: _FullScaling, starts, guard=None, smoothing: _Smoothing = _Smoothing()):
+def _upper_full(M, fsc: _FullScaling, starts, guard=None):
     """The D-G bound with full D_i, G_i on repeated scalar blocks: (bound, x).
 
     lambda_max is not smooth where eigenvalues meet, and the optimum of a mu bound is usually
     such a point, where L-BFGS stalls; so the smooth t log sum exp(lambda_i / t) is minimized
-    instead, with t shrinking by 10 over ``smoothing.stages`` stages (from ``smoothing.t0`` times
-    the start's |lambda_max|), each warm-started from the last and at most ``smoothing.maxiter``
+    instead, with t shrinking by 10 over ``SMOOTH_STAGES`` stages (from ``SMOOTH_T0`` times
+    the start's |lambda_max|), each warm-started from the last and at most ``SMOOTH_MAXITER``
     iterations.  The bound returned is what the final scalings give
     (:meth:`_FullScaling.checked`), and never more than the best start's.
 
@@ -506,8 +492,6 @@ def _upper_full(M, fsc: _FullScaling, starts, guard=None, smoothing: _Smoothing 
         Starting scalings; the optimization starts from the one with the smallest bound.
     guard : dexlib.robust.budget.Deadline, optional
         Hang guard.
-    smoothing : _Smoothing
-        The smoothing schedule.
 
     Returns
     -------
@@ -525,14 +509,14 @@ def _upper_full(M, fsc: _FullScaling, starts, guard=None, smoothing: _Smoothing 
     if not np.isfinite(best_v):
         return np.inf, best_x
     x = best_x
-    t = smoothing.t0 * max(abs(best_v), 1e-12)
-    for _ in range(smoothing.stages):
+    t = SMOOTH_T0 * max(abs(best_v), 1e-12)
+    for _ in range(SMOOTH_STAGES):
         def f(z, t=t):
             if guard is not None:
                 guard.check()
             return fsc.value_grad(z, M, t)
         res = so.minimize(f, x, jac=True, method="L-BFGS-B", bounds=fsc.bounds,
-                          options=dict(maxiter=smoothing.maxiter, gtol=1e-12, ftol=1e-10))
+                          options=dict(maxiter=SMOOTH_MAXITER, gtol=1e-12, ftol=1e-10))
         v = fsc.checked(res.x, M)     # what the scaling really gives
         if v < best_v:
             best_x, best_v = res.x, v
