@@ -184,7 +184,6 @@ class ForceOptimizer:
         self.n_x, self.n_c, self.n_q = n_x, n_c, n_q
         self.d_c = 2 if n_x == 3 else 3
         self.n_f = self.d_c * n_c
-        self.settings = settings
         self.mu = float(settings.mu)
         self.alpha = _checked_alpha(settings.alpha)
         self.tau_min, self.tau_max = _checked_limits(settings.tau_min, settings.tau_max, n_q)
