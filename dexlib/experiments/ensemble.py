@@ -197,7 +197,7 @@ def mujoco_metrics(K: ct.StateSpace, mass_scale: float, moi_scale: float, **scen
     r = run_design(K, "ensemble_member", "ensemble member", mass_scale=mass_scale, moi_scale=moi_scale, **scenario)
     sc = r.scenario
     names = sim.pose_names(sc)
-    m = metrics.run_metrics(r.df, names, sc.start, sc.goal, ok=r.status == "ok")
+    m = sim.step_metrics(r)
     out = dict(status=r.status, settling_s=m["settling_time_s"], peak_tau_Nm=m["peak_tau_Nm"],
                saturated_steps=m["saturated_steps"], contact_lost_steps=m["contact_lost_steps"])
     out.update({f"settling_{p}_s": m[f"settling_{p}_s"] for p in names if a_moves(sc, p)})

@@ -205,7 +205,7 @@ def mujoco_table(designs: dict, task: dict | None = None, plant: Plant | None = 
             r = run_design(des.K, "tuning_probe", f"{wname} {field} = {v:.3g}", **(task or {}))
             sc = r.scenario
             names = sim.pose_names(sc)
-            m = metrics.run_metrics(r.df, names, sc.start, sc.goal, ok=r.status == "ok")
+            m = sim.step_metrics(r)
             row = dict(weight=wname, parameter=field, value=v, order=des.K.nstates, status=r.status,
                        **{f"settling {p} [s]": m[f"settling_{p}_s"] for p in names},
                        **{"settling [s]": m["settling_time_s"]})

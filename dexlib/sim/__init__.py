@@ -41,12 +41,20 @@ from .scenario import (
                    row_key,
 )
 from .sensing import Sensing, contact_readings, object_contact_forces, object_wrench
-from .summary import DISTURBANCES, disturbance_kind, scenario_columns, settling_band, summarize, summarize_scenario
+from .summary import (
+    DISTURBANCES,
+    disturbance_kind,
+    scenario_columns,
+    settling_band,
+    step_metrics,
+    summarize,
+    summarize_scenario,
+)
 from .world import set_contact_softness, set_true_friction, set_true_object
 
 __all__ = ["metrics", "DROP_DISTANCE", "LOST_CONTACT_S", "QP_FAILURES", "SATURATED_S", "Actuation",
            "Recorder", "Run", "Watchdog", "check_scenario", "make_controller", "run", "save_run",
-           "summarize", "summarize_scenario", "scenario_columns", "settling_band", "disturbance_kind",
+           "summarize", "summarize_scenario", "step_metrics", "scenario_columns", "settling_band", "disturbance_kind",
            "DISTURBANCES", "DEFAULTS", "ID_TAGS", "POSE_2D", "POSE_3D", "QP_WEIGHTS", "WRENCH_2D",
            "WRENCH_3D", "WORLD_FIELDS", "WorldField", "apply_world", "Scenario", "controller_names", "grid", "pose_names", "row_key", "Sensing",
            "contact_readings", "object_contact_forces", "object_wrench", "set_contact_softness",

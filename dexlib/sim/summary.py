@@ -102,6 +102,25 @@ def hold_response(r: Run) -> dict:
                                        ok=r.status == "ok")
 
 
+def step_metrics(r: Run) -> dict:
+    """:func:`dexlib.sim.metrics.run_metrics` of a run, with its scenario's pose coordinates,
+    start and goal.
+
+    Parameters
+    ----------
+    r : Run
+        A finished run.
+
+    Returns
+    -------
+    dict
+        The step's metrics (settling time of each pose coordinate and their maximum, s;
+        overshoot, error, effort, slip, contact).
+    """
+    sc = r.scenario
+    return metrics.run_metrics(r.df, pose_names(sc), sc.start, sc.goal, ok=r.status == "ok")
+
+
 def summarize(r: Run) -> dict:
     """A run's summary row.
 
@@ -121,7 +140,7 @@ def summarize(r: Run) -> dict:
     sc = r.scenario
     row = scenario_columns(sc)
     row.update(status=r.status, error="", t_end_s=float(r.df["t"].iloc[-1]) if len(r.df) else 0.0)
-    m = metrics.run_metrics(r.df, pose_names(sc), sc.start, sc.goal, ok=r.status == "ok")
+    m = step_metrics(r)
     if sc.wrench:        # a hold: no step to settle from, the response to the wrench instead
         row.update({k: m[k] for k in HOLD_COLUMNS})
         row.update(hold_response(r))
