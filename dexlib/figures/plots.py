@@ -920,10 +920,9 @@ def fig_atlas(rows: pd.DataFrame, column: str = "settling_time_s", title: str = 
     return fig
 
 
-def _atlas_style() -> dict:
-    """The colour of each way a run ended in the atlas's maps: settled, or a status of
-    :data:`STATUS_STYLE`."""
-    return {"settled": "#2ca02c", **{k: v[0] for k, v in STATUS_STYLE.items()}}
+#: The colour of each way a run ended in the atlas's maps: settled, or a status of
+#: :data:`STATUS_STYLE`.
+ATLAS_STYLE = {"settled": "#2ca02c", **{k: v[0] for k, v in STATUS_STYLE.items()}}
 
 
 @dataclass(frozen=True, eq=False)       # no ==: the fields are arrays
@@ -983,7 +982,7 @@ class _AtlasColour:
         if st == "ok" and column != "status":
             return None, self.cmap(self.norm(float(r[column]) * self.f))
         st = "settled" if st == "ok" else st
-        return st, mcolors.to_rgba(_atlas_style().get(st, "0.5"))
+        return st, mcolors.to_rgba(ATLAS_STYLE.get(st, "0.5"))
 
 
 def _atlas_cells(ax, rows: pd.DataFrame, grid: _AtlasGrid, colour: _AtlasColour, seen: set) -> None:
@@ -1019,7 +1018,7 @@ def _atlas_boxes(ax, boxes: dict | None) -> None:
 
 def _atlas_legend(fig, seen: set, boxes: dict | None) -> None:
     """The legend below the maps: the statuses shown, then the boxes."""
-    style = _atlas_style()
+    style = ATLAS_STYLE
     handles = [Patch(facecolor=style[s], edgecolor="w", hatch=STATUS_STYLE.get(s, ("", ""))[1], label=s.replace("_", " "))
                for s in ["settled", *STATUS_STYLE] if s in seen]
     handles += [Patch(facecolor="none", edgecolor="0.3" if j == 0 else "k", ls="-" if j == 0 else "--", label=b)

@@ -27,6 +27,7 @@ from dexlib.model.reference import HAND3D_GOAL, HAND3D_START, PLANAR_GOAL, PLANA
 from dexlib.model.trajectory import spectrum_share_below
 from dexlib.paths import DATA, output
 from dexlib.sim import metrics as sim_metrics
+from dexlib.synthesis.design import FRESH_ROW, PRINTED_ROW
 
 from . import verdicts as vd
 
@@ -501,8 +502,8 @@ def beyond_the_box(ev: Evidence) -> list[Claim]:
 def the_design(ev: Evidence) -> list[Claim]:
     """The planar design: its margin, Eq. (17), and the order after reduction."""
     dg = ev.data["designs_2d"].set_index("design")
-    raw, k2, kd = dg.loc["weights as printed"], dg.loc["K_2d.npz"], dg.loc["K_2d_dksyn.npz"]
-    fr = dg.loc["fixed settings, this run"]
+    raw, k2, kd = dg.loc[PRINTED_ROW], dg.loc["K_2d.npz"], dg.loc["K_2d_dksyn.npz"]
+    fr = dg.loc[FRESH_ROW]
     kd_name = "dksyn at its defaults (classical iteration, K_2d_dksyn.npz)"
     out = []
     v = vd.interval_matches(1.62, 2, {"": (raw.margin_lower, raw.margin_upper),

@@ -527,7 +527,7 @@ def designs_table(raw: RobustDesign, syn: pd.DataFrame, fresh: RobustDesign | No
         return dict(design=name, rp_mu=float(d.dk.mu_peak), margin_lower=float(d.margin_full.lower),
                     margin_upper=float(d.margin_full.upper), nominal_perf=nominal_performance(d, d.K_full),
                     order=d.K_full.nstates)
-    rows = [row(PRINTED_ROW, raw)] + ([row("fixed settings, this run", fresh)] if fresh is not None else [])
+    rows = [row(PRINTED_ROW, raw)] + ([row(FRESH_ROW, fresh)] if fresh is not None else [])
     for _, r in syn.iterrows():
         rows.append(dict(design=r["controller"], rp_mu=float(r["RP mu, complex"]), margin_lower=float(r["margin lower"]),
                          margin_upper=float(r["margin upper"]), nominal_perf=float(r["nominal perf."]),
@@ -535,8 +535,9 @@ def designs_table(raw: RobustDesign, syn: pd.DataFrame, fresh: RobustDesign | No
     return pd.DataFrame(rows)
 
 
-#: The row of ``designs_2d.csv`` that holds D-K on the weights as printed.
-PRINTED_ROW = "weights as printed"
+#: The rows of ``designs_2d.csv`` that hold D-K on the weights as printed, and this machine's
+#: run of the fixed settings that designed ``K_2d.npz``.
+PRINTED_ROW, FRESH_ROW = "weights as printed", "fixed settings, this run"
 
 
 @dataclass(frozen=True)
