@@ -6,24 +6,27 @@ from __future__ import annotations
 import importlib
 
 
-def exports(package: str, homes: dict, public: list) -> tuple:
-    """The ``__getattr__`` and ``__dir__`` of a package whose names live in its modules.
+def exports(package: str, names: dict) -> tuple:
+    """The ``__all__``, ``__getattr__`` and ``__dir__`` of a package whose names live in its
+    modules.
 
     Parameters
     ----------
     package : str
         The package's ``__name__``.
-    homes : dict
-        Name -> the module (relative to the package) that defines it; a name that is its own
-        module's name stands for the module.
-    public : list of str
-        The package's ``__all__``.
+    names : dict
+        Module (relative to the package) -> the public names it defines; each module is public
+        too, under its own name.
 
     Returns
     -------
     tuple
-        ``(__getattr__, __dir__)`` for the package's namespace.
+        ``(__all__, __getattr__, __dir__)`` for the package's namespace: the modules, then
+        their names, in the order given.
     """
+    homes = {**{m: m for m in names}, **{n: m for m, ns in names.items() for n in ns}}
+    public = list(homes)
+
     def __getattr__(name: str):
         if name not in homes:
             raise AttributeError(f"module {package!r} has no attribute {name!r}")
@@ -31,5 +34,5 @@ def exports(package: str, homes: dict, public: list) -> tuple:
         return module if homes[name] == name else getattr(module, name)
 
     def __dir__():
-        return sorted(set(public) | set(homes))
-    return __getattr__, __dir__
+        return sorted(public)
+    return public, __getattr__, __dir__

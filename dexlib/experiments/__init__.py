@@ -14,33 +14,19 @@ the ensemble, the report) runs it once, as ``__main__``, not also as the package
 """
 from dexlib._lazy import exports
 
-__all__ = [
-    # runner
-    "Execution", "execute", "Store", "MemoryStore", "CsvStore", "PartStore", "run_scenarios", "SimTask",
-    "run_design",
-    # comparison
-    "row_order", "scenario", "no_stop_scenarios", "disturbance_scenarios", "theta_task_scenarios",
-    "beyond_box_scenarios", "printed_weights_scenarios", "slip_scenarios", "slip_summary", "run_many", "run_set",
-    "grid_scenarios", "settled", "robustness_table", "robustness_counts", "case_scenarios", "paper_table",
-    "disturbances_shown", "d_lti_effect", "describe_3d_run",
-    # atlas
-    "certified_box", "plan", "summary_row", "load", "sweep", "share_table", "status_counts", "slice_table",
-    # ensemble
-    "file_stem", "settles", "headline", "predictors",
-    # baselines
-    "search",
-    # tuning
-    "nominal_design", "sweep_table", "robust_sweep", "mujoco_table", "rule_verdicts",
-]
-
-#: where each re-exported name lives
-_HOMES = {
-    **dict.fromkeys(["certified_box", "load", "plan", "share_table", "slice_table", "status_counts", "summary_row", "sweep"], "atlas"),
-    **dict.fromkeys(["search"], "baselines"),
-    **dict.fromkeys(["beyond_box_scenarios", "case_scenarios", "d_lti_effect", "describe_3d_run", "disturbance_scenarios", "disturbances_shown", "grid_scenarios", "no_stop_scenarios", "paper_table", "printed_weights_scenarios", "robustness_counts", "robustness_table", "row_order", "run_many", "run_set", "scenario", "settled", "slip_scenarios", "slip_summary", "theta_task_scenarios"], "comparison"),
-    **dict.fromkeys(["file_stem", "headline", "predictors", "settles"], "ensemble"),
-    **dict.fromkeys(["CsvStore", "Execution", "MemoryStore", "PartStore", "SimTask", "Store", "execute", "run_design", "run_scenarios"], "runner"),
-    **dict.fromkeys(["mujoco_table", "nominal_design", "robust_sweep", "rule_verdicts", "sweep_table"], "tuning"),
+#: each module's public names, re-exported here
+_NAMES = {
+    "runner": ["Execution", "execute", "Store", "MemoryStore", "CsvStore", "PartStore",
+        "run_scenarios", "SimTask", "run_design"],
+    "comparison": ["row_order", "scenario", "no_stop_scenarios", "disturbance_scenarios",
+        "theta_task_scenarios", "beyond_box_scenarios", "printed_weights_scenarios", "slip_scenarios",
+        "slip_summary", "run_many", "run_set", "grid_scenarios", "settled", "robustness_table",
+        "robustness_counts", "case_scenarios", "paper_table", "disturbances_shown", "d_lti_effect",
+        "describe_3d_run"],
+    "atlas": ["certified_box", "plan", "summary_row", "load", "sweep", "share_table", "status_counts",
+        "slice_table"],
+    "ensemble": ["file_stem", "settles", "headline", "predictors"],
+    "baselines": ["search"],
+    "tuning": ["nominal_design", "sweep_table", "robust_sweep", "mujoco_table", "rule_verdicts"],
 }
-
-__getattr__, __dir__ = exports(__name__, _HOMES, __all__)
+__all__, __getattr__, __dir__ = exports(__name__, _NAMES)

@@ -10,9 +10,10 @@ from dexlib._lazy import exports
 from . import atomic
 from .atomic import atomic_write
 
-__all__ = ["atomic", "artifacts", "atomic_write", "save_data", "recompute_requested", "must_compute",
-           "stored_table", "load_run", "retuned_gains"]
+_LAZY, __getattr__, _ = exports(__name__, {"artifacts": ["save_data", "recompute_requested", "must_compute",
+                                                        "stored_table", "load_run", "retuned_gains"]})
+__all__ = ["atomic", "atomic_write", *_LAZY]
 
-# what is imported from .artifacts on first use
-_ARTIFACTS = ("save_data", "recompute_requested", "must_compute", "stored_table", "load_run", "retuned_gains")
-__getattr__, __dir__ = exports(__name__, {"artifacts": "artifacts", **dict.fromkeys(_ARTIFACTS, "artifacts")}, __all__)
+
+def __dir__():
+    return sorted(__all__)

@@ -18,6 +18,4 @@ _NAMES = {
     "reference": ["min_jerk", "Motion"],
     "trajectory": ["track_anchors", "follow_reference", "spectrum", "spectrum_share_below"],
 }
-__all__ = [*_NAMES, *(n for names in _NAMES.values() for n in names)]
-__getattr__, __dir__ = exports(__name__, {**{m: m for m in _NAMES},
-                                          **{n: m for m, names in _NAMES.items() for n in names}}, __all__)
+__all__, __getattr__, __dir__ = exports(__name__, _NAMES)

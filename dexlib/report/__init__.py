@@ -13,19 +13,12 @@ the ensemble, the report) runs it once, as ``__main__``, not also as the package
 """
 from dexlib._lazy import exports
 
-__all__ = [
-    # verdicts
-    "Verdict", "hand_tolerance", "time_band", "within", "at_most", "tolerance_decides", "firm_contact", "slower",
-    "faster_than_best", "interval_matches", "below", "all_settle", "converges", "worst", "no_slip", "small_effect",
-    "recovers", "order_kept", "structural", "rule_directions", "ensemble_verdict",
-    # reproduction
-    "load", "settling_limit", "ensemble_data",
-]
-
-#: where each re-exported name lives
-_HOMES = {
-    **dict.fromkeys(["ensemble_data", "load", "settling_limit"], "reproduction"),
-    **dict.fromkeys(["Verdict", "all_settle", "at_most", "below", "converges", "ensemble_verdict", "faster_than_best", "firm_contact", "hand_tolerance", "interval_matches", "no_slip", "order_kept", "recovers", "rule_directions", "slower", "small_effect", "structural", "time_band", "tolerance_decides", "within", "worst"], "verdicts"),
+#: each module's public names, re-exported here
+_NAMES = {
+    "verdicts": ["Verdict", "hand_tolerance", "time_band", "within", "at_most", "tolerance_decides",
+        "firm_contact", "slower", "faster_than_best", "interval_matches", "below", "all_settle",
+        "converges", "worst", "no_slip", "small_effect", "recovers", "order_kept", "structural",
+        "rule_directions", "ensemble_verdict"],
+    "reproduction": ["load", "settling_limit", "ensemble_data"],
 }
-
-__getattr__, __dir__ = exports(__name__, _HOMES, __all__)
+__all__, __getattr__, __dir__ = exports(__name__, _NAMES)

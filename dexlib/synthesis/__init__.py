@@ -21,6 +21,4 @@ _NAMES = {
         "SampledLoop", "sampled_loop_radius", "sampled_brute_force", "sampled_margin",
         "design_without_fl", "PrintedWeights", "printed_weights"],
 }
-__all__ = [*_NAMES, *(n for names in _NAMES.values() for n in names)]
-__getattr__, __dir__ = exports(__name__, {**{m: m for m in _NAMES},
-                                          **{n: m for m, names in _NAMES.items() for n in names}}, __all__)
+__all__, __getattr__, __dir__ = exports(__name__, _NAMES)
