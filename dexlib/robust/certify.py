@@ -260,6 +260,11 @@ class _Level:
     G: np.ndarray
     beta: float
 
+    def lmax(self, Mw, beta: float) -> float:
+        """The largest eigenvalue of this scaling's Popov matrix at the response ``Mw`` and
+        level ``beta``, D_w-scaled (:func:`scaled_lmax`)."""
+        return scaled_lmax(popov_matrix(Mw, self.Dz, self.Dw, self.G, beta), self.Dw)
+
 
 @dataclass(frozen=True)
 class _Cover:
@@ -338,7 +343,7 @@ class _Cover:
         right = _right_end(self.M, level, w)
         hi = right if np.isfinite(right) else max(10 * w, w + 10.0)
         for ws in np.linspace(w, hi, self.rules.n_samples + 2)[1:-1]:
-            if scaled_lmax(popov_matrix(self.fr(ws), level.Dz, level.Dw, level.G, level.beta), level.Dw) >= 0:
+            if level.lmax(self.fr(ws), level.beta) >= 0:
                 self.cov.samples_violated += 1
                 return ws
         return right
@@ -359,9 +364,7 @@ class _Cover:
             self.cov.fail_omega, self.cov.fail_bound = w, max(b, self.cov.beta)
             return False
         wsmp = np.union1d(np.linspace(w, w + h, 41), pts)
-        worst = max(np.sqrt(max(scaled_lmax(popov_matrix(self.fr(v), level.Dz, level.Dw, level.G, 0.0),
-                                            level.Dw), 0.0))
-                    for v in wsmp)
+        worst = max(np.sqrt(max(level.lmax(self.fr(v), 0.0), 0.0)) for v in wsmp)
         self.cov.beta = max(worst * (1 + self.rules.slack), self.cov.beta * (1 + self.rules.slack))
         return True
 

@@ -118,7 +118,7 @@ def fit_magnitude_lp(omega, mag, order: int, hmax: float = 0.26, htol: float = 0
     """
     d = _lp_data(omega, mag, order)
     if d.n == 0:
-        return ct.ss([], [], [], [[float(np.sqrt(d.m_ref * np.sqrt(d.m2.max() * d.m2.min())))]])
+        return ct.ss([], [], [], [[float(np.sqrt(d.m_ref * np.sqrt(d.hi_m * d.lo_m)))]])
     best = _bisect_band(d, hmax, htol, max_lp)
     if best is None:
         raise RuntimeError(f"fit_magnitude_lp: no order-{d.n} fit of the D-scale data was found")
@@ -143,6 +143,8 @@ class _LpData:
         The geometric mean of the smallest and largest omega^2.
     n : int
         The order of p and q.
+    lo_m, hi_m : float
+        The smallest and largest of ``m2``.
     """
 
     x0: np.ndarray
@@ -151,12 +153,15 @@ class _LpData:
     m_ref: float
     w_av: float
     n: int
+    lo_m: float
+    hi_m: float
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(eq=False)
 class _BandPoints:
     """The points the band constrains: x, |D|^2 there, and tol, which scales the band per
-    point (1 + h tol: 1 on the data, wider on the points added at roots)."""
+    point (1 + h tol: 1 on the data, wider on the points added at roots; rescaled in place as
+    h moves)."""
 
     xs: np.ndarray
     ms: np.ndarray
@@ -176,7 +181,7 @@ def _lp_data(omega, mag, order) -> _LpData:
     m_ref = float(np.exp(np.mean(np.log(m2))))
     w2, m2 = w2[i], m2[i] / m_ref
     w_av = np.sqrt(w2[0] * w2[-1])                       # x = w^2 / w_av spans the grid evenly
-    return _LpData(w2 / w_av, m2, w2, m_ref, w_av, int(order))
+    return _LpData(w2 / w_av, m2, w2, m_ref, w_av, int(order), m2.min(), m2.max())
 
 
 def _bisect_band(d: _LpData, hmax: float, htol: float, max_lp: int):
@@ -221,7 +226,7 @@ def _band_lp(d: _LpData, pts: _BandPoints, q_bar, h: float):
     """The LP at band ``h``: its solution [p (n+1), q without its leading 1 (n), margin], or
     None where it has no positive margin."""
     n, xs, ms, tol = d.n, pts.xs, pts.ms, pts.tol
-    lo_m, hi_m = d.m2.min(), d.m2.max()
+    lo_m, hi_m = d.lo_m, d.hi_m
     nv = 2 * n + 2
     V = xs[:, None] ** np.arange(n, -1, -1)              # x^n .. x^0
     qb = np.polyval(q_bar, xs)

@@ -603,7 +603,7 @@ def hinfnorm(sys: ct.StateSpace, tol: float = 1e-6, unstable: str = "raise") -> 
     if n == 0:
         return float(np.linalg.norm(D, 2)), 0.0
     gpeak, fpeak = slycot.ab13dd("C", "I", "S", "D", n, m, p, A, np.eye(n), B, C, D, tol=tol)
-    g_direct = _gain(A, B, C, D, fpeak)
-    if abs(g_direct - gpeak) <= tol * max(gpeak, np.finfo(float).tiny):
+    real = _Realization(A, B, C, D)
+    if abs(real.gain(fpeak) - gpeak) <= tol * max(gpeak, np.finfo(float).tiny):
         return float(gpeak), float(fpeak)
-    return _peak_search(_Realization(A, B, C, D), fpeak)
+    return _peak_search(real, fpeak)
