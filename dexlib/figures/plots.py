@@ -432,6 +432,15 @@ def fig_run(df: pd.DataFrame, title: str = "", t_max: float | None = None):
     return fig
 
 
+def _twin(a):
+    """A twin y axis of ``a``, drawn under it: ``a``'s lines (the forces, the translations)
+    stay on top of the twin's (the moments, the rotations)."""
+    ar = a.twinx()
+    a.set_zorder(ar.get_zorder() + 1)
+    a.patch.set_visible(False)
+    return ar
+
+
 def _twin_legend(a, ar) -> None:
     """One legend below ``a`` for the lines of ``a`` and of its twin ``ar``."""
     h1, l1 = a.get_legend_handles_labels()
@@ -445,9 +454,7 @@ def _pose_error_panel(a, df: pd.DataFrame, planar: bool) -> tuple:
     trans = ["x", "y"] if planar else ["x", "y", "z"]
     rots = ["theta"] if planar else ["rx", "ry", "rz"]
     t = df["t"].to_numpy()
-    ar = a.twinx()
-    a.set_zorder(ar.get_zorder() + 1)      # the translations over the rotations
-    a.patch.set_visible(False)
+    ar = _twin(a)
     for i, p in enumerate(trans):
         a.plot(t, 1e3 * (df[p] - df[f"{p}_ref"]), color=f"C{i}", label=f"{p.upper()} [mm]")
     for i, p in enumerate(rots):
@@ -470,9 +477,7 @@ def _wrench_panel(a, df: pd.DataFrame, planar: bool, measured: bool, name: str) 
     moments = ["M_z"] if planar else ["M_x", "M_y", "M_z"]
     g = "y" if planar else "z"
     t = df["t"].to_numpy()
-    ar = a.twinx()
-    a.set_zorder(ar.get_zorder() + 1)        # the forces over the (often chattering) moments
-    a.patch.set_visible(False)
+    ar = _twin(a)
     for i, c in enumerate(forces):
         a.plot(t, df[c.replace("_", "m_", 1) if measured else c], color=f"C{i}", label=c)
     if not measured:
