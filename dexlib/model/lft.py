@@ -440,7 +440,7 @@ def d_LTI(M_bar: np.ndarray, M_eq: np.ndarray, xdd_o: np.ndarray, M_tilde_o: np.
     return d
 
 
-def save_plant(path: str | Path, plant: Plant, unc: Uncertainty, M_nom, q_eq, x_eq) -> None:
+def save_plant(path: str | Path, plant: Plant, q_eq, x_eq) -> None:
     """Write Eq. (15) and its context to an .npz (atomically: a temporary file, then rename).
 
     Parameters
@@ -448,18 +448,14 @@ def save_plant(path: str | Path, plant: Plant, unc: Uncertainty, M_nom, q_eq, x_
     path : str or Path
         The file.
     plant : Plant
-        Eq. (15) (:func:`uncertain_plant`).
-    unc : Uncertainty
-        The object and its ranges.
-    M_nom : numpy.ndarray
-        The nominal composite inertia at the grasp, (n_x, n_x) (kg, kg m^2).
+        Eq. (15) with the object it was built from (:func:`uncertain_plant`).
     q_eq, x_eq : numpy.ndarray
         The equilibrium: the hand's joint angles and the object's pose (m, rad).
     """
     mats = {k: getattr(plant, k) for k in MATRICES}
-    atomic_write(path, lambda p: np.savez(p, **mats, M_nom=M_nom, dM=unc.dM, blk=unc.blk, q_eq=q_eq,
-                                          x_eq=x_eq, m_nom=unc.m_nom, I_nom=unc.I_nom,
-                                          frac_m=unc.frac_m, frac_I=unc.frac_I))
+    atomic_write(path, lambda p: np.savez(p, **mats, M_nom=plant.M_nom, dM=plant.dM, blk=plant.blk,
+                                          q_eq=q_eq, x_eq=x_eq, m_nom=plant.m_nom, I_nom=plant.I_nom,
+                                          frac_m=plant.frac_m, frac_I=plant.frac_I))
 
 
 def load_plant(path: str | Path) -> Plant:

@@ -189,7 +189,7 @@ def test_a_plant_file_round_trips_byte_for_byte(tmp_path, name):
     src = MODELS / "controllers" / f"{name}.npz"
     G = lft.load_plant(src)
     assert G.nx == (3 if name == "plant_2d" else 6) and G.planar == (name == "plant_2d")
-    lft.save_plant(tmp_path / "p.npz", G, G.uncertainty(), G.M_nom, G.q_eq, G.x_eq)
+    lft.save_plant(tmp_path / "p.npz", G, G.q_eq, G.x_eq)
     assert filecmp.cmp(src, tmp_path / "p.npz", shallow=False)
 
 
