@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, replace
+from functools import cached_property
 from itertools import product
 from pathlib import Path
 
@@ -676,6 +677,11 @@ class SampledLoop:
     method: str = "tustin"
     delay: int = 0
 
+    @cached_property
+    def Kd(self) -> ct.StateSpace:
+        """K discretized (the same for every Delta of a box check)."""
+        return discretize(self.K, self.dt, self.method)
+
 
 def sampled_loop_radius(loop: SampledLoop, Delta=None) -> float:
     """Spectral radius of the sampled loop with w = Delta z closed (Delta = 0: nominal); < 1
@@ -699,8 +705,7 @@ def sampled_loop_radius(loop: SampledLoop, Delta=None) -> float:
     A, B = close_upper(plant, np.zeros((nd, nd)) if Delta is None else np.asarray(Delta, float))
     C = np.asarray(plant.C2, float)
     Gd = ct.sample_system(ct.ss(A, B, C, np.zeros((nx, nx))), dt, "zoh")
-    Kd = discretize(loop.K, dt, loop.method)
-    L = ct.series(Kd, Gd)
+    L = ct.series(loop.Kd, Gd)
     for _ in range(loop.delay):
         L = ct.series(ct.ss(np.zeros((nx, nx)), np.eye(nx), np.eye(nx), np.zeros((nx, nx)), dt), L)
     CL = ct.feedback(L, np.eye(nx))
