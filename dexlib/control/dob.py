@@ -56,6 +56,9 @@ class DOBGains:
     def __post_init__(self):
         for name in ("k1", "k2", "Q"):
             object.__setattr__(self, name, np.asarray(getattr(self, name), float))
+        n = len(self.k1)
+        if len(self.k2) != n or len(self.Q) != 2 * n:
+            raise ValueError(f"k1, k2 need one entry per channel and Q two ({n} channels)")
 
     def channel(self, i: int) -> DOBGains:
         """The gains of coordinate ``i`` alone (a one-channel DOBGains)."""
@@ -89,15 +92,13 @@ def solve_nare(A, P, tol: float = 1e-8):
     return out
 
 
-def dob_gains(k1=K1, k2=K2, Q=Q_DOB) -> list[DOBChannel]:
-    """P and K_o per channel for the gains of Sec. VI-C.
+def dob_gains(gains: DOBGains = DOBGains()) -> list[DOBChannel]:
+    """P and K_o per channel for the gains (those of Sec. VI-C by default).
 
     Parameters
     ----------
-    k1, k2 : array-like
-        The error gains per channel.
-    Q : array-like
-        The diagonal of Q, two entries per channel.
+    gains : DOBGains
+        The error gains and the diagonal of Q.
 
     Returns
     -------
@@ -109,10 +110,8 @@ def dob_gains(k1=K1, k2=K2, Q=Q_DOB) -> list[DOBChannel]:
     ValueError
         When A is not Hurwitz (no positive definite P), or a channel has no real K_o.
     """
-    k1, k2, Q = (np.asarray(a, float) for a in (k1, k2, Q))
+    k1, k2, Q = gains.k1, gains.k2, gains.Q
     n = len(k1)
-    if len(k2) != n or len(Q) != 2 * n:
-        raise ValueError(f"k1, k2 need one entry per channel and Q two ({n} channels)")
     chans = []
     for i in range(n):
         A = np.array([[0.0, 1.0], [-k2[i], -k1[i]]])
@@ -171,7 +170,7 @@ def channel_loop(m: float, gains: DOBGains, units: str = "force", law: str = "pr
     if len(gains.k1) != 1:
         raise ValueError(f"channel_loop takes the gains of one channel, got {len(gains.k1)}")
     k1, k2 = gains.k1[0], gains.k2[0]
-    ch = dob_gains(gains.k1, gains.k2, gains.Q)[0]
+    ch = dob_gains(gains)[0]
     K_o = ch.solutions[ch.chosen if law == "printed" else ch.chosen_stable]
     g = ch.P[1] if law == "printed" else -(K_o @ ch.A)
     b = 1.0 / m if units == "force" else 1.0
@@ -240,7 +239,7 @@ class DOB:
         _check(law, units)
         self.reference, self.law, self.dt, self.units = reference, law, dt, units
         self.k1, self.k2 = gains.k1, gains.k2
-        self.channels = dob_gains(gains.k1, gains.k2, gains.Q)
+        self.channels = dob_gains(gains)
         self.K_o = np.array([c.solutions[c.chosen if law == "printed" else c.chosen_stable]
                              for c in self.channels])                              # (n, 2)
         self.BtP = np.array([c.P[1] for c in self.channels])                     # (n, 2)
