@@ -330,6 +330,7 @@ class _Loop:
     step hands the next (the grasp terms, the slip, the QP statuses)."""
 
     def __init__(self, sc: Scenario, h: hand_mod.Hand):
+        self.sc = sc
         self.nom = NominalModel(hand_mod.load(MODELS / sc.model))
         apply_world(h, sc)
         self.h, self.m, self.d = h, h.model, h.reset()
@@ -397,13 +398,13 @@ class _Loop:
                             (c.q, d.qpos[self.hq]), (c.fn, fn), (c.cone, cone), (c.slip, self.slip),
                             (c.end, (gap, is_sat))])
 
-    def result(self, sc: Scenario) -> Run:
+    def result(self) -> Run:
         """The run as it ended: the log as a DataFrame and the watchdog's status."""
         df = self.rec.frame()
         if "saturated" in df:
             df["saturated"] = df["saturated"].astype(bool)
         df["qp_status"] = self.qp_status[:self.rec.n]
-        return Run(sc, df, self.dog.status)
+        return Run(self.sc, df, self.dog.status)
 
 
 def run(sc: Scenario, progress=None) -> Run:
@@ -445,7 +446,7 @@ def run(sc: Scenario, progress=None) -> Run:
             break
         if progress is not None:
             progress.update(1)
-    return loop.result(sc)
+    return loop.result()
 
 
 def save_run(r: Run, directory: str | Path | None = None) -> Path:
