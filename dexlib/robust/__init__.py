@@ -10,6 +10,8 @@ Knows nothing of hands.  Names and meanings follow MATLAB's Robust Control Toolb
 - :func:`rp_table`   robust performance of controllers side by side (complex / mixed mu)
 - :func:`balred`     balanced truncation, unstable part kept whole
 - :func:`save_controller`, :func:`load_controller`  controller files (.npz / .mat)
+- :func:`resolve_options`  the options records of the entry points (``robstab(M, blk, opts)``
+  or ``robstab(M, blk, tol=...)``: every field of the record is also a keyword)
 - :func:`ureal`, :func:`ultidyn`, :func:`uss`, :func:`tf`, :func:`lftdata`, :func:`usample`,
   :func:`usubs` uncertain parameters, dynamics, transfer functions and systems
   (:mod:`dexlib.robust.uncertain`), and their interconnections :func:`feedback`,
@@ -24,6 +26,7 @@ from .dk import DKIteration, DKResult, DScaleFit, HinfKStep, MuStep, Plateau, dk
 from .hinf import AssumptionError, HinfResult, UnstableError, check_assumptions, hinfnorm, hinfsyn
 from .io import Sizes, closed_loop, load_controller, save_controller, uncertain_closed_loop
 from .mu import MuResult, freqresp, mussv
+from .options import resolve_options
 from .reduce import Reduction, balred
 from .robstab import RobstabResult, robstab, spectral_abscissa
 from .uncertain import (
@@ -53,6 +56,6 @@ from .uncertain import (
 __all__ = ["Block", "NoUncertaintyError", "UnstableError", "UncertainTF", "tf", "lft", "interconnect", "parse_blk", "Sizes", "DKResult", "DKIteration", "HinfKStep", "MuStep", "DScaleFit", "Plateau", "dksyn", "musyn", "rp_table", "AssumptionError", "HinfResult",
            "check_assumptions", "hinfnorm", "hinfsyn", "closed_loop", "load_controller",
            "save_controller", "uncertain_closed_loop", "MuResult", "freqresp", "mussv",
-           "Reduction", "balred", "RobstabResult", "robstab", "spectral_abscissa",
+           "resolve_options", "Reduction", "balred", "RobstabResult", "robstab", "spectral_abscissa",
            "UncertainSystem", "lftdata", "ultidyn", "ureal", "usample", "uss", "usubs", "append", "block",
            "connect", "feedback", "hstack", "inv", "parallel", "series", "state_space", "vstack"]
