@@ -12,7 +12,7 @@ one new file that calls :func:`register` (and an import line in ``dexlib/control
 from __future__ import annotations
 
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable, Protocol
 
@@ -58,18 +58,31 @@ class Build:
 
 @dataclass(frozen=True)
 class Spec:
-    """One registered controller.
+    """One registered controller; :func:`register` takes its fields as keywords.
 
-    name : the key in ``Scenario.controller`` and in every data file
-    factory : ``factory(build: Build) -> Controller``
-    family : the controller it is a variant of (the comparison compares families)
-    label, change : the name in tables, and its change from the paper's configuration as
-        printed ("" for none)
-    gain_groups : how many gains per pose coordinate ``Scenario.gains`` must hold (0: none;
-        the retuned baselines take theirs from the search of :mod:`dexlib.experiments.baselines`)
-    paper : whether the row belongs to the comparison of Sec. VI (False: beyond the paper)
-    default_gains : for a controller with gains, ``default_gains() -> tuple``: the gains a
-        scenario gets when it names none (the retuned baselines: the stated search's choice)
+    Attributes
+    ----------
+    name : str
+        The key in ``Scenario.controller`` and in every data file (a plain identifier: it
+        becomes part of file names and row keys).
+    factory : callable
+        ``factory(build)`` -> the controller, from a :class:`Build` (the reference, the control
+        period, the hand's suffix, the nominal terms at the start, the gains).
+    family : str
+        The controller it is a variant of ("dual_stage", "dob", ...; the comparison compares
+        families).
+    label : str
+        The name tables and figures show.
+    change : str
+        What it changes from the paper's configuration as printed ("" for the paper's own).
+    gain_groups : int
+        How many gains per pose coordinate ``Scenario.gains`` must hold (0: none; the retuned
+        baselines take theirs from the search of :mod:`dexlib.experiments.baselines`).
+    paper : bool
+        Whether the row belongs to the comparison of Sec. VI (False: beyond the paper).
+    default_gains : callable, optional
+        For a controller with gains, ``default_gains() -> tuple``: the gains a scenario gets
+        when it names none (the retuned baselines: the stated search's choice).
     """
 
     name: str
@@ -85,8 +98,7 @@ class Spec:
 _REGISTRY: dict[str, Spec] = {}
 
 
-def register(name: str, factory, *, family: str, label: str, change: str = "", gain_groups: int = 0,
-             paper: bool = True, default_gains=None) -> Spec:
+def register(name: str, factory, **fields) -> Spec:
     """Add a controller (or replace the one of that name); returns its :class:`Spec`.
 
     Parameters
@@ -94,20 +106,10 @@ def register(name: str, factory, *, family: str, label: str, change: str = "", g
     name : str
         The controller's name (Scenario.controller).
     factory : callable
-        ``factory(build)`` -> the controller, from a :class:`Build` (the reference, the control
-        period, the hand's suffix, the nominal terms at the start, the gains).
-    family : str
-        The comparison's family ("dual_stage", "dob", ...).
-    label : str
-        The name tables and figures show.
-    change : str
-        What it changes from the paper ("" for the paper's own).
-    gain_groups : int
-        The number of gains per pose coordinate it takes from ``Scenario.gains`` (0: none).
-    paper : bool
-        Whether it is a row of the paper's comparison.
-    default_gains : sequence, optional
-        Its searched gains, for a grid that names it without any.
+        ``factory(build)`` -> the controller, from a :class:`Build`.
+    **fields
+        The other fields of :class:`Spec`, by keyword: ``family`` and ``label`` (required),
+        ``change``, ``gain_groups``, ``paper``, ``default_gains``.
 
     Returns
     -------
@@ -119,12 +121,15 @@ def register(name: str, factory, *, family: str, label: str, change: str = "", g
     ValueError
         When the name is not a plain identifier (it becomes part of file names and row keys) or
         the factory is not callable.
+    TypeError
+        When ``family`` or ``label`` is missing, or a keyword is not a field of :class:`Spec`.
     """
     if not (isinstance(name, str) and name.isidentifier()):
         raise ValueError(f"a controller name must be a plain identifier, got {name!r}")
     if not callable(factory):
         raise ValueError(f"the factory of {name!r} must be callable, got {factory!r}")
-    spec = Spec(name, factory, family, label, change, int(gain_groups), bool(paper), default_gains)
+    spec = Spec(name, factory, **fields)
+    spec = replace(spec, gain_groups=int(spec.gain_groups), paper=bool(spec.paper))
     _REGISTRY[name] = spec
     return spec
 

@@ -17,12 +17,14 @@ from __future__ import annotations
 import argparse
 import dataclasses
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from dexlib import sim
 from dexlib.paths import ATLAS, output
+from dexlib.robust import resolve_options
 from dexlib.sim.summary import DISTURBANCES, summarize_scenario
 
 from . import comparison as cmp
@@ -154,19 +156,12 @@ def load(store: str | Path = ATLAS) -> pd.DataFrame:
     return PartStore(Path(store)).load()
 
 
-def sweep(scenarios, section: str = "sweep", store: str | Path | None = None, client=None, workers: int = 2,
-          progress: bool = True, retry_errors: bool = False, limit: int | None = None) -> pd.DataFrame:
-    """Run the scenarios not yet in ``store`` and return every one's row, in their order
-    (:func:`dexlib.experiments.runner.run_scenarios` with a :class:`~dexlib.experiments.runner.PartStore`).
+@dataclasses.dataclass(frozen=True)
+class SweepOptions:
+    """Where and how :func:`sweep` runs; each field is also a keyword of :func:`sweep`.
 
-    Parameters
+    Attributes
     ----------
-    scenarios : iterable of dexlib.sim.Scenario
-        The sweep (duplicates are run once).
-    section : str
-        The name of the compacted file, ``<store>/<section>.parquet``.
-    store : str or Path, optional
-        The store's folder (default ``paths.output("data", "atlas")``).
     client : dask.distributed.Client or str, optional
         Run on that cluster; for a scheduler address, a client is made for it and closed on return.
     workers : int
@@ -178,21 +173,48 @@ def sweep(scenarios, section: str = "sweep", store: str | Path | None = None, cl
     limit : int, optional
         Run at most this many new runs and return without compacting (for a partial sweep;
         the next call resumes).
+    """
+
+    client: Any = None
+    workers: int = 2
+    progress: bool = True
+    retry_errors: bool = False
+    limit: int | None = None
+
+
+def sweep(scenarios, section: str = "sweep", store: str | Path | None = None,
+          options: SweepOptions | None = None, **overrides) -> pd.DataFrame:
+    """Run the scenarios not yet in ``store`` and return every one's row, in their order
+    (:func:`dexlib.experiments.runner.run_scenarios` with a :class:`~dexlib.experiments.runner.PartStore`).
+
+    Parameters
+    ----------
+    scenarios : iterable of dexlib.sim.Scenario
+        The sweep (duplicates are run once).
+    section : str
+        The name of the compacted file, ``<store>/<section>.parquet``.
+    store : str or Path, optional
+        The store's folder (default ``paths.output("data", "atlas")``).
+    options : SweepOptions, optional
+        Where and how it runs (two local processes, a bar, by default).
+    **overrides
+        Any field of :class:`SweepOptions`, by keyword (``client=...``, ``workers=1``, ...).
 
     Returns
     -------
     pandas.DataFrame
         One stored row per scenario.
     """
+    o = resolve_options(SweepOptions, options, overrides, "sweep")
     store = output("data", "atlas") if store is None else Path(store)
     scenarios = list({sc.run_id: sc for sc in scenarios}.values())
-    own = None
+    client, own = o.client, None
     if isinstance(client, str):
         from distributed import Client  # optional: the atlas extra (Dask)
         client = own = Client(client)
     try:
-        how = Execution(workers=workers, client=client, progress=progress, desc=f"atlas {section}")
-        return run_scenarios(scenarios, summary_row, PartStore(store, section, retry_errors), how, limit)
+        how = Execution(workers=o.workers, client=client, progress=o.progress, desc=f"atlas {section}")
+        return run_scenarios(scenarios, summary_row, PartStore(store, section, o.retry_errors), how, o.limit)
     finally:
         if own is not None:        # a client made here is closed here
             own.close()

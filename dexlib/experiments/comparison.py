@@ -3,8 +3,8 @@ the table of each claim beside our number.  Runs come from :mod:`dexlib.sim`, me
 :mod:`dexlib.sim.metrics`; this module only composes them."""
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import replace
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +17,7 @@ from dexlib.model import hand as hand_mod
 from dexlib.model.lft import Plant
 from dexlib.model.reference import HAND3D_GOAL, HAND3D_START
 from dexlib.paths import DATA, MODELS, output
+from dexlib.robust import resolve_options
 from dexlib.sim.scenario import row_key
 from dexlib.sim.summary import DISTURBANCES, disturbance_kind, settling_band
 from dexlib.synthesis import plant as pl
@@ -313,14 +314,13 @@ def slip_summary(r: sim.Run) -> dict:
                 slip_hold_m=float((S[-1] - S[k]).max()), hold_s=float(df["t"].iloc[-1] - df["t"].iloc[k]))
 
 
-def run_many(scenarios, save_runs: bool | set = True, progress: bool = True, cache: str | Path | None = None,
-             rerun: bool = True, how: Execution | None = None, summary=None) -> pd.DataFrame:
-    """Run each scenario and return one ``summary(run)`` row per run, in their order.
+@dataclass(frozen=True)
+class RunManyOptions:
+    """What :func:`run_many` saves and reuses, and where it runs; each field is also a keyword
+    of :func:`run_many`.
 
-    Parameters
+    Attributes
     ----------
-    scenarios : iterable of dexlib.sim.Scenario
-        The runs (every run is independent and seeded by its scenario).
     save_runs : bool or set of str
         Save each run's CSV (True), none (False), or those whose run id is in the set.
     progress : bool
@@ -335,16 +335,39 @@ def run_many(scenarios, save_runs: bool | set = True, progress: bool = True, cac
         Where the runs execute (default: in this process).
     summary : callable, optional
         ``summary(run)`` -> dict, :func:`dexlib.sim.summarize` by default.
+    """
+
+    save_runs: bool | set = True
+    progress: bool = True
+    cache: str | Path | None = None
+    rerun: bool = True
+    how: Execution | None = None
+    summary: Callable | None = None
+
+
+def run_many(scenarios, options: RunManyOptions | None = None, **overrides) -> pd.DataFrame:
+    """Run each scenario and return one ``summary(run)`` row per run, in their order.
+
+    Parameters
+    ----------
+    scenarios : iterable of dexlib.sim.Scenario
+        The runs (every run is independent and seeded by its scenario).
+    options : RunManyOptions, optional
+        What is saved and reused (by default: every run saved, nothing cached, in this process).
+    **overrides
+        Any field of :class:`RunManyOptions`, by keyword (``save_runs=False``, ``cache=...``,
+        ...).
 
     Returns
     -------
     pandas.DataFrame
         One row per scenario.
     """
-    how = how or Execution(progress=progress)
-    store = CsvStore(cache, reuse=not rerun) if cache is not None else None
-    save = save_runs if isinstance(save_runs, bool) else frozenset(save_runs)
-    return run_scenarios(scenarios, SimTask(save, summary), store, how)
+    o = resolve_options(RunManyOptions, options, overrides, "run_many")
+    how = o.how or Execution(progress=o.progress)
+    store = CsvStore(o.cache, reuse=not o.rerun) if o.cache is not None else None
+    save = o.save_runs if isinstance(o.save_runs, bool) else frozenset(o.save_runs)
+    return run_scenarios(scenarios, SimTask(save, o.summary), store, how)
 
 
 def run_set(name: str, scenarios, save_runs=False, summary=None) -> pd.DataFrame:

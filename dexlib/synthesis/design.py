@@ -26,6 +26,7 @@ from dexlib.robust import (
     hinfnorm,
     hinfsyn,
     load_controller,
+    resolve_options,
     robstab,
     rp_table,
     save_controller,
@@ -188,8 +189,48 @@ def scale_performance(P: ct.StateSpace, alpha: float) -> ct.StateSpace:
                  inputs=P.input_labels, outputs=P.output_labels)
 
 
-def dk_fixed(P: ct.StateSpace, blk, fit_order: int = 2, max_iter: int = 4, lower: bool = False,
-             progress: bool = False, verbose: bool = False):
+@dataclass(frozen=True)
+class DesignOptions:
+    """The settings of :func:`design` (and of :func:`dk_fixed`, which uses ``fit_order``,
+    ``max_iter``, ``progress`` and ``verbose``); each is also a keyword of both.
+
+    Attributes
+    ----------
+    order : int or None
+        The reduced controller's order (None: keep the full controller).
+    fit_order : int
+        The order of every fitted D-scale.
+    max_iter : int
+        Most D-K iterations.
+    progress, verbose : bool
+        Passed to :func:`dexlib.robust.dksyn`.
+    weights : dict, optional
+        As :func:`dexlib.synthesis.plant.generalized_plant` (the paper's table by default).
+    normalize : bool
+        Divide the performance outputs by :func:`nominal_floor` first.
+    certify_full : bool
+        Certify the full-order controller's margin too, when it is reduced after.
+    timeout : float, optional
+        The hang guard of :func:`dexlib.robust.robstab`, s.
+    """
+
+    order: int | None = 29
+    fit_order: int = 2
+    max_iter: int = 4
+    progress: bool = True
+    verbose: bool = True
+    weights: dict | None = None
+    normalize: bool = True
+    certify_full: bool = True
+    timeout: float | None = None
+
+
+#: :func:`dk_fixed` with neither a bar nor the iteration table.
+QUIET = DesignOptions(progress=False, verbose=False)
+
+
+def dk_fixed(P: ct.StateSpace, blk, options: DesignOptions | None = None, lower: bool = False,
+             **overrides):
     """D-K iteration with K_2d's fixed settings on a generalized plant P (:func:`design`'s
     iteration, without the reduction and the certificates).
 
@@ -203,30 +244,27 @@ def dk_fixed(P: ct.StateSpace, blk, fit_order: int = 2, max_iter: int = 4, lower
         A P_general (scaled or not).
     blk : array_like
         The uncertainty structure (MATLAB rows).
-    fit_order : int
-        The order of every fitted D-scale.
-    max_iter : int
-        Most D-K iterations.
+    options : DesignOptions, optional
+        Its ``fit_order``, ``max_iter``, ``progress`` and ``verbose`` are used (defaults:
+        :data:`QUIET`, the D-K defaults of :class:`DesignOptions` with no output).
     lower : bool
         Also compute mu lower bounds near the peak, for the table.
-    progress, verbose : bool
-        Passed to :func:`dexlib.robust.dksyn`.
+    **overrides
+        Any field of :class:`DesignOptions`, by keyword.
 
     Returns
     -------
     dexlib.robust.DKResult
         The best controller, its peak mu and the iteration table.
     """
+    opts = resolve_options(DesignOptions, QUIET if options is None else options, overrides, "dk_fixed")
     s = pl.sizes(P)
-    return dksyn(P, s.ny, s.nu, np.asarray(blk), omega=default_omega(P, 120), max_iter=max_iter,
-                 fit_order=fit_order, auto_order=False, tol=0.005, window=1, lower=lower, verify=False,
-                 progress=progress, verbose=verbose)
+    return dksyn(P, s.ny, s.nu, np.asarray(blk), omega=default_omega(P, 120), max_iter=opts.max_iter,
+                 fit_order=opts.fit_order, auto_order=False, tol=0.005, window=1, lower=lower, verify=False,
+                 progress=opts.progress, verbose=opts.verbose)
 
 
-def design(plant: Plant, order: int | None = 29, fit_order: int = 2, max_iter: int = 4,
-           progress: bool = True, verbose: bool = True, weights: dict | None = None,
-           normalize: bool = True, certify_full: bool = True,
-           timeout: float | None = None) -> RobustDesign:
+def design(plant: Plant, options: DesignOptions | None = None, **overrides) -> RobustDesign:
     """D-K iteration on P_general (Fig. 2) for the LFT model ``plant`` (Eq. 15), then
     balanced truncation to ``order`` states (None: keep the full controller).
 
@@ -247,22 +285,11 @@ def design(plant: Plant, order: int | None = 29, fit_order: int = 2, max_iter: i
     ----------
     plant : Plant
         Eq. (15) (:func:`dexlib.model.lft.uncertain_plant` or ``load_plant``).
-    order : int or None
-        The reduced controller's order (None: keep the full controller).
-    fit_order : int
-        The order of every fitted D-scale.
-    max_iter : int
-        Most D-K iterations.
-    progress, verbose : bool
-        Passed to :func:`dexlib.robust.dksyn`.
-    weights : dict, optional
-        As :func:`dexlib.synthesis.plant.generalized_plant` (the paper's table by default).
-    normalize : bool
-        Divide the performance outputs by :func:`nominal_floor` first.
-    certify_full : bool
-        Certify the full-order controller's margin too, when it is reduced after.
-    timeout : float, optional
-        The hang guard of :func:`dexlib.robust.robstab`, s.
+    options : DesignOptions, optional
+        The settings (the paper's design by default).
+    **overrides
+        Any field of :class:`DesignOptions`, by keyword (``order=None``, ``normalize=False``,
+        ...).
 
     Returns
     -------
@@ -275,15 +302,17 @@ def design(plant: Plant, order: int | None = 29, fit_order: int = 2, max_iter: i
         When the reduced controller no longer stabilizes the nominal loop (choose a larger
         order).
     """
-    P = pl.generalized_plant(plant, weights)
-    alpha = 1.0 / nominal_floor(P) if normalize else 1.0
-    if normalize:
+    o = resolve_options(DesignOptions, options, overrides, "design")
+    order, timeout = o.order, o.timeout
+    P = pl.generalized_plant(plant, o.weights)
+    alpha = 1.0 / nominal_floor(P) if o.normalize else 1.0
+    if o.normalize:
         P = scale_performance(P, alpha)
     s = pl.sizes(P)
     blk = np.asarray(plant.blk)
-    res = dk_fixed(P, blk, fit_order, max_iter, lower=True, progress=progress, verbose=verbose)
+    res = dk_fixed(P, blk, o, lower=True)
     m_full = robstab(uncertainty_loop(P, res.K, s), blk, timeout=timeout,
-                     certify=certify_full or order is None or order >= res.K.nstates)
+                     certify=o.certify_full or order is None or order >= res.K.nstates)
     red, K = None, res.K
     err = 0.0
     if order is not None and order < res.K.nstates:

@@ -131,6 +131,18 @@ def test_a_temporary_controller_is_gone_after_its_block():
     assert registry.get("dual_stage").label == "dual-stage"
 
 
+def test_register_takes_specs_fields_and_refuses_a_wrong_one_by_name():
+    factory = lambda b: DualStage(b.design(), b.reference, b.dt)     # noqa: E731
+    with pytest.raises(TypeError, match="famly"):
+        registry.register("probe_test", factory, famly="dual_stage", label="probe")
+    with pytest.raises(TypeError, match="label"):
+        registry.register("probe_test", factory, family="dual_stage")
+    assert "probe_test" not in registry.names()
+    with registry.temporary("probe_test", factory, family="dual_stage", label="probe", gain_groups=2.0,
+                            paper=0) as spec:
+        assert (spec.gain_groups, spec.paper) == (2, False) and type(spec.gain_groups) is int
+
+
 def test_soft_contact_fields_reach_mujoco():
     """impratio and the contact time constant are the true world's: a softer friction
     (impratio 1) creeps more than a stiffer one (100) on the same hold; a time constant MuJoCo
