@@ -28,8 +28,9 @@ import scipy.optimize as so
 from tqdm.auto import tqdm
 
 from . import blocks as bl
-from .budget import as_deadline
+from .budget import Deadline, as_deadline
 from .lti import as_statespace
+from .options import resolve_options
 from .uncertain import as_m_delta
 
 
@@ -532,21 +533,38 @@ LMI_RTOL = 1e-3
 CONSTANT_RTOL = 1e-4
 
 
-def upper_lmi(M, blocks, beta_hi: float | None = None, rtol: float = LMI_RTOL, max_iter: int = 40,
-              guard=None, beta_lo: float = 0.0):
+def upper_lmi(M, blocks, bracket: tuple[float, float | None] = (0.0, None), rtol: float = LMI_RTOL,
+              max_iter: int = 40, guard=None):
     """The D-G upper bound with full Hermitian D_i, G_i on repeated scalar blocks, by
     bisection on beta of an LMI feasibility problem (cvxpy + Clarabel).
 
     A solver's "feasible" is not taken on trust: the bound returned is the one that the
     scalings it returned give, evaluated here (largest generalized eigenvalue).  The
-    bisection starts from [``beta_lo``, ``beta_hi``]; a lower bound of mu is a valid
-    ``beta_lo``, since no scaling certifies a level below mu.
+    bisection starts from ``bracket``; a lower bound of mu is a valid lower end, since no
+    scaling certifies a level below mu.
+
+    Parameters
+    ----------
+    M : numpy.ndarray
+        The constant matrix.
+    blocks : list of dexlib.robust.blocks.Block
+        Its block structure.
+    bracket : tuple of (float, float or None)
+        ``(beta_lo, beta_hi)``, where the bisection starts: ``beta_lo`` a lower bound of mu
+        (0 when none is known), ``beta_hi`` an upper bound (None: the norm of M).
+    rtol : float
+        The bisection stops when the bracket is narrower than ``rtol`` times its upper end.
+    max_iter : int
+        At most this many bisection steps.
+    guard : dexlib.robust.budget.Deadline, optional
+        Hang guard, checked before each LMI.
 
     Returns
     -------
     float
         An upper bound of mu (at most ``beta_hi``).
     """
+    beta_lo, beta_hi = bracket
     import cvxpy as cp  # here, not at the top: only the LMI upper bound needs cvxpy
     M = np.asarray(M, complex)
     scale = np.linalg.norm(M, 2)
@@ -1158,9 +1176,47 @@ class MuResult:
         return s
 
 
-def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed: int = 0,
-          peak_search: bool = True, timeout=None, pointwise: bool = False,
-          progress: bool = False) -> MuResult:
+@dataclass(frozen=True)
+class MussvOptions:
+    """The settings of :func:`mussv`; each field is also a keyword of ``mussv``.
+
+    Attributes
+    ----------
+    refine : bool
+        Tighten the upper bound at the peak with full D, G scalings (LMI).
+    lower : bool or "peak"
+        Compute lower bounds (and the perturbation achieving them) at every frequency, or
+        only near the peak of the upper bound (``"peak"``, faster).
+    seed : int
+        Seed of the random starts of the lower-bound search.
+    peak_search : bool
+        Search the frequency axis near the largest bounds (real mu is discontinuous in
+        frequency: a grid alone can miss its peak).
+    timeout : float or dexlib.robust.budget.Deadline, optional
+        Hang guard (the work itself is bounded by the grid and iteration counts).
+    pointwise : bool
+        Accept an unstable system: the bounds are then of M(jw) at each frequency, which
+        says nothing about robust stability (the loop is unstable at Delta = 0).
+    progress : bool
+        Show a tqdm bar over the grid's passes (upper bounds, then lower bounds).  It changes
+        nothing in the result.
+
+    Examples
+    --------
+    >>> MussvOptions(lower="peak", seed=3)
+    MussvOptions(refine=True, lower='peak', seed=3, peak_search=True, timeout=None, pointwise=False, progress=False)
+    """
+
+    refine: bool = True
+    lower: bool | str = True
+    seed: int = 0
+    peak_search: bool = True
+    timeout: float | Deadline | None = None
+    pointwise: bool = False
+    progress: bool = False
+
+
+def mussv(M, blk=None, omega=None, options: MussvOptions | None = None, **overrides) -> MuResult:
     """Bounds of the structured singular value of M with respect to the structure ``blk``.
 
     At each frequency the upper bound is the D-G scaling bound: scalar D_i, G_i by L-BFGS-B
@@ -1193,24 +1249,10 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
         MATLAB-style block rows (see :mod:`dexlib.robust.blocks`).
     omega : array, optional
         Frequencies, rad/s, for a system (default: 0 and a 200-point log grid).
-    refine : bool
-        Tighten the upper bound at the peak with full D, G scalings (LMI).
-    lower : bool or "peak"
-        Compute lower bounds (and the perturbation achieving them) at every frequency, or
-        only near the peak of the upper bound (``"peak"``, faster).
-    seed : int
-        Seed of the random starts of the lower-bound search.
-    peak_search : bool
-        Search the frequency axis near the largest bounds (real mu is discontinuous in
-        frequency: a grid alone can miss its peak).
-    timeout : float or dexlib.robust.budget.Deadline, optional
-        Hang guard (the work itself is bounded by the grid and iteration counts).
-    pointwise : bool
-        Accept an unstable system: the bounds are then of M(jw) at each frequency, which
-        says nothing about robust stability (the loop is unstable at Delta = 0).
-    progress : bool
-        Show a tqdm bar over the grid's passes (upper bounds, then lower bounds).  It changes
-        nothing in the result.
+    options : MussvOptions, optional
+        The settings (default ``MussvOptions()``).
+    **overrides
+        Any field of :class:`MussvOptions`, by keyword (``mussv(M, blk, omega, lower="peak")``).
 
     Returns
     -------
@@ -1223,6 +1265,8 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
     ValueError
         For a non-finite M, an empty or non-finite ``omega``, a discrete-time system, or an
         unstable system without ``pointwise``.
+    TypeError
+        For a keyword that is not a field of :class:`MussvOptions`.
     dexlib.robust.budget.ComputationTimeout
         When ``timeout`` runs out.
 
@@ -1234,19 +1278,29 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
     >>> r = mussv(np.array([[0.5, 0.0], [0.0, 0.25]]), [[1, 0], [1, 0]])
     >>> round(r.peak_upper, 6), round(r.peak_lower, 6)
     (0.5, 0.5)
+
+    The settings as one record, or any of its fields by keyword: the same call.
+
+    >>> opts = MussvOptions(lower=False)
+    >>> mussv(np.diag([0.5, 0.25]), [[1, 0], [1, 0]], options=opts).peak_lower
+    0.0
+    >>> mussv(np.diag([0.5, 0.25]), [[1, 0], [1, 0]], lower=False).peak_lower
+    0.0
     >>> import control as ct
     >>> print(mussv(ct.tf([2.0], [1.0, 1.0]), [[-1, 0]], [0.0, 1.0]))
     mu <= 2 at 0 rad/s; mu >= 2: a Delta of norm 0.5 makes I - M Delta singular at 0 rad/s
     """
-    guard = as_deadline(timeout, "mussv")
-    M, blk, blocks = _mu_input(M, blk, pointwise)
+    opts = resolve_options(MussvOptions, options, overrides, "mussv")
+    refine, lower = opts.refine, opts.lower
+    guard = as_deadline(opts.timeout, "mussv")
+    M, blk, blocks = _mu_input(M, blk, opts.pointwise)
     st = _Structure.of(blocks)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(opts.seed)
     if not isinstance(M, ct.StateSpace):
         return _mussv_constant(M, st, refine, lower, rng, guard)
     g = _grid_of(M, omega, st)
-    _grid_passes(g, st, lower, rng, guard, progress)
-    if lower is True and peak_search:
+    _grid_passes(g, st, lower, rng, guard, opts.progress)
+    if lower is True and opts.peak_search:
         lo_extra, w_extra, x_extra = _peak_lower(M, g, st.pert, rng, guard)
     else:
         lo_extra, w_extra, x_extra = 0.0, None, None
@@ -1265,7 +1319,7 @@ def mussv(M, blk=None, omega=None, refine: bool = True, lower: bool = True, seed
     # omega = infinity: M(j inf) = D, where the loop can lose well-posedness.
     Dm = np.asarray(M.D, complex)
     if np.any(Dm):
-        inf = mussv(Dm, blk, refine=refine, lower=lower, seed=seed, timeout=guard)
+        inf = mussv(Dm, blk, refine=refine, lower=lower, seed=opts.seed, timeout=guard)
         if inf.peak_upper > peak_up:
             peak_up, peak_w = inf.peak_upper, np.inf
         if inf.peak_lower > peak_lo:
@@ -1369,7 +1423,7 @@ def _mussv_constant(M, st: _Structure, refine, lower, rng, guard) -> MuResult:
     # brackets the LMI's bisection from below.
     lmi_first = refine and not (lower and pert.complex_only)
     if lmi_first:
-        up = min(up, upper_lmi(M, st.blocks, beta_hi=up * (1 + 1e-9) + 1e-14, guard=guard, rtol=CONSTANT_RTOL))
+        up = min(up, upper_lmi(M, st.blocks, (0.0, up * (1 + 1e-9) + 1e-14), guard=guard, rtol=CONSTANT_RTOL))
     lo, xl = (0.0, None)
     if lower:
         lo, xl = _lower(M, pert, rng, upper=_UpperAt(up, sc.unpack(x)[0]), starts=24)
@@ -1377,7 +1431,7 @@ def _mussv_constant(M, st: _Structure, refine, lower, rng, guard) -> MuResult:
         if l1 > lo:
             lo, xl = l1, x1
     if refine and not lmi_first and up - lo > LMI_RTOL * up:
-        up = min(up, upper_lmi(M, st.blocks, beta_hi=up * (1 + 1e-9) + 1e-14, guard=guard, beta_lo=lo,
+        up = min(up, upper_lmi(M, st.blocks, (lo, up * (1 + 1e-9) + 1e-14), guard=guard,
                                rtol=CONSTANT_RTOL))
     up = max(up, lo)  # see the note in mussv
     delta = bl.assemble(st.blocks, pert.values(xl)) if lo > 0 else None
@@ -1470,7 +1524,7 @@ def _refine_grid_lmi(g: _Grid, blocks, guard) -> None:
         if kp in done:
             break
         done.add(kp)
-        g.up[kp] = min(g.up[kp], upper_lmi(g.H[kp], blocks, beta_hi=g.up[kp] * (1 + 1e-9) + 1e-14, guard=guard))
+        g.up[kp] = min(g.up[kp], upper_lmi(g.H[kp], blocks, (0.0, g.up[kp] * (1 + 1e-9) + 1e-14), guard=guard))
 
 
 def _refine_peak(M, g: _Grid, pert: _Perturbation):

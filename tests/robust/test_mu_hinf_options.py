@@ -1,0 +1,53 @@
+"""mussv's settings record: a keyword is the field of the same name, a record and
+its keywords give the same result, a misspelt keyword fails by name; upper_lmi's bracket is
+(lower end, upper end)."""
+import control as ct
+import numpy as np
+import pytest
+
+from dexlib.robust import blocks as bl
+from dexlib.robust import mussv
+from dexlib.robust.mu import MussvOptions, upper_lmi
+
+M = np.array([[0.5, 0.2j], [0.1, 0.25]])
+BLK = [[1, 0], [1, 0]]
+
+
+def _same_mu(a, b):
+    assert (a.peak_upper, a.peak_lower, a.peak_omega, a.delta_omega) == \
+        (b.peak_upper, b.peak_lower, b.peak_omega, b.delta_omega)
+    for x, y in ((a.upper, b.upper), (a.lower, b.lower), (a.dscales, b.dscales)):
+        np.testing.assert_array_equal(x, y)
+    assert (a.delta is None) == (b.delta is None)
+    if a.delta is not None:
+        np.testing.assert_array_equal(a.delta, b.delta)
+
+
+def test_mussv_keyword_and_record_agree():
+    _same_mu(mussv(M, BLK, seed=3, refine=False), mussv(M, BLK, options=MussvOptions(seed=3, refine=False)))
+    sys = ct.tf([2.0], [1.0, 1.0])
+    _same_mu(mussv(sys, [[-1, 0]], [0.0, 1.0], lower="peak"),
+             mussv(sys, [[-1, 0]], [0.0, 1.0], MussvOptions(lower="peak")))
+
+
+def test_mussv_keyword_overrides_the_record():
+    _same_mu(mussv(M, BLK, None, MussvOptions(seed=5, lower=True), lower=False), mussv(M, BLK, seed=5, lower=False))
+    assert mussv(M, BLK, None, MussvOptions(lower=True), lower=False).peak_lower == 0.0
+
+
+def test_mussv_misspelt_keyword_fails_by_name():
+    with pytest.raises(TypeError, match=r"mussv\(\) got an unexpected keyword argument 'lowr'"):
+        mussv(M, BLK, lowr=False)
+
+
+def test_mussv_old_positional_setting_fails():
+    """A setting passed positionally after omega (the old signature) is not taken as options."""
+    with pytest.raises(TypeError, match="mussv: options must be a MussvOptions, got bool"):
+        mussv(M, BLK, None, False)
+
+
+def test_upper_lmi_bracket_is_lower_then_upper():
+    """A bracket already narrower than rtol returns its upper end with no bisection step: 0.5,
+    not 0.4999, so the first entry is the lower end."""
+    blocks = bl.parse_blk(BLK)
+    assert upper_lmi(0.5 * np.eye(2), blocks, (0.4999, 0.5)) == 0.5
