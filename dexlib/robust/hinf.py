@@ -13,6 +13,7 @@ import slycot
 
 from .budget import ComputationTimeout, as_deadline, require_count
 from .lti import as_statespace
+from .options import resolve_options
 
 
 class UnstableError(ValueError):
@@ -316,10 +317,48 @@ def _achieved(res: HinfResult, plant: _Sb10adPlant, guard, known: float | None =
     return best
 
 
-def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None,
-            gtol: float = 1e-3, max_tries: int = 12, check: bool = True,
-            timeout: float | None = 600.0, verify: bool = True,
-            gamma_known: float | None = None, gamma_try: float | None = None) -> HinfResult:
+@dataclass(frozen=True)
+class HinfsynOptions:
+    """The settings of :func:`hinfsyn`; each field is also a keyword of ``hinfsyn``.
+
+    Attributes
+    ----------
+    gamma0 : float or None
+        The bisection's start (default ten times the largest entry of D, at least 10).
+    gtol : float
+        SB10AD's bisection tolerance: the level found is within it of the optimum.
+    max_tries : int
+        How many times an inadmissible start is raised tenfold.
+    check : bool
+        Check (A1)-(A4) first.
+    timeout : float or None
+        The hang guard of all SLICOT calls together, in seconds.
+    verify : bool
+        Measure the closed loop (see :func:`hinfsyn`); False reports SB10AD's level.
+    gamma_known : float or None
+        A level some controller is known to reach, tried when the bisection's controller does
+        worse.
+    gamma_try : float or None
+        Skip the bisection: the central controller at this level.
+
+    Examples
+    --------
+    >>> HinfsynOptions(gtol=1e-4)
+    HinfsynOptions(gamma0=None, gtol=0.0001, max_tries=12, check=True, timeout=600.0, verify=True, gamma_known=None, gamma_try=None)
+    """
+
+    gamma0: float | None = None
+    gtol: float = 1e-3
+    max_tries: int = 12
+    check: bool = True
+    timeout: float | None = 600.0
+    verify: bool = True
+    gamma_known: float | None = None
+    gamma_try: float | None = None
+
+
+def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, options: HinfsynOptions | None = None,
+            **overrides) -> HinfResult:
     """gamma-optimal H-infinity controller of P (last ``nmeas`` outputs, ``ncon`` inputs).
 
     Checks (A1)-(A4) first (:func:`check_assumptions`; with ``check`` False only the rank
@@ -342,23 +381,10 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
         The generalized plant, inputs [w, u], outputs [z, y].
     nmeas, ncon : int
         The number of measurements y (last outputs) and controls u (last inputs).
-    gamma0 : float or None
-        The bisection's start (default ten times the largest entry of D, at least 10).
-    gtol : float
-        SB10AD's bisection tolerance: the level found is within it of the optimum.
-    max_tries : int
-        How many times an inadmissible start is raised tenfold.
-    check : bool
-        Check (A1)-(A4) first.
-    timeout : float or None
-        The hang guard of all SLICOT calls together, in seconds.
-    verify : bool
-        Measure the closed loop (see above); False reports SB10AD's level.
-    gamma_known : float or None
-        A level some controller is known to reach, tried when the bisection's controller does
-        worse.
-    gamma_try : float or None
-        Skip the bisection: the central controller at this level.
+    options : HinfsynOptions, optional
+        The settings (default ``HinfsynOptions()``).
+    **overrides
+        Any field of :class:`HinfsynOptions`, by keyword (``hinfsyn(P, 2, 2, gtol=1e-4)``).
 
     Returns
     -------
@@ -374,6 +400,8 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
         integers the plant has room for, or a ``gamma0`` that is not a positive number.
     RuntimeError
         When no admissible controller was found (at ``gamma_try``: that level is not reachable).
+    TypeError
+        For a keyword that is not a field of :class:`HinfsynOptions`.
     dexlib.robust.budget.ComputationTimeout
         When the SLICOT calls together took longer than ``timeout`` seconds.
 
@@ -386,31 +414,34 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
     >>> K, CL, gam, rcond = hinfsyn(P, 1, 1)
     >>> round(gam, 3), K.nstates
     (0.1, 1)
+    >>> hinfsyn(P, 1, 1, HinfsynOptions(verify=False)).gamma == hinfsyn(P, 1, 1, verify=False).gamma
+    True
     """
+    opts = resolve_options(HinfsynOptions, options, overrides, "hinfsyn")
     P = as_statespace(P, "hinfsyn")
     if P.nstates == 0:
         raise ValueError("hinfsyn: the plant is static (no states); a static H-infinity problem "
                          "needs no Riccati synthesis")
     for name, v in (("nmeas", nmeas), ("ncon", ncon)):
         require_count("hinfsyn", name, v, 1)
-    for name, v in (("gamma0", gamma0), ("gamma_try", gamma_try)):
+    for name, v in (("gamma0", opts.gamma0), ("gamma_try", opts.gamma_try)):
         if v is not None and not (np.isfinite(v) and v > 0):
             raise ValueError(f"hinfsyn: {name} must be a positive number or None, got {v!r}")
-    guard = as_deadline(timeout, "hinfsyn")
+    guard = as_deadline(opts.timeout, "hinfsyn")
     P = balance(P)
-    if check:
+    if opts.check:
         check_assumptions(P, nmeas, ncon)
     else:
         _check_ranks(*_partition(P, nmeas, ncon)[6:8])
     plant = _Sb10adPlant(*(np.asarray(M, float) for M in (P.A, P.B, P.C, P.D)), ncon, nmeas)
-    if gamma_try is not None:
-        res = _central(guard, plant, gamma_try, "gamma_try")
-        return res if verify else replace(res, gamma=float(gamma_try))
-    g = gamma0 if gamma0 is not None else 10.0 * max(1.0, np.abs(plant.D).max())
+    if opts.gamma_try is not None:
+        res = _central(guard, plant, opts.gamma_try, "gamma_try")
+        return res if opts.verify else replace(res, gamma=float(opts.gamma_try))
+    g = opts.gamma0 if opts.gamma0 is not None else 10.0 * max(1.0, np.abs(plant.D).max())
     last = None
-    for _ in range(max_tries):
+    for _ in range(opts.max_tries):
         try:
-            out = _sb10ad_bounded(guard, plant, g, gtol)
+            out = _sb10ad_bounded(guard, plant, g, opts.gtol)
         except TimeoutError:
             raise
         except Exception as e:  # SLICOT reports an inadmissible start gamma as an error
@@ -422,7 +453,7 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, gamma0: float | None = None
             raise RuntimeError("SB10AD returned a controller that does not stabilize the plant")
         res = HinfResult(K=ct.ss(Ak, Bk, Ck, Dk), CL=ct.ss(Ac, Bc, Cc, Dc), gamma=float(gamma),
                          rcond=np.asarray(rcond))
-        return _achieved(res, plant, guard, gamma_known) if verify else res
+        return _achieved(res, plant, guard, opts.gamma_known) if opts.verify else res
     raise RuntimeError(f"H-infinity synthesis found no admissible controller up to gamma = {g / 10:.3g} "
                        f"({last})")
 

@@ -1,4 +1,4 @@
-"""mussv's settings record: a keyword is the field of the same name, a record and
+"""mussv's and hinfsyn's settings records: a keyword is the field of the same name, a record and
 its keywords give the same result, a misspelt keyword fails by name; upper_lmi's bracket is
 (lower end, upper end)."""
 import control as ct
@@ -6,11 +6,17 @@ import numpy as np
 import pytest
 
 from dexlib.robust import blocks as bl
-from dexlib.robust import mussv
+from dexlib.robust import hinfsyn, mussv
+from dexlib.robust.hinf import HinfsynOptions
 from dexlib.robust.mu import MussvOptions, upper_lmi
 
 M = np.array([[0.5, 0.2j], [0.1, 0.25]])
 BLK = [[1, 0], [1, 0]]
+
+
+def _plant():
+    """x' = -x + w + u, z = [x; 0.1 u], y = x + w (a standard two-block problem)."""
+    return ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]], [[0.0, 0.0], [0.0, 0.1], [1.0, 0.0]])
 
 
 def _same_mu(a, b):
@@ -44,6 +50,28 @@ def test_mussv_old_positional_setting_fails():
     """A setting passed positionally after omega (the old signature) is not taken as options."""
     with pytest.raises(TypeError, match="mussv: options must be a MussvOptions, got bool"):
         mussv(M, BLK, None, False)
+
+
+def test_hinfsyn_keyword_and_record_agree():
+    a = hinfsyn(_plant(), 1, 1, gtol=1e-4, verify=False)
+    b = hinfsyn(_plant(), 1, 1, HinfsynOptions(gtol=1e-4, verify=False))
+    assert a.gamma == b.gamma
+    for x, y in ((a.K, b.K), (a.CL, b.CL)):
+        for m in "ABCD":
+            np.testing.assert_array_equal(getattr(x, m), getattr(y, m))
+
+
+def test_hinfsyn_misspelt_keyword_fails_by_name():
+    with pytest.raises(TypeError, match=r"hinfsyn\(\) got an unexpected keyword argument 'gamma_tri'"):
+        hinfsyn(_plant(), 1, 1, gamma_tri=1.0)
+    with pytest.raises(TypeError, match="hinfsyn: options must be a HinfsynOptions, got float"):
+        hinfsyn(_plant(), 1, 1, 5.0)
+
+
+def test_hinfsyn_record_validation_is_the_function_s():
+    """A record's gamma0 is checked where the keyword's is, with the same message."""
+    with pytest.raises(ValueError, match="hinfsyn: gamma0 must be a positive number or None, got -1.0"):
+        hinfsyn(_plant(), 1, 1, HinfsynOptions(gamma0=-1.0))
 
 
 def test_upper_lmi_bracket_is_lower_then_upper():
