@@ -23,9 +23,9 @@ complex repeated scalar, ``[p, q]`` full complex p x q block.
 """
 from .blocks import Block, NoUncertaintyError, parse_blk
 from .dk import DKIteration, DKResult, DScaleFit, HinfKStep, MuStep, Plateau, dksyn, musyn, rp_table
-from .hinf import AssumptionError, HinfResult, UnstableError, check_assumptions, hinfnorm, hinfsyn
+from .hinf import AssumptionError, HinfResult, HinfsynOptions, UnstableError, check_assumptions, hinfnorm, hinfsyn
 from .io import Sizes, closed_loop, load_controller, save_controller, uncertain_closed_loop
-from .mu import MuResult, freqresp, mussv
+from .mu import MuResult, MussvOptions, freqresp, mussv
 from .options import resolve_options
 from .reduce import Reduction, balred
 from .robstab import RobstabResult, robstab, spectral_abscissa
@@ -54,8 +54,8 @@ from .uncertain import (
 )
 
 __all__ = ["Block", "NoUncertaintyError", "UnstableError", "UncertainTF", "tf", "lft", "interconnect", "parse_blk", "Sizes", "DKResult", "DKIteration", "HinfKStep", "MuStep", "DScaleFit", "Plateau", "dksyn", "musyn", "rp_table", "AssumptionError", "HinfResult",
-           "check_assumptions", "hinfnorm", "hinfsyn", "closed_loop", "load_controller",
-           "save_controller", "uncertain_closed_loop", "MuResult", "freqresp", "mussv",
+           "check_assumptions", "hinfnorm", "HinfsynOptions", "hinfsyn", "closed_loop", "load_controller",
+           "save_controller", "uncertain_closed_loop", "MuResult", "freqresp", "MussvOptions", "mussv",
            "resolve_options", "Reduction", "balred", "RobstabResult", "robstab", "spectral_abscissa",
            "UncertainSystem", "lftdata", "ultidyn", "ureal", "usample", "uss", "usubs", "append", "block",
            "connect", "feedback", "hstack", "inv", "parallel", "series", "state_space", "vstack"]
