@@ -75,7 +75,7 @@ class Sizes:
 
 
 def save_controller(path: str | Path, K: ct.StateSpace, P: ct.StateSpace, sizes, blk,
-                    margin_lower: float, margin_upper: float, **extra) -> None:
+                    margins: tuple[float, float], **extra) -> None:
     """Write K (continuous time) and P (inputs [w, d, u], outputs [z, e, y]) to ``path``
     (.npz) and its .mat twin, atomically (temporary files, then rename).
 
@@ -92,9 +92,10 @@ def save_controller(path: str | Path, K: ct.StateSpace, P: ct.StateSpace, sizes,
         The channel sizes of P (:meth:`Sizes.of`); each is stored, as an int.
     blk : array-like
         The uncertainty structure of w, z (MATLAB rows).
-    margin_lower, margin_upper : float
-        The bounds of the loop's robust stability margin (as
-        :class:`~dexlib.robust.robstab.RobstabResult` gives them).
+    margins : (float, float)
+        The lower and upper bound of the loop's robust stability margin (as
+        :class:`~dexlib.robust.robstab.RobstabResult` gives them), stored as
+        ``margin_lower`` and ``margin_upper``.
     **extra : array-like or float
         More values to store, under their names (a gain, a peak mu, an order, ...).
 
@@ -112,11 +113,12 @@ def save_controller(path: str | Path, K: ct.StateSpace, P: ct.StateSpace, sizes,
     >>> from dexlib.paths import MODELS
     >>> d = load_controller(MODELS / "controllers" / "K_2d.npz")
     >>> out = pathlib.Path(tempfile.mkdtemp()) / "K.npz"
-    >>> save_controller(out, d["K"], d["P"], Sizes.of(d), d["blk"], d["margin_lower"], d["margin_upper"])
+    >>> save_controller(out, d["K"], d["P"], Sizes.of(d), d["blk"], (d["margin_lower"], d["margin_upper"]))
     >>> e = load_controller(out)
     >>> bool(np.array_equal(e["K_A"], d["K_A"])), e["K"].nstates, sorted(p.name for p in out.parent.iterdir())
     (True, 29, ['K.mat', 'K.npz'])
     """
+    margin_lower, margin_upper = margins
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     data = dict(K_A=np.asarray(K.A, float), K_B=np.asarray(K.B, float), K_C=np.asarray(K.C, float),

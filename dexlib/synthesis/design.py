@@ -457,7 +457,7 @@ def save(d: RobustDesign, path: str | Path) -> None:
     path : str or Path
         The .npz file; its .mat twin goes beside it.
     """
-    save_controller(path, d.K, d.P, d.sizes, d.blk, d.margin.lower, d.margin.upper,
+    save_controller(path, d.K, d.P, d.sizes, d.blk, (d.margin.lower, d.margin.upper),
                     margin_full_lower=d.margin_full.lower, margin_full_upper=d.margin_full.upper,
                     K_full_order=d.K_full.nstates, mu_peak=d.dk.mu_peak, perf_scale=d.perf_scale)
 
@@ -528,7 +528,7 @@ def save_synthesized(d: RobustDesign, K: ct.StateSpace, path: str | Path, **extr
         The certified margin of K on the design's uncertainty.
     """
     m = robstab(uncertainty_loop(d.P, K, d.sizes), d.blk)
-    save_controller(path, K, d.P, d.sizes, d.blk, m.lower, m.upper, perf_scale=d.perf_scale, **extra)
+    save_controller(path, K, d.P, d.sizes, d.blk, (m.lower, m.upper), perf_scale=d.perf_scale, **extra)
     return m
 
 
@@ -853,4 +853,4 @@ def design_hinf(plant: Plant, weights: dict | None = None, certify: bool = True)
 def save_hinf(path: str | Path, d: HinfDesign) -> None:
     """Save :func:`design_hinf`'s controller like the D-K designs (``K_2d_hinf.npz``); its
     margin must be certified."""
-    save_controller(path, d.K, d.P, d.sizes, d.blk, d.margin.lower, d.margin.upper, gamma=float(d.gamma))
+    save_controller(path, d.K, d.P, d.sizes, d.blk, (d.margin.lower, d.margin.upper), gamma=float(d.gamma))

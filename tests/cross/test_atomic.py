@@ -69,11 +69,11 @@ def test_run_csv_and_controller_files_are_atomic(tmp_path, monkeypatch):
     K = ct.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]])
     P = ct.ss([[-1.0]], [[1.0, 1.0, 1.0]], [[1.0], [1.0], [1.0]], np.zeros((3, 3)))
     sizes = dict(nw=1, nd=1, nu=1, nz=1, ne=1, ny=1)
-    save_controller(tmp_path / "K.npz", K, P, sizes, [[-1, 0]], 1.0, 1.0)
+    save_controller(tmp_path / "K.npz", K, P, sizes, [[-1, 0]], (1.0, 1.0))
     npz = (tmp_path / "K.npz").read_bytes()
     monkeypatch.setattr(np, "savez", lambda p, **k: (open(p, "wb").write(b"PK"), _die()))
     with pytest.raises(Killed):
-        save_controller(tmp_path / "K.npz", K, P, sizes, [[-1, 0]], 1.0, 1.0)
+        save_controller(tmp_path / "K.npz", K, P, sizes, [[-1, 0]], (1.0, 1.0))
     assert (tmp_path / "K.npz").read_bytes() == npz
 
 

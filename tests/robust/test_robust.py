@@ -345,7 +345,7 @@ def test_controller_file_rebuilds_the_loop(tmp_path):
               [[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
     K = ct.ss([[-3.0]], [[1.0]], [[-2.0]], [[0.0]])
     sizes = dict(nw=1, nd=1, nu=1, nz=1, ne=1, ny=1)
-    save_controller(tmp_path / "K.npz", K, P, sizes, [[-1, 0]], 1.5, 1.6)
+    save_controller(tmp_path / "K.npz", K, P, sizes, [[-1, 0]], (1.5, 1.6))
     assert (tmp_path / "K.mat").exists() and not list(tmp_path.glob("*.tmp*"))
     f = load_controller(tmp_path / "K.npz")
     CL = closed_loop(f)
