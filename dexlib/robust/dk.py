@@ -19,7 +19,6 @@ K-step that follows is sensitive to their level relative to the performance bloc
 """
 from __future__ import annotations
 
-import inspect
 from dataclasses import dataclass, field, replace
 
 import control as ct
@@ -36,6 +35,7 @@ from .dscale import fit_magnitude, fit_magnitude_lp, scaling_system
 from .hinf import AssumptionError, hinfnorm, hinfsyn
 from .lti import as_statespace, lft_lower
 from .mu import default_omega, freqresp, mussv
+from .options import resolve_options
 from .uncertain import UncertainSystem, UncertainTF, lftdata
 
 
@@ -281,24 +281,47 @@ def _raise_orders(excess, maxima: dict, fit_tol: float) -> dict:
     return orders
 
 
-def fit_dscales(omega, dscales, mu_upper, H, unc, nd, ne, max_order: int = 5,
-                fit_tol: float = 0.02, auto: bool = True, exact_jac: bool = True, method: str = "lsq"):
-    """Fit each block's D-scale by a stable minimum-phase D_i(s); with ``auto`` the order of
-    each is raised, one block at a time (the one that lowers the excess most), from 0 until
-    the scaled bound of the fitted scalings exceeds the unfitted mu upper bound by at most
-    ``fit_tol`` times its peak at every frequency, or every order is ``max_order``.  Returns
-    (fits, orders)."""
+def fit_dscales(omega, dscales, mu_upper, H, ch: Channels, fit: DScaleFit | None = None):
+    """Fit each block's D-scale by a stable minimum-phase D_i(s); with ``fit.auto_order`` the
+    order of each is raised, one block at a time (the one that lowers the excess most), from 0
+    until the scaled bound of the fitted scalings exceeds the unfitted mu upper bound by at
+    most ``fit.tol`` times its peak at every frequency, or every order is ``fit.order``.
+
+    Parameters
+    ----------
+    omega : numpy.ndarray
+        The frequency grid, rad/s.
+    dscales : numpy.ndarray
+        The D-scales d_i of the mu analysis on ``omega``, shape (frequencies, blocks).
+    mu_upper : numpy.ndarray
+        The mu upper bound on ``omega``.
+    H : numpy.ndarray
+        The closed loop's frequency response on ``omega``, shape (frequencies, outputs, inputs).
+    ch : Channels
+        The channels: the uncertainty blocks ``ch.unc`` and the performance sizes ``ch.nd``,
+        ``ch.ne`` (the measurement and control sizes are not used).
+    fit : DScaleFit, optional
+        The largest order (``order``), whether to choose it (``auto_order``), the tolerance
+        (``tol``), the fit (``method``, ``exact_jac``); the defaults when None.
+
+    Returns
+    -------
+    (fits, orders)
+        The fitted D_i(s) and their orders, one of each per uncertainty block.
+    """
+    fit = DScaleFit() if fit is None else fit
+    unc, nd, ne = ch.unc, ch.nd, ch.ne
     k = omega > 0
     om = omega[k]
     weight = _fit_weight(mu_upper[k] / mu_upper.max())
     cache = {}
 
-    def fit(i, o):
-        """The fit of block i at order o; a RuntimeError (the LP fit found none) when ``auto``
+    def block_fit(i, o):
+        """The fit of block i at order o; a RuntimeError (the LP fit found none) when ``auto_order``
         may choose another order is kept and raised only if this order is the one used."""
         if (i, o) not in cache:
             try:
-                cache[i, o] = _magnitude_fit(om, np.sqrt(dscales[k, i]), o, weight, exact_jac, method)
+                cache[i, o] = _magnitude_fit(om, np.sqrt(dscales[k, i]), o, weight, fit.exact_jac, fit.method)
             except RuntimeError as e:
                 cache[i, o] = e
         return cache[i, o]
@@ -309,16 +332,16 @@ def fit_dscales(omega, dscales, mu_upper, H, unc, nd, ne, max_order: int = 5,
     def excess(orders):
         """How far the fitted scaled bound rises above the unfitted one, relative to the peak
         (the worst frequency counts: a fit that is off below the peak misleads the K-step)."""
-        fs = [fit(i, orders[i]) for i in range(nb)]
+        fs = [block_fit(i, orders[i]) for i in range(nb)]
         if any(isinstance(f, RuntimeError) for f in fs):
             return np.inf
         sb = _sigma_max(_scaled(Hk, [f[1] for f in fs], unc, nd, ne))
         return float(np.max(sb - mu_k)) / mu_max
-    orders = [max_order] * nb
-    if auto:
-        chosen = _raise_orders(excess, {i: max_order for i in range(nb)}, fit_tol)
+    orders = [fit.order] * nb
+    if fit.auto_order:
+        chosen = _raise_orders(excess, {i: fit.order for i in range(nb)}, fit.tol)
         orders = [chosen[i] for i in range(nb)]
-    fits = [fit(i, o) for i, o in enumerate(orders)]
+    fits = [block_fit(i, o) for i, o in enumerate(orders)]
     for i, f in enumerate(fits):
         if isinstance(f, RuntimeError):
             raise RuntimeError(f"D-step: block {i + 1}'s D-scale has no order-{orders[i]} fit ({f})")
@@ -471,8 +494,7 @@ def d_step(P, CL, omega, mu, ch: Channels, fit: DScaleFit):
     """The D-step of D-K: fit sqrt(d_i) (d_i scales z^H D z) of each uncertainty block as
     ``fit`` says and scale the plant.  Returns (Pk, fits, orders)."""
     H = freqresp(CL, omega)
-    fits, orders = fit_dscales(omega, mu.dscales, mu.upper, H, ch.unc, ch.nd, ch.ne, max_order=fit.order,
-                               fit_tol=fit.tol, auto=fit.auto_order, exact_jac=fit.exact_jac, method=fit.method)
+    fits, orders = fit_dscales(omega, mu.dscales, mu.upper, H, ch, fit)
     return scaled_plant(P, fits, ch), fits, orders
 
 
@@ -612,7 +634,7 @@ class DScaleFit:
     tol : float
         How close to the unfitted mu bound the fitted scalings keep the scaled bound.
     method : {"lsq", "magfit"}
-        The D-fit (see :func:`dksyn`'s ``d_fit``).
+        The D-fit (see :class:`DksynOptions`'s ``d_fit``).
     exact_jac : bool
         Analytic Jacobian of the least-squares fit (False: finite differences).
     check : bool
@@ -683,6 +705,129 @@ class _State:
 
 
 @dataclass(frozen=True)
+class DksynOptions:
+    """The settings of :func:`dksyn` (in the manner of MATLAB's ``musynOptions``): the
+    iteration's, which :meth:`DKIteration.from_settings` turns into strategies, and the run's
+    (``perf_block``, ``progress``, ``verbose``: :attr:`run`, for
+    :meth:`DKIteration.synthesize`).  Every field is also a keyword of :func:`dksyn`.
+
+    Attributes
+    ----------
+    max_iter : int
+        At most this many K-steps after the first.
+    fit_order : int
+        Largest order of a fitted D-scale (pole/zero pairs); with ``auto_order`` False, the
+        order of every fit.
+    tol, window : float, int
+        Stop when the last ``window`` K-steps together improved the best peak mu by less than
+        the fraction ``tol`` (D-K improves slowly but steadily near its end: on the
+        distillation column about 0.4% a step, so a one-step 1% rule stops it early).
+    auto_order : bool
+        Choose each block's fit order (see :func:`fit_dscales`).
+    fit_tol : float
+        How close to the unfitted mu bound the fitted scalings must keep the scaled bound.
+    mixed : bool
+        Mixed-mu synthesis (D-G-K, MATLAB's ``MixedMU``): real blocks stay real.  The mu-step
+        is the mixed (D-G) bound, the D-step also fits a G-scaling of each real block (order
+        up to ``g_order``), and the K-step uses the scaled plant of :func:`dg_step`.  The
+        peak mu in the table and in the result is then the mixed-mu upper bound.
+    g_order : int
+        Largest order of a real block's fitted G-scaling with ``mixed`` (raised from 0 as the
+        D-scales' orders are); unused without ``mixed``.
+    lower : bool
+        Also compute mu lower bounds near the peak for the table (off by default: on the
+        distillation column they took three quarters of the time).
+    verify : bool
+        Check each step: the K-step's gamma against its closed loop (``hinfsyn(verify=True)``),
+        the D-fits with their exact Jacobian and off the grid, and the gain search.  False is
+        the iteration that designed ``K_2d.npz`` and ``K_3d.npz`` (it reproduces them):
+        D-fits with a finite-difference Jacobian (:func:`dexlib.robust.dscale.fit_magnitude`),
+        no off-grid check, SB10AD's gamma on trust, no gain search.
+    gain_search : bool
+        Before each K-step after the first, give the fitted D-scales the common gain that
+        minimizes that K-step's gamma (:func:`search_gain`, at most 12 more syntheses a step;
+        the history's ``d_gain``).  D-K only: off with ``mixed`` and with ``verify=False``.  False
+        is the classical iteration (the mu toolbox's, S&P's Table 8.2).
+    d_fit : {"lsq", "magfit"}
+        How the D-scales are fitted: least squares in log magnitude, weighted by mu relative to
+        its peak (:func:`dexlib.robust.dscale.fit_magnitude`), or the mu toolbox's unweighted
+        Chebyshev LP (:func:`dexlib.robust.dscale.fit_magnitude_lp`, what S&P's Table 8.2 was
+        computed with).  D-K only (D-G-K fits by least squares).
+    perf_block : bool, optional
+        Whether ``blk`` ends with the performance block (None: the sizes tell, see
+        :func:`split_blk`).
+    progress, verbose : bool
+        Show a tqdm bar; print the iteration table as musyn does.
+    run : DKRunOptions
+        The run's fields (``perf_block``, ``progress``, ``verbose``) as
+        :meth:`DKIteration.synthesize` takes them.
+
+    Raises
+    ------
+    ValueError
+        For a setting out of range: ``max_iter`` < 0, ``fit_order`` < 0, ``window`` < 1,
+        ``g_order`` < 0, ``tol`` < 0 or not finite, ``d_fit`` unknown.
+
+    Examples
+    --------
+    >>> DksynOptions(max_iter=2).run
+    DKRunOptions(perf_block=None, progress=True, verbose=True)
+    >>> DksynOptions(window=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: dksyn: window must be an integer >= 1, got 0
+    """
+
+    max_iter: int = 10
+    fit_order: int = 5
+    tol: float = 0.005
+    window: int = 3
+    auto_order: bool = True
+    fit_tol: float = 0.02
+    mixed: bool = False
+    g_order: int = 2
+    lower: bool = False
+    verify: bool = True
+    gain_search: bool = True
+    d_fit: str = "lsq"
+    perf_block: bool | None = None
+    progress: bool = True
+    verbose: bool = True
+
+    def __post_init__(self):
+        for name, lo in (("max_iter", 0), ("fit_order", 0), ("window", 1), ("g_order", 0)):
+            require_count("dksyn", name, getattr(self, name), lo)
+        if not (np.isfinite(self.tol) and self.tol >= 0):
+            raise ValueError(f"dksyn: tol must be a non-negative number, got {self.tol!r}")
+        if self.d_fit not in D_FITS:
+            raise ValueError(f"dksyn: d_fit must be one of {D_FITS}, got {self.d_fit!r}")
+
+    @property
+    def run(self) -> DKRunOptions:
+        """The run's fields, for :meth:`DKIteration.synthesize`."""
+        return DKRunOptions(self.perf_block, self.progress, self.verbose)
+
+
+@dataclass(frozen=True)
+class DKRunOptions:
+    """How :meth:`DKIteration.synthesize` reads ``blk`` and reports; every field is also a
+    keyword of it.
+
+    Attributes
+    ----------
+    perf_block : bool, optional
+        Whether ``blk`` ends with the performance block (None: the sizes tell, see
+        :func:`split_blk`).
+    progress, verbose : bool
+        Show a tqdm bar; print the iteration table as musyn does.
+    """
+
+    perf_block: bool | None = None
+    progress: bool = True
+    verbose: bool = True
+
+
+@dataclass(frozen=True)
 class DKIteration:
     """D-K (or D-G-K) iteration as strategies, in the way of dkpy's ``DkIteration``: the
     K-step, the mu-step, the D-fit and the stopping rule are passed in.  :func:`dksyn` builds
@@ -699,7 +844,7 @@ class DKIteration:
     stopping : Plateau
         When to stop.
     mixed : bool
-        D-G-K (real blocks stay real, see :func:`dksyn`).
+        D-G-K (real blocks stay real, see :class:`DksynOptions`).
     gain_search : bool
         The common D gain before each K-step after the first (:func:`search_gain`; D-K only,
         ignored with ``mixed``).
@@ -722,55 +867,64 @@ class DKIteration:
     gain_search: bool = True
 
     @classmethod
-    def from_settings(cls, max_iter: int = 10, fit_order: int = 5, tol: float = 0.005, window: int = 3,
-                      auto_order: bool = True, fit_tol: float = 0.02, mixed: bool = False, g_order: int = 2,
-                      lower: bool = False, verify: bool = True, gain_search: bool = True,
-                      d_fit: str = "lsq") -> DKIteration:
-        """The iteration of :func:`dksyn`'s settings (documented there), validated.
+    def from_settings(cls, settings: DksynOptions | None = None) -> DKIteration:
+        """The iteration of :func:`dksyn`'s settings.
+
+        Parameters
+        ----------
+        settings : DksynOptions, optional
+            The settings (None: the defaults); its run fields (``perf_block``, ``progress``,
+            ``verbose``) are :meth:`synthesize`'s, not the iteration's, and are not read here.
 
         Returns
         -------
         DKIteration
             ``verify=False`` gives the K-step and D-fit of the saved designs: SB10AD's gamma on
             trust, finite-difference fits, no off-grid check, no gain search.
-
-        Raises
-        ------
-        ValueError
-            For a setting out of range (see :func:`dksyn`).
         """
-        for name, v, lo in (("max_iter", max_iter, 0), ("fit_order", fit_order, 0), ("window", window, 1),
-                            ("g_order", g_order, 0)):
-            require_count("dksyn", name, v, lo)
-        if not (np.isfinite(tol) and tol >= 0):
-            raise ValueError(f"dksyn: tol must be a non-negative number, got {tol!r}")
-        if d_fit not in D_FITS:
-            raise ValueError(f"dksyn: d_fit must be one of {D_FITS}, got {d_fit!r}")
-        return cls(HinfKStep(verify=verify), MuStep(lower=lower),
-                   DScaleFit(fit_order, auto_order, fit_tol, d_fit, exact_jac=verify, check=verify, g_order=g_order),
-                   Plateau(max_iter, tol, window), mixed, gain_search and verify and not mixed)
+        s = DksynOptions() if settings is None else settings
+        return cls(HinfKStep(verify=s.verify), MuStep(lower=s.lower),
+                   DScaleFit(s.fit_order, s.auto_order, s.fit_tol, s.d_fit, exact_jac=s.verify, check=s.verify,
+                             g_order=s.g_order),
+                   Plateau(s.max_iter, s.tol, s.window), s.mixed, s.gain_search and s.verify and not s.mixed)
 
-    def synthesize(self, P, nmeas: int, ncon: int, blk=None, omega=None, perf_block: bool | None = None,
-                   progress: bool = True, verbose: bool = True) -> DKResult:
-        """Run the iteration on the generalized plant P (see :func:`dksyn` for P, ``blk``,
-        ``omega``, ``perf_block``, ``progress`` and ``verbose``).
+    def synthesize(self, P, nmeas: int, ncon: int, blk=None, omega=None, *, options: DKRunOptions | None = None,
+                   **overrides) -> DKResult:
+        """Run the iteration on the generalized plant P.
+
+        Parameters
+        ----------
+        P : control.StateSpace, or an :class:`~dexlib.robust.uncertain.UncertainSystem`
+            The generalized plant (see :func:`dksyn`).
+        nmeas, ncon : int
+            Sizes of y and u.
+        blk : array-like, optional
+            Uncertainty structure (see :func:`dksyn`).
+        omega : array, optional
+            Frequency grid of the mu-step, rad/s (default: chosen from the first closed loop).
+        options : DKRunOptions, optional
+            How ``blk`` is read and the run reports (None: the defaults), by keyword only.
+        **overrides
+            Any field of :class:`DKRunOptions` (``perf_block``, ``progress``, ``verbose``), by
+            keyword.
 
         Returns
         -------
         DKResult
             The controller with the smallest peak mu over the K-steps.
         """
+        run = resolve_options(DKRunOptions, options, overrides, "DKIteration.synthesize")
         P, blk = _plant_and_blk(P, blk)
-        ch = Channels.of(P, blk, nmeas, ncon, perf_block)
+        ch = Channels.of(P, blk, nmeas, ncon, run.perf_block)
         pb = _Problem(P, ch, analysis_blk(ch.unc, ch.nd, ch.ne, self.mixed))
         st = _State(P, None if omega is None else np.asarray(omega, float), orders=[0] * len(ch.unc))
         try:
-            bar = tqdm(total=self.stopping.max_iter + 1, desc="D-K iteration", disable=not progress)
+            bar = tqdm(total=self.stopping.max_iter + 1, desc="D-K iteration", disable=not run.progress)
         except ImportError:  # pragma: no cover
             bar = None
         for it in range(self.stopping.max_iter + 1):
             K, CL, mu = self._k_and_mu_step(pb, st, it)
-            if verbose:
+            if run.verbose:
                 _print_row(st.rows, it, self.structured_singular_value.lower)
             if bar is not None:
                 bar.update(1)
@@ -782,7 +936,7 @@ class DKIteration:
         K, mu_peak, mu, used, best_it = st.best
         hist = pd.DataFrame(st.rows)
         hist["best"] = hist["iteration"] == best_it
-        if verbose:
+        if run.verbose:
             tqdm.write(f"best controller: iteration {best_it}, peak mu {mu_peak:.4g}")
         return DKResult(K=K, mu_peak=mu_peak, history=hist, omega=st.omega, mu_upper=mu.upper,
                         dscales=mu.dscales, fits=used, best_iteration=best_it, CL=lft_lower(P, K, nmeas, ncon))
@@ -859,7 +1013,8 @@ def _print_row(rows, it: int, lower: bool) -> None:
                f"{r['fit_order']:>11} {r['K_order']:7d}")
 
 
-def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, **settings) -> DKResult:
+def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, *, options: DksynOptions | None = None,
+          **overrides) -> DKResult:
     """D-K iteration on the generalized plant P.
 
     Parameters
@@ -877,58 +1032,14 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, **setti
     omega : array, optional
         Frequency grid of the mu-step, rad/s (default: chosen from the first closed loop,
         :func:`loop_omega`).
-    **settings
-        The iteration's settings, all keywords, below (:meth:`DKIteration.from_settings` turns
-        them into strategies; ``perf_block``, ``progress`` and ``verbose`` go to
-        :meth:`DKIteration.synthesize`).
-
-    Other Parameters
-    ----------------
-    max_iter : int
-        At most this many K-steps after the first.
-    fit_order : int
-        Largest order of a fitted D-scale (pole/zero pairs); with ``auto_order`` False, the
-        order of every fit.
-    tol, window : float, int
-        Stop when the last ``window`` K-steps together improved the best peak mu by less than
-        the fraction ``tol`` (D-K improves slowly but steadily near its end: on the
-        distillation column about 0.4% a step, so a one-step 1% rule stops it early).
-    auto_order : bool
-        Choose each block's fit order (see :func:`fit_dscales`).
-    fit_tol : float
-        How close to the unfitted mu bound the fitted scalings must keep the scaled bound.
-    mixed : bool
-        Mixed-mu synthesis (D-G-K, MATLAB's ``MixedMU``): real blocks stay real.  The mu-step
-        is the mixed (D-G) bound, the D-step also fits a G-scaling of each real block (order
-        up to ``g_order``), and the K-step uses the scaled plant of :func:`dg_step`.  The
-        peak mu in the table and in the result is then the mixed-mu upper bound.
-    g_order : int
-        Largest order of a real block's fitted G-scaling with ``mixed`` (raised from 0 as the
-        D-scales' orders are); unused without ``mixed``.
-    progress, verbose : bool
-        Show a tqdm bar; print the iteration table as musyn does.
-    lower : bool
-        Also compute mu lower bounds near the peak for the table (off by default: on the
-        distillation column they took three quarters of the time).
-    verify : bool
-        Check each step: the K-step's gamma against its closed loop (``hinfsyn(verify=True)``),
-        the D-fits with their exact Jacobian and off the grid, and the gain search.  False is
-        the iteration that designed ``K_2d.npz`` and ``K_3d.npz`` (it reproduces them):
-        D-fits with a finite-difference Jacobian (:func:`dexlib.robust.dscale.fit_magnitude`),
-        no off-grid check, SB10AD's gamma on trust, no gain search.
-    perf_block : bool, optional
-        Whether ``blk`` ends with the performance block (None: the sizes tell, see
-        :func:`split_blk`).
-    gain_search : bool
-        Before each K-step after the first, give the fitted D-scales the common gain that
-        minimizes that K-step's gamma (:func:`search_gain`, at most 12 more syntheses a step;
-        the history's ``d_gain``).  D-K only: off with ``mixed`` and with ``verify=False``.  False
-        is the classical iteration (the mu toolbox's, S&P's Table 8.2).
-    d_fit : {"lsq", "magfit"}
-        How the D-scales are fitted: least squares in log magnitude, weighted by mu relative to
-        its peak (:func:`dexlib.robust.dscale.fit_magnitude`), or the mu toolbox's unweighted
-        Chebyshev LP (:func:`dexlib.robust.dscale.fit_magnitude_lp`, what S&P's Table 8.2 was
-        computed with).  D-K only (D-G-K fits by least squares).
+    options : DksynOptions, optional
+        The iteration's settings and the run's (None: the defaults), by keyword only (``blk``
+        and ``omega`` are optional, so a record in their place would be read as one of them);
+        :meth:`DKIteration.from_settings` turns them into strategies, and ``perf_block``,
+        ``progress`` and ``verbose`` go to :meth:`DKIteration.synthesize`.
+    **overrides
+        Any field of :class:`DksynOptions`, by keyword (``max_iter=2``, ``mixed=True``,
+        ``progress=False``, ...).
 
     Returns
     -------
@@ -939,7 +1050,8 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, **setti
     Raises
     ------
     TypeError
-        For a setting that does not exist.
+        For a keyword that is not a field of :class:`DksynOptions`, or ``options`` of another
+        type.
     ValueError
         When ``blk`` is missing (or given beside an uncertain P), does not fit P's sizes or
         is ambiguous, or a setting is out of range (``max_iter`` < 0, ``fit_order`` < 0,
@@ -967,16 +1079,37 @@ def dksyn(P: ct.StateSpace, nmeas: int, ncon: int, blk=None, omega=None, **setti
     >>> r.history["mu_upper"].round(3).tolist()
     [1.179, 1.058]
     """
-    run = {k: settings.pop(k) for k in ("perf_block", "progress", "verbose") if k in settings}
-    unknown = sorted(set(settings) - set(inspect.signature(DKIteration.from_settings).parameters))
-    if unknown:
-        raise TypeError(f"dksyn: unknown settings {unknown}; see the Other Parameters of its docstring")
-    return DKIteration.from_settings(**settings).synthesize(P, nmeas, ncon, blk, omega, **run)
+    opts = resolve_options(DksynOptions, options, overrides, "dksyn")
+    return DKIteration.from_settings(opts).synthesize(P, nmeas, ncon, blk, omega, options=opts.run)
 
 
-def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk, omega=None,
-             certify: bool = False, timeout: float | None = None,
-             perf_block: bool | None = None) -> pd.DataFrame:
+@dataclass(frozen=True)
+class RpTableOptions:
+    """The settings of :func:`rp_table`; every field is also a keyword of it.
+
+    Attributes
+    ----------
+    omega : array, optional
+        Frequency grid, rad/s (default, for each closed loop: 0 and 199 log-spaced points
+        from two decades below its slowest pole to two decades above its fastest).
+    certify : bool
+        Add the column ``"RP mixed mu, certified <="``: the mixed-mu level proven over all
+        frequencies, NaN where the certificate's count budget ended it.
+    timeout : float, optional
+        Hang guard in seconds for each controller's certificate (None: none); past it
+        :class:`dexlib.robust.budget.ComputationTimeout` is raised.
+    perf_block : bool, optional
+        Whether ``blk`` ends with the performance block (None: the sizes tell).
+    """
+
+    omega: np.ndarray | None = None
+    certify: bool = False
+    timeout: float | None = None
+    perf_block: bool | None = None
+
+
+def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk,
+             options: RpTableOptions | None = None, **overrides) -> pd.DataFrame:
     """Robust performance of several controllers of one generalized plant, side by side: peak
     mu of F_l(P, K) with the real blocks relaxed to complex (what D-K minimizes) and as they
     are (mixed mu, what D-G-K minimizes: upper and lower bound on the grid), and with
@@ -995,17 +1128,11 @@ def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk, om
     blk : array-like
         Uncertainty structure (MATLAB rows), with or without the performance block last (see
         :func:`split_blk`).
-    omega : array, optional
-        Frequency grid, rad/s (default, for each closed loop: 0 and 199 log-spaced points
-        from two decades below its slowest pole to two decades above its fastest).
-    certify : bool
-        Add the column ``"RP mixed mu, certified <="``: the mixed-mu level proven over all
-        frequencies, NaN where the certificate's count budget ended it.
-    timeout : float, optional
-        Hang guard in seconds for each controller's certificate (None: none); past it
-        :class:`dexlib.robust.budget.ComputationTimeout` is raised.
-    perf_block : bool, optional
-        Whether ``blk`` ends with the performance block (None: the sizes tell).
+    options : RpTableOptions, optional
+        The grid, the certificate and how ``blk`` is read (None: the defaults).
+    **overrides
+        Any field of :class:`RpTableOptions` (``omega``, ``certify``, ``timeout``,
+        ``perf_block``), by keyword.
 
     Returns
     -------
@@ -1016,6 +1143,8 @@ def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk, om
 
     Raises
     ------
+    TypeError
+        For a keyword that is not a field of :class:`RpTableOptions`.
     ValueError
         When ``blk`` does not fit P's sizes or is ambiguous (:func:`split_blk`), or a closed
         loop is ill-posed or unstable (:func:`dexlib.robust.mu.mussv`).
@@ -1035,19 +1164,20 @@ def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk, om
     >>> row["controller"], round(float(row["RP mu, complex"]), 2), round(float(row["RP mixed mu, upper"]), 2), int(row["K order"])
     ('H-infinity', 1.18, 1.18, 6)
     """
-    ch = Channels.of(P, blk, nmeas, ncon, perf_block)
+    opts = resolve_options(RpTableOptions, options, overrides, "rp_table")
+    ch = Channels.of(P, blk, nmeas, ncon, opts.perf_block)
     unc, nd, ne = ch.unc, ch.nd, ch.ne
     rows_c, rows_m = analysis_blk(unc, nd, ne), analysis_blk(unc, nd, ne, mixed=True)
     out = []
     for name, K in controllers.items():
         CL = lft_lower(P, K, nmeas, ncon)
-        om = default_omega(CL, 200) if omega is None else np.asarray(omega, float)
+        om = default_omega(CL, 200) if opts.omega is None else np.asarray(opts.omega, float)
         mc = mussv(CL, rows_c, om, refine=False, lower=False)
         mm = mussv(CL, rows_m, om, refine=False)
         row = {"controller": name, "RP mu, complex": mc.peak_upper, "RP mixed mu, upper": mm.peak_upper,
                "RP mixed mu, lower": mm.peak_lower}
-        if certify:
-            cov = certified_upper(CL, rows_m, beta0=mm.peak_upper, timeout=timeout)
+        if opts.certify:
+            cov = certified_upper(CL, rows_m, beta0=mm.peak_upper, timeout=opts.timeout)
             row["RP mixed mu, certified <="] = cov.beta if cov.certified else np.nan
         row["K order"] = K.nstates
         out.append(row)
