@@ -22,7 +22,20 @@ Block structures are MATLAB ``blk`` rows: ``[-k, 0]`` real repeated scalar, ``[k
 complex repeated scalar, ``[p, q]`` full complex p x q block.
 """
 from .blocks import Block, NoUncertaintyError, parse_blk
-from .dk import DKIteration, DKResult, DScaleFit, HinfKStep, MuStep, Plateau, dksyn, musyn, rp_table
+from .dk import (
+    DKIteration,
+    DKResult,
+    DKRunOptions,
+    DksynOptions,
+    DScaleFit,
+    HinfKStep,
+    MuStep,
+    Plateau,
+    RpTableOptions,
+    dksyn,
+    musyn,
+    rp_table,
+)
 from .hinf import AssumptionError, HinfResult, HinfsynOptions, UnstableError, check_assumptions, hinfnorm, hinfsyn
 from .io import Sizes, closed_loop, load_controller, save_controller, uncertain_closed_loop
 from .mu import MuResult, MussvOptions, freqresp, mussv
@@ -53,7 +66,7 @@ from .uncertain import (
                         vstack,
 )
 
-__all__ = ["Block", "NoUncertaintyError", "UnstableError", "UncertainTF", "tf", "lft", "interconnect", "parse_blk", "Sizes", "DKResult", "DKIteration", "HinfKStep", "MuStep", "DScaleFit", "Plateau", "dksyn", "musyn", "rp_table", "AssumptionError", "HinfResult",
+__all__ = ["Block", "NoUncertaintyError", "UnstableError", "UncertainTF", "tf", "lft", "interconnect", "parse_blk", "Sizes", "DKResult", "DKIteration", "HinfKStep", "MuStep", "DScaleFit", "Plateau", "DksynOptions", "DKRunOptions", "RpTableOptions", "dksyn", "musyn", "rp_table", "AssumptionError", "HinfResult",
            "check_assumptions", "hinfnorm", "HinfsynOptions", "hinfsyn", "closed_loop", "load_controller",
            "save_controller", "uncertain_closed_loop", "MuResult", "freqresp", "MussvOptions", "mussv",
            "resolve_options", "Reduction", "balred", "RobstabResult", "robstab", "spectral_abscissa",
