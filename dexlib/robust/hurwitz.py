@@ -25,7 +25,9 @@ from math import comb
 import numpy as np
 
 from . import blocks as bl
+from .budget import Deadline
 from .lti import spectral_abscissa
+from .options import resolve_options
 
 
 def hurwitz_determinant(a: np.ndarray) -> float:
@@ -244,10 +246,34 @@ class HurwitzMargin:
         return float(np.abs(self.witness).max()) if self.witness is not None else np.inf
 
 
-def margin_lower(M, blocks, k_lo: float, k_hi: float, tol: float = 0.01, max_boxes: int = 4000,
-                 guard=None, max_fits: int = 64) -> HurwitzMargin:
-    """The largest k in [k_lo, k_hi] (to a factor 1 + tol) with the box k [-1, 1]^n proven
-    stable by the guardians; k_lo itself is returned when nothing above it is proven.
+@dataclass(frozen=True)
+class MarginLowerOptions:
+    """The settings of :func:`margin_lower`.
+
+    Attributes
+    ----------
+    tol : float
+        The search stops when the proven and the refused k are within a factor 1 + tol.
+    max_boxes : int
+        Sub-boxes of the whole box's fit, all levels together.
+    guard : dexlib.robust.budget.Deadline or None
+        Hang guard (None: none).
+    max_fits : int
+        Pieces fitted per level by :func:`certify_local` (0: never; their sub-boxes count
+        apart from ``max_boxes``).
+    """
+
+    tol: float = 0.01
+    max_boxes: int = 4000
+    guard: Deadline | None = None
+    max_fits: int = 64
+
+
+def margin_lower(M, blocks, bracket: tuple[float, float], options: MarginLowerOptions | None = None,
+                 **overrides) -> HurwitzMargin:
+    """The largest k in the bracket [k_lo, k_hi] (to a factor 1 + tol) with the box
+    k [-1, 1]^n proven stable by the guardians; k_lo itself is returned when nothing above it
+    is proven.
 
     A box that fails at a corner where a guardian has the wrong sign gives a candidate
     destabilizing point; one that eigenvalues confirm unstable (or ill-posed) is kept as
@@ -263,24 +289,28 @@ def margin_lower(M, blocks, k_lo: float, k_hi: float, tol: float = 0.01, max_box
         The system that Delta sees.
     blocks : list of dexlib.robust.blocks.Block
         Real blocks only.
-    k_lo, k_hi : float
-        The range of k searched (bisection in log k).
-    tol : float
-        The search stops when the proven and the refused k are within a factor 1 + tol.
-    max_boxes : int
-        Sub-boxes of the whole box's fit, all levels together.
-    guard : dexlib.robust.budget.Deadline, optional
-        Hang guard.
-    max_fits : int
-        Pieces fitted per level by :func:`certify_local` (0: never; their sub-boxes count
-        apart from ``max_boxes``).
+    bracket : (float, float)
+        (k_lo, k_hi), the range of k searched (bisection in log k).
+    options : MarginLowerOptions, optional
+        The settings (None: the defaults).
+    **overrides
+        Any field of :class:`MarginLowerOptions`, by keyword.
 
     Returns
     -------
     HurwitzMargin
         The proven ``lower``, every sub-box examined, the fit's residual and the best
         witness.
+
+    Raises
+    ------
+    TypeError
+        When a keyword is not a field of :class:`MarginLowerOptions`.
     """
+    opts = resolve_options(MarginLowerOptions, options, overrides, "margin_lower")
+    k_lo, k_hi = bracket
+    tol, max_boxes, guard, max_fits = opts.tol, opts.max_boxes, opts.guard, opts.max_fits
+    local = CertifyLocalOptions(max_fits=max_fits, guard=guard)
     nb = len(blocks)
     f = fit(M, blocks, -np.full(nb, k_hi), np.full(nb, k_hi))
     if f.residual > 1e-7:
@@ -297,7 +327,7 @@ def margin_lower(M, blocks, k_lo: float, k_hi: float, tol: float = 0.01, max_box
         k = np.sqrt(lo * hi) if lo > 0 else hi / 2
         box = (-np.full(nb, k), np.full(nb, k))
         if local_first:
-            v = certify_local(M, blocks, *box, signs, max_fits=max_fits, guard=guard)
+            v = certify_local(M, blocks, box, signs, local)
             local_boxes += v.boxes
         else:
             # a quarter of the budget at most per level when the pieces can take over: a level
@@ -311,7 +341,7 @@ def margin_lower(M, blocks, k_lo: float, k_hi: float, tol: float = 0.01, max_box
                 # whole box's fit is too coarse there to decide, and fits of its pieces decide
                 # it; once they have, the larger boxes that follow go to them directly (their
                 # sub-boxes count apart, so the global fit's budget is what it always was)
-                v = certify_local(M, blocks, *box, signs, max_fits=max_fits, guard=guard)
+                v = certify_local(M, blocks, box, signs, local)
                 local_boxes += v.boxes
                 local_first = v.proved
         if v.proved:
@@ -326,8 +356,27 @@ def margin_lower(M, blocks, k_lo: float, k_hi: float, tol: float = 0.01, max_box
     return HurwitzMargin(lo, used + local_boxes, f.residual, best.witness)
 
 
-def certify_local(M, blocks, lo, hi, signs, max_fits: int = 64, max_boxes: int = 200,
-                  guard=None) -> BoxVerdict:
+@dataclass(frozen=True)
+class CertifyLocalOptions:
+    """The settings of :func:`certify_local`.
+
+    Attributes
+    ----------
+    max_fits : int
+        Pieces fitted, at most.
+    max_boxes : int
+        Sub-boxes of each piece's :func:`certify_box`.
+    guard : dexlib.robust.budget.Deadline or None
+        Hang guard (None: none).
+    """
+
+    max_fits: int = 64
+    max_boxes: int = 200
+    guard: Deadline | None = None
+
+
+def certify_local(M, blocks, box: tuple, signs, options: CertifyLocalOptions | None = None,
+                  **overrides) -> BoxVerdict:
     """Prove the guardians keep the signs ``signs`` on the box lo..hi by fits of its pieces.
 
     Each piece gets its own fit (:func:`fit`: its own Chebyshev grid, residual check and
@@ -344,16 +393,14 @@ def certify_local(M, blocks, lo, hi, signs, max_fits: int = 64, max_boxes: int =
         The system that Delta sees.
     blocks : list of dexlib.robust.blocks.Block
         Real blocks only.
-    lo, hi : array-like
-        The box, one bound per block.
+    box : (array-like, array-like)
+        (lo, hi), the box's bounds, one per block.
     signs : array-like
         The guardians' signs at a stable point of the box.
-    max_fits : int
-        Pieces fitted, at most.
-    max_boxes : int
-        Sub-boxes of each piece's :func:`certify_box`.
-    guard : dexlib.robust.budget.Deadline, optional
-        Hang guard.
+    options : CertifyLocalOptions, optional
+        The settings (None: the defaults).
+    **overrides
+        Any field of :class:`CertifyLocalOptions`, by keyword.
 
     Returns
     -------
@@ -361,7 +408,15 @@ def certify_local(M, blocks, lo, hi, signs, max_fits: int = 64, max_boxes: int =
         ``proved`` when every piece is; else ``corner`` (a point where a guardian has the wrong
         sign, for the caller to confirm by eigenvalues) or neither (the count ran out).
         ``boxes`` counts the sub-boxes of all pieces.
+
+    Raises
+    ------
+    TypeError
+        When a keyword is not a field of :class:`CertifyLocalOptions`.
     """
+    opts = resolve_options(CertifyLocalOptions, options, overrides, "certify_local")
+    max_fits, max_boxes, guard = opts.max_fits, opts.max_boxes, opts.guard
+    lo, hi = box
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     heap = [(-float(np.max(hi - lo)), 0, lo, hi)]
     fits = used = 0

@@ -472,7 +472,7 @@ def _guardian_bounds(M, blocks, k_hi, s: _Settings, guard, found: _Found | None)
     """The guardians' lower bound on the box k_hi [-1, 1]^n, and the upper bound: ``found``
     (norm at most k_hi, or None) or the first crossing on the ray of the unstable point the
     guardians met, whichever is smaller."""
-    hm = hurwitz.margin_lower(M, blocks, 0.0, k_hi, tol=s.tol, max_boxes=20 * s.max_boxes, guard=guard)
+    hm = hurwitz.margin_lower(M, blocks, (0.0, k_hi), tol=s.tol, max_boxes=20 * s.max_boxes, guard=guard)
     delta, omega = (found.delta, found.omega) if found is not None else (None, None)
     upper = float(np.abs(delta).max()) if delta is not None else np.inf
     if hm.witness is not None:

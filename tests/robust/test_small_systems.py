@@ -153,11 +153,11 @@ def test_local_guardian_fits_never_prove_a_box_past_the_margin():
     blocks = bl.parse_blk(blk)
     signs = np.sign(hurwitz.guardians(M, blocks, np.zeros(len(blocks))))
     for k in (5.001, 5.05, 6.0):
-        v = hurwitz.certify_local(M, blocks, -np.full(2, k), np.full(2, k), signs, max_fits=256)
+        v = hurwitz.certify_local(M, blocks, (-np.full(2, k), np.full(2, k)), signs, max_fits=256)
         assert not v.proved
-    assert hurwitz.certify_local(M, blocks, -np.full(2, 4.97), np.full(2, 4.97), signs).proved
+    assert hurwitz.certify_local(M, blocks, (-np.full(2, 4.97), np.full(2, 4.97)), signs).proved
     for k_hi in (5.0, 8.0):
-        hm = hurwitz.margin_lower(M, blocks, 0.0, k_hi, tol=1e-3)
+        hm = hurwitz.margin_lower(M, blocks, (0.0, k_hi), tol=1e-3)
         assert hm.lower <= 5.0
         if hm.witness is not None:
             assert spectral_abscissa(M, bl.assemble(blocks, hm.witness).real) >= 0
