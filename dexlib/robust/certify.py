@@ -46,6 +46,7 @@ from . import blocks as bl
 from .budget import Deadline, as_deadline
 from .lti import as_statespace
 from .mu import FrequencyResponse, _Scaling, _upper_fast, popov_matrix, scaled_lmax
+from .options import resolve_options
 
 
 @dataclass
@@ -60,7 +61,26 @@ class Coverage:
     samples_violated: int = 0          #: interior samples that shortened an interval (0 expected)
 
 
-def crossings(sys: ct.StateSpace, Dz, Dw, G, beta, safety: float = 10.0, with_error: bool = False):
+@dataclass(frozen=True, eq=False)
+class DGScaling:
+    """One D-G scaling of a block structure, the matrices of Phi(w) (see the module).
+
+    Attributes
+    ----------
+    Dz : numpy.ndarray
+        D_z, diagonal and positive, on the outputs z of M (nc x nc).
+    Dw : numpy.ndarray
+        D_w, diagonal and positive, on the inputs w of M (nr x nr).
+    G : numpy.ndarray
+        G, on the real blocks (nr x nc).
+    """
+
+    Dz: np.ndarray
+    Dw: np.ndarray
+    G: np.ndarray
+
+
+def crossings(sys: ct.StateSpace, scaling: DGScaling, beta, safety: float = 10.0, with_error: bool = False):
     """Frequencies w (any sign) where det Phi(w) may vanish, from the Hamiltonian of the Popov
     function Psi(s) = [M(s); I]^~ Pi [M(s); I], Pi = [[D_z, -j G^H], [j G, -beta^2 D_w]].
 
@@ -90,6 +110,20 @@ def crossings(sys: ct.StateSpace, Dz, Dw, G, beta, safety: float = 10.0, with_er
     (a cluster of repeated weight poles has a huge kappa, and first-order bounds there say
     nothing).
 
+    Parameters
+    ----------
+    sys : control.StateSpace
+        M, stable.
+    scaling : DGScaling
+        The scaling (D_z, D_w, G) of Phi.
+    beta : float
+        The level of Phi.
+    safety : float
+        The factor on each eigenvalue's seen uncertainty and first-order error bound within
+        which its distance to the axis makes it a crossing (and on the error bound returned).
+    with_error : bool
+        Also return each crossing's error bound.
+
     Returns
     -------
     ndarray, or (ndarray, ndarray) with ``with_error``
@@ -105,6 +139,7 @@ def crossings(sys: ct.StateSpace, Dz, Dw, G, beta, safety: float = 10.0, with_er
     A, B, C, D = (np.asarray(X, float) for X in (sys.A, sys.B, sys.C, sys.D))
     if A.shape[0] == 0:
         return (np.zeros(0), np.zeros(0)) if with_error else np.zeros(0)
+    Dz, Dw, G = scaling.Dz, scaling.Dw, scaling.G
     dz, dw = np.real(np.diag(Dz)), np.real(np.diag(Dw))
     if not (np.allclose(Dz, np.diag(dz)) and np.allclose(Dw, np.diag(dw))):
         raise ValueError("crossings: D_z and D_w must be diagonal (scalar D scalings)")
@@ -163,10 +198,42 @@ def _mirror_gap(ev, nH):
     return gap
 
 
+@dataclass(frozen=True)
+class CertifiedUpperOptions:
+    """The settings of :func:`certified_upper`.
+
+    Attributes
+    ----------
+    slack : float
+        Relative room between the level and the bounds met: larger gives wider intervals and a
+        quicker, looser certificate.
+    max_intervals : int
+        Bound on the intervals of one cover; past it ``certified`` is False.
+    max_step_iter : int
+        Bound on the scaling optimizations (level raises and cuts) of one interval; past it
+        ``certified`` is False.  With these two counts the answer never depends on the
+        machine's speed.
+    n_samples : int
+        Interior points of each interval where Phi is also evaluated.
+    min_step : float
+        Shortest interval accepted, relative to max(w, the slowest pole of M).
+    max_cuts : int
+        Joint re-optimizations per step.
+    timeout : float or Deadline or None
+        Hang guard in seconds (or one shared with the caller; None: none).
+    """
+
+    slack: float = 0.01
+    max_intervals: int = 20000
+    max_step_iter: int = 300
+    n_samples: int = 4
+    min_step: float = 1e-4
+    max_cuts: int = 6
+    timeout: Deadline | float | None = None
+
+
 def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: float | None = None,
-                    slack: float = 0.01, max_intervals: int = 20000, max_step_iter: int = 300,
-                    n_samples: int = 4, min_step: float = 1e-4, max_cuts: int = 6,
-                    timeout: Deadline | float | None = None) -> Coverage:
+                    options: CertifiedUpperOptions | None = None, **overrides) -> Coverage:
     """Prove mu(M(jw)) < beta for every w in [0, inf] by covering the axis with D-G scalings,
     each proven on an interval by :func:`crossings`.
 
@@ -190,26 +257,20 @@ def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: flo
         Without ``beta``: a first guess (for example a grid's peak upper bound).  The level is
         raised to ``(1 + slack)`` times any bound met above it, and the intervals already
         proven stay valid (a larger beta only makes Phi more negative).
-    slack : float
-        Relative room between the level and the bounds met: larger gives wider intervals and a
-        quicker, looser certificate.
-    max_intervals : int
-        Bound on the intervals of one cover; past it ``certified`` is False.
-    max_step_iter : int
-        Bound on the scaling optimizations (level raises and cuts) of one interval; past it
-        ``certified`` is False.  With these two counts the answer never depends on the
-        machine's speed.
-    n_samples : int
-        Interior points of each interval where Phi is also evaluated.
-    min_step : float
-        Shortest interval accepted, relative to max(w, the slowest pole of M).
-    max_cuts : int
-        Joint re-optimizations per step.
-    timeout : float or Deadline, optional
-        Hang guard in seconds (or one shared with the caller).
+    options : CertifiedUpperOptions, optional
+        The settings (None: the defaults).
+    **overrides
+        Any field of :class:`CertifiedUpperOptions`, by keyword.
+
+    Returns
+    -------
+    Coverage
+        The level proven (or the one that failed, and where), and the intervals of the cover.
 
     Raises
     ------
+    TypeError
+        When a keyword is not a field of :class:`CertifiedUpperOptions`.
     dexlib.robust.budget.ComputationTimeout
         When the hang guard runs out (never a weaker answer instead).
 
@@ -223,6 +284,7 @@ def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: flo
     >>> certified_upper(M, [[-1, 0]], beta=2.05).certified, certified_upper(M, [[-1, 0]], beta=1.95).certified
     (True, False)
     """
+    opts = resolve_options(CertifiedUpperOptions, options, overrides, "certified_upper")
     M = as_statespace(M, "certified_upper")
     blocks = bl.parse_blk(blk)
     sc = _Scaling(blocks)
@@ -230,18 +292,18 @@ def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: flo
     fr = FrequencyResponse(M)
     adaptive = beta is None
     if adaptive:
-        beta = max(beta0 or 0.0, 1e-12) * (1 + slack)
+        beta = max(beta0 or 0.0, 1e-12) * (1 + opts.slack)
     poles = np.abs(np.linalg.eigvals(np.asarray(M.A, float))) if M.nstates else np.ones(1)
     w_floor = max(float(poles[poles > 0].min()) if np.any(poles > 0) else 1.0, 1e-12)
-    guard = as_deadline(timeout, "certified_upper")
-    rules = _StepRules(slack, max_step_iter, n_samples, min_step, max_cuts, adaptive)
-    return _Cover(M, fr, sc, rules, guard, w_floor, Coverage(beta=beta, certified=False)).run(max_intervals)
+    guard = as_deadline(opts.timeout, "certified_upper")
+    rules = _StepRules(opts.slack, opts.max_step_iter, opts.n_samples, opts.min_step, opts.max_cuts, adaptive)
+    return _Cover(M, fr, sc, rules, guard, w_floor, Coverage(beta=beta, certified=False)).run(opts.max_intervals)
 
 
 @dataclass(frozen=True)
 class _StepRules:
-    """How :func:`certified_upper` seeks one interval (its parameters of the same names);
-    ``adaptive``: the level may rise (no fixed ``beta``)."""
+    """How :func:`certified_upper` seeks one interval (the fields of the same names of its
+    :class:`CertifiedUpperOptions`); ``adaptive``: the level may rise (no fixed ``beta``)."""
 
     slack: float
     max_step_iter: int
@@ -253,17 +315,16 @@ class _StepRules:
 
 @dataclass(frozen=True)
 class _Level:
-    """A D-G scaling (D_z, D_w, G) at the level beta: the Popov matrix Phi(w) it defines."""
+    """A D-G scaling at the level beta: the Popov matrix Phi(w) it defines."""
 
-    Dz: np.ndarray
-    Dw: np.ndarray
-    G: np.ndarray
+    scaling: DGScaling
     beta: float
 
     def lmax(self, Mw, beta: float) -> float:
         """The largest eigenvalue of this scaling's Popov matrix at the response ``Mw`` and
         level ``beta``, D_w-scaled (:func:`scaled_lmax`)."""
-        return scaled_lmax(popov_matrix(Mw, self.Dz, self.Dw, self.G, beta), self.Dw)
+        sc = self.scaling
+        return scaled_lmax(popov_matrix(Mw, sc.Dz, sc.Dw, sc.G, beta), sc.Dw)
 
 
 @dataclass(frozen=True)
@@ -320,7 +381,7 @@ class _Cover:
                     return None
                 cuts = 0        # the cut points stay: they are where this level failed
                 continue
-            level = _Level(*self.sc.matrices(x), self.cov.beta)
+            level = _Level(DGScaling(*self.sc.matrices(x)), self.cov.beta)
             if not np.isfinite(w):
                 return _left_end(self.M, level, w), x, b
             right = self._right_end_sampled(level, w)
@@ -449,7 +510,7 @@ def _margins(cand, err):
 def _right_end(M, level: _Level, w0) -> float:
     """Up to which frequency above w0 the scaling keeps Phi < 0 (inf: all the way)."""
     try:
-        cand, err = crossings(M, level.Dz, level.Dw, level.G, level.beta, with_error=True)
+        cand, err = crossings(M, level.scaling, level.beta, with_error=True)
     except ValueError:
         return w0       # no Hamiltonian: prove nothing beyond w0
     lo = cand - _margins(cand, err)
@@ -463,7 +524,7 @@ def _right_end(M, level: _Level, w0) -> float:
 def _left_end(M, level: _Level, w0) -> float:
     """Down to which frequency below w0 (w0 = inf allowed) Phi < 0 holds (-1: down to 0)."""
     try:
-        cand, err = crossings(M, level.Dz, level.Dw, level.G, level.beta, with_error=True)
+        cand, err = crossings(M, level.scaling, level.beta, with_error=True)
     except ValueError:
         return w0
     lo = cand - _margins(cand, err)

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from dexlib.robust import robstab, spectral_abscissa
-from dexlib.robust.certify import certified_upper, crossings
+from dexlib.robust.certify import DGScaling, certified_upper, crossings
 from dexlib.robust.examples import companion_sliver
 from dexlib.robust.mu import FrequencyResponse, popov_matrix, scaled_lmax
 
@@ -61,7 +61,7 @@ def test_the_scaling_that_overclaimed_proves_no_interval_through_the_crossing(ca
     assert scaled_lmax(popov_matrix(fr(w0), Dz, Dw, G, beta), Dw) < 0
     assert scaled_lmax(popov_matrix(fr(wc), Dz, Dw, G, beta), Dw) > 0
     try:
-        w, e = crossings(M, Dz, Dw, G, beta, with_error=True)
+        w, e = crossings(M, DGScaling(Dz, Dw, G), beta, with_error=True)
     except ValueError:
         return
     assert np.any((w + e > w0) & (w - e < wc))

@@ -8,7 +8,7 @@ from known_margins import CASES, _resonance, _sliver
 
 from dexlib.robust import blocks as bl
 from dexlib.robust import robstab, spectral_abscissa
-from dexlib.robust.certify import certified_upper, crossings
+from dexlib.robust.certify import DGScaling, certified_upper, crossings
 from dexlib.robust.mu import FrequencyResponse, _Scaling, _upper_fast, popov_matrix
 
 
@@ -64,7 +64,7 @@ def test_crossings_are_where_phi_turns_singular():
     import scipy.linalg as sla
     lam = np.array([sla.eigh(popov_matrix(fr(w), Dz, Dw, G, beta), Dw, eigvals_only=True)[-1] for w in ws])
     changes = ws[np.nonzero(np.diff(np.sign(lam)))[0]]
-    cr = crossings(M, Dz, Dw, G, beta)
+    cr = crossings(M, DGScaling(Dz, Dw, G), beta)
     cr = cr[(cr >= 0) & (cr <= 5)]
     assert changes.size > 0
     for w in changes:   # every sign change has a crossing next to it
