@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import heapq
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from itertools import product
 
 import control as ct
@@ -24,6 +24,7 @@ from .budget import as_deadline, require_count
 from .certify import certified_upper
 from .lti import as_statespace, close_upper, spectral_abscissa
 from .mu import FrequencyResponse, MuResult, _lower, _Perturbation, _UpperAt, mussv
+from .options import resolve_options
 from .uncertain import Atom, _reduce, as_m_delta
 
 
@@ -86,20 +87,68 @@ class RobstabResult:
                 f"{self.critical_frequency:.4g} rad/s")
 
 
-@dataclass(frozen=True)
-class _Settings:
-    """:func:`robstab`'s settings, as its phases read them (documented there); ``mu_options``
-    is passed on to :func:`~dexlib.robust.mussv`."""
+#: :func:`~dexlib.robust.mussv`'s settings that :func:`robstab` passes on to its grid
+#: analysis when given as keywords (its ``timeout`` and ``progress`` are robstab's own, and
+#: its ``seed`` is robstab's: mussv's goes in ``mu_options``).
+MUSSV_KEYWORDS = ("refine", "lower", "peak_search", "pointwise")
 
-    directions: int
-    seed: int
-    tol: float
-    slack: float
-    certify: bool
-    max_boxes: int
-    max_intervals: int
-    progress: bool
-    mu_options: dict
+
+@dataclass(frozen=True)
+class RobstabOptions:
+    """The settings of :func:`robstab`.
+
+    Attributes
+    ----------
+    omega : numpy.ndarray or None
+        Frequency grid of the first mu analysis (it only seeds the search; None: mussv's).
+    directions : int
+        Random search directions for real structures.
+    seed : int
+        The seed of those directions and of the branch and bound's lower-bound searches.
+    tol : float
+        Branch and bound stops when upper / lower <= 1 + tol.
+    slack : float
+        Relative room the frequency cover leaves between its level and the bounds it meets.
+    certify : bool
+        False: only the upper bound (``lower`` 0, ``certified`` False), for a quick look.
+    max_boxes : int
+        Parameter boxes the branch and bound may certify or split, all targets together.
+    max_intervals : int
+        Frequency intervals of the whole-box certificate.  These two counts bound the work,
+        so the answer does not depend on the machine's speed.
+    timeout : float or None
+        Hang guard in seconds for the whole call: past it
+        :class:`dexlib.robust.budget.ComputationTimeout` is raised (never a weaker answer).
+    progress : bool
+        Show a tqdm bar: the phase that runs (guardians, mu on the grid with its own bar,
+        destabilizing search, frequency cover, branch and bound), the boxes examined and the
+        bracket so far.  It changes nothing in the result.
+    mu_options : dict
+        Keywords passed on to :func:`~dexlib.robust.mussv` for the grid analysis;
+        :func:`robstab` adds to them the keywords of :data:`MUSSV_KEYWORDS` it is given.
+    """
+
+    omega: np.ndarray | None = None
+    directions: int = 60
+    seed: int = 0
+    tol: float = 0.01
+    slack: float = 0.008
+    certify: bool = True
+    max_boxes: int = 200
+    max_intervals: int = 20000
+    timeout: float | None = None
+    progress: bool = False
+    mu_options: dict = field(default_factory=dict)
+
+
+def _robstab_options(options: RobstabOptions | None, overrides: dict) -> RobstabOptions:
+    """``options`` with the keywords of a :func:`robstab` call: its fields replaced, and
+    mussv's settings (:data:`MUSSV_KEYWORDS`) added to ``mu_options``; any other keyword
+    fails by name (TypeError)."""
+    mu = {k: v for k, v in overrides.items() if k in MUSSV_KEYWORDS}
+    opts = resolve_options(RobstabOptions, options, {k: v for k, v in overrides.items() if k not in mu},
+                           "robstab")
+    return replace(opts, mu_options={**opts.mu_options, **mu}) if mu else opts
 
 
 @dataclass(frozen=True)
@@ -131,10 +180,7 @@ class _Found:
     omega: float
 
 
-def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: int = 0,
-            tol: float = 0.01, slack: float = 0.008, certify: bool = True,
-            max_boxes: int = 200, max_intervals: int = 20000, timeout: float | None = None,
-            progress: bool = False, **kw) -> RobstabResult:
+def robstab(M: ct.StateSpace, blk=None, options: RobstabOptions | None = None, **overrides) -> RobstabResult:
     """Robust stability margin of the loop w = Delta z around the stable system M (z = M w).
 
     What is proven, and what is found:
@@ -184,30 +230,11 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
         margin of the uncertain system's own stability, in units of its normalized ranges).
     blk : array-like
         MATLAB-style block rows.
-    omega : array, optional
-        Frequency grid of the first mu analysis (it only seeds the search).
-    directions, seed : int
-        Random search directions for real structures, and their seed.
-    tol : float
-        Branch and bound stops when upper / lower <= 1 + tol.
-    max_boxes : int
-        Parameter boxes the branch and bound may certify or split, all targets together.
-    max_intervals : int
-        Frequency intervals of the whole-box certificate.  These two counts bound the work,
-        so the answer does not depend on the machine's speed.
-    timeout : float, optional
-        Hang guard in seconds for the whole call: past it
-        :class:`dexlib.robust.budget.ComputationTimeout` is raised (never a weaker answer).
-    slack : float
-        Relative room the frequency cover leaves between its level and the bounds it meets.
-    certify : bool
-        False: only the upper bound (``lower`` 0, ``certified`` False), for a quick look.
-    progress : bool
-        Show a tqdm bar: the phase that runs (guardians, mu on the grid with its own bar,
-        destabilizing search, frequency cover, branch and bound), the boxes examined and the
-        bracket so far.  It changes nothing in the result.
-    **kw
-        Passed on to :func:`~dexlib.robust.mussv` for the grid analysis.
+    options : RobstabOptions, optional
+        The settings (None: the defaults).
+    **overrides
+        Any field of :class:`RobstabOptions`, by keyword; and mussv's settings of
+        :data:`MUSSV_KEYWORDS`, which join ``mu_options``.
 
     Returns
     -------
@@ -220,6 +247,9 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
     ValueError
         When M itself is unstable (the margin is then zero by definition and not what
         one wants to compute), discrete-time, or a budget is not a positive count.
+    TypeError
+        When a keyword is neither a field of :class:`RobstabOptions` nor one of
+        :data:`MUSSV_KEYWORDS`.
     dexlib.robust.budget.ComputationTimeout
         When ``timeout`` runs out.
 
@@ -233,28 +263,28 @@ def robstab(M: ct.StateSpace, blk=None, omega=None, directions: int = 60, seed: 
     (True, True, 0.5)
     """
     t0 = time.perf_counter()
-    guard = as_deadline(timeout, "robstab")
+    s = _robstab_options(options, overrides)
+    guard = as_deadline(s.timeout, "robstab")
     M, blk = as_m_delta(M, blk, "robstab")
     if blk is None:
         raise ValueError("robstab: give the block structure blk (or an UncertainSystem, which carries it)")
     M = as_statespace(M, "robstab")
-    for name, v, lo in (("max_boxes", max_boxes, 1), ("max_intervals", max_intervals, 1),
-                        ("directions", directions, 0)):
+    for name, v, lo in (("max_boxes", s.max_boxes, 1), ("max_intervals", s.max_intervals, 1),
+                        ("directions", s.directions, 0)):
         require_count("robstab", name, v, lo)
     if M.nstates and np.linalg.eigvals(np.asarray(M.A, float)).real.max() >= 0:
         raise ValueError("M is unstable: the nominal loop must be stable before its margin means anything")
     blocks = bl.parse_blk(blk)
-    s = _Settings(directions, seed, tol, slack, certify, max_boxes, max_intervals, progress, kw)
     # a repeated real parameter whose channels act through fewer directions than it has is
     # analysed with fewer: its guardians then lose the spurious factors that, near the
     # margin, are too small for their tolerance (see _reduce_loop)
     red = _reduce_loop(M, blocks) if _Loop(M, blk, blocks).real else None
-    with tqdm(total=None, desc="robstab", unit="box", disable=not progress) as bar:
+    with tqdm(total=None, desc="robstab", unit="box", disable=not s.progress) as bar:
         call = _Call(guard, t0, bar)
         if red is None:
-            return _robstab(_Loop(M, blk, blocks), omega, s, call)
+            return _robstab(_Loop(M, blk, blocks), s, call)
         Mr, blk_r, blocks_r, k_hidden, witness = red
-        r = _robstab(_Loop(Mr, blk_r, blocks_r), omega, s, call)
+        r = _robstab(_Loop(Mr, blk_r, blocks_r), s, call)
     return _unreduce(r, blocks, blocks_r, k_hidden, witness)
 
 
@@ -358,7 +388,7 @@ class _UpperBound:
     mu: MuResult
 
 
-def _robstab(loop: _Loop, omega, s: _Settings, call: _Call) -> RobstabResult:
+def _robstab(loop: _Loop, s: RobstabOptions, call: _Call) -> RobstabResult:
     """The work of :func:`robstab` once its input is checked; ``call.bar`` (a tqdm bar,
     disabled without ``progress``) says which phase runs and counts the boxes.
 
@@ -366,9 +396,7 @@ def _robstab(loop: _Loop, omega, s: _Settings, call: _Call) -> RobstabResult:
     ----------
     loop : _Loop
         M (a stable StateSpace) and its structure.
-    omega
-        As in :func:`robstab`.
-    s : _Settings
+    s : RobstabOptions
         The call's settings.
     call : _Call
         Its hang guard, start and bar.
@@ -386,13 +414,13 @@ def _robstab(loop: _Loop, omega, s: _Settings, call: _Call) -> RobstabResult:
         if g.lower > 0 and np.isfinite(g.upper):
             return RobstabResult(g.lower, g.upper, g.omega, g.delta, None, certified=True, boxes=g.boxes,
                                  seconds=time.perf_counter() - call.t0)
-    ub = _upper_bound(loop, omega, s, call, g)
+    ub = _upper_bound(loop, s, call, g)
     if not s.certify:
         return RobstabResult(0.0, ub.upper, ub.omega, ub.delta, ub.mu, seconds=time.perf_counter() - call.t0)
     return _certified_bracket(loop, s, call, ub, g.lower if g is not None else 0.0)
 
 
-def _guardian_phase(loop: _Loop, s: _Settings, call: _Call) -> _GuardianBounds:
+def _guardian_phase(loop: _Loop, s: RobstabOptions, call: _Call) -> _GuardianBounds:
     """The guardians' bracket, from the destabilizing scale of a direction search."""
     M, blocks = loop.M, loop.blocks
     call.phase("guardians")
@@ -408,7 +436,7 @@ def _guardian_phase(loop: _Loop, s: _Settings, call: _Call) -> _GuardianBounds:
     return g
 
 
-def _upper_bound(loop: _Loop, omega, s: _Settings, call: _Call, g: _GuardianBounds | None) -> _UpperBound:
+def _upper_bound(loop: _Loop, s: RobstabOptions, call: _Call, g: _GuardianBounds | None) -> _UpperBound:
     """The smallest destabilizing Delta of the grid's mu lower bound, the direction search
     (real structures) and the guardians (``g``, when they ran)."""
     M, blk, blocks = loop.M, loop.blk, loop.blocks
@@ -417,7 +445,7 @@ def _upper_bound(loop: _Loop, omega, s: _Settings, call: _Call, g: _GuardianBoun
     # lower bounds are then needed only near its peaks
     kw = {"lower": "peak" if real else True, **s.mu_options}
     call.phase("mu on the grid")
-    res = mussv(M, blk, omega, timeout=call.guard, progress=s.progress, **kw)
+    res = mussv(M, blk, s.omega, timeout=call.guard, progress=s.progress, **kw)
     peak_lo = res.peak_lower
     delta, w_crit = res.delta, res.delta_omega
     if real:
@@ -437,7 +465,7 @@ def _upper_bound(loop: _Loop, omega, s: _Settings, call: _Call, g: _GuardianBoun
     return _UpperBound(upper, delta, w_crit, peak_lo, res)
 
 
-def _certified_bracket(loop: _Loop, s: _Settings, call: _Call, ub: _UpperBound, k_h: float) -> RobstabResult:
+def _certified_bracket(loop: _Loop, s: RobstabOptions, call: _Call, ub: _UpperBound, k_h: float) -> RobstabResult:
     """The frequency cover's lower bound below ``ub``, raised by the branch and bound for real
     structures, and at least the guardians' ``k_h``."""
     upper, delta, w_crit = ub.upper, ub.delta, ub.omega
@@ -468,7 +496,7 @@ class _GuardianBounds:
     boxes: int
 
 
-def _guardian_bounds(M, blocks, k_hi, s: _Settings, guard, found: _Found | None) -> _GuardianBounds:
+def _guardian_bounds(M, blocks, k_hi, s: RobstabOptions, guard, found: _Found | None) -> _GuardianBounds:
     """The guardians' lower bound on the box k_hi [-1, 1]^n, and the upper bound: ``found``
     (norm at most k_hi, or None) or the first crossing on the ray of the unstable point the
     guardians met, whichever is smaller."""
@@ -511,7 +539,7 @@ class _Bracket:
     boxes: int = 1
 
 
-def _branch_and_bound(M, blocks, start: _Bracket, s: _Settings, call: _Call) -> _Bracket:
+def _branch_and_bound(M, blocks, start: _Bracket, s: RobstabOptions, call: _Call) -> _Bracket:
     """Raise ``start.lower`` towards its ``upper`` by proving boxes k [-1, 1]^n stable piece by piece.
 
     A target k is tried (first upper / sqrt(1 + tol)); its box is split (widest side first,
@@ -630,7 +658,7 @@ def _first_crossing(M, blocks, theta, k_max, n_scan: int = 24, iters: int = 40):
     return np.inf, np.nan
 
 
-def _parametric_margin(M, blocks, k_max, s: _Settings, guard, refine: bool = True):
+def _parametric_margin(M, blocks, k_max, s: RobstabOptions, guard, refine: bool = True):
     """Smallest destabilizing scale over directions of the box boundary: (k, theta, w); the
     directions are every vertex and ``s.directions`` random ones (seed ``s.seed``); with
     ``refine``, the best direction is refined locally (Nelder-Mead)."""

@@ -1,0 +1,100 @@
+"""The settings of robstab, certified_upper, margin_lower and certify_local: a keyword and the
+equivalent options record are the same call, and a misspelt keyword fails by name."""
+import dataclasses
+import inspect
+
+import control as ct
+import numpy as np
+import pytest
+
+from dexlib.robust import blocks as bl
+from dexlib.robust import hurwitz, mu, robstab
+from dexlib.robust.certify import CertifiedUpperOptions, certified_upper
+from dexlib.robust.hurwitz import CertifyLocalOptions, MarginLowerOptions
+from dexlib.robust.robstab import MUSSV_KEYWORDS, RobstabOptions
+
+#: 1 - d 2 / (s + 1) = 0 puts the pole at -1 + 2 d: the margin is 0.5.
+M1, BLK1 = ct.tf([2.0], [1.0, 1.0]), [[-1, 0]]
+
+
+def _same(a, b):
+    """Equal results, field by field (wall time aside)."""
+    for f in dataclasses.fields(a):
+        if f.name == "seconds":
+            continue
+        u, v = getattr(a, f.name), getattr(b, f.name)
+        if isinstance(u, np.ndarray) or isinstance(v, np.ndarray):
+            assert np.array_equal(u, v, equal_nan=True), f.name
+        elif dataclasses.is_dataclass(u):
+            _same(u, v)
+        else:
+            assert u == v or (u != u and v != v), f.name
+
+
+def test_robstab_keyword_and_record_are_the_same_call():
+    a = robstab(M1, BLK1, tol=1e-3, directions=5)
+    b = robstab(M1, BLK1, RobstabOptions(tol=1e-3, directions=5))
+    c = robstab(M1, BLK1, RobstabOptions(directions=5), tol=1e-3)
+    _same(a, b)
+    _same(a, c)
+    assert a.certified and a.lower <= 0.5 <= a.upper
+
+
+def test_robstab_passes_mussvs_keywords_to_its_grid():
+    a = robstab(M1, BLK1, certify=False, refine=False)
+    b = robstab(M1, BLK1, RobstabOptions(certify=False, mu_options={"refine": False}))
+    _same(a, b)
+
+
+def test_robstab_misspelt_keyword_fails_by_name():
+    with pytest.raises(TypeError, match=r"robstab\(\) got an unexpected keyword argument 'tool'"):
+        robstab(M1, BLK1, tool=1e-3)
+    with pytest.raises(TypeError, match="options must be a RobstabOptions, got ndarray"):
+        robstab(M1, BLK1, np.logspace(-1, 1, 5))       # a grid goes by keyword: omega=...
+
+
+def test_mussv_keywords_are_mussvs_settings():
+    """Every name robstab passes on is one of mussv's settings (and not one of robstab's)."""
+    record = getattr(mu, "MussvOptions", None)
+    if record is not None:
+        settings = {f.name for f in dataclasses.fields(record)}
+    else:
+        settings = {n for n, p in inspect.signature(mu.mussv).parameters.items()
+                    if p.default is not p.empty} - {"blk", "omega"}
+    own = {f.name for f in dataclasses.fields(RobstabOptions)}
+    assert set(MUSSV_KEYWORDS) == settings - own
+
+
+def test_certified_upper_keyword_and_record_are_the_same_call():
+    a = certified_upper(M1, BLK1, beta0=1.0, max_intervals=3, slack=0.05)
+    b = certified_upper(M1, BLK1, beta0=1.0, options=CertifiedUpperOptions(max_intervals=3, slack=0.05))
+    _same(a, b)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'max_interval'"):
+        certified_upper(M1, BLK1, beta=2.05, max_interval=3)
+
+
+def _guardian_case():
+    M = ct.ss(M1)
+    blocks = bl.parse_blk(BLK1)
+    return M, blocks, np.sign(hurwitz.guardians(M, blocks, np.zeros(1)))
+
+
+def test_margin_lower_keyword_and_record_are_the_same_call():
+    M, blocks, _ = _guardian_case()
+    a = hurwitz.margin_lower(M, blocks, (0.0, 1.0), tol=1e-3, max_fits=0)
+    b = hurwitz.margin_lower(M, blocks, (0.0, 1.0), MarginLowerOptions(tol=1e-3, max_fits=0))
+    _same(a, b)
+    assert a.lower <= 0.5 <= a.witness_norm
+    with pytest.raises(TypeError, match="unexpected keyword argument 'max_box'"):
+        hurwitz.margin_lower(M, blocks, (0.0, 1.0), max_box=10)
+
+
+def test_certify_local_keyword_and_record_are_the_same_call():
+    M, blocks, signs = _guardian_case()
+    box = (np.full(1, -0.45), np.full(1, 0.45))
+    a = hurwitz.certify_local(M, blocks, box, signs, max_boxes=50)
+    b = hurwitz.certify_local(M, blocks, box, signs, CertifyLocalOptions(max_boxes=50))
+    _same(a, b)
+    assert a.proved
+    with pytest.raises(TypeError, match="unexpected keyword argument 'max_fit'"):
+        hurwitz.certify_local(M, blocks, box, signs, max_fit=1)
