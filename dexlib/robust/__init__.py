@@ -41,7 +41,7 @@ from .io import Sizes, closed_loop, load_controller, save_controller, uncertain_
 from .mu import MuResult, MussvOptions, freqresp, mussv
 from .options import resolve_options
 from .reduce import Reduction, balred
-from .robstab import RobstabResult, robstab, spectral_abscissa
+from .robstab import RobstabOptions, RobstabResult, robstab, spectral_abscissa
 from .uncertain import (
                         UncertainSystem,
                         UncertainTF,
@@ -69,6 +69,6 @@ from .uncertain import (
 __all__ = ["Block", "NoUncertaintyError", "UnstableError", "UncertainTF", "tf", "lft", "interconnect", "parse_blk", "Sizes", "DKResult", "DKIteration", "HinfKStep", "MuStep", "DScaleFit", "Plateau", "DksynOptions", "DKRunOptions", "RpTableOptions", "dksyn", "musyn", "rp_table", "AssumptionError", "HinfResult",
            "check_assumptions", "hinfnorm", "HinfsynOptions", "hinfsyn", "closed_loop", "load_controller",
            "save_controller", "uncertain_closed_loop", "MuResult", "freqresp", "MussvOptions", "mussv",
-           "resolve_options", "Reduction", "balred", "RobstabResult", "robstab", "spectral_abscissa",
+           "resolve_options", "Reduction", "balred", "RobstabOptions", "RobstabResult", "robstab", "spectral_abscissa",
            "UncertainSystem", "lftdata", "ultidyn", "ureal", "usample", "uss", "usubs", "append", "block",
            "connect", "feedback", "hstack", "inv", "parallel", "series", "state_space", "vstack"]

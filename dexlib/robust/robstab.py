@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import heapq
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from itertools import product
 
 import control as ct
@@ -87,12 +87,6 @@ class RobstabResult:
                 f"{self.critical_frequency:.4g} rad/s")
 
 
-#: :func:`~dexlib.robust.mussv`'s settings that :func:`robstab` passes on to its grid
-#: analysis when given as keywords (its ``timeout`` and ``progress`` are robstab's own, and
-#: its ``seed`` is robstab's: mussv's goes in ``mu_options``).
-MUSSV_KEYWORDS = ("refine", "lower", "peak_search", "pointwise")
-
-
 @dataclass(frozen=True)
 class RobstabOptions:
     """The settings of :func:`robstab`.
@@ -123,9 +117,13 @@ class RobstabOptions:
         Show a tqdm bar: the phase that runs (guardians, mu on the grid with its own bar,
         destabilizing search, frequency cover, branch and bound), the boxes examined and the
         bracket so far.  It changes nothing in the result.
-    mu_options : dict
-        Keywords passed on to :func:`~dexlib.robust.mussv` for the grid analysis;
-        :func:`robstab` adds to them the keywords of :data:`MUSSV_KEYWORDS` it is given.
+    refine, peak_search, pointwise : bool
+        :func:`~dexlib.robust.mussv`'s settings of the same names, for the grid analysis that
+        seeds the upper bound (its ``seed``, ``timeout`` and ``progress`` are robstab's).
+    lower : bool, str or None
+        mussv's ``lower`` there; None: ``"peak"`` for real structures (the direction search
+        finds their destabilizing Delta, so lower bounds are needed only near the peaks),
+        True otherwise.
     """
 
     omega: np.ndarray | None = None
@@ -138,17 +136,10 @@ class RobstabOptions:
     max_intervals: int = 20000
     timeout: float | None = None
     progress: bool = False
-    mu_options: dict = field(default_factory=dict)
-
-
-def _robstab_options(options: RobstabOptions | None, overrides: dict) -> RobstabOptions:
-    """``options`` with the keywords of a :func:`robstab` call: its fields replaced, and
-    mussv's settings (:data:`MUSSV_KEYWORDS`) added to ``mu_options``; any other keyword
-    fails by name (TypeError)."""
-    mu = {k: v for k, v in overrides.items() if k in MUSSV_KEYWORDS}
-    opts = resolve_options(RobstabOptions, options, {k: v for k, v in overrides.items() if k not in mu},
-                           "robstab")
-    return replace(opts, mu_options={**opts.mu_options, **mu}) if mu else opts
+    refine: bool = True
+    peak_search: bool = True
+    pointwise: bool = False
+    lower: bool | str | None = None
 
 
 @dataclass(frozen=True)
@@ -233,8 +224,7 @@ def robstab(M: ct.StateSpace, blk=None, options: RobstabOptions | None = None, *
     options : RobstabOptions, optional
         The settings (None: the defaults).
     **overrides
-        Any field of :class:`RobstabOptions`, by keyword; and mussv's settings of
-        :data:`MUSSV_KEYWORDS`, which join ``mu_options``.
+        Any field of :class:`RobstabOptions`, by keyword.
 
     Returns
     -------
@@ -248,8 +238,7 @@ def robstab(M: ct.StateSpace, blk=None, options: RobstabOptions | None = None, *
         When M itself is unstable (the margin is then zero by definition and not what
         one wants to compute), discrete-time, or a budget is not a positive count.
     TypeError
-        When a keyword is neither a field of :class:`RobstabOptions` nor one of
-        :data:`MUSSV_KEYWORDS`.
+        When a keyword is not a field of :class:`RobstabOptions`.
     dexlib.robust.budget.ComputationTimeout
         When ``timeout`` runs out.
 
@@ -263,7 +252,7 @@ def robstab(M: ct.StateSpace, blk=None, options: RobstabOptions | None = None, *
     (True, True, 0.5)
     """
     t0 = time.perf_counter()
-    s = _robstab_options(options, overrides)
+    s = resolve_options(RobstabOptions, options, overrides, "robstab")
     guard = as_deadline(s.timeout, "robstab")
     M, blk = as_m_delta(M, blk, "robstab")
     if blk is None:
@@ -443,7 +432,8 @@ def _upper_bound(loop: _Loop, s: RobstabOptions, call: _Call, g: _GuardianBounds
     real = loop.real
     # for real structures the direct search below finds the destabilizing Delta; the grid's
     # lower bounds are then needed only near its peaks
-    kw = {"lower": "peak" if real else True, **s.mu_options}
+    kw = dict(refine=s.refine, peak_search=s.peak_search, pointwise=s.pointwise,
+              lower=("peak" if real else True) if s.lower is None else s.lower)
     call.phase("mu on the grid")
     res = mussv(M, blk, s.omega, timeout=call.guard, progress=s.progress, **kw)
     peak_lo = res.peak_lower

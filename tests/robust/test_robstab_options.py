@@ -1,7 +1,7 @@
 """The settings of robstab, certified_upper, margin_lower and certify_local: a keyword and the
 equivalent options record are the same call, and a misspelt keyword fails by name."""
 import dataclasses
-import inspect
+import importlib
 
 import control as ct
 import numpy as np
@@ -11,7 +11,10 @@ from dexlib.robust import blocks as bl
 from dexlib.robust import hurwitz, mu, robstab
 from dexlib.robust.certify import CertifiedUpperOptions, certified_upper
 from dexlib.robust.hurwitz import CertifyLocalOptions, MarginLowerOptions
-from dexlib.robust.robstab import MUSSV_KEYWORDS, RobstabOptions
+from dexlib.robust.robstab import RobstabOptions
+
+#: the module (the package's ``robstab`` is the function)
+robstab_mod = importlib.import_module("dexlib.robust.robstab")
 
 #: 1 - d 2 / (s + 1) = 0 puts the pole at -1 + 2 d: the margin is 0.5.
 M1, BLK1 = ct.tf([2.0], [1.0, 1.0]), [[-1, 0]]
@@ -40,10 +43,22 @@ def test_robstab_keyword_and_record_are_the_same_call():
     assert a.certified and a.lower <= 0.5 <= a.upper
 
 
-def test_robstab_passes_mussvs_keywords_to_its_grid():
+def test_robstab_passes_mussvs_settings_to_its_grid(monkeypatch):
+    """refine, peak_search, pointwise and lower reach the grid's mussv as given, and lower
+    defaults to "peak" for a real structure; the result is the one of the keyword call."""
+    seen = []
+    real_mussv = robstab_mod.mussv
+
+    def spy(*a, **kw):
+        seen.append({k: kw[k] for k in ("refine", "peak_search", "pointwise", "lower")})
+        return real_mussv(*a, **kw)
+    monkeypatch.setattr(robstab_mod, "mussv", spy)
     a = robstab(M1, BLK1, certify=False, refine=False)
-    b = robstab(M1, BLK1, RobstabOptions(certify=False, mu_options={"refine": False}))
+    b = robstab(M1, BLK1, RobstabOptions(certify=False, refine=False))
+    robstab(M1, BLK1, certify=False, lower=True, pointwise=True)
     _same(a, b)
+    assert seen == [dict(refine=False, peak_search=True, pointwise=False, lower="peak")] * 2 + [
+        dict(refine=True, peak_search=True, pointwise=True, lower=True)]
 
 
 def test_robstab_misspelt_keyword_fails_by_name():
@@ -53,16 +68,14 @@ def test_robstab_misspelt_keyword_fails_by_name():
         robstab(M1, BLK1, np.logspace(-1, 1, 5))       # a grid goes by keyword: omega=...
 
 
-def test_mussv_keywords_are_mussvs_settings():
-    """Every name robstab passes on is one of mussv's settings (and not one of robstab's)."""
-    record = getattr(mu, "MussvOptions", None)
-    if record is not None:
-        settings = {f.name for f in dataclasses.fields(record)}
-    else:
-        settings = {n for n, p in inspect.signature(mu.mussv).parameters.items()
-                    if p.default is not p.empty} - {"blk", "omega"}
-    own = {f.name for f in dataclasses.fields(RobstabOptions)}
-    assert set(MUSSV_KEYWORDS) == settings - own
+def test_robstabs_grid_settings_are_mussvs():
+    """The grid settings robstab takes are mussv's settings, with mussv's defaults (lower
+    aside, which robstab chooses by the structure)."""
+    mine = {f.name: f.default for f in dataclasses.fields(RobstabOptions)}
+    theirs = {f.name: f.default for f in dataclasses.fields(mu.MussvOptions)}
+    for name in ("refine", "peak_search", "pointwise"):
+        assert mine[name] == theirs[name], name
+    assert "lower" in theirs and mine["lower"] is None
 
 
 def test_certified_upper_keyword_and_record_are_the_same_call():
