@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
+from dataclasses import fields as dataclass_fields
 from pathlib import Path
 from typing import Callable, Protocol
 
@@ -128,6 +129,11 @@ def register(name: str, factory, **fields) -> Spec:
         raise ValueError(f"a controller name must be a plain identifier, got {name!r}")
     if not callable(factory):
         raise ValueError(f"the factory of {name!r} must be callable, got {factory!r}")
+    known = [f.name for f in dataclass_fields(Spec)][2:]
+    problems = [f"unexpected keyword argument {k!r}" for k in fields if k not in known]
+    problems += [f"missing {k}" for k in ("family", "label") if k not in fields]
+    if problems:
+        raise TypeError(f"register({name!r}): {'; '.join(problems)} (the fields of Spec are: {', '.join(known)})")
     spec = Spec(name, factory, **fields)
     spec = replace(spec, gain_groups=int(spec.gain_groups), paper=bool(spec.paper))
     _REGISTRY[name] = spec

@@ -183,7 +183,7 @@ class SweepOptions:
 
 
 def sweep(scenarios, section: str = "sweep", store: str | Path | None = None,
-          options: SweepOptions | None = None, **overrides) -> pd.DataFrame:
+          *, options: SweepOptions | None = None, **overrides) -> pd.DataFrame:
     """Run the scenarios not yet in ``store`` and return every one's row, in their order
     (:func:`dexlib.experiments.runner.run_scenarios` with a :class:`~dexlib.experiments.runner.PartStore`).
 

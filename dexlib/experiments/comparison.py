@@ -345,7 +345,7 @@ class RunManyOptions:
     summary: Callable | None = None
 
 
-def run_many(scenarios, options: RunManyOptions | None = None, **overrides) -> pd.DataFrame:
+def run_many(scenarios, *, options: RunManyOptions | None = None, **overrides) -> pd.DataFrame:
     """Run each scenario and return one ``summary(run)`` row per run, in their order.
 
     Parameters
@@ -382,9 +382,9 @@ def run_set(name: str, scenarios, save_runs=False, summary=None) -> pd.DataFrame
     scenarios : iterable of dexlib.sim.Scenario
         The runs.
     save_runs : bool or set of str
-        As :func:`run_many`'s.
+        As :class:`RunManyOptions`'s.
     summary : callable, optional
-        As :func:`run_many`'s (:func:`dexlib.sim.summarize` by default).
+        As :class:`RunManyOptions`'s (:func:`dexlib.sim.summarize` by default).
 
     Returns
     -------

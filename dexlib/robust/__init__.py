@@ -10,7 +10,7 @@ Knows nothing of hands.  Names and meanings follow MATLAB's Robust Control Toolb
 - :func:`rp_table`   robust performance of controllers side by side (complex / mixed mu)
 - :func:`balred`     balanced truncation, unstable part kept whole
 - :func:`save_controller`, :func:`load_controller`  controller files (.npz / .mat)
-- :func:`resolve_options`  the options records of the entry points (``robstab(M, blk, opts)``
+- :func:`resolve_options`  the options records of the entry points (``robstab(M, blk, options=opts)``
   or ``robstab(M, blk, tol=...)``: every field of the record is also a keyword)
 - :func:`ureal`, :func:`ultidyn`, :func:`uss`, :func:`tf`, :func:`lftdata`, :func:`usample`,
   :func:`usubs` uncertain parameters, dynamics, transfer functions and systems

@@ -233,7 +233,7 @@ class CertifiedUpperOptions:
 
 
 def certified_upper(M: ct.StateSpace, blk, beta: float | None = None, beta0: float | None = None,
-                    options: CertifiedUpperOptions | None = None, **overrides) -> Coverage:
+                    *, options: CertifiedUpperOptions | None = None, **overrides) -> Coverage:
     """Prove mu(M(jw)) < beta for every w in [0, inf] by covering the axis with D-G scalings,
     each proven on an interval by :func:`crossings`.
 

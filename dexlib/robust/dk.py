@@ -867,22 +867,31 @@ class DKIteration:
     gain_search: bool = True
 
     @classmethod
-    def from_settings(cls, settings: DksynOptions | None = None) -> DKIteration:
+    def from_settings(cls, options: DksynOptions | None = None, **overrides) -> DKIteration:
         """The iteration of :func:`dksyn`'s settings.
 
         Parameters
         ----------
-        settings : DksynOptions, optional
+        options : DksynOptions, optional
             The settings (None: the defaults); its run fields (``perf_block``, ``progress``,
             ``verbose``) are :meth:`synthesize`'s, not the iteration's, and are not read here.
+        **overrides
+            Any field of :class:`DksynOptions`, by keyword (``from_settings(max_iter=4)``).
 
         Returns
         -------
         DKIteration
             ``verify=False`` gives the K-step and D-fit of the saved designs: SB10AD's gamma on
             trust, finite-difference fits, no off-grid check, no gain search.
+
+        Raises
+        ------
+        TypeError
+            For a keyword that is not a field of :class:`DksynOptions`.
+        ValueError
+            For a setting out of range (:class:`DksynOptions`).
         """
-        s = DksynOptions() if settings is None else settings
+        s = resolve_options(DksynOptions, options, overrides, "DKIteration.from_settings")
         return cls(HinfKStep(verify=s.verify), MuStep(lower=s.lower),
                    DScaleFit(s.fit_order, s.auto_order, s.fit_tol, s.d_fit, exact_jac=s.verify, check=s.verify,
                              g_order=s.g_order),
@@ -1109,13 +1118,13 @@ class RpTableOptions:
 
 
 def rp_table(P: ct.StateSpace, controllers: dict, nmeas: int, ncon: int, blk,
-             options: RpTableOptions | None = None, **overrides) -> pd.DataFrame:
+             *, options: RpTableOptions | None = None, **overrides) -> pd.DataFrame:
     """Robust performance of several controllers of one generalized plant, side by side: peak
     mu of F_l(P, K) with the real blocks relaxed to complex (what D-K minimizes) and as they
     are (mixed mu, what D-G-K minimizes: upper and lower bound on the grid), and with
     ``certify`` the mixed-mu level proven over the whole frequency axis
     (:func:`dexlib.robust.certify.certified_upper`; NaN where its count budget ended it;
-    ``timeout`` is a hang guard that raises; ``perf_block`` as in :func:`dksyn`).
+    ``timeout`` is a hang guard that raises; ``perf_block`` as in :class:`DksynOptions`).
 
     Parameters
     ----------

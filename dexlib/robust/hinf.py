@@ -357,7 +357,7 @@ class HinfsynOptions:
     gamma_try: float | None = None
 
 
-def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, options: HinfsynOptions | None = None,
+def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, *, options: HinfsynOptions | None = None,
             **overrides) -> HinfResult:
     """gamma-optimal H-infinity controller of P (last ``nmeas`` outputs, ``ncon`` inputs).
 
@@ -414,7 +414,7 @@ def hinfsyn(P: ct.StateSpace, nmeas: int, ncon: int, options: HinfsynOptions | N
     >>> K, CL, gam, rcond = hinfsyn(P, 1, 1)
     >>> round(gam, 3), K.nstates
     (0.1, 1)
-    >>> hinfsyn(P, 1, 1, HinfsynOptions(verify=False)).gamma == hinfsyn(P, 1, 1, verify=False).gamma
+    >>> hinfsyn(P, 1, 1, options=HinfsynOptions(verify=False)).gamma == hinfsyn(P, 1, 1, verify=False).gamma
     True
     """
     opts = resolve_options(HinfsynOptions, options, overrides, "hinfsyn")

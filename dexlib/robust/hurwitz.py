@@ -269,7 +269,7 @@ class MarginLowerOptions:
     max_fits: int = 64
 
 
-def margin_lower(M, blocks, bracket: tuple[float, float], options: MarginLowerOptions | None = None,
+def margin_lower(M, blocks, bracket: tuple[float, float], *, options: MarginLowerOptions | None = None,
                  **overrides) -> HurwitzMargin:
     """The largest k in the bracket [k_lo, k_hi] (to a factor 1 + tol) with the box
     k [-1, 1]^n proven stable by the guardians; k_lo itself is returned when nothing above it
@@ -327,7 +327,7 @@ def margin_lower(M, blocks, bracket: tuple[float, float], options: MarginLowerOp
         k = np.sqrt(lo * hi) if lo > 0 else hi / 2
         box = (-np.full(nb, k), np.full(nb, k))
         if local_first:
-            v = certify_local(M, blocks, box, signs, local)
+            v = certify_local(M, blocks, box, signs, options=local)
             local_boxes += v.boxes
         else:
             # a quarter of the budget at most per level when the pieces can take over: a level
@@ -341,7 +341,7 @@ def margin_lower(M, blocks, bracket: tuple[float, float], options: MarginLowerOp
                 # whole box's fit is too coarse there to decide, and fits of its pieces decide
                 # it; once they have, the larger boxes that follow go to them directly (their
                 # sub-boxes count apart, so the global fit's budget is what it always was)
-                v = certify_local(M, blocks, box, signs, local)
+                v = certify_local(M, blocks, box, signs, options=local)
                 local_boxes += v.boxes
                 local_first = v.proved
         if v.proved:
@@ -375,7 +375,7 @@ class CertifyLocalOptions:
     guard: Deadline | None = None
 
 
-def certify_local(M, blocks, box: tuple, signs, options: CertifyLocalOptions | None = None,
+def certify_local(M, blocks, box: tuple, signs, *, options: CertifyLocalOptions | None = None,
                   **overrides) -> BoxVerdict:
     """Prove the guardians keep the signs ``signs`` on the box lo..hi by fits of its pieces.
 

@@ -563,7 +563,14 @@ def upper_lmi(M, blocks, bracket: tuple[float, float | None] = (0.0, None), rtol
     -------
     float
         An upper bound of mu (at most ``beta_hi``).
+
+    Raises
+    ------
+    TypeError
+        When ``bracket`` is not a pair.
     """
+    if not (isinstance(bracket, (tuple, list)) and len(bracket) == 2):
+        raise TypeError(f"upper_lmi: bracket must be a pair (beta_lo, beta_hi), got {bracket!r}")
     beta_lo, beta_hi = bracket
     import cvxpy as cp  # here, not at the top: only the LMI upper bound needs cvxpy
     M = np.asarray(M, complex)
@@ -1216,7 +1223,7 @@ class MussvOptions:
     progress: bool = False
 
 
-def mussv(M, blk=None, omega=None, options: MussvOptions | None = None, **overrides) -> MuResult:
+def mussv(M, blk=None, omega=None, *, options: MussvOptions | None = None, **overrides) -> MuResult:
     """Bounds of the structured singular value of M with respect to the structure ``blk``.
 
     At each frequency the upper bound is the D-G scaling bound: scalar D_i, G_i by L-BFGS-B

@@ -2,7 +2,7 @@
 
 An entry point with more settings than data takes them as a frozen dataclass, in the manner of
 MATLAB's ``robOptions`` / ``musynOptions``, and also accepts any of its fields as a keyword,
-so that ``robstab(M, blk, tol=1e-3)`` and ``robstab(M, blk, RobstabOptions(tol=1e-3))`` are
+so that ``robstab(M, blk, tol=1e-3)`` and ``robstab(M, blk, options=RobstabOptions(tol=1e-3))`` are
 the same call.  A keyword that is not a field fails by name, as a misspelt keyword argument
 does.
 """
@@ -61,6 +61,7 @@ def resolve_options(cls: type[T], options: T | None, overrides: dict, caller: st
     names = [f.name for f in dataclasses.fields(cls)]
     unknown = [k for k in overrides if k not in names]
     if unknown:
-        raise TypeError(f"{caller}() got an unexpected keyword argument {unknown[0]!r} "
-                        f"(the settings of {cls.__name__} are: {', '.join(names)})")
+        what = (f"an unexpected keyword argument {unknown[0]!r}" if len(unknown) == 1 else
+                f"unexpected keyword arguments {', '.join(map(repr, unknown))}")
+        raise TypeError(f"{caller}() got {what} (the settings of {cls.__name__} are: {', '.join(names)})")
     return dataclasses.replace(options, **overrides) if overrides else options

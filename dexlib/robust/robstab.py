@@ -119,7 +119,8 @@ class RobstabOptions:
         bracket so far.  It changes nothing in the result.
     refine, peak_search, pointwise : bool
         :func:`~dexlib.robust.mussv`'s settings of the same names, for the grid analysis that
-        seeds the upper bound (its ``seed``, ``timeout`` and ``progress`` are robstab's).
+        seeds the upper bound (its ``timeout`` and ``progress`` are robstab's; its ``seed``
+        stays mussv's default, 0).
     lower : bool, str or None
         mussv's ``lower`` there; None: ``"peak"`` for real structures (the direction search
         finds their destabilizing Delta, so lower bounds are needed only near the peaks),
@@ -171,7 +172,7 @@ class _Found:
     omega: float
 
 
-def robstab(M: ct.StateSpace, blk=None, options: RobstabOptions | None = None, **overrides) -> RobstabResult:
+def robstab(M: ct.StateSpace, blk=None, *, options: RobstabOptions | None = None, **overrides) -> RobstabResult:
     """Robust stability margin of the loop w = Delta z around the stable system M (z = M w).
 
     What is proven, and what is found:

@@ -15,7 +15,7 @@ _NAMES = {
     "weights": ["WeightSpec", "pole", "weight", "from_spec"],
     "plant": ["generalized_plant", "sizes", "nominal", "close_lower", "tracking_loop", "tracking_step",
         "disturbance_response"],
-    "design": ["DesignOptions", "RobustDesign", "uncertainty_loop", "reduce_controller", "nominal_floor",
+    "design": ["DesignOptions", "DKFixedOptions", "RobustDesign", "uncertainty_loop", "reduce_controller", "nominal_floor",
         "scale_performance", "dk_fixed", "nominal_performance", "synthesis_table", "expand_delta",
         "brute_force", "save", "save_or_keep", "save_synthesized", "designs_table", "order_table",
         "SampledLoop", "sampled_loop_radius", "sampled_brute_force", "sampled_margin",

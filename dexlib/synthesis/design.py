@@ -191,8 +191,7 @@ def scale_performance(P: ct.StateSpace, alpha: float) -> ct.StateSpace:
 
 @dataclass(frozen=True)
 class DesignOptions:
-    """The settings of :func:`design` (and of :func:`dk_fixed`, which uses ``fit_order``,
-    ``max_iter``, ``progress`` and ``verbose``); each is also a keyword of both.
+    """The settings of :func:`design`; each is also a keyword of it.
 
     Attributes
     ----------
@@ -212,6 +211,8 @@ class DesignOptions:
         Certify the full-order controller's margin too, when it is reduced after.
     timeout : float, optional
         The hang guard of :func:`dexlib.robust.robstab`, s.
+    iteration : DKFixedOptions
+        ``fit_order``, ``max_iter``, ``progress`` and ``verbose``, for :func:`dk_fixed`.
     """
 
     order: int | None = 29
@@ -225,11 +226,33 @@ class DesignOptions:
     timeout: float | None = None
 
 
-#: :func:`dk_fixed` with neither a bar nor the iteration table.
-QUIET = DesignOptions(progress=False, verbose=False)
+    @property
+    def iteration(self) -> DKFixedOptions:
+        """The D-K iteration's settings, as :func:`dk_fixed` takes them."""
+        return DKFixedOptions(self.fit_order, self.max_iter, self.progress, self.verbose)
 
 
-def dk_fixed(P: ct.StateSpace, blk, options: DesignOptions | None = None, lower: bool = False,
+@dataclass(frozen=True)
+class DKFixedOptions:
+    """The settings of :func:`dk_fixed`, quiet by default; each is also a keyword of it.
+
+    Attributes
+    ----------
+    fit_order : int
+        The order of every fitted D-scale.
+    max_iter : int
+        Most D-K iterations.
+    progress, verbose : bool
+        Passed to :func:`dexlib.robust.dksyn` (a bar; the iteration table).
+    """
+
+    fit_order: int = 2
+    max_iter: int = 4
+    progress: bool = False
+    verbose: bool = False
+
+
+def dk_fixed(P: ct.StateSpace, blk, *, lower: bool = False, options: DKFixedOptions | None = None,
              **overrides):
     """D-K iteration with K_2d's fixed settings on a generalized plant P (:func:`design`'s
     iteration, without the reduction and the certificates).
@@ -244,27 +267,26 @@ def dk_fixed(P: ct.StateSpace, blk, options: DesignOptions | None = None, lower:
         A P_general (scaled or not).
     blk : array_like
         The uncertainty structure (MATLAB rows).
-    options : DesignOptions, optional
-        Its ``fit_order``, ``max_iter``, ``progress`` and ``verbose`` are used (defaults:
-        :data:`QUIET`, the D-K defaults of :class:`DesignOptions` with no output).
     lower : bool
         Also compute mu lower bounds near the peak, for the table.
+    options : DKFixedOptions, optional
+        The fit order, the iteration count and the output (quiet by default).
     **overrides
-        Any field of :class:`DesignOptions`, by keyword.
+        Any field of :class:`DKFixedOptions`, by keyword.
 
     Returns
     -------
     dexlib.robust.DKResult
         The best controller, its peak mu and the iteration table.
     """
-    opts = resolve_options(DesignOptions, QUIET if options is None else options, overrides, "dk_fixed")
+    opts = resolve_options(DKFixedOptions, options, overrides, "dk_fixed")
     s = pl.sizes(P)
     return dksyn(P, s.ny, s.nu, np.asarray(blk), omega=default_omega(P, 120), max_iter=opts.max_iter,
                  fit_order=opts.fit_order, auto_order=False, tol=0.005, window=1, lower=lower, verify=False,
                  progress=opts.progress, verbose=opts.verbose)
 
 
-def design(plant: Plant, options: DesignOptions | None = None, **overrides) -> RobustDesign:
+def design(plant: Plant, *, options: DesignOptions | None = None, **overrides) -> RobustDesign:
     """D-K iteration on P_general (Fig. 2) for the LFT model ``plant`` (Eq. 15), then
     balanced truncation to ``order`` states (None: keep the full controller).
 
@@ -310,7 +332,7 @@ def design(plant: Plant, options: DesignOptions | None = None, **overrides) -> R
         P = scale_performance(P, alpha)
     s = pl.sizes(P)
     blk = np.asarray(plant.blk)
-    res = dk_fixed(P, blk, o, lower=True)
+    res = dk_fixed(P, blk, lower=True, options=o.iteration)
     m_full = robstab(uncertainty_loop(P, res.K, s), blk, timeout=timeout,
                      certify=o.certify_full or order is None or order >= res.K.nstates)
     red, K = None, res.K
@@ -804,24 +826,26 @@ def sampled_margin(loop: SampledLoop, n_random: int = 50, seed: int = 0, hi: flo
     return lo
 
 
-def design_without_fl(plant: Plant, **kw) -> RobustDesign:
+def design_without_fl(plant: Plant, *, options: DesignOptions | None = None, **overrides) -> RobustDesign:
     """The robust controller of Fig. 7: :func:`design` on :func:`plant_without_fl` with
-    :func:`weights_without_fl` (keyword arguments as :func:`design`).
+    :func:`weights_without_fl` (settings as :func:`design`'s).
 
     Parameters
     ----------
     plant : Plant
         Eq. (15), with feedback linearization (converted by :func:`plant_without_fl`).
-    **kw
-        Keyword arguments of :func:`design`; ``weights`` is carried over by
-        :func:`weights_without_fl`.
+    options : DesignOptions, optional
+        As :func:`design`'s; its ``weights`` are carried over by :func:`weights_without_fl`.
+    **overrides
+        Any field of :class:`DesignOptions`, by keyword.
 
     Returns
     -------
     RobustDesign
         The design on the plant without feedback linearization.
     """
-    return design(plant_without_fl(plant), weights=weights_without_fl(plant, kw.pop("weights", None)), **kw)
+    o = resolve_options(DesignOptions, options, overrides, "design_without_fl")
+    return design(plant_without_fl(plant), options=replace(o, weights=weights_without_fl(plant, o.weights)))
 
 
 @dataclass

@@ -133,9 +133,10 @@ def test_a_temporary_controller_is_gone_after_its_block():
 
 def test_register_takes_specs_fields_and_refuses_a_wrong_one_by_name():
     factory = lambda b: DualStage(b.design(), b.reference, b.dt)     # noqa: E731
-    with pytest.raises(TypeError, match="famly"):
+    with pytest.raises(TypeError, match=r"register\('probe_test'\): unexpected keyword argument 'famly'; "
+                                         r"missing family \(the fields of Spec are: family, label,"):
         registry.register("probe_test", factory, famly="dual_stage", label="probe")
-    with pytest.raises(TypeError, match="label"):
+    with pytest.raises(TypeError, match=r"register\('probe_test'\): missing label \("):
         registry.register("probe_test", factory, family="dual_stage")
     assert "probe_test" not in registry.names()
     with registry.temporary("probe_test", factory, family="dual_stage", label="probe", gain_groups=2.0,

@@ -68,13 +68,13 @@ def test_a_duplicate_run_id_runs_once_and_keeps_its_place():
 
 
 def test_options_records_and_keywords_are_one_call(tmp_path):
-    """``run_many(scs, RunManyOptions(...))`` and ``sweep(scs, ..., SweepOptions(...))`` are
+    """``run_many(scs, options=RunManyOptions(...))`` and ``sweep(scs, ..., options=SweepOptions(...))`` are
     the keyword calls above; a misspelt keyword fails by name before anything runs."""
     scs = _scenarios()[:1]
     by_kw = comparison.run_many(scs, save_runs=False, progress=False)
-    by_rec = comparison.run_many(scs, comparison.RunManyOptions(save_runs=False, progress=False))
+    by_rec = comparison.run_many(scs, options=comparison.RunManyOptions(save_runs=False, progress=False))
     pd.testing.assert_frame_equal(by_kw, by_rec, check_exact=True)
-    rec = atlas.sweep(scs, "t", tmp_path / "a", atlas.SweepOptions(workers=1, progress=False))
+    rec = atlas.sweep(scs, "t", tmp_path / "a", options=atlas.SweepOptions(workers=1, progress=False))
     pd.testing.assert_frame_equal(by_kw, rec, check_exact=True, check_dtype=False)
     with pytest.raises(TypeError, match="run_many\\(\\) got an unexpected keyword argument 'save_run'"):
         comparison.run_many(scs, save_run=False)

@@ -47,7 +47,7 @@ def test_rp_table_keywords_and_the_options_record_are_the_same_call():
     K = {"H-infinity": hinfsyn(P, 2, 2).K}
     om = np.logspace(-2, 1, 7)
     a = rp_table(P, K, 2, 2, BLK, omega=om)
-    b = rp_table(P, K, 2, 2, BLK, RpTableOptions(omega=om))
+    b = rp_table(P, K, 2, 2, BLK, options=RpTableOptions(omega=om))
     assert a.equals(b)
 
 
@@ -99,6 +99,10 @@ def test_from_settings_builds_the_strategies_of_the_record():
                 or saved.controller_synthesis.verify)
     assert not DKIteration.from_settings(DksynOptions(mixed=True)).gain_search
     assert DKIteration.from_settings() == DKIteration.from_settings(DksynOptions())
+    assert DKIteration.from_settings(max_iter=4, lower=True) == DKIteration.from_settings(
+        DksynOptions(max_iter=4, lower=True))
+    with pytest.raises(TypeError, match="unexpected keyword argument 'max_iters'"):
+        DKIteration.from_settings(max_iters=4)
     assert DksynOptions(perf_block=True, verbose=False).run == DKRunOptions(True, True, False)
 
 

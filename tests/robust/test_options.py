@@ -33,6 +33,11 @@ def test_a_misspelt_keyword_fails_by_name_and_lists_the_fields():
         resolve_options(_Opts, None, {"sed": 1}, "f")
 
 
+def test_every_unknown_keyword_is_named():
+    with pytest.raises(TypeError, match=r"f\(\) got unexpected keyword arguments 'sed', 'tool' \(the settings"):
+        resolve_options(_Opts, None, {"sed": 1, "tool": 2, "tol": 3}, "f")
+
+
 def test_options_of_another_type_fail():
     with pytest.raises(TypeError, match="options must be a _Opts, got dict"):
         resolve_options(_Opts, {"tol": 1.0}, {}, "f")

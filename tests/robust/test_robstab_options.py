@@ -36,8 +36,8 @@ def _same(a, b):
 
 def test_robstab_keyword_and_record_are_the_same_call():
     a = robstab(M1, BLK1, tol=1e-3, directions=5)
-    b = robstab(M1, BLK1, RobstabOptions(tol=1e-3, directions=5))
-    c = robstab(M1, BLK1, RobstabOptions(directions=5), tol=1e-3)
+    b = robstab(M1, BLK1, options=RobstabOptions(tol=1e-3, directions=5))
+    c = robstab(M1, BLK1, options=RobstabOptions(directions=5), tol=1e-3)
     _same(a, b)
     _same(a, c)
     assert a.certified and a.lower <= 0.5 <= a.upper
@@ -54,7 +54,7 @@ def test_robstab_passes_mussvs_settings_to_its_grid(monkeypatch):
         return real_mussv(*a, **kw)
     monkeypatch.setattr(robstab_mod, "mussv", spy)
     a = robstab(M1, BLK1, certify=False, refine=False)
-    b = robstab(M1, BLK1, RobstabOptions(certify=False, refine=False))
+    b = robstab(M1, BLK1, options=RobstabOptions(certify=False, refine=False))
     robstab(M1, BLK1, certify=False, lower=True, pointwise=True)
     _same(a, b)
     assert seen == [dict(refine=False, peak_search=True, pointwise=False, lower="peak")] * 2 + [
@@ -64,8 +64,10 @@ def test_robstab_passes_mussvs_settings_to_its_grid(monkeypatch):
 def test_robstab_misspelt_keyword_fails_by_name():
     with pytest.raises(TypeError, match=r"robstab\(\) got an unexpected keyword argument 'tool'"):
         robstab(M1, BLK1, tool=1e-3)
-    with pytest.raises(TypeError, match="options must be a RobstabOptions, got ndarray"):
+    with pytest.raises(TypeError, match="positional argument"):
         robstab(M1, BLK1, np.logspace(-1, 1, 5))       # a grid goes by keyword: omega=...
+    with pytest.raises(TypeError, match="options must be a RobstabOptions, got ndarray"):
+        robstab(M1, BLK1, options=np.logspace(-1, 1, 5))
 
 
 def test_robstabs_grid_settings_are_mussvs():
@@ -95,7 +97,7 @@ def _guardian_case():
 def test_margin_lower_keyword_and_record_are_the_same_call():
     M, blocks, _ = _guardian_case()
     a = hurwitz.margin_lower(M, blocks, (0.0, 1.0), tol=1e-3, max_fits=0)
-    b = hurwitz.margin_lower(M, blocks, (0.0, 1.0), MarginLowerOptions(tol=1e-3, max_fits=0))
+    b = hurwitz.margin_lower(M, blocks, (0.0, 1.0), options=MarginLowerOptions(tol=1e-3, max_fits=0))
     _same(a, b)
     assert a.lower <= 0.5 <= a.witness_norm
     with pytest.raises(TypeError, match="unexpected keyword argument 'max_box'"):
@@ -106,7 +108,7 @@ def test_certify_local_keyword_and_record_are_the_same_call():
     M, blocks, signs = _guardian_case()
     box = (np.full(1, -0.45), np.full(1, 0.45))
     a = hurwitz.certify_local(M, blocks, box, signs, max_boxes=50)
-    b = hurwitz.certify_local(M, blocks, box, signs, CertifyLocalOptions(max_boxes=50))
+    b = hurwitz.certify_local(M, blocks, box, signs, options=CertifyLocalOptions(max_boxes=50))
     _same(a, b)
     assert a.proved
     with pytest.raises(TypeError, match="unexpected keyword argument 'max_fit'"):

@@ -1,4 +1,5 @@
-"""design and dk_fixed take their settings as one DesignOptions record or as its keywords."""
+"""design and dk_fixed take their settings as a record (DesignOptions, DKFixedOptions) or as
+its keywords, the same call either way."""
 import pytest
 
 from dexlib.model import lft
@@ -32,19 +33,43 @@ def test_dk_fixed_is_quiet_by_default_and_a_keyword_equals_the_record(dksyn_call
     blk = [[-1, 0], [-1, 0], [-1, 0]]
     for call in (lambda: dz.dk_fixed(P, blk),
                  lambda: dz.dk_fixed(P, blk, fit_order=3, verbose=True),
-                 lambda: dz.dk_fixed(P, blk, dz.QUIET, fit_order=3, verbose=True),
-                 lambda: dz.dk_fixed(P, blk, dz.DesignOptions(fit_order=3, progress=False))):
+                 lambda: dz.dk_fixed(P, blk, options=dz.DKFixedOptions(fit_order=3, verbose=True)),
+                 lambda: dz.dk_fixed(P, blk, options=dz.DKFixedOptions(fit_order=3), verbose=True)):
         with pytest.raises(_Stop):
             call()
-    first, kw, rec, explicit = dksyn_calls
+    first, *same = dksyn_calls
     assert (first["fit_order"], first["max_iter"], first["progress"], first["verbose"]) == (2, 4, False, False)
-    assert kw == rec and (kw["fit_order"], kw["progress"], kw["verbose"]) == (3, False, True)
-    assert explicit == kw                      # a record given whole keeps its own verbose (True)
+    assert same[0] == same[1] == same[2]
+    assert (same[0]["fit_order"], same[0]["progress"], same[0]["verbose"]) == (3, False, True)
+
+
+def test_design_hands_dk_fixed_its_iteration_settings():
+    o = dz.DesignOptions(fit_order=3, max_iter=2, progress=False)
+    assert o.iteration == dz.DKFixedOptions(fit_order=3, max_iter=2, progress=False, verbose=True)
+
+
+def test_a_setting_dk_fixed_does_not_have_is_refused(dksyn_calls):
+    with pytest.raises(TypeError, match=r"dk_fixed\(\) got an unexpected keyword argument 'order'"):
+        dz.dk_fixed(_P(), [[-1, 0]], order=10)
+    assert dksyn_calls == []
 
 
 def test_design_refuses_a_misspelt_setting_before_any_work(dksyn_calls):
     with pytest.raises(TypeError, match=r"design\(\) got an unexpected keyword argument 'ordr'"):
         dz.design(None, ordr=13)
     with pytest.raises(TypeError, match="options must be a DesignOptions"):
-        dz.design(None, {"order": 13})
+        dz.design(None, options={"order": 13})
+    with pytest.raises(TypeError):
+        dz.design(None, None)                  # the old positional order: refused, not read as options
     assert dksyn_calls == []
+
+
+def test_design_without_fl_carries_the_records_weights(monkeypatch):
+    seen = {}
+    monkeypatch.setattr(dz, "plant_without_fl", lambda plant: "converted")
+    monkeypatch.setattr(dz, "weights_without_fl", lambda plant, w: ("converted", w))
+    monkeypatch.setattr(dz, "design", lambda plant, options: seen.update(plant=plant, options=options))
+    dz.design_without_fl("plant", options=dz.DesignOptions(weights={"W": 1}, order=13))
+    assert seen["options"].weights == ("converted", {"W": 1}) and seen["options"].order == 13
+    dz.design_without_fl("plant", weights={"W": 2})
+    assert seen["options"].weights == ("converted", {"W": 2})
