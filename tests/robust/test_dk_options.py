@@ -4,6 +4,7 @@ and the records check their values with dksyn's messages.  The D-step's fit (fit
 takes the channels and the DScaleFit strategy as d_step passes them."""
 import numpy as np
 import pytest
+from same_result import assert_same
 
 from dexlib.robust import dk
 from dexlib.robust.dk import (
@@ -25,12 +26,6 @@ from dexlib.robust.mu import freqresp, mussv
 BLK = [[1, 0], [1, 0]]
 
 
-def _same_design(a, b):
-    assert a.history.equals(b.history) and a.mu_peak == b.mu_peak
-    for X, Y in zip((a.K.A, a.K.B, a.K.C, a.K.D), (b.K.A, b.K.B, b.K.C, b.K.D)):
-        assert np.array_equal(X, Y)
-
-
 def test_dksyn_keywords_and_the_options_record_are_the_same_call():
     """The first K-step only (max_iter=0), as keywords, as a record, and as a record with a
     keyword on top (the keyword wins)."""
@@ -38,8 +33,8 @@ def test_dksyn_keywords_and_the_options_record_are_the_same_call():
     kw = dksyn(P, 2, 2, BLK, max_iter=0, progress=False, verbose=False)
     rec = dksyn(P, 2, 2, BLK, options=DksynOptions(max_iter=0, progress=False, verbose=False))
     over = dksyn(P, 2, 2, BLK, options=DksynOptions(max_iter=5, progress=False), max_iter=0, verbose=False)
-    _same_design(kw, rec)
-    _same_design(kw, over)
+    assert_same(kw, rec)
+    assert_same(kw, over)
 
 
 def test_rp_table_keywords_and_the_options_record_are_the_same_call():

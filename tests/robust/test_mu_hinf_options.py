@@ -4,6 +4,7 @@ its keywords give the same result, a misspelt keyword fails by name; upper_lmi's
 import control as ct
 import numpy as np
 import pytest
+from same_result import assert_same
 
 from dexlib.robust import blocks as bl
 from dexlib.robust import hinfsyn, mussv
@@ -19,25 +20,15 @@ def _plant():
     return ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]], [[0.0, 0.0], [0.0, 0.1], [1.0, 0.0]])
 
 
-def _same_mu(a, b):
-    assert (a.peak_upper, a.peak_lower, a.peak_omega, a.delta_omega) == \
-        (b.peak_upper, b.peak_lower, b.peak_omega, b.delta_omega)
-    for x, y in ((a.upper, b.upper), (a.lower, b.lower), (a.dscales, b.dscales)):
-        np.testing.assert_array_equal(x, y)
-    assert (a.delta is None) == (b.delta is None)
-    if a.delta is not None:
-        np.testing.assert_array_equal(a.delta, b.delta)
-
-
 def test_mussv_keyword_and_record_agree():
-    _same_mu(mussv(M, BLK, seed=3, refine=False), mussv(M, BLK, options=MussvOptions(seed=3, refine=False)))
+    assert_same(mussv(M, BLK, seed=3, refine=False), mussv(M, BLK, options=MussvOptions(seed=3, refine=False)))
     sys = ct.tf([2.0], [1.0, 1.0])
-    _same_mu(mussv(sys, [[-1, 0]], [0.0, 1.0], lower="peak"),
+    assert_same(mussv(sys, [[-1, 0]], [0.0, 1.0], lower="peak"),
              mussv(sys, [[-1, 0]], [0.0, 1.0], options=MussvOptions(lower="peak")))
 
 
 def test_mussv_keyword_overrides_the_record():
-    _same_mu(mussv(M, BLK, options=MussvOptions(seed=5, lower=True), lower=False), mussv(M, BLK, seed=5, lower=False))
+    assert_same(mussv(M, BLK, options=MussvOptions(seed=5, lower=True), lower=False), mussv(M, BLK, seed=5, lower=False))
     assert mussv(M, BLK, options=MussvOptions(lower=True), lower=False).peak_lower == 0.0
 
 
@@ -58,10 +49,7 @@ def test_mussv_old_positional_setting_fails():
 def test_hinfsyn_keyword_and_record_agree():
     a = hinfsyn(_plant(), 1, 1, gtol=1e-4, verify=False)
     b = hinfsyn(_plant(), 1, 1, options=HinfsynOptions(gtol=1e-4, verify=False))
-    assert a.gamma == b.gamma
-    for x, y in ((a.K, b.K), (a.CL, b.CL)):
-        for m in "ABCD":
-            np.testing.assert_array_equal(getattr(x, m), getattr(y, m))
+    assert_same(a, b)
 
 
 def test_hinfsyn_misspelt_keyword_fails_by_name():

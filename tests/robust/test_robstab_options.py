@@ -6,6 +6,7 @@ import importlib
 import control as ct
 import numpy as np
 import pytest
+from same_result import assert_same
 
 from dexlib.robust import blocks as bl
 from dexlib.robust import hurwitz, mu, robstab
@@ -20,26 +21,12 @@ robstab_mod = importlib.import_module("dexlib.robust.robstab")
 M1, BLK1 = ct.tf([2.0], [1.0, 1.0]), [[-1, 0]]
 
 
-def _same(a, b):
-    """Equal results, field by field (wall time aside)."""
-    for f in dataclasses.fields(a):
-        if f.name == "seconds":
-            continue
-        u, v = getattr(a, f.name), getattr(b, f.name)
-        if isinstance(u, np.ndarray) or isinstance(v, np.ndarray):
-            assert np.array_equal(u, v, equal_nan=True), f.name
-        elif dataclasses.is_dataclass(u):
-            _same(u, v)
-        else:
-            assert u == v or (u != u and v != v), f.name
-
-
 def test_robstab_keyword_and_record_are_the_same_call():
     a = robstab(M1, BLK1, tol=1e-3, directions=5)
     b = robstab(M1, BLK1, options=RobstabOptions(tol=1e-3, directions=5))
     c = robstab(M1, BLK1, options=RobstabOptions(directions=5), tol=1e-3)
-    _same(a, b)
-    _same(a, c)
+    assert_same(a, b)
+    assert_same(a, c)
     assert a.certified and a.lower <= 0.5 <= a.upper
 
 
@@ -56,7 +43,7 @@ def test_robstab_passes_mussvs_settings_to_its_grid(monkeypatch):
     a = robstab(M1, BLK1, certify=False, refine=False)
     b = robstab(M1, BLK1, options=RobstabOptions(certify=False, refine=False))
     robstab(M1, BLK1, certify=False, lower=True, pointwise=True)
-    _same(a, b)
+    assert_same(a, b)
     assert seen == [dict(refine=False, peak_search=True, pointwise=False, lower="peak")] * 2 + [
         dict(refine=True, peak_search=True, pointwise=True, lower=True)]
 
@@ -83,7 +70,7 @@ def test_robstabs_grid_settings_are_mussvs():
 def test_certified_upper_keyword_and_record_are_the_same_call():
     a = certified_upper(M1, BLK1, beta0=1.0, max_intervals=3, slack=0.05)
     b = certified_upper(M1, BLK1, beta0=1.0, options=CertifiedUpperOptions(max_intervals=3, slack=0.05))
-    _same(a, b)
+    assert_same(a, b)
     with pytest.raises(TypeError, match="unexpected keyword argument 'max_interval'"):
         certified_upper(M1, BLK1, beta=2.05, max_interval=3)
 
@@ -98,7 +85,7 @@ def test_margin_lower_keyword_and_record_are_the_same_call():
     M, blocks, _ = _guardian_case()
     a = hurwitz.margin_lower(M, blocks, (0.0, 1.0), tol=1e-3, max_fits=0)
     b = hurwitz.margin_lower(M, blocks, (0.0, 1.0), options=MarginLowerOptions(tol=1e-3, max_fits=0))
-    _same(a, b)
+    assert_same(a, b)
     assert a.lower <= 0.5 <= a.witness_norm
     with pytest.raises(TypeError, match="unexpected keyword argument 'max_box'"):
         hurwitz.margin_lower(M, blocks, (0.0, 1.0), max_box=10)
@@ -109,7 +96,7 @@ def test_certify_local_keyword_and_record_are_the_same_call():
     box = (np.full(1, -0.45), np.full(1, 0.45))
     a = hurwitz.certify_local(M, blocks, box, signs, max_boxes=50)
     b = hurwitz.certify_local(M, blocks, box, signs, options=CertifyLocalOptions(max_boxes=50))
-    _same(a, b)
+    assert_same(a, b)
     assert a.proved
     with pytest.raises(TypeError, match="unexpected keyword argument 'max_fit'"):
         hurwitz.certify_local(M, blocks, box, signs, max_fit=1)
