@@ -416,8 +416,7 @@ def certify_local(M, blocks, box: tuple, signs, *, options: CertifyLocalOptions 
     """
     opts = resolve_options(CertifyLocalOptions, options, overrides, "certify_local")
     max_fits, max_boxes, guard = opts.max_fits, opts.max_boxes, opts.guard
-    lo, hi = box
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    lo, hi = (np.asarray(b, float) for b in box)
     heap = [(-float(np.max(hi - lo)), 0, lo, hi)]
     fits = used = 0
     while heap:

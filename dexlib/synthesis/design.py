@@ -225,7 +225,6 @@ class DesignOptions:
     certify_full: bool = True
     timeout: float | None = None
 
-
     @property
     def iteration(self) -> DKFixedOptions:
         """The D-K iteration's settings, as :func:`dk_fixed` takes them."""
